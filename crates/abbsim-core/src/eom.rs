@@ -1,0 +1,629 @@
+//! Equations of motion of the ABB in regular rotor-fixed coordinates.
+//!
+//! # Coordinates
+//!
+//! `q = (x, y, α, β, φ_1 … φ_n)` with `x = r cos ψ`, `y = −r sin ψ`: the shaft centroid C in
+//! the frame `x y` that spins with the rotor at ω (ERRATA 6). α, β are the Euler angles of the
+//! disk (eq. 1), φ_i the ball angles measured in the spinning frame from the direction of the
+//! mass centre G. The paper's polar pair (r, ψ) is a derived output ([`PolarState`]).
+//!
+//! # Derivation of the regular form from eqs. (18)–(22)
+//!
+//! In the spinning frame the unit vectors along and across OC are
+//! `e_r = (cos ψ, −sin ψ)` and `e_θ = (sin ψ, cos ψ)` (θ = ωt − ψ increases as ψ decreases).
+//! Eq. (18) is the balance of forces along `e_r`, and eq. (19) is minus the balance along `e_θ`
+//! (the ψ equation divided by r, ERRATA 5): its inertia term `r ψ̈ − 2 ṙ (ω − ψ̇)` is minus the
+//! transverse acceleration `r θ̈ + 2 ṙ θ̇`. Writing `E18`, `E19` for the left-minus-right sides,
+//! the x and y equations are the Cartesian components of the same force balance:
+//!
+//! ```text
+//! E_x = E18 cos ψ − E19 sin ψ,        E_y = −E18 sin ψ − E19 cos ψ.
+//! ```
+//!
+//! Every term then becomes polynomial in (x, y): the centroid's absolute acceleration expressed
+//! in the spinning frame is `a = (ẍ − 2ωẏ − ω²x, ÿ + 2ωẋ − ω²y)`, its absolute velocity
+//! `(ẋ − ωy, ẏ + ωx)`, the shaft coupling terms `−(6EI/L²)(α sin ψ + β cos ψ) e_r +
+//! (6EI/L²)(α cos ψ − β sin ψ) e_θ` collapse to `(−(6EI/L²) β, (6EI/L²) α)`, the ball sums
+//! `−mR Σ[φ̈_i sin(φ_i + ψ) + (φ̇_i + ω)² cos(φ_i + ψ)] e_r + …` to
+//! `mR Σ[φ̈_i (−sin φ_i, cos φ_i) − (ω + φ̇_i)² (cos φ_i, sin φ_i)]`, and the imbalance
+//! `Mεω²(cos ψ e_r + sin ψ e_θ)` to `(Mεω², 0)`. In eqs. (20)–(21), `−(6EI/L²) r sin ψ` is
+//! `(6EI/L²) y` and `−(6EI/L²) r cos ψ` is `−(6EI/L²) x`. In eq. (22) the bracket
+//! `−[r̈ − r(ω−ψ̇)²] sin(φ_i+ψ) + [−rψ̈ + 2ṙ(ω−ψ̇)] cos(φ_i+ψ)` is `a · (−sin φ_i, cos φ_i)`.
+//! With `M_t = M + n m`, `k = 12EI/L³`, `k_c = 6EI/L²`, `k_r = 4EI/L`, `s_i = sin φ_i`,
+//! `c_i = cos φ_i`:
+//!
+//! ```text
+//! x:  M_t(ẍ − 2ωẏ − ω²x) + c_t(ẋ − ωy) + kx − k_c β − mR Σ[φ̈_i s_i + (ω+φ̇_i)² c_i] = Mεω²
+//! y:  M_t(ÿ + 2ωẋ − ω²y) + c_t(ẏ + ωx) + ky + k_c α + mR Σ[φ̈_i c_i − (ω+φ̇_i)² s_i] = 0
+//! α:  eq. (20) with −(6EI/L²) r sin ψ → k_c y
+//! β:  eq. (21) with −(6EI/L²) r cos ψ → −k_c x
+//! φ_i: mR² φ̈_i + D φ̇_i + mR[−s_i(ẍ − 2ωẏ − ω²x) + c_i(ÿ + 2ωẋ − ω²y)] = 0
+//! ```
+//!
+//! The mass matrix is constant in (x, y) and well conditioned at r = 0, where the polar form is
+//! singular. As the errata note, it is not symmetric (row α carries `mR² β` under every φ̈_i);
+//! that is what the first-order truncation gives, and it is kept.
+//!
+//! ```
+//! use abbsim_core::{eom::Abb, Params};
+//! let p = Params::paper();
+//! let abb = Abb::new(&p);
+//! let n = abb.ndof();
+//! let a = 2.0 * std::f64::consts::PI / 3.0; // the balanced ball angles ±120° (ERRATA 2)
+//! let q = vec![0.0, 0.0, 0.0, 0.0, a, -a];
+//! let (mut m, mut f) = (vec![0.0; n * n], vec![0.0; n]);
+//! abb.mass_force(&q, &vec![0.0; n], &mut m, &mut f);
+//! assert!(f.iter().all(|v| v.abs() < 1e-12)); // the balanced state is an equilibrium
+//! ```
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::error::{AbbError, Result};
+use crate::params::Params;
+
+/// A second-order mechanical system `M(t, q) q̈ + N(t, q, q̇) = 0`: the seam between a rotor
+/// model and the integrators and linearization. Time enters only through the spin schedule, so
+/// a time-varying spin speed or a Jeffcott rotor is another implementation of this trait.
+///
+/// All matrices are row-major `ndof × ndof` slices; nothing allocates.
+pub trait MechanicalSystem {
+    /// Number of generalized coordinates.
+    fn ndof(&self) -> usize;
+    /// Fill the mass matrix `mass` and the force vector `force` at (t, q, q̇).
+    fn mass_force(&self, t: f64, q: &[f64], qd: &[f64], mass: &mut [f64], force: &mut [f64]);
+    /// Fill the tangents of the residual `M(q) q̈ + N(q, q̇)`: `dq` = ∂/∂q (at the given q̈)
+    /// and `dqd` = ∂/∂q̇.
+    fn tangents(&self, t: f64, q: &[f64], qd: &[f64], qdd: &[f64], dq: &mut [f64], dqd: &mut [f64]);
+}
+
+/// The ABB model of eqs. (18)–(22) in regular coordinates, with its coefficients precomputed.
+#[derive(Debug, Clone)]
+pub struct Abb {
+    n: usize,
+    omega: f64,
+    mt: f64,
+    m_r: f64,
+    m_r2: f64,
+    k: f64,
+    kc: f64,
+    kr: f64,
+    j: f64,
+    jz: f64,
+    c_t: f64,
+    c_r: f64,
+    drag: f64,
+    m_eps: f64,
+}
+
+impl Abb {
+    /// Precompute the coefficients of the equations for `p` (constant spin ω = `p.omega()`).
+    pub fn new(p: &Params) -> Self {
+        let n = p.n_balls();
+        let m = p.mass_ball();
+        let r = p.radius();
+        let l = p.length();
+        let ei = p.ei();
+        Abb {
+            n,
+            omega: p.omega(),
+            mt: p.mass_rotor() + n as f64 * m,
+            m_r: m * r,
+            m_r2: m * r * r,
+            k: 12.0 * ei / (l * l * l),
+            kc: 6.0 * ei / (l * l),
+            kr: 4.0 * ei / l,
+            j: p.j(),
+            jz: p.jz(),
+            c_t: p.c_t(),
+            c_r: p.c_r(),
+            drag: p.drag(),
+            m_eps: p.mass_rotor() * p.eccentricity(),
+        }
+    }
+
+    /// Number of generalized coordinates, n + 4.
+    pub fn ndof(&self) -> usize {
+        self.n + 4
+    }
+
+    /// Number of balls.
+    pub fn n_balls(&self) -> usize {
+        self.n
+    }
+
+    /// Spin speed ω, rad/s.
+    pub fn omega(&self) -> f64 {
+        self.omega
+    }
+
+    /// Mass matrix and force vector at (q, q̇) for the constant spin ω.
+    ///
+    /// `mass` is row-major `(n+4) × (n+4)`, `force` has n + 4 entries; both are overwritten.
+    pub fn mass_force(&self, q: &[f64], qd: &[f64], mass: &mut [f64], force: &mut [f64]) {
+        self.mass_force_at(self.omega, q, qd, mass, force);
+    }
+
+    /// [`Abb::mass_force`] at an explicit spin speed `w` (the seam for a spin schedule).
+    pub fn mass_force_at(
+        &self,
+        w: f64,
+        q: &[f64],
+        qd: &[f64],
+        mass: &mut [f64],
+        force: &mut [f64],
+    ) {
+        let d = self.ndof();
+        debug_assert!(q.len() == d && qd.len() == d && mass.len() == d * d && force.len() == d);
+        mass.fill(0.0);
+        let (x, y, al, be) = (q[0], q[1], q[2], q[3]);
+        let (xd, yd, ald, bed) = (qd[0], qd[1], qd[2], qd[3]);
+        let (mr, mr2) = (self.m_r, self.m_r2);
+        let w2 = w * w;
+        // sums over balls
+        let (mut s2, mut c2, mut cs) = (0.0, 0.0, 0.0); // Σ s², Σ c², Σ cs
+        let (mut pcs, mut ps2, mut pc2) = (0.0, 0.0, 0.0); // Σ φ̇cs, Σ φ̇s², Σ φ̇c²
+        let (mut us2, mut uc2, mut ucs) = (0.0, 0.0, 0.0); // Σ u s², Σ u c², Σ u cs, u = 2ωφ̇ + ω²
+        let (mut fx, mut fy) = (0.0, 0.0); // Σ (ω+φ̇)² c, Σ (ω+φ̇)² s
+        // centroid acceleration terms without ẍ, ÿ: a0 = (−2ωẏ − ω²x, 2ωẋ − ω²y)
+        let a0x = -2.0 * w * yd - w2 * x;
+        let a0y = 2.0 * w * xd - w2 * y;
+        for i in 0..self.n {
+            let (s, c) = q[4 + i].sin_cos();
+            let pd = qd[4 + i];
+            let u = 2.0 * w * pd + w2;
+            let wi = w + pd;
+            s2 += s * s;
+            c2 += c * c;
+            cs += c * s;
+            pcs += pd * c * s;
+            ps2 += pd * s * s;
+            pc2 += pd * c * c;
+            us2 += u * s * s;
+            uc2 += u * c * c;
+            ucs += u * c * s;
+            fx += wi * wi * c;
+            fy += wi * wi * s;
+            let row = 4 + i;
+            // φ_i row
+            mass[row * d] = -mr * s;
+            mass[row * d + 1] = mr * c;
+            mass[row * d + row] = mr2;
+            force[row] = self.drag * pd + mr * (-s * a0x + c * a0y);
+            // x, y, α columns of φ_i
+            mass[row] = -mr * s;
+            mass[d + row] = mr * c;
+            mass[2 * d + row] = mr2 * be;
+        }
+        let (mt, k, kc) = (self.mt, self.k, self.kc);
+        mass[0] = mt;
+        mass[d + 1] = mt;
+        mass[2 * d + 2] = self.j + mr2 * s2;
+        mass[2 * d + 3] = -mr2 * cs;
+        mass[3 * d + 2] = -mr2 * cs;
+        mass[3 * d + 3] = self.j + mr2 * c2;
+        let g = (self.jz - 2.0 * self.j) * w;
+        let ka = self.kr + (self.jz - self.j) * w2;
+        force[0] = mt * a0x + self.c_t * (xd - w * y) + k * x - kc * be - mr * fx - self.m_eps * w2;
+        force[1] = mt * a0y + self.c_t * (yd + w * x) + k * y + kc * al - mr * fy;
+        force[2] = (self.c_r + 2.0 * mr2 * pcs) * ald
+            + (g + 2.0 * mr2 * ps2) * bed
+            + kc * y
+            + (ka + mr2 * us2) * al
+            - mr2 * be * ucs;
+        force[3] = -(g + 2.0 * mr2 * pc2) * ald + (self.c_r - 2.0 * mr2 * pcs) * bed
+            - kc * x
+            - mr2 * al * ucs
+            + (ka + mr2 * uc2) * be;
+    }
+
+    /// Tangents of the residual `M(q) q̈ + N(q, q̇)` at the constant spin ω; see
+    /// [`MechanicalSystem::tangents`].
+    pub fn tangents(&self, q: &[f64], qd: &[f64], qdd: &[f64], dq: &mut [f64], dqd: &mut [f64]) {
+        self.tangents_at(self.omega, q, qd, qdd, dq, dqd);
+    }
+
+    /// [`Abb::tangents`] at an explicit spin speed `w`.
+    pub fn tangents_at(
+        &self,
+        w: f64,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        dq: &mut [f64],
+        dqd: &mut [f64],
+    ) {
+        let d = self.ndof();
+        debug_assert!(dq.len() == d * d && dqd.len() == d * d);
+        dq.fill(0.0);
+        dqd.fill(0.0);
+        let (x, y, al, be) = (q[0], q[1], q[2], q[3]);
+        let (xd, yd, ald, bed) = (qd[0], qd[1], qd[2], qd[3]);
+        let (xdd, ydd, aldd, bedd) = (qdd[0], qdd[1], qdd[2], qdd[3]);
+        let (mr, mr2, mt) = (self.m_r, self.m_r2, self.mt);
+        let w2 = w * w;
+        let g = (self.jz - 2.0 * self.j) * w;
+        let ka = self.kr + (self.jz - self.j) * w2;
+        let (mut s2, mut c2, mut cs) = (0.0, 0.0, 0.0);
+        let (mut pcs, mut ps2, mut pc2) = (0.0, 0.0, 0.0);
+        let (mut us2, mut uc2, mut ucs) = (0.0, 0.0, 0.0);
+        let mut sum_pdd = 0.0;
+        let a0x = -2.0 * w * yd - w2 * x;
+        let a0y = 2.0 * w * xd - w2 * y;
+        for i in 0..self.n {
+            let col = 4 + i;
+            let (s, c) = q[col].sin_cos();
+            let (s2a, c2a) = (2.0 * s * c, c * c - s * s); // sin 2φ, cos 2φ
+            let pd = qd[col];
+            let pdd = qdd[col];
+            let u = 2.0 * w * pd + w2;
+            let wi = w + pd;
+            s2 += s * s;
+            c2 += c * c;
+            cs += c * s;
+            pcs += pd * c * s;
+            ps2 += pd * s * s;
+            pc2 += pd * c * c;
+            us2 += u * s * s;
+            uc2 += u * c * c;
+            ucs += u * c * s;
+            sum_pdd += pdd;
+            // row x: −mR s φ̈ − mR (ω+φ̇)² c
+            dq[col] = -mr * c * pdd + mr * wi * wi * s;
+            dqd[col] = -2.0 * mr * wi * c;
+            // row y: mR c φ̈ − mR (ω+φ̇)² s
+            dq[d + col] = -mr * s * pdd - mr * wi * wi * c;
+            dqd[d + col] = -2.0 * mr * wi * s;
+            // row α
+            dq[2 * d + col] = mr2 * (s2a * aldd - c2a * bedd)
+                + 2.0 * mr2 * pd * (c2a * ald + s2a * bed)
+                + mr2 * u * (s2a * al - c2a * be);
+            dqd[2 * d + col] =
+                2.0 * mr2 * (c * s * ald + s * s * bed) + 2.0 * w * mr2 * (s * s * al - c * s * be);
+            // row β
+            dq[3 * d + col] = mr2 * (-c2a * aldd - s2a * bedd)
+                + 2.0 * mr2 * pd * (s2a * ald - c2a * bed)
+                - mr2 * u * (c2a * al + s2a * be);
+            dqd[3 * d + col] = -2.0 * mr2 * (c * c * ald + c * s * bed)
+                + 2.0 * w * mr2 * (c * c * be - c * s * al);
+            // row φ_i
+            let row = col * d;
+            dq[row] = mr * s * w2;
+            dq[row + 1] = -mr * c * w2;
+            dq[row + col] = -mr * c * xdd - mr * s * ydd - mr * (c * a0x + s * a0y);
+            dqd[row] = 2.0 * mr * w * c;
+            dqd[row + 1] = 2.0 * mr * w * s;
+            dqd[row + col] = self.drag;
+        }
+        // row x
+        dq[0] = self.k - mt * w2;
+        dq[1] = -self.c_t * w;
+        dq[3] = -self.kc;
+        dqd[0] = self.c_t;
+        dqd[1] = -2.0 * mt * w;
+        // row y
+        dq[d] = self.c_t * w;
+        dq[d + 1] = self.k - mt * w2;
+        dq[d + 2] = self.kc;
+        dqd[d] = 2.0 * mt * w;
+        dqd[d + 1] = self.c_t;
+        // row α (the mass-matrix term mR² β Σ φ̈ gives ∂/∂β = mR² Σ φ̈)
+        dq[2 * d + 1] = self.kc;
+        dq[2 * d + 2] = ka + mr2 * us2;
+        dq[2 * d + 3] = -mr2 * ucs + mr2 * sum_pdd;
+        dqd[2 * d + 2] = self.c_r + 2.0 * mr2 * pcs;
+        dqd[2 * d + 3] = g + 2.0 * mr2 * ps2;
+        // row β
+        dq[3 * d] = -self.kc;
+        dq[3 * d + 2] = -mr2 * ucs;
+        dq[3 * d + 3] = ka + mr2 * uc2;
+        dqd[3 * d + 2] = -(g + 2.0 * mr2 * pc2);
+        dqd[3 * d + 3] = self.c_r - 2.0 * mr2 * pcs;
+        let _ = (s2, c2, cs);
+    }
+
+    /// Accelerations q̈ = −M(q)⁻¹ N(q, q̇) into `out`, by an LU factorization with partial
+    /// pivoting in `work` ((n+4)² entries) and `piv` (n + 4 entries). Returns `false` if the
+    /// mass matrix is singular to working precision (it is not for valid parameters and
+    /// finite states).
+    pub fn accelerations(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        work: &mut [f64],
+        piv: &mut [usize],
+        out: &mut [f64],
+    ) -> bool {
+        let d = self.ndof();
+        self.mass_force(q, qd, work, out);
+        for v in out.iter_mut() {
+            *v = -*v;
+        }
+        if !crate::linalg::lu_factor(work, d, piv) {
+            return false;
+        }
+        crate::linalg::lu_solve(work, d, piv, out);
+        true
+    }
+
+    /// Residual `M(q) q̈ + N(q, q̇)` into `out` (n + 4 entries); `work` needs (n+4)² entries.
+    pub fn residual(&self, q: &[f64], qd: &[f64], qdd: &[f64], work: &mut [f64], out: &mut [f64]) {
+        let d = self.ndof();
+        self.mass_force(q, qd, work, out);
+        for i in 0..d {
+            let mut s = 0.0;
+            for j in 0..d {
+                s += work[i * d + j] * qdd[j];
+            }
+            out[i] += s;
+        }
+    }
+}
+
+impl MechanicalSystem for Abb {
+    fn ndof(&self) -> usize {
+        self.n + 4
+    }
+    fn mass_force(&self, _t: f64, q: &[f64], qd: &[f64], mass: &mut [f64], force: &mut [f64]) {
+        self.mass_force_at(self.omega, q, qd, mass, force);
+    }
+    fn tangents(
+        &self,
+        _t: f64,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        dq: &mut [f64],
+        dqd: &mut [f64],
+    ) {
+        self.tangents_at(self.omega, q, qd, qdd, dq, dqd);
+    }
+}
+
+fn check_state(p: &Params, name: &str, v: &[f64]) -> Result<()> {
+    if v.len() != p.ndof() {
+        return Err(AbbError::option(
+            name,
+            format!("length {}", v.len()),
+            format!(
+                "must have n_balls + 4 = {} entries (x, y, alpha, beta, phi_1..phi_n)",
+                p.ndof()
+            ),
+        ));
+    }
+    if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+        return Err(AbbError::option(
+            format!("{name}[{i}]"),
+            x,
+            "must be finite",
+        ));
+    }
+    Ok(())
+}
+
+/// Mass matrix M(q) and force vector N(q, q̇) as nalgebra values, with the inputs checked.
+///
+/// # Errors
+/// [`AbbError::InvalidOption`] if `q` or `qd` has the wrong length or a non-finite entry.
+pub fn mass_and_force(p: &Params, q: &[f64], qd: &[f64]) -> Result<(DMatrix<f64>, DVector<f64>)> {
+    check_state(p, "q", q)?;
+    check_state(p, "qdot", qd)?;
+    let d = p.ndof();
+    let abb = Abb::new(p);
+    let mut m = vec![0.0; d * d];
+    let mut f = vec![0.0; d];
+    abb.mass_force(q, qd, &mut m, &mut f);
+    Ok((DMatrix::from_row_slice(d, d, &m), DVector::from_vec(f)))
+}
+
+/// Tangents ∂R/∂q and ∂R/∂q̇ of the residual R = M(q) q̈ + N(q, q̇), as nalgebra matrices.
+///
+/// # Errors
+/// [`AbbError::InvalidOption`] if a vector has the wrong length or a non-finite entry.
+pub fn residual_tangents(
+    p: &Params,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
+    check_state(p, "q", q)?;
+    check_state(p, "qdot", qd)?;
+    check_state(p, "qddot", qdd)?;
+    let d = p.ndof();
+    let abb = Abb::new(p);
+    let mut a = vec![0.0; d * d];
+    let mut b = vec![0.0; d * d];
+    abb.tangents(q, qd, qdd, &mut a, &mut b);
+    Ok((
+        DMatrix::from_row_slice(d, d, &a),
+        DMatrix::from_row_slice(d, d, &b),
+    ))
+}
+
+/// The state in the paper's coordinates (r, ψ, α, β, φ_i) with their rates (SI, radians).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PolarState {
+    /// Radial displacement of the centroid r, m.
+    pub r: f64,
+    /// ψ = ωt − θ, rad.
+    pub psi: f64,
+    /// Rotation α, rad.
+    pub alpha: f64,
+    /// Rotation β, rad.
+    pub beta: f64,
+    /// Ball angles φ_i, rad.
+    pub phi: Vec<f64>,
+    /// ṙ, m/s.
+    pub r_dot: f64,
+    /// ψ̇, rad/s.
+    pub psi_dot: f64,
+    /// α̇, rad/s.
+    pub alpha_dot: f64,
+    /// β̇, rad/s.
+    pub beta_dot: f64,
+    /// φ̇_i, rad/s.
+    pub phi_dot: Vec<f64>,
+}
+
+impl PolarState {
+    /// The regular state (q, q̇): x = r cos ψ, y = −r sin ψ,
+    /// ẋ = ṙ cos ψ − r ψ̇ sin ψ, ẏ = −ṙ sin ψ − r ψ̇ cos ψ.
+    ///
+    /// # Errors
+    /// [`AbbError::InvalidOption`] if `phi` and `phi_dot` differ in length or a value is not finite.
+    pub fn to_regular(&self) -> Result<(Vec<f64>, Vec<f64>)> {
+        if self.phi.len() != self.phi_dot.len() || self.phi.is_empty() {
+            return Err(AbbError::option(
+                "phi_dot",
+                format!("length {}", self.phi_dot.len()),
+                format!(
+                    "must match phi (length {}) and be non-empty",
+                    self.phi.len()
+                ),
+            ));
+        }
+        let (s, c) = self.psi.sin_cos();
+        let mut q = vec![self.r * c, -self.r * s, self.alpha, self.beta];
+        q.extend_from_slice(&self.phi);
+        let mut qd = vec![
+            self.r_dot * c - self.r * self.psi_dot * s,
+            -self.r_dot * s - self.r * self.psi_dot * c,
+            self.alpha_dot,
+            self.beta_dot,
+        ];
+        qd.extend_from_slice(&self.phi_dot);
+        if let Some(v) = q.iter().chain(qd.iter()).find(|v| !v.is_finite()) {
+            return Err(AbbError::option(
+                "polar state",
+                v,
+                "all values must be finite",
+            ));
+        }
+        Ok((q, qd))
+    }
+
+    /// The polar state of a regular one. At r = 0 the angle ψ is undefined; this returns
+    /// ψ = 0 and ψ̇ = 0 there (and ṙ = |(ẋ, ẏ)|, the speed leaving the origin).
+    pub fn from_regular(q: &[f64], qd: &[f64]) -> PolarState {
+        let (x, y) = (q[0], q[1]);
+        let (xd, yd) = (qd[0], qd[1]);
+        let r = x.hypot(y);
+        let (psi, r_dot, psi_dot) = if r > 0.0 {
+            (
+                (-y).atan2(x),
+                (x * xd + y * yd) / r,
+                (y * xd - x * yd) / (r * r),
+            )
+        } else {
+            (0.0, xd.hypot(yd), 0.0)
+        };
+        PolarState {
+            r,
+            psi,
+            alpha: q[2],
+            beta: q[3],
+            phi: q[4..].to_vec(),
+            r_dot,
+            psi_dot,
+            alpha_dot: qd[2],
+            beta_dot: qd[3],
+            phi_dot: qd[4..].to_vec(),
+        }
+    }
+}
+
+/// The printed polar equations (18)–(22), left side minus right side, at a polar state and its
+/// accelerations `(r̈, ψ̈, α̈, β̈, φ̈_i)`. Singular at r = 0 in the sense of ERRATA 6; kept to
+/// verify the regular form, never used to integrate.
+pub fn polar_residual(p: &Params, s: &PolarState, acc: &[f64]) -> Vec<f64> {
+    let n = p.n_balls();
+    let (mm, m, rr, l, ei) = (
+        p.mass_rotor(),
+        p.mass_ball(),
+        p.radius(),
+        p.length(),
+        p.ei(),
+    );
+    let (j, jz, eps, dd, ct, cr, w) = (
+        p.j(),
+        p.jz(),
+        p.eccentricity(),
+        p.drag(),
+        p.c_t(),
+        p.c_r(),
+        p.omega(),
+    );
+    let mt = mm + n as f64 * m;
+    let (k, kc, kr) = (12.0 * ei / l.powi(3), 6.0 * ei / (l * l), 4.0 * ei / l);
+    let (r, psi, al, be) = (s.r, s.psi, s.alpha, s.beta);
+    let (rd, psd, ald, bed) = (s.r_dot, s.psi_dot, s.alpha_dot, s.beta_dot);
+    let (rdd, psdd, aldd, bedd) = (acc[0], acc[1], acc[2], acc[3]);
+    let (sp, cp) = psi.sin_cos();
+    let th = w - psd;
+    let mut e = vec![0.0; n + 4];
+    let mut b18 = 0.0;
+    let mut b19 = 0.0;
+    let (mut s2, mut c2, mut cs, mut pcs, mut ps2, mut pc2, mut us2, mut uc2, mut ucs, mut spdd) =
+        (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    for i in 0..n {
+        let (ph, pd, pdd) = (s.phi[i], s.phi_dot[i], acc[4 + i]);
+        let (sa, ca) = (ph + psi).sin_cos();
+        b18 += pdd * sa + (pd + w).powi(2) * ca;
+        b19 += pdd * ca - (pd + w).powi(2) * sa;
+        let (si, ci) = ph.sin_cos();
+        let u = 2.0 * w * pd + w * w;
+        s2 += si * si;
+        c2 += ci * ci;
+        cs += ci * si;
+        pcs += pd * ci * si;
+        ps2 += pd * si * si;
+        pc2 += pd * ci * ci;
+        us2 += u * si * si;
+        uc2 += u * ci * ci;
+        ucs += u * ci * si;
+        spdd += pdd - u * ci * si;
+        // eq. (22)
+        e[4 + i] = m * rr * rr * pdd + dd * pd - m * rr * (rdd - r * th * th) * sa
+            + m * rr * (-r * psdd + 2.0 * rd * th) * ca;
+    }
+    let _ = spdd;
+    // eq. (18)
+    e[0] = mt * (rdd - r * th * th) + ct * rd + k * r
+        - kc * al * sp
+        - kc * be * cp
+        - m * rr * b18
+        - mm * eps * w * w * cp;
+    // eq. (19)
+    e[1] = mt * (r * psdd - 2.0 * rd * th) - ct * r * th - kc * al * cp + kc * be * sp
+        - m * rr * b19
+        + mm * eps * w * w * sp;
+    // eq. (20)
+    let mr2 = m * rr * rr;
+    let sum_pdd: f64 = acc[4..].iter().sum();
+    e[2] = (j + mr2 * s2) * aldd - mr2 * bedd * cs
+        + (cr + 2.0 * mr2 * pcs) * ald
+        + ((jz - 2.0 * j) * w + 2.0 * mr2 * ps2) * bed
+        - kc * r * sp
+        + (kr + (jz - j) * w * w + mr2 * us2) * al
+        + mr2 * be * (sum_pdd - ucs);
+    // eq. (21)
+    e[3] = -mr2 * aldd * cs + (j + mr2 * c2) * bedd - ((jz - 2.0 * j) * w + 2.0 * mr2 * pc2) * ald
+        + (cr - 2.0 * mr2 * pcs) * bed
+        - kc * r * cp
+        - mr2 * al * ucs
+        + (kr + (jz - j) * w * w + mr2 * uc2) * be;
+    e
+}
+
+/// Accelerations of the polar coordinates from regular ones (for tests and output):
+/// returns (r̈, ψ̈) for r > 0.
+pub fn polar_accelerations(q: &[f64], qd: &[f64], qdd: &[f64]) -> (f64, f64) {
+    let s = PolarState::from_regular(q, qd);
+    let (sp, cp) = s.psi.sin_cos();
+    // ẍ = r̈ c − 2ṙψ̇ s − rψ̈ s − rψ̇² c ; ÿ = −r̈ s − 2ṙψ̇ c − rψ̈ c + rψ̇² s
+    // project: ẍ c − ÿ s = r̈ − r ψ̇²,  ẍ s + ÿ c = −2ṙψ̇ − r ψ̈
+    let radial = qdd[0] * cp - qdd[1] * sp;
+    let trans = qdd[0] * sp + qdd[1] * cp;
+    let rdd = radial + s.r * s.psi_dot * s.psi_dot;
+    let psdd = -(trans + 2.0 * s.r_dot * s.psi_dot) / s.r;
+    (rdd, psdd)
+}

@@ -1,0 +1,20 @@
+//! # abbsim-core
+//!
+//! Physics and numerics of an automatic ball balancer (ABB) with `n` balls on a flexible
+//! Stodola–Green rotor (Chung & Jang; corrected by the project's ERRATA).
+//!
+//! * [`params`]: validated SI parameters and the paper's ratios.
+//! * [`eom`]: the equations of motion M(q) q̈ + N(q, q̇) = 0 in regular rotor-fixed coordinates,
+//!   with analytic tangents.
+//!
+//! Units are SI everywhere (kg, m, s, rad, N·m²). The generalized coordinates are
+//! `q = (x, y, α, β, φ_1 … φ_n)`, where `x = r cos ψ`, `y = −r sin ψ` locate the shaft centroid in
+//! the frame spinning with the rotor (ERRATA 6).
+
+pub mod eom;
+pub mod error;
+pub mod linalg;
+pub mod params;
+
+pub use error::{AbbError, Result};
+pub use params::{Dimensional, MAX_BALLS, Param, Params, Ratios};

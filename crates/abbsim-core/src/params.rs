@@ -1,0 +1,918 @@
+//! Physical parameters of the rotor and the balancer, in SI units, and their ratio view.
+//!
+//! [`Params`] stores the dimensional parameters of the paper (table of symbols below) and is
+//! valid by construction: every constructor checks the domain of every field and of the derived
+//! quantities, and returns [`AbbError::Parameter`] naming the offending parameter otherwise.
+//!
+//! | field | symbol | unit | rule |
+//! |---|---|---|---|
+//! | `mass_rotor` | M | kg | > 0 |
+//! | `mass_ball` | m | kg | > 0 (mass of one ball) |
+//! | `radius` | R | m | > 0 (pitch radius of the ball race) |
+//! | `length` | L | m | > 0 (shaft length) |
+//! | `ei` | EI | N·m² | > 0 (shaft bending stiffness) |
+//! | `j` | J | kg·m² | > 0 (rotor moment of inertia about a diameter) |
+//! | `jz` | J_z | kg·m² | > 0 (rotor polar moment of inertia) |
+//! | `eccentricity` | ε | m | ≥ 0 |
+//! | `drag` | D | N·m·s | ≥ 0 (viscous drag of one ball in the race) |
+//! | `c_t` | c_t | N·s/m | ≥ 0 (translational damping) |
+//! | `c_r` | c_r | N·m·s | ≥ 0 (rotational damping) |
+//! | `omega` | ω | rad/s | ≥ 0 (spin speed) |
+//! | `n_balls` | n | – | 1 ≤ n ≤ [`MAX_BALLS`] |
+//!
+//! The ratio view ([`Ratios`]) uses the paper's non-dimensional groups, with the names of the
+//! public contract: `omega_ratio` = ω/ω0, `mass_ratio` = m/M, `eccentricity_ratio` = ε/R,
+//! `drag_ratio` = D/(mR²ω0), `zeta_t` = (c_t/4)√(L³/(3M·EI)), `zeta_r` = (c_r/4)√(L/(J·EI)),
+//! `length_ratio` = L/R, plus `inertia_ratio` = J/(MR²) and `polar_inertia_ratio` = J_z/(MR²)
+//! (eq. 30 gives 1/4 and 1/2), where ω0 = √(12EI/(ML³)) (eq. 35).
+//!
+//! ```
+//! use abbsim_core::{Param, Params};
+//! let p = Params::paper();                       // section 5, m = 0.01 kg (ERRATA 1), ω = ω0
+//! assert_eq!(p.ratios().mass_ratio, 0.01);
+//! let fast = p.with(Param::OmegaRatio, 3.0).unwrap();
+//! assert!((fast.omega() / fast.omega0() - 3.0).abs() < 1e-15);
+//! assert!(p.with(Param::MassRotor, -1.0).is_err());
+//! ```
+
+use std::fmt;
+use std::str::FromStr;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{AbbError, Result};
+
+/// Largest number of balls accepted. The state matrix has size 2n + 8, so this bounds the
+/// memory (≈ 1.3 MB) and time (well under a second) of one stability analysis.
+pub const MAX_BALLS: usize = 200;
+
+/// The dimensional parameters, as plain data (SI units; see the module table).
+///
+/// This is the unchecked form: turn it into [`Params`] with [`Params::new`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Dimensional {
+    /// Rotor mass M, kg.
+    pub mass_rotor: f64,
+    /// Mass of one ball m, kg.
+    pub mass_ball: f64,
+    /// Pitch radius of the ball race R, m.
+    pub radius: f64,
+    /// Shaft length L, m.
+    pub length: f64,
+    /// Shaft bending stiffness EI, N·m².
+    pub ei: f64,
+    /// Rotor moment of inertia about a diameter J, kg·m².
+    pub j: f64,
+    /// Rotor polar moment of inertia J_z, kg·m².
+    pub jz: f64,
+    /// Eccentricity of the rotor's mass centre ε, m.
+    pub eccentricity: f64,
+    /// Viscous drag coefficient of one ball D, N·m·s.
+    pub drag: f64,
+    /// Translational damping c_t, N·s/m.
+    pub c_t: f64,
+    /// Rotational damping c_r, N·m·s.
+    pub c_r: f64,
+    /// Spin speed ω, rad/s.
+    pub omega: f64,
+    /// Number of balls n.
+    pub n_balls: usize,
+}
+
+/// The non-dimensional view of the parameters, plus the three scales (M, R, EI) that make them
+/// dimensional again. Build [`Params`] from it with [`Params::from_ratios`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Ratios {
+    /// ω/ω0.
+    pub omega_ratio: f64,
+    /// m/M.
+    pub mass_ratio: f64,
+    /// ε/R.
+    pub eccentricity_ratio: f64,
+    /// D/(m R² ω0).
+    pub drag_ratio: f64,
+    /// ζ_t = (c_t/4)·√(L³/(3 M EI)), eq. 35.
+    pub zeta_t: f64,
+    /// ζ_r = (c_r/4)·√(L/(J EI)), eq. 35.
+    pub zeta_r: f64,
+    /// L/R.
+    pub length_ratio: f64,
+    /// J/(M R²); eq. 30 gives 1/4.
+    pub inertia_ratio: f64,
+    /// J_z/(M R²); eq. 30 gives 1/2.
+    pub polar_inertia_ratio: f64,
+    /// Scale: rotor mass M, kg.
+    pub mass_rotor: f64,
+    /// Scale: pitch radius R, m.
+    pub radius: f64,
+    /// Scale: bending stiffness EI, N·m².
+    pub ei: f64,
+    /// Number of balls n.
+    pub n_balls: usize,
+}
+
+impl Ratios {
+    /// The paper's ratios (section 4/5): L/R = 1, m/M = ε/R = D/(mR²ω0) = ζ_t = ζ_r = 0.01,
+    /// J = MR²/4, J_z = MR²/2, ω/ω0 = 1, on the scales M = 1 kg, R = 0.1 m, EI = 10 N·m², n = 2.
+    pub fn paper() -> Self {
+        Ratios {
+            omega_ratio: 1.0,
+            mass_ratio: 0.01,
+            eccentricity_ratio: 0.01,
+            drag_ratio: 0.01,
+            zeta_t: 0.01,
+            zeta_r: 0.01,
+            length_ratio: 1.0,
+            inertia_ratio: 0.25,
+            polar_inertia_ratio: 0.5,
+            mass_rotor: 1.0,
+            radius: 0.1,
+            ei: 10.0,
+            n_balls: 2,
+        }
+    }
+}
+
+/// Every parameter that can be set by name: the dimensional fields and the ratios.
+///
+/// Names (for [`FromStr`], the CLI and Python) are the symbols `M m R L EI J Jz eps D c_t c_r
+/// omega n_balls` and the ratio names `omega_ratio mass_ratio eccentricity_ratio drag_ratio
+/// zeta_t zeta_r length_ratio inertia_ratio polar_inertia_ratio`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[allow(missing_docs)]
+pub enum Param {
+    MassRotor,
+    MassBall,
+    Radius,
+    Length,
+    Ei,
+    J,
+    Jz,
+    Eccentricity,
+    Drag,
+    CT,
+    CR,
+    Omega,
+    NBalls,
+    OmegaRatio,
+    MassRatio,
+    EccentricityRatio,
+    DragRatio,
+    ZetaT,
+    ZetaR,
+    LengthRatio,
+    InertiaRatio,
+    PolarInertiaRatio,
+}
+
+impl Param {
+    /// All parameters, dimensional first.
+    pub const ALL: [Param; 22] = [
+        Param::MassRotor,
+        Param::MassBall,
+        Param::Radius,
+        Param::Length,
+        Param::Ei,
+        Param::J,
+        Param::Jz,
+        Param::Eccentricity,
+        Param::Drag,
+        Param::CT,
+        Param::CR,
+        Param::Omega,
+        Param::NBalls,
+        Param::OmegaRatio,
+        Param::MassRatio,
+        Param::EccentricityRatio,
+        Param::DragRatio,
+        Param::ZetaT,
+        Param::ZetaR,
+        Param::LengthRatio,
+        Param::InertiaRatio,
+        Param::PolarInertiaRatio,
+    ];
+
+    /// The name used in errors, the CLI and Python.
+    pub fn name(self) -> &'static str {
+        match self {
+            Param::MassRotor => "M",
+            Param::MassBall => "m",
+            Param::Radius => "R",
+            Param::Length => "L",
+            Param::Ei => "EI",
+            Param::J => "J",
+            Param::Jz => "Jz",
+            Param::Eccentricity => "eps",
+            Param::Drag => "D",
+            Param::CT => "c_t",
+            Param::CR => "c_r",
+            Param::Omega => "omega",
+            Param::NBalls => "n_balls",
+            Param::OmegaRatio => "omega_ratio",
+            Param::MassRatio => "mass_ratio",
+            Param::EccentricityRatio => "eccentricity_ratio",
+            Param::DragRatio => "drag_ratio",
+            Param::ZetaT => "zeta_t",
+            Param::ZetaR => "zeta_r",
+            Param::LengthRatio => "length_ratio",
+            Param::InertiaRatio => "inertia_ratio",
+            Param::PolarInertiaRatio => "polar_inertia_ratio",
+        }
+    }
+
+    /// Unit of the parameter in SI, `"1"` for ratios.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Param::MassRotor | Param::MassBall => "kg",
+            Param::Radius | Param::Length | Param::Eccentricity => "m",
+            Param::Ei => "N m^2",
+            Param::J | Param::Jz => "kg m^2",
+            Param::Drag | Param::CR => "N m s",
+            Param::CT => "N s/m",
+            Param::Omega => "rad/s",
+            _ => "1",
+        }
+    }
+
+    /// Whether this is one of the non-dimensional ratios.
+    pub fn is_ratio(self) -> bool {
+        matches!(
+            self,
+            Param::OmegaRatio
+                | Param::MassRatio
+                | Param::EccentricityRatio
+                | Param::DragRatio
+                | Param::ZetaT
+                | Param::ZetaR
+                | Param::LengthRatio
+                | Param::InertiaRatio
+                | Param::PolarInertiaRatio
+        )
+    }
+
+    /// A label for plots, with the unit.
+    pub fn label(self) -> &'static str {
+        match self {
+            Param::MassRotor => "M [kg]",
+            Param::MassBall => "m [kg]",
+            Param::Radius => "R [m]",
+            Param::Length => "L [m]",
+            Param::Ei => "EI [N m^2]",
+            Param::J => "J [kg m^2]",
+            Param::Jz => "Jz [kg m^2]",
+            Param::Eccentricity => "eps [m]",
+            Param::Drag => "D [N m s]",
+            Param::CT => "c_t [N s/m]",
+            Param::CR => "c_r [N m s]",
+            Param::Omega => "omega [rad/s]",
+            Param::NBalls => "n_balls",
+            Param::OmegaRatio => "omega/omega0",
+            Param::MassRatio => "m/M",
+            Param::EccentricityRatio => "eps/R",
+            Param::DragRatio => "D/(m R^2 omega0)",
+            Param::ZetaT => "zeta_t",
+            Param::ZetaR => "zeta_r",
+            Param::LengthRatio => "L/R",
+            Param::InertiaRatio => "J/(M R^2)",
+            Param::PolarInertiaRatio => "Jz/(M R^2)",
+        }
+    }
+}
+
+impl fmt::Display for Param {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Param {
+    type Err = AbbError;
+    fn from_str(s: &str) -> Result<Self> {
+        Param::ALL
+            .iter()
+            .copied()
+            .find(|p| p.name() == s)
+            .ok_or_else(|| {
+                let names: Vec<&str> = Param::ALL.iter().map(|p| p.name()).collect();
+                AbbError::option(
+                    "parameter",
+                    s,
+                    format!("unknown parameter name; known names: {}", names.join(", ")),
+                )
+            })
+    }
+}
+
+/// Validated physical parameters (SI units). See the module docs for the fields and rules.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Params {
+    d: Dimensional,
+}
+
+fn check(name: &str, value: f64, positive: bool) -> Result<()> {
+    if !value.is_finite() {
+        return Err(AbbError::parameter(name, value, "must be finite"));
+    }
+    if positive && value <= 0.0 {
+        return Err(AbbError::parameter(name, value, "must be > 0"));
+    }
+    if !positive && value < 0.0 {
+        return Err(AbbError::parameter(name, value, "must be >= 0"));
+    }
+    Ok(())
+}
+
+fn check_balls(n: usize) -> Result<()> {
+    if n == 0 || n > MAX_BALLS {
+        return Err(AbbError::parameter(
+            "n_balls",
+            n as f64,
+            format!("must be an integer from 1 to {MAX_BALLS}"),
+        ));
+    }
+    Ok(())
+}
+
+impl Params {
+    /// Validate dimensional parameters.
+    ///
+    /// # Errors
+    /// [`AbbError::Parameter`] naming the first field (in the order of the module table) that is
+    /// non-finite, negative, or zero where it must be positive, or `n_balls` outside
+    /// 1..=[`MAX_BALLS`]; also when a derived quantity (ω0, the stiffnesses, the ratios)
+    /// overflows or underflows to a non-finite or zero value.
+    pub fn new(d: Dimensional) -> Result<Self> {
+        check("M", d.mass_rotor, true)?;
+        check("m", d.mass_ball, true)?;
+        check("R", d.radius, true)?;
+        check("L", d.length, true)?;
+        check("EI", d.ei, true)?;
+        check("J", d.j, true)?;
+        check("Jz", d.jz, true)?;
+        check("eps", d.eccentricity, false)?;
+        check("D", d.drag, false)?;
+        check("c_t", d.c_t, false)?;
+        check("c_r", d.c_r, false)?;
+        check("omega", d.omega, false)?;
+        check_balls(d.n_balls)?;
+        let p = Params { d };
+        // Derived quantities must be representable: an absurd but finite input (1e300 kg)
+        // must not turn into inf or NaN deep inside a solver.
+        check("omega0 (derived from EI, M, L)", p.omega0(), true)?;
+        let r = p.ratios();
+        check("omega_ratio (derived)", r.omega_ratio, false)?;
+        check("mass_ratio (derived)", r.mass_ratio, true)?;
+        check("eccentricity_ratio (derived)", r.eccentricity_ratio, false)?;
+        check("drag_ratio (derived)", r.drag_ratio, false)?;
+        check("zeta_t (derived)", r.zeta_t, false)?;
+        check("zeta_r (derived)", r.zeta_r, false)?;
+        check("length_ratio (derived)", r.length_ratio, true)?;
+        check("inertia_ratio (derived)", r.inertia_ratio, true)?;
+        check("polar_inertia_ratio (derived)", r.polar_inertia_ratio, true)?;
+        let l = d.length;
+        check("12 EI/L^3 (derived)", 12.0 * d.ei / (l * l * l), true)?;
+        check(
+            "M eps omega^2 (derived)",
+            d.mass_rotor * d.eccentricity * d.omega * d.omega,
+            false,
+        )?;
+        check(
+            "m R^2 omega^2 (derived)",
+            d.mass_ball * d.radius * d.radius * d.omega * d.omega,
+            false,
+        )?;
+        check(
+            "(M + n m) omega^2 (derived)",
+            (d.mass_rotor + d.n_balls as f64 * d.mass_ball) * d.omega * d.omega,
+            false,
+        )?;
+        Ok(p)
+    }
+
+    /// Build from ratios and scales (see [`Ratios`]): m = (m/M)·M, L = (L/R)·R, ε = (ε/R)·R,
+    /// J = (J/MR²)·MR², ω = (ω/ω0)·ω0, D = (D/mR²ω0)·mR²ω0, c_t = 4ζ_t√(3M·EI/L³),
+    /// c_r = 4ζ_r√(J·EI/L).
+    ///
+    /// # Errors
+    /// [`AbbError::Parameter`] naming the ratio (or scale) that is out of its domain.
+    pub fn from_ratios(r: Ratios) -> Result<Self> {
+        check("M", r.mass_rotor, true)?;
+        check("R", r.radius, true)?;
+        check("EI", r.ei, true)?;
+        check("omega_ratio", r.omega_ratio, false)?;
+        check("mass_ratio", r.mass_ratio, true)?;
+        check("eccentricity_ratio", r.eccentricity_ratio, false)?;
+        check("drag_ratio", r.drag_ratio, false)?;
+        check("zeta_t", r.zeta_t, false)?;
+        check("zeta_r", r.zeta_r, false)?;
+        check("length_ratio", r.length_ratio, true)?;
+        check("inertia_ratio", r.inertia_ratio, true)?;
+        check("polar_inertia_ratio", r.polar_inertia_ratio, true)?;
+        check_balls(r.n_balls)?;
+        let mass_rotor = r.mass_rotor;
+        let radius = r.radius;
+        let ei = r.ei;
+        let mass_ball = r.mass_ratio * mass_rotor;
+        let length = r.length_ratio * radius;
+        let j = r.inertia_ratio * mass_rotor * radius * radius;
+        let jz = r.polar_inertia_ratio * mass_rotor * radius * radius;
+        let omega0 = omega0_of(ei, mass_rotor, length);
+        Params::new(Dimensional {
+            mass_rotor,
+            mass_ball,
+            radius,
+            length,
+            ei,
+            j,
+            jz,
+            eccentricity: r.eccentricity_ratio * radius,
+            drag: r.drag_ratio * mass_ball * radius * radius * omega0,
+            c_t: 4.0 * r.zeta_t * (3.0 * mass_rotor * ei / (length * length * length)).sqrt(),
+            c_r: 4.0 * r.zeta_r * (j * ei / length).sqrt(),
+            omega: r.omega_ratio * omega0,
+            n_balls: r.n_balls,
+        })
+    }
+
+    /// Section 5 of the paper with m = 0.01 kg (ERRATA 1), at ω/ω0 = 1:
+    /// R = 0.1 m, M = 1 kg, EI = 10 N·m², L = 0.1 m, ε = 1 mm, J = MR²/4, J_z = MR²/2,
+    /// D/(mR²ω0) = ζ_t = ζ_r = 0.01, two balls.
+    pub fn paper() -> Self {
+        match Params::from_ratios(Ratios::paper()) {
+            Ok(p) => p,
+            // The paper's values are constants checked by the unit tests.
+            Err(e) => unreachable!("the paper's parameters are valid: {e}"),
+        }
+    }
+
+    /// The dimensional parameters as plain data.
+    pub fn dimensional(&self) -> Dimensional {
+        self.d
+    }
+
+    /// The ratio view (and the scales M, R, EI).
+    pub fn ratios(&self) -> Ratios {
+        let d = &self.d;
+        let omega0 = self.omega0();
+        let l3 = d.length * d.length * d.length;
+        Ratios {
+            omega_ratio: d.omega / omega0,
+            mass_ratio: d.mass_ball / d.mass_rotor,
+            eccentricity_ratio: d.eccentricity / d.radius,
+            drag_ratio: d.drag / (d.mass_ball * d.radius * d.radius * omega0),
+            zeta_t: d.c_t / 4.0 * (l3 / (3.0 * d.mass_rotor * d.ei)).sqrt(),
+            zeta_r: d.c_r / 4.0 * (d.length / (d.j * d.ei)).sqrt(),
+            length_ratio: d.length / d.radius,
+            inertia_ratio: d.j / (d.mass_rotor * d.radius * d.radius),
+            polar_inertia_ratio: d.jz / (d.mass_rotor * d.radius * d.radius),
+            mass_rotor: d.mass_rotor,
+            radius: d.radius,
+            ei: d.ei,
+            n_balls: d.n_balls,
+        }
+    }
+
+    /// Value of one parameter by name (dimensional in SI, or a ratio).
+    pub fn get(&self, p: Param) -> f64 {
+        let d = &self.d;
+        let r = || self.ratios();
+        match p {
+            Param::MassRotor => d.mass_rotor,
+            Param::MassBall => d.mass_ball,
+            Param::Radius => d.radius,
+            Param::Length => d.length,
+            Param::Ei => d.ei,
+            Param::J => d.j,
+            Param::Jz => d.jz,
+            Param::Eccentricity => d.eccentricity,
+            Param::Drag => d.drag,
+            Param::CT => d.c_t,
+            Param::CR => d.c_r,
+            Param::Omega => d.omega,
+            Param::NBalls => d.n_balls as f64,
+            Param::OmegaRatio => r().omega_ratio,
+            Param::MassRatio => r().mass_ratio,
+            Param::EccentricityRatio => r().eccentricity_ratio,
+            Param::DragRatio => r().drag_ratio,
+            Param::ZetaT => r().zeta_t,
+            Param::ZetaR => r().zeta_r,
+            Param::LengthRatio => r().length_ratio,
+            Param::InertiaRatio => r().inertia_ratio,
+            Param::PolarInertiaRatio => r().polar_inertia_ratio,
+        }
+    }
+
+    /// A copy with one parameter changed.
+    ///
+    /// Setting a dimensional field keeps every other dimensional field (so the ratios that
+    /// involve it change); setting a ratio keeps every other ratio and the scales M, R, EI (so,
+    /// as in the paper's maps, changing `mass_ratio` keeps `drag_ratio` and rescales D).
+    ///
+    /// # Errors
+    /// [`AbbError::Parameter`] if the new value (or a value derived from it) is out of domain;
+    /// for `n_balls` the value must also be a whole number.
+    pub fn with(&self, p: Param, value: f64) -> Result<Params> {
+        if p.is_ratio() {
+            let mut r = self.ratios();
+            match p {
+                Param::OmegaRatio => r.omega_ratio = value,
+                Param::MassRatio => r.mass_ratio = value,
+                Param::EccentricityRatio => r.eccentricity_ratio = value,
+                Param::DragRatio => r.drag_ratio = value,
+                Param::ZetaT => r.zeta_t = value,
+                Param::ZetaR => r.zeta_r = value,
+                Param::LengthRatio => r.length_ratio = value,
+                Param::InertiaRatio => r.inertia_ratio = value,
+                Param::PolarInertiaRatio => r.polar_inertia_ratio = value,
+                _ => unreachable!("is_ratio covers exactly these"),
+            }
+            return Params::from_ratios(r);
+        }
+        let mut d = self.d;
+        match p {
+            Param::MassRotor => d.mass_rotor = value,
+            Param::MassBall => d.mass_ball = value,
+            Param::Radius => d.radius = value,
+            Param::Length => d.length = value,
+            Param::Ei => d.ei = value,
+            Param::J => d.j = value,
+            Param::Jz => d.jz = value,
+            Param::Eccentricity => d.eccentricity = value,
+            Param::Drag => d.drag = value,
+            Param::CT => d.c_t = value,
+            Param::CR => d.c_r = value,
+            Param::Omega => d.omega = value,
+            Param::NBalls => {
+                if !(value.is_finite()
+                    && value.fract() == 0.0
+                    && value >= 1.0
+                    && value <= MAX_BALLS as f64)
+                {
+                    return Err(AbbError::parameter(
+                        "n_balls",
+                        value,
+                        format!("must be an integer from 1 to {MAX_BALLS}"),
+                    ));
+                }
+                d.n_balls = value as usize;
+            }
+            _ => unreachable!("ratios handled above"),
+        }
+        Params::new(d)
+    }
+
+    /// Reference frequency ω0 = √(12EI/(ML³)), rad/s (eq. 35).
+    pub fn omega0(&self) -> f64 {
+        omega0_of(self.d.ei, self.d.mass_rotor, self.d.length)
+    }
+    /// Rotor mass M, kg.
+    pub fn mass_rotor(&self) -> f64 {
+        self.d.mass_rotor
+    }
+    /// Ball mass m, kg.
+    pub fn mass_ball(&self) -> f64 {
+        self.d.mass_ball
+    }
+    /// Pitch radius R, m.
+    pub fn radius(&self) -> f64 {
+        self.d.radius
+    }
+    /// Shaft length L, m.
+    pub fn length(&self) -> f64 {
+        self.d.length
+    }
+    /// Bending stiffness EI, N·m².
+    pub fn ei(&self) -> f64 {
+        self.d.ei
+    }
+    /// Transverse moment of inertia J, kg·m².
+    pub fn j(&self) -> f64 {
+        self.d.j
+    }
+    /// Polar moment of inertia J_z, kg·m².
+    pub fn jz(&self) -> f64 {
+        self.d.jz
+    }
+    /// Eccentricity ε, m.
+    pub fn eccentricity(&self) -> f64 {
+        self.d.eccentricity
+    }
+    /// Ball drag D, N·m·s.
+    pub fn drag(&self) -> f64 {
+        self.d.drag
+    }
+    /// Translational damping c_t, N·s/m.
+    pub fn c_t(&self) -> f64 {
+        self.d.c_t
+    }
+    /// Rotational damping c_r, N·m·s.
+    pub fn c_r(&self) -> f64 {
+        self.d.c_r
+    }
+    /// Spin speed ω, rad/s.
+    pub fn omega(&self) -> f64 {
+        self.d.omega
+    }
+    /// Number of balls n.
+    pub fn n_balls(&self) -> usize {
+        self.d.n_balls
+    }
+    /// Number of degrees of freedom n + 4 (x, y, α, β, φ_1…φ_n).
+    pub fn ndof(&self) -> usize {
+        self.d.n_balls + 4
+    }
+
+    /// The same system in the units mass = M, length = R, time = 1/ω0. Its ω0 is 1, its
+    /// eigenvalues are λ/ω0 and its lengths are lengths/R; angles are unchanged. Stability
+    /// analyses work on this scaled problem (entries of order one instead of 1e-3 … 1e5).
+    pub fn nondimensional(&self) -> Params {
+        let d = &self.d;
+        let w0 = self.omega0();
+        let (mm, rr) = (d.mass_rotor, d.radius);
+        let l = d.length / rr;
+        Params {
+            d: Dimensional {
+                mass_rotor: 1.0,
+                mass_ball: d.mass_ball / mm,
+                radius: 1.0,
+                length: l,
+                // EI/(M R^3 ω0^2) = L^3/(12 R^3), exactly what makes ω0 = 1.
+                ei: l * l * l / 12.0,
+                j: d.j / (mm * rr * rr),
+                jz: d.jz / (mm * rr * rr),
+                eccentricity: d.eccentricity / rr,
+                drag: d.drag / (mm * rr * rr * w0),
+                c_t: d.c_t / (mm * w0),
+                c_r: d.c_r / (mm * rr * rr * w0),
+                omega: d.omega / w0,
+                n_balls: d.n_balls,
+            },
+        }
+    }
+}
+
+fn omega0_of(ei: f64, mass_rotor: f64, length: f64) -> f64 {
+    (12.0 * ei / (mass_rotor * length * length * length)).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn paper_values() {
+        let p = Params::paper();
+        assert!((p.omega0() - 120_000f64.sqrt()).abs() < 1e-12);
+        assert_eq!(p.mass_ball(), 0.01);
+        assert!((p.length() - 0.1).abs() < 1e-17);
+        assert!((p.j() - 0.0025).abs() < 1e-18);
+        assert!((p.jz() - 0.005).abs() < 1e-18);
+        assert!((p.eccentricity() - 0.001).abs() < 1e-18);
+        assert_eq!(p.n_balls(), 2);
+        // c_t = 4 ζ_t sqrt(3 M EI / L^3) = 0.04 sqrt(30000)
+        assert!((p.c_t() - 0.04 * 30_000f64.sqrt()).abs() < 1e-12);
+        // c_r = 4 ζ_r sqrt(J EI / L) = 0.04 * 0.5
+        assert!((p.c_r() - 0.02).abs() < 1e-15);
+        // D = 0.01 m R^2 ω0
+        assert!((p.drag() - 0.01 * 0.01 * 0.01 * p.omega0()).abs() < 1e-18);
+        assert!((p.omega() - p.omega0()).abs() < 1e-12);
+    }
+
+    fn ulps(a: f64, b: f64) -> u64 {
+        (a.to_bits() as i64 - b.to_bits() as i64).unsigned_abs()
+    }
+
+    fn random_ratios(rng: &mut ChaCha8Rng) -> Ratios {
+        let mut lg = |lo: f64, hi: f64| 10f64.powf(rng.random_range(lo..hi));
+        Ratios {
+            omega_ratio: lg(-3.0, 1.0),
+            mass_ratio: lg(-4.0, 0.0),
+            eccentricity_ratio: lg(-5.0, -1.0),
+            drag_ratio: lg(-4.0, 1.0),
+            zeta_t: lg(-4.0, 0.0),
+            zeta_r: lg(-4.0, 0.0),
+            length_ratio: lg(-1.0, 1.0),
+            inertia_ratio: lg(-2.0, 0.0),
+            polar_inertia_ratio: lg(-2.0, 0.3),
+            mass_rotor: lg(-2.0, 3.0),
+            radius: lg(-3.0, 0.0),
+            ei: lg(-1.0, 4.0),
+            n_balls: 1 + (lg(0.0, 1.0) as usize % 6),
+        }
+    }
+
+    /// ratios -> dimensional -> ratios. Exact equality is not attainable in IEEE arithmetic
+    /// ((a*b)/b need not equal a); the contract is agreement to a few units in the last place,
+    /// and the test records the worst case it met.
+    #[test]
+    fn ratio_round_trip_to_rounding() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let mut worst = 0u64;
+        for _ in 0..20_000 {
+            let r = random_ratios(&mut rng);
+            let back = Params::from_ratios(r).expect("valid ratios").ratios();
+            let pairs = [
+                (r.omega_ratio, back.omega_ratio),
+                (r.mass_ratio, back.mass_ratio),
+                (r.eccentricity_ratio, back.eccentricity_ratio),
+                (r.drag_ratio, back.drag_ratio),
+                (r.zeta_t, back.zeta_t),
+                (r.zeta_r, back.zeta_r),
+                (r.length_ratio, back.length_ratio),
+                (r.inertia_ratio, back.inertia_ratio),
+                (r.polar_inertia_ratio, back.polar_inertia_ratio),
+            ];
+            for (a, b) in pairs {
+                worst = worst.max(ulps(a, b));
+            }
+            assert_eq!(r.mass_rotor, back.mass_rotor);
+            assert_eq!(r.radius, back.radius);
+            assert_eq!(r.ei, back.ei);
+            assert_eq!(r.n_balls, back.n_balls);
+            // and dimensional -> params -> dimensional is exact (no arithmetic involved)
+            let p = Params::from_ratios(r).expect("valid");
+            assert_eq!(
+                Params::new(p.dimensional()).expect("valid").dimensional(),
+                p.dimensional()
+            );
+        }
+        assert!(worst <= 8, "worst round-trip error {worst} ulp");
+    }
+
+    #[test]
+    fn nondimensional_has_unit_omega0_and_same_ratios() {
+        let p = Params::paper().with(Param::OmegaRatio, 3.0).expect("valid");
+        let q = p.nondimensional();
+        assert!((q.omega0() - 1.0).abs() < 1e-15);
+        let (a, b) = (p.ratios(), q.ratios());
+        for (x, y) in [
+            (a.omega_ratio, b.omega_ratio),
+            (a.mass_ratio, b.mass_ratio),
+            (a.eccentricity_ratio, b.eccentricity_ratio),
+            (a.drag_ratio, b.drag_ratio),
+            (a.zeta_t, b.zeta_t),
+            (a.zeta_r, b.zeta_r),
+            (a.length_ratio, b.length_ratio),
+            (a.inertia_ratio, b.inertia_ratio),
+        ] {
+            assert!((x - y).abs() <= 1e-14 * x.abs().max(1e-300), "{x} vs {y}");
+        }
+    }
+
+    fn base() -> Dimensional {
+        Params::paper().dimensional()
+    }
+
+    /// Each rule fires on a bad value and lets a valid neighbour pass.
+    #[test]
+    fn every_dimensional_rule_fires_and_neighbour_passes() {
+        type Setter = fn(&mut Dimensional, f64);
+        let positive: [(&str, Setter); 7] = [
+            ("M", |d, v| d.mass_rotor = v),
+            ("m", |d, v| d.mass_ball = v),
+            ("R", |d, v| d.radius = v),
+            ("L", |d, v| d.length = v),
+            ("EI", |d, v| d.ei = v),
+            ("J", |d, v| d.j = v),
+            ("Jz", |d, v| d.jz = v),
+        ];
+        let nonneg: [(&str, Setter); 5] = [
+            ("eps", |d, v| d.eccentricity = v),
+            ("D", |d, v| d.drag = v),
+            ("c_t", |d, v| d.c_t = v),
+            ("c_r", |d, v| d.c_r = v),
+            ("omega", |d, v| d.omega = v),
+        ];
+        let fires = |set: Setter, v: f64, name: &str| {
+            let mut d = base();
+            set(&mut d, v);
+            match Params::new(d) {
+                Err(AbbError::Parameter { name: n, value, .. }) => {
+                    assert_eq!(n, name);
+                    assert!(value.to_bits() == v.to_bits() || (value.is_nan() && v.is_nan()));
+                }
+                other => panic!("{name} = {v} should be rejected, got {other:?}"),
+            }
+        };
+        let passes = |set: Setter, v: f64, name: &str| {
+            let mut d = base();
+            set(&mut d, v);
+            assert!(Params::new(d).is_ok(), "{name} = {v} should pass");
+        };
+        for (name, set) in positive {
+            for bad in [0.0, -1e-3, f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                fires(set, bad, name);
+            }
+            let good = match name {
+                "M" => 1.0,
+                "m" => 1e-3,
+                "R" | "L" => 0.05,
+                "EI" => 1.0,
+                _ => 1e-3,
+            };
+            passes(set, good, name);
+            passes(set, f64::MIN_POSITIVE.sqrt().sqrt().max(good * 1e-3), name);
+        }
+        for (name, set) in nonneg {
+            for bad in [-1e-12, -1.0, f64::NAN, f64::INFINITY] {
+                fires(set, bad, name);
+            }
+            passes(set, 0.0, name);
+            passes(set, 1e-6, name);
+        }
+        let mut d = base();
+        d.n_balls = 0;
+        assert!(
+            matches!(Params::new(d), Err(AbbError::Parameter { ref name, .. }) if name == "n_balls")
+        );
+        d.n_balls = MAX_BALLS + 1;
+        assert!(
+            matches!(Params::new(d), Err(AbbError::Parameter { ref name, .. }) if name == "n_balls")
+        );
+        d.n_balls = 1;
+        assert!(Params::new(d).is_ok());
+        d.n_balls = MAX_BALLS;
+        assert!(Params::new(d).is_ok());
+    }
+
+    #[test]
+    fn derived_overflow_is_rejected() {
+        let mut d = base();
+        d.mass_rotor = 1e-320; // ω0 = sqrt(12 EI/(M L^3)) overflows
+        assert!(
+            matches!(Params::new(d), Err(AbbError::Parameter { ref name, .. }) if name.starts_with("omega0"))
+        );
+        let mut d = base();
+        d.omega = 1e200; // ω² overflows
+        assert!(Params::new(d).is_err());
+        let mut d = base();
+        d.omega = 1e3;
+        assert!(Params::new(d).is_ok());
+    }
+
+    #[test]
+    fn every_ratio_rule_fires_and_neighbour_passes() {
+        type Setter = fn(&mut Ratios, f64);
+        let rules: [(&str, Setter, bool); 9] = [
+            ("omega_ratio", |r, v| r.omega_ratio = v, false),
+            ("mass_ratio", |r, v| r.mass_ratio = v, true),
+            ("eccentricity_ratio", |r, v| r.eccentricity_ratio = v, false),
+            ("drag_ratio", |r, v| r.drag_ratio = v, false),
+            ("zeta_t", |r, v| r.zeta_t = v, false),
+            ("zeta_r", |r, v| r.zeta_r = v, false),
+            ("length_ratio", |r, v| r.length_ratio = v, true),
+            ("inertia_ratio", |r, v| r.inertia_ratio = v, true),
+            (
+                "polar_inertia_ratio",
+                |r, v| r.polar_inertia_ratio = v,
+                true,
+            ),
+        ];
+        for (name, set, positive) in rules {
+            let mut bads = vec![-0.5, f64::NAN, f64::INFINITY];
+            if positive {
+                bads.push(0.0);
+            }
+            for bad in bads {
+                let mut r = Ratios::paper();
+                set(&mut r, bad);
+                match Params::from_ratios(r) {
+                    Err(AbbError::Parameter { name: n, .. }) => assert_eq!(n, name),
+                    other => panic!("{name} = {bad} should be rejected, got {other:?}"),
+                }
+            }
+            let mut r = Ratios::paper();
+            set(&mut r, if positive { 0.3 } else { 0.0 });
+            assert!(
+                Params::from_ratios(r).is_ok(),
+                "{name} neighbour should pass"
+            );
+            // and through `with`
+            let p: Param = name.parse().expect("known name");
+            assert!(Params::paper().with(p, -0.5).is_err());
+            assert!(Params::paper().with(p, 0.3).is_ok());
+        }
+    }
+
+    #[test]
+    fn with_keeps_the_right_things() {
+        let p = Params::paper();
+        let q = p.with(Param::MassRatio, 0.02).expect("valid");
+        assert!((q.ratios().drag_ratio - 0.01).abs() < 1e-15);
+        assert!((q.drag() - 2.0 * p.drag()).abs() < 1e-15);
+        let q = p.with(Param::MassBall, 0.02).expect("valid");
+        assert_eq!(q.drag(), p.drag());
+        assert!((q.ratios().drag_ratio - 0.005).abs() < 1e-15);
+        assert!(p.with(Param::NBalls, 2.5).is_err());
+        assert_eq!(p.with(Param::NBalls, 3.0).expect("valid").n_balls(), 3);
+        for param in Param::ALL {
+            let v = p.get(param);
+            let back = p.with(param, v).expect("same value is valid");
+            assert!((back.get(param) - v).abs() <= 1e-14 * v.abs(), "{param}");
+            assert_eq!(param.name().parse::<Param>().expect("round trip"), param);
+        }
+        assert!("nonsense".parse::<Param>().is_err());
+    }
+}

@@ -1,0 +1,87 @@
+//! The one mapping from [`AbbError`] to the Python exception tree.
+//!
+//! `AbbError` ← `ParameterError` (bad parameter or option), `NoEquilibriumError`,
+//! `ConvergenceError` (with attributes `t`, `h`, `iterations`, `residual`); `PanicException` is
+//! pyo3's, re-exported by the package.
+
+use abbsim_core::AbbError;
+use pyo3::exceptions::{PyException, PyKeyboardInterrupt};
+use pyo3::prelude::*;
+
+pyo3::create_exception!(
+    _abbsim,
+    AbbErrorPy,
+    PyException,
+    "Base class of every abbsim error."
+);
+pyo3::create_exception!(
+    _abbsim,
+    ParameterError,
+    AbbErrorPy,
+    "A parameter or option is out of its domain; the message names it and the value received."
+);
+pyo3::create_exception!(
+    _abbsim,
+    NoEquilibriumError,
+    AbbErrorPy,
+    "No balanced equilibrium exists (the balls cannot cancel the imbalance: n m R < M eps)."
+);
+pyo3::create_exception!(
+    _abbsim,
+    ConvergenceError,
+    AbbErrorPy,
+    "A Newton iteration, a time step or an eigenvalue iteration did not converge."
+);
+
+/// Convert a core error into the matching Python exception.
+pub fn to_py(e: AbbError) -> PyErr {
+    let msg = e.to_string();
+    match e {
+        AbbError::Parameter { .. } | AbbError::InvalidOption { .. } => ParameterError::new_err(msg),
+        AbbError::NoEquilibrium { .. } => NoEquilibriumError::new_err(msg),
+        AbbError::Convergence {
+            t,
+            h,
+            iterations,
+            residual,
+            ..
+        } => Python::attach(|py| {
+            let err = ConvergenceError::new_err(msg);
+            let v = err.value(py);
+            let _ = v.setattr("t", t);
+            let _ = v.setattr("h", h);
+            let _ = v.setattr("iterations", iterations);
+            let _ = v.setattr("residual", residual);
+            err
+        }),
+        AbbError::Eigen { .. } => ConvergenceError::new_err(msg),
+        AbbError::Cancelled => PyKeyboardInterrupt::new_err(msg),
+        _ => AbbErrorPy::new_err(msg),
+    }
+}
+
+/// `Result<T, AbbError>` → `PyResult<T>`.
+pub trait IntoPy<T> {
+    /// Map the error with [`to_py`].
+    fn py(self) -> PyResult<T>;
+}
+
+impl<T> IntoPy<T> for abbsim_core::Result<T> {
+    fn py(self) -> PyResult<T> {
+        self.map_err(to_py)
+    }
+}
+
+/// Register the exception classes on the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("AbbError", py.get_type::<AbbErrorPy>())?;
+    m.add("ParameterError", py.get_type::<ParameterError>())?;
+    m.add("NoEquilibriumError", py.get_type::<NoEquilibriumError>())?;
+    m.add("ConvergenceError", py.get_type::<ConvergenceError>())?;
+    m.add(
+        "PanicException",
+        py.get_type::<pyo3::panic::PanicException>(),
+    )?;
+    Ok(())
+}

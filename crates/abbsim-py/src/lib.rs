@@ -1,0 +1,18 @@
+//! Python bindings of abbsim: thin wrappers over the pure Rust API of abbsim-core and
+//! abbsim-sweep. Each area has its own file; this file only registers them.
+
+mod eom;
+mod errors;
+mod params;
+
+use pyo3::prelude::*;
+
+#[pymodule]
+fn _abbsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    errors::register(m)?;
+    m.add_class::<params::PyParams>()?;
+    m.add_function(wrap_pyfunction!(eom::eom_py, m)?)?;
+    // -- registrations of further areas go below, one block per file --
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

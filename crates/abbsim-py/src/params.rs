@@ -1,0 +1,268 @@
+//! `abbsim.Params`: frozen, validated parameters.
+
+use abbsim_core::{Param, Params};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::errors::{IntoPy, ParameterError};
+
+/// Physical parameters of the rotor and balancer (SI units), validated at construction.
+///
+/// Build with ``Params.paper()``, ``Params.from_ratios(**ratios)`` or ``Params(M=..., ...)``
+/// and change with ``p.replace(**changes)``. Dimensional fields: ``M`` (kg), ``m`` (kg, one
+/// ball), ``R`` (m), ``L`` (m), ``EI`` (N m^2), ``J``, ``Jz`` (kg m^2), ``eps`` (m), ``D``
+/// (N m s), ``c_t`` (N s/m), ``c_r`` (N m s), ``omega`` (rad/s), ``n_balls``. Ratios:
+/// ``omega_ratio``, ``mass_ratio``, ``eccentricity_ratio``, ``drag_ratio``, ``zeta_t``,
+/// ``zeta_r``, ``length_ratio``, ``inertia_ratio``, ``polar_inertia_ratio``.
+#[pyclass(name = "Params", module = "abbsim", frozen, eq)]
+#[derive(Clone, PartialEq)]
+pub struct PyParams {
+    /// The validated Rust parameters.
+    pub inner: Params,
+}
+
+fn apply(base: Params, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Params> {
+    let Some(kw) = kwargs else { return Ok(base) };
+    let mut dims = Vec::new();
+    let mut ratios = Vec::new();
+    for (k, v) in kw.iter() {
+        let name: String = k.extract()?;
+        let param: Param = name.parse().py()?;
+        let value: f64 = v.extract().map_err(|_| {
+            ParameterError::new_err(format!(
+                "invalid parameter `{name}` = {v}: must be a real number"
+            ))
+        })?;
+        if param.is_ratio() {
+            ratios.push((param, value))
+        } else {
+            dims.push((param, value))
+        }
+    }
+    let mut p = base;
+    // Dimensional fields first (all at once, so that their combination is validated and no
+    // intermediate state can fail), then ratios one by one keeping the other ratios.
+    if !dims.is_empty() {
+        let mut d = p.dimensional();
+        for &(param, v) in &dims {
+            p = p.with(param, v).py().map(|_| p)?; // validates the single change, names it
+            match param {
+                Param::MassRotor => d.mass_rotor = v,
+                Param::MassBall => d.mass_ball = v,
+                Param::Radius => d.radius = v,
+                Param::Length => d.length = v,
+                Param::Ei => d.ei = v,
+                Param::J => d.j = v,
+                Param::Jz => d.jz = v,
+                Param::Eccentricity => d.eccentricity = v,
+                Param::Drag => d.drag = v,
+                Param::CT => d.c_t = v,
+                Param::CR => d.c_r = v,
+                Param::Omega => d.omega = v,
+                Param::NBalls => d.n_balls = v as usize,
+                _ => {}
+            }
+        }
+        p = Params::new(d).py()?;
+    }
+    for (param, v) in ratios {
+        p = p.with(param, v).py()?;
+    }
+    Ok(p)
+}
+
+#[pymethods]
+impl PyParams {
+    /// Dimensional constructor: every field of the paper's baseline may be overridden by name,
+    /// e.g. ``Params(M=2.0, omega=500.0)``; ratio names are accepted too and applied after the
+    /// dimensional ones.
+    #[new]
+    #[pyo3(signature = (**kwargs))]
+    fn new(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        Ok(PyParams {
+            inner: apply(Params::paper(), kwargs)?,
+        })
+    }
+
+    /// Section 5 of the paper (m = 0.01 kg, ERRATA 1) at omega/omega0 = 1.
+    #[staticmethod]
+    fn paper() -> Self {
+        PyParams {
+            inner: Params::paper(),
+        }
+    }
+
+    /// Build from the paper's ratios, starting from the paper's baseline ratios and scales
+    /// (M = 1 kg, R = 0.1 m, EI = 10 N m^2); any ratio, and the scales ``M``, ``R``, ``EI`` or
+    /// ``n_balls``, may be given.
+    #[staticmethod]
+    #[pyo3(signature = (**kwargs))]
+    fn from_ratios(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let mut r = abbsim_core::Ratios::paper();
+        if let Some(kw) = kwargs {
+            for (k, v) in kw.iter() {
+                let name: String = k.extract()?;
+                let value: f64 = v.extract().map_err(|_| {
+                    ParameterError::new_err(format!(
+                        "invalid parameter `{name}` = {v}: must be a real number"
+                    ))
+                })?;
+                match name.as_str() {
+                    "omega_ratio" => r.omega_ratio = value,
+                    "mass_ratio" => r.mass_ratio = value,
+                    "eccentricity_ratio" => r.eccentricity_ratio = value,
+                    "drag_ratio" => r.drag_ratio = value,
+                    "zeta_t" => r.zeta_t = value,
+                    "zeta_r" => r.zeta_r = value,
+                    "length_ratio" => r.length_ratio = value,
+                    "inertia_ratio" => r.inertia_ratio = value,
+                    "polar_inertia_ratio" => r.polar_inertia_ratio = value,
+                    "M" => r.mass_rotor = value,
+                    "R" => r.radius = value,
+                    "EI" => r.ei = value,
+                    "n_balls" => {
+                        if !(value.fract() == 0.0
+                            && value >= 1.0
+                            && value <= abbsim_core::MAX_BALLS as f64)
+                        {
+                            return Err(ParameterError::new_err(format!(
+                                "invalid parameter `n_balls` = {value}: must be an integer from 1 to {}",
+                                abbsim_core::MAX_BALLS
+                            )));
+                        }
+                        r.n_balls = value as usize
+                    }
+                    other => {
+                        return Err(ParameterError::new_err(format!(
+                            "invalid parameter `{other}` = {value}: not a ratio or scale accepted by from_ratios \
+                             (omega_ratio, mass_ratio, eccentricity_ratio, drag_ratio, zeta_t, zeta_r, length_ratio, \
+                             inertia_ratio, polar_inertia_ratio, M, R, EI, n_balls)"
+                        )));
+                    }
+                }
+            }
+        }
+        Ok(PyParams {
+            inner: Params::from_ratios(r).py()?,
+        })
+    }
+
+    /// A copy with some parameters changed. Dimensional names keep the other dimensional
+    /// fields; ratio names keep the other ratios (and M, R, EI). Dimensional changes are
+    /// applied first.
+    #[pyo3(signature = (**kwargs))]
+    fn replace(&self, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        Ok(PyParams {
+            inner: apply(self.inner, kwargs)?,
+        })
+    }
+
+    /// All dimensional fields and ratios as a dict.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for p in Param::ALL {
+            if p == Param::NBalls {
+                d.set_item(p.name(), self.inner.n_balls())?;
+            } else {
+                d.set_item(p.name(), self.inner.get(p))?;
+            }
+        }
+        d.set_item("omega0", self.inner.omega0())?;
+        Ok(d)
+    }
+
+    fn __repr__(&self) -> String {
+        let d = self.inner.dimensional();
+        let r = self.inner.ratios();
+        format!(
+            "Params(M={} kg, m={} kg, R={} m, L={} m, EI={} N m^2, J={} kg m^2, Jz={} kg m^2, eps={} m, \
+             D={:.6e} N m s, c_t={:.6} N s/m, c_r={:.6} N m s, omega={:.6} rad/s, n_balls={}; \
+             omega0={:.6} rad/s, omega_ratio={:.6}, mass_ratio={:.6}, eccentricity_ratio={:.6}, \
+             drag_ratio={:.6}, zeta_t={:.6}, zeta_r={:.6}, length_ratio={:.6})",
+            d.mass_rotor,
+            d.mass_ball,
+            d.radius,
+            d.length,
+            d.ei,
+            d.j,
+            d.jz,
+            d.eccentricity,
+            d.drag,
+            d.c_t,
+            d.c_r,
+            d.omega,
+            d.n_balls,
+            self.inner.omega0(),
+            r.omega_ratio,
+            r.mass_ratio,
+            r.eccentricity_ratio,
+            r.drag_ratio,
+            r.zeta_t,
+            r.zeta_r,
+            r.length_ratio
+        )
+    }
+
+    fn __hash__(&self) -> u64 {
+        use std::hash::{Hash, Hasher};
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        for p in Param::ALL {
+            self.inner.get(p).to_bits().hash(&mut h);
+        }
+        h.finish()
+    }
+
+    /// Reference frequency omega0 = sqrt(12 EI / (M L^3)), rad/s.
+    #[getter]
+    fn omega0(&self) -> f64 {
+        self.inner.omega0()
+    }
+    /// Number of degrees of freedom, n_balls + 4.
+    #[getter]
+    fn ndof(&self) -> usize {
+        self.inner.ndof()
+    }
+    /// Number of balls.
+    #[getter]
+    fn n_balls(&self) -> usize {
+        self.inner.n_balls()
+    }
+}
+
+macro_rules! getters {
+    ($($name:ident => $param:expr, $doc:literal;)*) => {
+        #[pymethods]
+        impl PyParams {
+            $(
+                #[doc = $doc]
+                #[getter]
+                #[allow(non_snake_case)]
+                fn $name(&self) -> f64 { self.inner.get($param) }
+            )*
+        }
+    };
+}
+
+getters! {
+    M => Param::MassRotor, "Rotor mass M, kg.";
+    m => Param::MassBall, "Mass of one ball m, kg.";
+    R => Param::Radius, "Pitch radius of the ball race R, m.";
+    L => Param::Length, "Shaft length L, m.";
+    EI => Param::Ei, "Shaft bending stiffness EI, N m^2.";
+    J => Param::J, "Transverse moment of inertia J, kg m^2.";
+    Jz => Param::Jz, "Polar moment of inertia Jz, kg m^2.";
+    eps => Param::Eccentricity, "Eccentricity eps, m.";
+    D => Param::Drag, "Viscous drag coefficient of one ball D, N m s.";
+    c_t => Param::CT, "Translational damping c_t, N s/m.";
+    c_r => Param::CR, "Rotational damping c_r, N m s.";
+    omega => Param::Omega, "Spin speed omega, rad/s.";
+    omega_ratio => Param::OmegaRatio, "omega/omega0.";
+    mass_ratio => Param::MassRatio, "m/M.";
+    eccentricity_ratio => Param::EccentricityRatio, "eps/R.";
+    drag_ratio => Param::DragRatio, "D/(m R^2 omega0).";
+    zeta_t => Param::ZetaT, "zeta_t = (c_t/4) sqrt(L^3/(3 M EI)).";
+    zeta_r => Param::ZetaR, "zeta_r = (c_r/4) sqrt(L/(J EI)).";
+    length_ratio => Param::LengthRatio, "L/R.";
+    inertia_ratio => Param::InertiaRatio, "J/(M R^2).";
+    polar_inertia_ratio => Param::PolarInertiaRatio, "Jz/(M R^2).";
+}

@@ -1,0 +1,87 @@
+"""abbsim: dynamics and stability of automatic ball balancers on flexible rotors.
+
+A Rust core (equations of motion, equilibria, stability, time integration, parallel stability
+maps) with a Python API. Units are SI throughout (kg, m, s, rad); the generalized coordinates
+are ``q = (x, y, alpha, beta, phi_1..phi_n)`` with ``x = r cos(psi)``, ``y = -r sin(psi)``, the
+shaft centroid in the frame spinning with the rotor.
+
+>>> import abbsim
+>>> p = abbsim.Params.paper()
+>>> round(p.omega0, 3)
+346.41
+>>> p.replace(omega_ratio=3.0).omega_ratio
+3.0
+"""
+
+from __future__ import annotations
+
+import numpy as _np
+
+from . import _abbsim
+from ._abbsim import (
+    AbbError,
+    ConvergenceError,
+    NoEquilibriumError,
+    PanicException,
+    ParameterError,
+    Params,
+    __version__,
+)
+
+__all__ = [
+    "AbbError",
+    "ConvergenceError",
+    "NoEquilibriumError",
+    "PanicException",
+    "ParameterError",
+    "Params",
+    "__version__",
+    "eom",
+]
+
+
+def _vector(name: str, value: object) -> _np.ndarray:
+    """Any array-like of reals as a contiguous float64 vector, or ParameterError."""
+    try:
+        arr = _np.ascontiguousarray(value, dtype=_np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ParameterError(f"invalid option `{name}`: cannot be read as real numbers ({exc})") from None
+    if arr.ndim != 1:
+        raise ParameterError(f"invalid option `{name}` of shape {arr.shape}: must be one-dimensional")
+    return arr
+
+
+def eom(p: Params, q: object, qdot: object) -> tuple[_np.ndarray, _np.ndarray]:
+    """Mass matrix and force vector of the equations of motion at a state.
+
+    Parameters
+    ----------
+    p : Params
+        The system.
+    q : array_like, shape (n_balls + 4,)
+        Regular coordinates ``(x, y, alpha, beta, phi_1..phi_n)`` in m and rad.
+    qdot : array_like, shape (n_balls + 4,)
+        Their rates, m/s and rad/s.
+
+    Returns
+    -------
+    M : ndarray, shape (n_balls + 4, n_balls + 4)
+        Mass matrix ``M(q)`` (kg, kg m, kg m^2 by row and column).
+    N : ndarray, shape (n_balls + 4,)
+        Force vector ``N(q, qdot)``; the equations are ``M(q) qddot + N(q, qdot) = 0``.
+
+    Raises
+    ------
+    ParameterError
+        If a vector has the wrong length or a non-finite entry.
+
+    Examples
+    --------
+    >>> import numpy as np, abbsim
+    >>> p = abbsim.Params.paper()
+    >>> a = 2 * np.pi / 3
+    >>> M, N = abbsim.eom(p, [0, 0, 0, 0, a, -a], np.zeros(6))
+    >>> M.shape, bool(np.abs(N).max() < 1e-9)
+    ((6, 6), True)
+    """
+    return _abbsim._eom(p, _vector("q", q), _vector("qdot", qdot))
