@@ -1,0 +1,44 @@
+//! `abbsim params`: the baseline parameters, optionally changed by name.
+
+use abbsim_core::{AbbError, Param, Params};
+
+/// Options of `abbsim params`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Changes as NAME=VALUE (dimensional names or ratios), applied in order.
+    #[arg(value_name = "NAME=VALUE")]
+    set: Vec<String>,
+}
+
+/// Parse `NAME=VALUE` pairs and apply them to the paper's baseline.
+pub fn params_from_assignments(set: &[String]) -> Result<Params, AbbError> {
+    let mut p = Params::paper();
+    for s in set {
+        let (name, value) = s
+            .split_once('=')
+            .ok_or_else(|| AbbError::option("assignment", s, "must be NAME=VALUE"))?;
+        let param: Param = name.trim().parse()?;
+        let v: f64 = value
+            .trim()
+            .parse()
+            .map_err(|_| AbbError::option(name.trim(), value, "must be a number"))?;
+        p = p.with(param, v)?;
+    }
+    Ok(p)
+}
+
+/// Run `abbsim params`.
+#[allow(clippy::print_stdout)]
+pub fn run(a: Args) -> Result<(), AbbError> {
+    let p = params_from_assignments(&a.set)?;
+    for param in Param::ALL {
+        println!(
+            "{:>20} = {:<24} {}",
+            param.name(),
+            p.get(param),
+            param.unit()
+        );
+    }
+    println!("{:>20} = {:<24} rad/s", "omega0", p.omega0());
+    Ok(())
+}
