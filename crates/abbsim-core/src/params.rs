@@ -386,6 +386,12 @@ impl Params {
             (d.mass_rotor + d.n_balls as f64 * d.mass_ball) * d.omega * d.omega,
             false,
         )?;
+        check(
+            "(Jz + J) omega^2 (derived)",
+            (d.jz + d.j) * d.omega * d.omega,
+            false,
+        )?;
+        check("4 EI/L (derived)", 4.0 * d.ei / l, true)?;
         Ok(p)
     }
 
@@ -409,14 +415,105 @@ impl Params {
         check("inertia_ratio", r.inertia_ratio, true)?;
         check("polar_inertia_ratio", r.polar_inertia_ratio, true)?;
         check_balls(r.n_balls)?;
-        let mass_rotor = r.mass_rotor;
-        let radius = r.radius;
-        let ei = r.ei;
-        let mass_ball = r.mass_ratio * mass_rotor;
-        let length = r.length_ratio * radius;
-        let j = r.inertia_ratio * mass_rotor * radius * radius;
-        let jz = r.polar_inertia_ratio * mass_rotor * radius * radius;
-        let omega0 = omega0_of(ei, mass_rotor, length);
+        let (mass_rotor, radius, ei) = (r.mass_rotor, r.radius, r.ei);
+        // Each dimensional value is checked against the ratio that produced it, in dependency
+        // order, so that an overflow is reported against its cause.
+        let derived =
+            |ratio: &str, given: f64, what: &str, v: f64, positive: bool| -> Result<f64> {
+                let ok = v.is_finite() && if positive { v > 0.0 } else { v >= 0.0 };
+                if ok {
+                    Ok(v)
+                } else {
+                    Err(AbbError::parameter(
+                        ratio,
+                        given,
+                        format!(
+                            "gives {what} = {v:e}, which must be finite and {}",
+                            if positive { "> 0" } else { ">= 0" }
+                        ),
+                    ))
+                }
+            };
+        let mass_ball = derived(
+            "mass_ratio",
+            r.mass_ratio,
+            "m",
+            r.mass_ratio * mass_rotor,
+            true,
+        )?;
+        let length = derived(
+            "length_ratio",
+            r.length_ratio,
+            "L",
+            r.length_ratio * radius,
+            true,
+        )?;
+        let omega0 = derived(
+            "length_ratio",
+            r.length_ratio,
+            "omega0",
+            omega0_of(ei, mass_rotor, length),
+            true,
+        )?;
+        let mr2 = mass_rotor * radius * radius;
+        let j = derived(
+            "inertia_ratio",
+            r.inertia_ratio,
+            "J",
+            r.inertia_ratio * mr2,
+            true,
+        )?;
+        let jz = derived(
+            "polar_inertia_ratio",
+            r.polar_inertia_ratio,
+            "Jz",
+            r.polar_inertia_ratio * mr2,
+            true,
+        )?;
+        let unit_d = derived(
+            "mass_ratio",
+            r.mass_ratio,
+            "m R^2 omega0",
+            mass_ball * radius * radius * omega0,
+            true,
+        )?;
+        let unit_ct = derived(
+            "length_ratio",
+            r.length_ratio,
+            "sqrt(3 M EI / L^3)",
+            (3.0 * mass_rotor * ei / (length * length * length)).sqrt(),
+            true,
+        )?;
+        let unit_cr = derived(
+            "inertia_ratio",
+            r.inertia_ratio,
+            "sqrt(J EI / L)",
+            (j * ei / length).sqrt(),
+            true,
+        )?;
+        let eccentricity = derived(
+            "eccentricity_ratio",
+            r.eccentricity_ratio,
+            "eps",
+            r.eccentricity_ratio * radius,
+            false,
+        )?;
+        let drag = derived(
+            "drag_ratio",
+            r.drag_ratio,
+            "D",
+            r.drag_ratio * unit_d,
+            false,
+        )?;
+        let c_t = derived("zeta_t", r.zeta_t, "c_t", 4.0 * r.zeta_t * unit_ct, false)?;
+        let c_r = derived("zeta_r", r.zeta_r, "c_r", 4.0 * r.zeta_r * unit_cr, false)?;
+        let omega = derived(
+            "omega_ratio",
+            r.omega_ratio,
+            "omega",
+            r.omega_ratio * omega0,
+            false,
+        )?;
         Params::new(Dimensional {
             mass_rotor,
             mass_ball,
@@ -425,11 +522,11 @@ impl Params {
             ei,
             j,
             jz,
-            eccentricity: r.eccentricity_ratio * radius,
-            drag: r.drag_ratio * mass_ball * radius * radius * omega0,
-            c_t: 4.0 * r.zeta_t * (3.0 * mass_rotor * ei / (length * length * length)).sqrt(),
-            c_r: 4.0 * r.zeta_r * (j * ei / length).sqrt(),
-            omega: r.omega_ratio * omega0,
+            eccentricity,
+            drag,
+            c_t,
+            c_r,
+            omega,
             n_balls: r.n_balls,
         })
     }
