@@ -1,0 +1,366 @@
+"""``python -m abbsim reproduce``: the paper's figures 3-7 and the numbers behind them.
+
+Writes, into the output folder:
+
+* ``fig3a.png`` ... ``fig4c.png``: stability of the balanced state over omega/omega0 against
+  m/M, eps/R, D/(m R^2 omega0), zeta_t and zeta_r (all other ratios 0.01, L/R = 1);
+* ``fig5.png``, ``fig6.png``, ``fig7.png``: time responses at omega/omega0 = 0.5, 1 and 3 from
+  the paper's initial state (r = 1 mm, psi = 0, alpha = beta = 18 deg, phi = 45 deg, 90 deg,
+  zero rates);
+* ``summary.json`` and ``summary.md``: natural frequencies, onset speeds, settled values,
+  the paper's claims as checked on the computed results, and the errata applied.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+import abbsim
+
+#: The maps of figures 3 and 4: (file stem, y parameter, y range, y label).
+MAPS: list[tuple[str, str, tuple[float, float], str]] = [
+    ("fig3a", "mass_ratio", (0.0005, 0.05), "m/M [-]"),
+    ("fig3b", "eccentricity_ratio", (0.0, 0.05), r"$\varepsilon/R$ [-]"),
+    ("fig4a", "drag_ratio", (0.0, 0.05), r"$D/(mR^2\omega_0)$ [-]"),
+    ("fig4b", "zeta_t", (0.0, 0.05), r"$\zeta_t$ [-]"),
+    ("fig4c", "zeta_r", (0.0, 0.05), r"$\zeta_r$ [-]"),
+]
+
+#: The time responses of figures 5-7: (file stem, omega/omega0).
+RESPONSES: list[tuple[str, float]] = [("fig5", 0.5), ("fig6", 1.0), ("fig7", 3.0)]
+
+ERRATA_APPLIED = [
+    "1. Ball mass m = 0.01 kg (m/M = 0.01), not the printed 0.001 kg.",
+    "2. Balanced ball angles from eq. (24): phi1 = -phi2 = arccos(-M eps/(2 m R)) = +-120 deg, not eq. (31).",
+    "3. Eq. (37) stiffness entry 2L^2 (not 2L^3) for the natural frequencies omega1, omega2.",
+    "4. Eq. (4) T_omega (not T_omega omega).",
+    "5. Eqs. (18)-(22) implemented as printed (first-order truncation; non-symmetric mass matrix kept).",
+    "6. Integration and linearization in the regular rotor-fixed coordinates x = r cos psi, y = -r sin psi.",
+    "7. Linearization in the regular coordinates: n + 4 degrees of freedom, state matrix 2n + 8.",
+    "8. Gyroscopic term (Jz - 2J) omega kept (it vanishes for the paper's disk).",
+    "9. Structural zero eigenvalues recognised analytically, not by rounding.",
+    "10. Initial rates of the time responses taken as zero.",
+    "11. Conclusion (3) is not encoded; stability is computed (see the claims below).",
+]
+
+
+def _progress(step: int, total: int, text: str, t0: float) -> None:
+    print(f"[{step}/{total}] {text} ({time.perf_counter() - t0:.1f} s)", file=sys.stderr, flush=True)
+
+
+def _plot_map(m: Any, x: np.ndarray, y: np.ndarray, ylabel: str, title: str, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
+
+    codes = {"unstable": 0, "stable": 1, "marginal": 2, "no_equilibrium": 3}
+    verdict = np.asarray(m.verdict)
+    grid = np.vectorize(lambda v: codes.get(v, 4))(verdict)
+    colors = ["#ffffff", "#7fb3d5", "#333333", "#d9d9d9", "#e74c3c"]
+    fig, ax = plt.subplots(figsize=(6.4, 4.8), dpi=120)
+    ax.pcolormesh(x, y, grid, cmap=ListedColormap(colors), vmin=-0.5, vmax=4.5, shading="nearest")
+    stable = (grid == 1).astype(float)
+    if 0 < stable.sum() < stable.size:
+        ax.contour(x, y, stable, levels=[0.5], colors="k", linewidths=1.0)
+    ax.set_xlabel(r"$\omega/\omega_0$ [-]")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    present = sorted(set(grid.ravel().tolist()))
+    names = ["unstable", "stable (balancing)", "marginal", "no balanced equilibrium", "failed"]
+    ax.legend(
+        handles=[Patch(facecolor=colors[k], edgecolor="k", label=names[k]) for k in present],
+        loc="upper right",
+        fontsize=8,
+        framealpha=0.9,
+    )
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def _wrap_deg(a: np.ndarray) -> np.ndarray:
+    """Angles in degrees wrapped to (-180, 180], with NaN at the wrap so lines do not jump."""
+    w = (np.degrees(a) + 180.0) % 360.0 - 180.0
+    out = w.astype(float).copy()
+    jumps = np.abs(np.diff(w)) > 180.0
+    out[1:][jumps] = np.nan
+    return out
+
+
+def _plot_response(sol: Any, p: abbsim.Params, title: str, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = np.asarray(sol.t)
+    fig, axes = plt.subplots(4, 1, figsize=(6.4, 8.0), dpi=120, sharex=True)
+    axes[0].plot(t, np.asarray(sol.r) / p.R, "k-", lw=0.8)
+    axes[0].set_ylabel("(a) r/R [-]")
+    axes[1].plot(t, np.degrees(sol.alpha), "k-", lw=0.8)
+    axes[1].set_ylabel(r"(b) $\alpha$ [deg]")
+    axes[2].plot(t, np.degrees(sol.beta), "k-", lw=0.8)
+    axes[2].set_ylabel(r"(c) $\beta$ [deg]")
+    phi = np.asarray(sol.phi)
+    styles = ["k-", "r--", "b-.", "g:", "m-"]
+    for i in range(phi.shape[0]):
+        axes[3].plot(t, _wrap_deg(phi[i]), styles[i % len(styles)], lw=0.9, label=rf"$\phi_{i + 1}$")
+    axes[3].set_ylabel(r"(d) $\phi_i$ [deg]")
+    axes[3].set_ylim(-180, 180)
+    axes[3].set_yticks([-180, -120, -60, 0, 60, 120, 180])
+    axes[3].legend(loc="upper right", fontsize=8)
+    axes[3].set_xlabel("t [s]")
+    for ax in axes:
+        ax.grid(True, lw=0.3)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def _deg_mod(a: float) -> float:
+    return float((math.degrees(a) + 180.0) % 360.0 - 180.0)
+
+
+def run(out: Path, *, nx: int = 401, ny: int = 201, t_end: float = 20.0, quiet: bool = False) -> dict[str, Any]:
+    """Compute everything and write the files; returns the summary dictionary."""
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    total = len(MAPS) + len(RESPONSES) + 2
+    step = 0
+
+    def progress(text: str) -> None:
+        nonlocal step
+        step += 1
+        if not quiet:
+            _progress(step, total, text, t0)
+
+    base = abbsim.Params.paper()
+    summary: dict[str, Any] = {
+        "abbsim_version": abbsim.__version__,
+        "baseline": base.to_dict(),
+        "errata_applied": ERRATA_APPLIED,
+        "files": [],
+    }
+    claims: list[dict[str, Any]] = []
+
+    # -- stability maps (figures 3 and 4)
+    xs = np.linspace(0.0, 5.0, nx)
+    maps: dict[str, Any] = {}
+    for stem, name, (lo, hi), label in MAPS:
+        ys = np.linspace(lo, hi, ny)
+        m = abbsim.stability_map(base, x=("omega_ratio", xs), y=(name, ys), method="fast")
+        maps[stem] = (m, ys)
+        title = f"Figure {stem[3:]}: stability of the balanced state"
+        _plot_map(m, xs, ys, label, title, out / f"{stem}.png")
+        summary["files"].append(f"{stem}.png")
+        progress(f"map {stem}: omega_ratio x {name}, {nx}x{ny} cells")
+
+    # claims on the maps
+    m3a, y3a = maps["fig3a"]
+    v3a = np.asarray(m3a.verdict)
+    below = 2.0 * y3a < base.eccentricity_ratio
+    claims.append(
+        {
+            "claim": "2m/M < eps/R -> no balanced equilibrium (figure 3a, eq. 36)",
+            "holds": bool(np.all(v3a[below, :] == "no_equilibrium") and not np.any(v3a[~below, :] == "no_equilibrium")),
+        }
+    )
+    m3b, y3b = maps["fig3b"]
+    v3b = np.asarray(m3b.verdict)
+    above = y3b > 2.0 * base.mass_ratio
+    claims.append(
+        {
+            "claim": "eps/R > 2m/M -> no balanced equilibrium (figure 3b, eq. 36)",
+            "holds": bool(np.all(v3b[above, :] == "no_equilibrium")),
+        }
+    )
+    for stem, label in [("fig4a", "D = 0"), ("fig4b", "zeta_t = 0")]:
+        m, ys = maps[stem]
+        row = np.asarray(m.stable)[0, :]
+        claims.append(
+            {
+                "claim": f"{label} -> unstable at every speed of the map (figure {stem[3:]})",
+                "holds": bool(ys[0] == 0.0 and not row.any()),
+            }
+        )
+    m4c, y4c = maps["fig4c"]
+    claims.append(
+        {
+            "claim": "zeta_r = 0 -> a stable region exists (figure 4c)",
+            "holds": bool(y4c[0] == 0.0 and np.asarray(m4c.stable)[0, :].any()),
+        }
+    )
+
+    # -- single-point results
+    w1, w2 = abbsim.natural_frequencies(base)
+    onsets = abbsim.onset_speeds(base, omega_ratio=(0.0, 5.0))
+    summary["natural_frequencies"] = {
+        "omega_1_rad_s": w1,
+        "omega_2_rad_s": w2,
+        "omega_1_ratio": w1 / base.omega0,
+        "omega_2_ratio": w2 / base.omega0,
+    }
+    summary["onset_speeds_omega_ratio"] = [float(o) for o in onsets]
+    verdicts = {}
+    for w in (0.5, 1.0, 3.0):
+        rep = abbsim.stability(base.replace(omega_ratio=w))
+        verdicts[w] = rep
+        summary.setdefault("stability", {})[str(w)] = {
+            "verdict": rep.verdict,
+            "abscissa_rad_s": float(rep.abscissa),
+        }
+    claims.append(
+        {
+            "claim": "omega/omega0 = 0.5 and 1 unstable, 3 stable (section 5)",
+            "holds": bool(
+                verdicts[0.5].verdict == "unstable"
+                and verdicts[1.0].verdict == "unstable"
+                and verdicts[3.0].verdict == "stable"
+            ),
+        }
+    )
+    zr = abbsim.stability(base.replace(omega_ratio=3.0, zeta_r=0.0))
+    claims.append({"claim": "zeta_r = 0 -> stable at omega/omega0 = 3", "holds": bool(zr.verdict == "stable")})
+    phi_star = np.degrees(np.asarray(abbsim.balanced_equilibrium(base.replace(omega_ratio=3.0))))
+    summary["balanced_phi_deg"] = phi_star.tolist()
+    claims.append(
+        {
+            "claim": "n = 2 balanced ball angles are +-120 deg (eq. 24, ERRATA 2)",
+            "holds": bool(np.allclose(np.sort(phi_star), [-120.0, 120.0], atol=1e-9)),
+        }
+    )
+    unstable_above_w1 = [w for w in (0.5, 1.0, 3.0) if w > w1 / base.omega0 and verdicts[w].verdict != "stable"]
+    claims.append(
+        {
+            "claim": "conclusion (3): stable whenever omega > omega_1 (ERRATA 11)",
+            "holds": not unstable_above_w1,
+            "note": (
+                f"omega_1/omega0 = {w1 / base.omega0:.6g}; unstable although above omega_1 at omega/omega0 = "
+                f"{unstable_above_w1}; onset speeds {[round(float(o), 6) for o in onsets]}"
+            ),
+        }
+    )
+    progress("natural frequencies, onset speeds, single-point verdicts")
+
+    # -- time responses (figures 5-7)
+    responses: dict[str, Any] = {}
+    for stem, w in RESPONSES:
+        p = base.replace(omega_ratio=w)
+        sol = abbsim.simulate(p, t_end)
+        if not sol.success:
+            raise abbsim.ConvergenceError(f"time response at omega/omega0 = {w} failed: {sol.message}")
+        _plot_response(sol, p, f"Figure {stem[3:]}: time response at omega/omega0 = {w:g}", out / f"{stem}.png")
+        summary["files"].append(f"{stem}.png")
+        phi_end = np.asarray(sol.phi)[:, -1]
+        responses[str(w)] = {
+            "t_end_s": float(sol.t[-1]),
+            "r_over_R_end": float(sol.r[-1] / p.R),
+            "alpha_end_rad": float(sol.alpha[-1]),
+            "beta_end_rad": float(sol.beta[-1]),
+            "phi_end_deg_mod360": [_deg_mod(a) for a in phi_end],
+            "method": "generalized-alpha (default settings)",
+            "nfev": int(sol.nfev),
+        }
+        progress(f"time response {stem}: omega/omega0 = {w:g}, {t_end:g} s")
+    summary["time_responses"] = responses
+    r3 = responses["3.0"]
+    claims.append(
+        {
+            "claim": "omega/omega0 = 3 balances: r/R < 1e-5, |alpha|, |beta| < 1e-4, phi -> +-120 deg (figure 7)",
+            "holds": bool(
+                r3["r_over_R_end"] < 1e-5
+                and abs(r3["alpha_end_rad"]) < 1e-4
+                and abs(r3["beta_end_rad"]) < 1e-4
+                and np.allclose(sorted(r3["phi_end_deg_mod360"]), [-120.0, 120.0], atol=0.01)
+            ),
+        }
+    )
+    r05 = responses["0.5"]
+    claims.append(
+        {
+            "claim": "omega/omega0 = 0.5 settles with r != 0 and phi1 = phi2 (figure 5)",
+            "holds": bool(r05["r_over_R_end"] > 1e-4 and abs(r05["phi_end_deg_mod360"][0] - r05["phi_end_deg_mod360"][1]) < 0.01),
+        }
+    )
+    try:
+        eqs = abbsim.unbalanced_equilibria(base.replace(omega_ratio=0.5))
+        summary["unbalanced_equilibria_0.5"] = [
+            {
+                "r_over_R": float(e.r / base.R),
+                "psi_deg": math.degrees(e.psi),
+                "alpha_rad": float(e.alpha),
+                "beta_rad": float(e.beta),
+                "phi_deg": [_deg_mod(a) for a in e.phi],
+                "stable": bool(e.stable),
+            }
+            for e in eqs
+        ]
+    except abbsim.AbbError as exc:  # reported, not hidden
+        summary["unbalanced_equilibria_0.5"] = f"failed: {exc}"
+    progress("unbalanced equilibria at omega/omega0 = 0.5")
+
+    summary["claims"] = claims
+    summary["elapsed_s"] = time.perf_counter() - t0
+    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=float))
+    (out / "summary.md").write_text(_markdown(summary))
+    summary["files"] += ["summary.json", "summary.md"]
+    return summary
+
+
+def _markdown(s: dict[str, Any]) -> str:
+    nf = s["natural_frequencies"]
+    lines = [
+        "# abbsim: the paper's results, reproduced",
+        "",
+        f"abbsim {s['abbsim_version']}; baseline omega0 = {s['baseline']['omega0']:.6f} rad/s.",
+        "",
+        "## Natural frequencies of the rotor without balls (eq. 37, corrected)",
+        "",
+        f"- omega_1 = {nf['omega_1_rad_s']:.6g} rad/s (omega_1/omega0 = {nf['omega_1_ratio']:.6g})",
+        f"- omega_2 = {nf['omega_2_rad_s']:.6g} rad/s (omega_2/omega0 = {nf['omega_2_ratio']:.6g})",
+        "",
+        "## Onset speeds (unstable <-> stable transitions on 0 < omega/omega0 <= 5)",
+        "",
+        ", ".join(f"{o:.9g}" for o in s["onset_speeds_omega_ratio"]) or "none",
+        "",
+        "## Stability of the balanced state",
+        "",
+        "| omega/omega0 | verdict | spectral abscissa [rad/s] |",
+        "|---|---|---|",
+    ]
+    for w, v in s["stability"].items():
+        lines.append(f"| {w} | {v['verdict']} | {v['abscissa_rad_s']:.6e} |")
+    lines += ["", "## Time responses (end of run)", "", "| omega/omega0 | r/R | alpha [rad] | beta [rad] | phi [deg, mod 360] |", "|---|---|---|---|---|"]
+    for w, v in s["time_responses"].items():
+        phis = ", ".join(f"{a:.5f}" for a in v["phi_end_deg_mod360"])
+        lines.append(f"| {w} | {v['r_over_R_end']:.5e} | {v['alpha_end_rad']:.5e} | {v['beta_end_rad']:.5e} | {phis} |")
+    lines += ["", "## Unbalanced equilibria at omega/omega0 = 0.5", ""]
+    ue = s.get("unbalanced_equilibria_0.5")
+    if isinstance(ue, list):
+        lines += ["| r/R | psi [deg] | alpha [rad] | beta [rad] | phi [deg] | stable |", "|---|---|---|---|---|---|"]
+        for e in ue:
+            phis = ", ".join(f"{a:.5f}" for a in e["phi_deg"])
+            lines.append(
+                f"| {e['r_over_R']:.5e} | {e['psi_deg']:.5f} | {e['alpha_rad']:.5e} | {e['beta_rad']:.5e} | {phis} | {e['stable']} |"
+            )
+    else:
+        lines.append(str(ue))
+    lines += ["", "## The paper's claims, checked on the computed results", ""]
+    for c in s["claims"]:
+        mark = "holds" if c["holds"] else "DOES NOT HOLD"
+        note = f" ({c['note']})" if c.get("note") else ""
+        lines.append(f"- **{mark}**: {c['claim']}{note}")
+    lines += ["", "## Errata applied", ""] + [f"- {e}" for e in s["errata_applied"]]
+    lines += ["", f"Computed in {s['elapsed_s']:.1f} s.", ""]
+    return "\n".join(lines)
