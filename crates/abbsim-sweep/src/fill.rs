@@ -1,0 +1,322 @@
+//! The parallel fill of a stability map.
+//!
+//! [`fill_with`] evaluates a per-cell function on every cell of a [`Grid`] on a local rayon
+//! pool of the caller's size, chunk by chunk, in an order-preserving parallel map, so the result
+//! is bit-for-bit the same for any number of threads. Between chunks (on the calling thread) it
+//! calls the caller's hook with the progress; the hook returns `true` to cancel, which ends the
+//! fill with [`AbbError::Cancelled`]. A cell whose parameters are invalid or whose evaluation
+//! fails becomes a [`CellVerdict::Failed`] cell (counted, the first error kept), never an abort.
+//!
+//! ```
+//! use abbsim_core::{Param, Params};
+//! use abbsim_sweep::fill::{fill_with, CellResult, CellVerdict, FillOptions};
+//! use abbsim_sweep::grid::{Axis, Grid};
+//! let x = Axis::linear(Param::OmegaRatio, 0.5, 5.0, 10).unwrap();
+//! let y = Axis::linear(Param::MassRatio, 0.0, 0.05, 6).unwrap();
+//! let g = Grid::new(Params::paper(), x, y).unwrap();
+//! // a stand-in cell function: stable above ω/ω0 = 2
+//! let cell = |p: &Params| {
+//!     let w = p.ratios().omega_ratio;
+//!     Ok(CellResult::new(if w > 2.0 { CellVerdict::Stable } else { CellVerdict::Unstable }, 2.0 - w))
+//! };
+//! let map = fill_with(&g, &FillOptions::default(), "stand-in", cell, &mut |_, _| false).unwrap();
+//! assert_eq!(map.shape(), (6, 10));
+//! assert_eq!(map.failures, 10);                 // the row mass_ratio = 0 is out of domain
+//! assert_eq!(map.verdict_at(0, 0), CellVerdict::Failed);
+//! assert_eq!(map.verdict_at(3, 9), CellVerdict::Stable);
+//! ```
+
+use abbsim_core::{AbbError, Params, Result};
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::grid::Grid;
+
+/// Verdict of one map cell: the core's verdicts plus `Failed`.
+///
+/// The numeric codes (`as u8`, used in the NPY/CSV files) are fixed:
+/// 0 unstable, 1 stable, 2 marginal, 3 no_equilibrium, 4 failed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+#[repr(u8)]
+pub enum CellVerdict {
+    /// Some eigenvalue has a positive real part.
+    Unstable = 0,
+    /// Every eigenvalue (off the structural zero roots) has a negative real part.
+    Stable = 1,
+    /// The abscissa is zero (a root on the imaginary axis that is not structural).
+    Marginal = 2,
+    /// No balanced equilibrium exists (n m R < M ε).
+    NoEquilibrium = 3,
+    /// The parameters were invalid or the evaluation failed; see [`StabilityMap::first_failure`].
+    Failed = 4,
+}
+
+impl CellVerdict {
+    /// All verdicts in code order.
+    pub const ALL: [CellVerdict; 5] = [
+        CellVerdict::Unstable,
+        CellVerdict::Stable,
+        CellVerdict::Marginal,
+        CellVerdict::NoEquilibrium,
+        CellVerdict::Failed,
+    ];
+
+    /// `"unstable"`, `"stable"`, `"marginal"`, `"no_equilibrium"` or `"failed"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            CellVerdict::Unstable => "unstable",
+            CellVerdict::Stable => "stable",
+            CellVerdict::Marginal => "marginal",
+            CellVerdict::NoEquilibrium => "no_equilibrium",
+            CellVerdict::Failed => "failed",
+        }
+    }
+
+    /// The numeric code (see the type's docs).
+    pub fn code(self) -> u8 {
+        self as u8
+    }
+
+    /// The verdict of a code, if it is one.
+    pub fn from_code(c: u8) -> Option<Self> {
+        Self::ALL.get(c as usize).copied()
+    }
+}
+
+/// What a per-cell function returns for one parameter set.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CellResult {
+    /// The verdict.
+    pub verdict: CellVerdict,
+    /// Spectral abscissa max Re λ in rad/s (structural zero roots excluded), NaN when the method
+    /// did not compute it (fast verdicts decided by Routh–Hurwitz, no equilibrium, failures).
+    pub abscissa: f64,
+    /// Whether a fast verdict fell back to eigenvalues.
+    pub fell_back: bool,
+}
+
+impl CellResult {
+    /// A result with this verdict and abscissa (rad/s), no fallback.
+    pub fn new(verdict: CellVerdict, abscissa: f64) -> Self {
+        CellResult {
+            verdict,
+            abscissa,
+            fell_back: false,
+        }
+    }
+
+    fn failed() -> Self {
+        CellResult::new(CellVerdict::Failed, f64::NAN)
+    }
+}
+
+/// The first failed cell of a map, with its error.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CellFailure {
+    /// Row (y index).
+    pub iy: usize,
+    /// Column (x index).
+    pub ix: usize,
+    /// The error's message.
+    pub message: String,
+}
+
+/// Options of a fill.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FillOptions {
+    /// Worker threads of the local pool; `None` = the number of available cores. The result does
+    /// not depend on it. Must be 1 to [`MAX_THREADS`].
+    pub threads: Option<usize>,
+    /// Cells per chunk: the hook (progress, cancellation) runs between chunks. Default 4096.
+    pub chunk: usize,
+}
+
+/// Largest thread count accepted.
+pub const MAX_THREADS: usize = 1024;
+
+impl Default for FillOptions {
+    fn default() -> Self {
+        FillOptions {
+            threads: None,
+            chunk: 4096,
+        }
+    }
+}
+
+impl FillOptions {
+    /// The options with this thread count (`None` = all cores).
+    pub fn threads(mut self, n: Option<usize>) -> Self {
+        self.threads = n;
+        self
+    }
+
+    /// The thread count this fill will use.
+    ///
+    /// # Errors
+    /// [`AbbError::InvalidOption`] naming `threads` for 0 or more than [`MAX_THREADS`], and
+    /// naming `chunk` for a chunk of 0 cells.
+    pub fn resolved_threads(&self) -> Result<usize> {
+        if self.chunk == 0 {
+            return Err(AbbError::option("chunk", 0, "must be >= 1 cell"));
+        }
+        match self.threads {
+            None => Ok(std::thread::available_parallelism()
+                .map(|n| n.get())
+                .unwrap_or(1)),
+            Some(n) if (1..=MAX_THREADS).contains(&n) => Ok(n),
+            Some(n) => Err(AbbError::option(
+                "threads",
+                n,
+                format!("must be from 1 to {MAX_THREADS}"),
+            )),
+        }
+    }
+
+    /// A rayon pool of the resolved size.
+    pub(crate) fn pool(&self) -> Result<rayon::ThreadPool> {
+        let n = self.resolved_threads()?;
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map_err(|e| AbbError::option("threads", n, format!("cannot start the pool: {e}")))
+    }
+}
+
+/// A filled stability map.
+///
+/// `verdict` and `abscissa` are row-major with shape `(grid.y.len(), grid.x.len())`: the cell
+/// `(iy, ix)` (parameters `grid.cell_params(iy, ix)`) is at index `iy * grid.x.len() + ix`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StabilityMap {
+    /// The grid.
+    pub grid: Grid,
+    /// Name of the per-cell method (`"fast"`, `"full"`, or the caller's label).
+    pub method: String,
+    /// Verdict per cell, row-major.
+    pub verdict: Vec<CellVerdict>,
+    /// Spectral abscissa per cell, rad/s, row-major; NaN where not computed.
+    pub abscissa: Vec<f64>,
+    /// Number of Failed cells.
+    pub failures: usize,
+    /// The first Failed cell in row-major order, with its error.
+    pub first_failure: Option<CellFailure>,
+    /// Number of fast verdicts that fell back to eigenvalues.
+    pub fallbacks: usize,
+}
+
+impl StabilityMap {
+    /// `(rows, columns)` = `(len(y), len(x))`.
+    pub fn shape(&self) -> (usize, usize) {
+        self.grid.shape()
+    }
+    /// Verdict of cell `(iy, ix)`.
+    pub fn verdict_at(&self, iy: usize, ix: usize) -> CellVerdict {
+        self.verdict[iy * self.grid.x.len() + ix]
+    }
+    /// Abscissa of cell `(iy, ix)`, rad/s.
+    pub fn abscissa_at(&self, iy: usize, ix: usize) -> f64 {
+        self.abscissa[iy * self.grid.x.len() + ix]
+    }
+    /// Number of cells with each verdict, in code order.
+    pub fn counts(&self) -> [usize; 5] {
+        let mut c = [0; 5];
+        for v in &self.verdict {
+            c[v.code() as usize] += 1;
+        }
+        c
+    }
+}
+
+/// Map a per-cell error to a cell: `NoEquilibrium` is a verdict, everything else is Failed.
+fn cell_of(r: Result<CellResult>) -> (CellResult, bool) {
+    match r {
+        Ok(c) => (c, c.verdict == CellVerdict::Failed),
+        Err(AbbError::NoEquilibrium { .. }) => {
+            (CellResult::new(CellVerdict::NoEquilibrium, f64::NAN), false)
+        }
+        Err(_) => (CellResult::failed(), true),
+    }
+}
+
+/// Fill a map with a per-cell function.
+///
+/// `cell` maps one parameter set to its result; an `Err` becomes a Failed cell (except
+/// [`AbbError::NoEquilibrium`], which becomes the NoEquilibrium verdict). `hook(done, total)`
+/// runs on the calling thread after every chunk; returning `true` cancels.
+///
+/// # Errors
+/// [`AbbError::InvalidOption`] for invalid options, [`AbbError::Cancelled`] when the hook
+/// cancels. Cell failures are data, not errors.
+pub fn fill_with<F>(
+    grid: &Grid,
+    opts: &FillOptions,
+    method: &str,
+    cell: F,
+    hook: &mut dyn FnMut(usize, usize) -> bool,
+) -> Result<StabilityMap>
+where
+    F: Fn(&Params) -> Result<CellResult> + Sync,
+{
+    let pool = opts.pool()?;
+    let nx = grid.x.len();
+    let total = grid.cells();
+    let xs = grid.x.values();
+    let xp = grid.x.param();
+    let mut verdict = Vec::with_capacity(total);
+    let mut abscissa = Vec::with_capacity(total);
+    let mut failures = 0;
+    let mut fallbacks = 0;
+    let mut first_failure = None;
+    let mut buf: Vec<(CellResult, bool)> = Vec::with_capacity(opts.chunk.min(total));
+    let mut start = 0;
+    while start < total {
+        let end = (start + opts.chunk).min(total);
+        let (iy0, iy1) = (start / nx, (end - 1) / nx);
+        let rows: Vec<Result<Params>> = (iy0..=iy1).map(|iy| grid.row_params(iy)).collect();
+        pool.install(|| {
+            (start..end)
+                .into_par_iter()
+                .map(|i| {
+                    let (iy, ix) = (i / nx, i % nx);
+                    let r = rows[iy - iy0]
+                        .as_ref()
+                        .map_err(Clone::clone)
+                        .and_then(|row| row.with(xp, xs[ix]))
+                        .and_then(|p| cell(&p));
+                    cell_of(r)
+                })
+                .collect_into_vec(&mut buf)
+        });
+        for (k, (c, failed)) in buf.iter().enumerate() {
+            verdict.push(c.verdict);
+            abscissa.push(c.abscissa);
+            fallbacks += usize::from(c.fell_back);
+            if *failed {
+                failures += 1;
+                if first_failure.is_none() {
+                    let i = start + k;
+                    let (iy, ix) = (i / nx, i % nx);
+                    let message = match grid.cell_params(iy, ix).and_then(|p| cell(&p)) {
+                        Err(e) => e.to_string(),
+                        Ok(_) => "the cell function reported a failed verdict".to_string(),
+                    };
+                    first_failure = Some(CellFailure { iy, ix, message });
+                }
+            }
+        }
+        start = end;
+        if hook(start, total) {
+            return Err(AbbError::Cancelled);
+        }
+    }
+    Ok(StabilityMap {
+        grid: grid.clone(),
+        method: method.to_string(),
+        verdict,
+        abscissa,
+        failures,
+        first_failure,
+        fallbacks,
+    })
+}
