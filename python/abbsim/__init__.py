@@ -43,6 +43,8 @@ __all__ = [
 def _vector(name: str, value: object) -> _np.ndarray:
     """Any array-like of reals as a contiguous float64 vector, or ParameterError."""
     try:
+        if _np.iscomplexobj(value):
+            raise TypeError("complex values are not accepted")
         arr = _np.ascontiguousarray(value, dtype=_np.float64)
     except (TypeError, ValueError) as exc:
         raise ParameterError(f"invalid option `{name}`: cannot be read as real numbers ({exc})") from None
