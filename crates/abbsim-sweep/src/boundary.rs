@@ -4,7 +4,7 @@
 //! [`Direction::AlongY`]), each pair of neighbouring cells with different verdicts brackets a
 //! boundary; the bracket is bisected in that coordinate, evaluating the per-cell function at the
 //! midpoint, until it is at most `rel_tol × span of the axis` wide (at most [`MAX_BISECTIONS`]
-//! halvings). A bisection follows the first change from the verdict at the bracket's start
+//! halvings). Pairs that involve a Failed cell are not boundaries and are skipped. A bisection follows the first change from the verdict at the bracket's start
 //! (when a third verdict appears inside the bracket, the crossing is the one to it).
 //! Each bisection costs one evaluation per halving: about log2(1/rel_tol) ≈ 20 per crossing for
 //! `rel_tol = 1e-6`, instead of a grid 10⁶ times finer.
@@ -179,7 +179,7 @@ where
                     let mut n = 0;
                     for k in 0..along.saturating_sub(1) {
                         let (va, vb) = (at(k), at(k + 1));
-                        if va == vb {
+                        if va == vb || va == CellVerdict::Failed || vb == CellVerdict::Failed {
                             continue;
                         }
                         let (a, b, to, e) = bisect(coord(k), coord(k + 1), va, vb, tol, &eval);

@@ -1,0 +1,237 @@
+//! Tests of the stability-map machinery (abbsim-sweep) with a stand-in cell function whose
+//! boundary is known in closed form, so that the fill, the boundary tracing and the writers are
+//! checked independently of the physics.
+//!
+//! Stand-in: no equilibrium where 2 m/M < ε/R; otherwise stable iff ω/ω0 > 1 + 20 m/M, with
+//! abscissa (1 + 20 m/M − ω/ω0)·ω0 rad/s.
+#![allow(missing_docs)]
+
+use abbsim::sweep::boundary::{self, Direction};
+use abbsim::sweep::fill::{CellResult, CellVerdict, FillOptions, fill_with};
+use abbsim::sweep::grid::{Axis, Grid};
+use abbsim::sweep::write::write_map;
+use abbsim::{AbbError, Param, Params, Result};
+
+fn stand_in(p: &Params) -> Result<CellResult> {
+    let r = p.ratios();
+    if 2.0 * r.mass_ratio < r.eccentricity_ratio {
+        return Err(AbbError::NoEquilibrium {
+            n_balls: 2,
+            capacity: 0.0,
+            imbalance: 0.0,
+        });
+    }
+    let edge = 1.0 + 20.0 * r.mass_ratio;
+    let a = (edge - r.omega_ratio) * p.omega0();
+    let v = if a < 0.0 {
+        CellVerdict::Stable
+    } else {
+        CellVerdict::Unstable
+    };
+    Ok(CellResult::new(v, a))
+}
+
+fn grid(nx: usize, ny: usize) -> Grid {
+    let x = Axis::linear(Param::OmegaRatio, 0.0, 5.0, nx).expect("x axis");
+    let y = Axis::linear(Param::MassRatio, 0.0, 0.05, ny).expect("y axis");
+    Grid::new(Params::paper(), x, y).expect("grid")
+}
+
+fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|a| a.to_bits()).collect()
+}
+
+/// Cross-method: the map on 1 and 2 threads (and with different chunk sizes) is bit-identical.
+#[test]
+fn cross_method_fill_is_bit_identical_for_any_thread_count_and_chunking() {
+    let g = grid(53, 41);
+    let run = |threads: usize, chunk: usize| {
+        let o = FillOptions {
+            threads: Some(threads),
+            chunk,
+        };
+        fill_with(&g, &o, "stand-in", stand_in, &mut |_, _| false).expect("fill")
+    };
+    let a = run(1, 4096);
+    for (t, c) in [(2, 4096), (2, 7), (3, 1), (1, 100)] {
+        let b = run(t, c);
+        assert_eq!(a.verdict, b.verdict, "threads {t} chunk {c}");
+        assert_eq!(
+            bits(&a.abscissa),
+            bits(&b.abscissa),
+            "threads {t} chunk {c}"
+        );
+        assert_eq!(a.failures, b.failures);
+        assert_eq!(a.first_failure, b.first_failure);
+    }
+}
+
+/// Analytic: every cell equals the stand-in evaluated at that cell's parameters, the layout is
+/// row-major (len(y), len(x)), and out-of-domain cells are Failed data with the error counted.
+#[test]
+fn analytic_cells_layout_and_failed_cells() {
+    let g = grid(11, 6);
+    let m = fill_with(
+        &g,
+        &FillOptions::default(),
+        "stand-in",
+        stand_in,
+        &mut |_, _| false,
+    )
+    .expect("fill");
+    assert_eq!(m.shape(), (6, 11));
+    assert_eq!(m.verdict.len(), 66);
+    // row 0 has mass_ratio = 0: out of domain (m > 0), every cell Failed
+    assert_eq!(m.failures, 11);
+    let f = m.first_failure.as_ref().expect("a failure");
+    assert_eq!((f.iy, f.ix), (0, 0));
+    assert!(f.message.contains("mass_ratio"), "{}", f.message);
+    for iy in 1..6 {
+        for ix in 0..11 {
+            let p = g.cell_params(iy, ix).expect("valid");
+            let want = stand_in(&p).expect("equilibrium");
+            assert_eq!(m.verdict[iy * 11 + ix], want.verdict);
+            assert_eq!(m.abscissa_at(iy, ix).to_bits(), want.abscissa.to_bits());
+        }
+    }
+    let c = m.counts();
+    assert_eq!(c.iter().sum::<usize>(), 66);
+    assert_eq!(c[CellVerdict::Failed as usize], 11);
+}
+
+/// The hook sees monotone progress and can cancel between chunks.
+#[test]
+fn analytic_hook_progress_and_cancel() {
+    let g = grid(20, 10);
+    let o = FillOptions {
+        threads: Some(2),
+        chunk: 30,
+    };
+    let mut seen = Vec::new();
+    fill_with(&g, &o, "s", stand_in, &mut |d, t| {
+        seen.push((d, t));
+        false
+    })
+    .expect("fill");
+    assert_eq!(seen.len(), 7);
+    assert_eq!(seen.last(), Some(&(200, 200)));
+    assert!(seen.windows(2).all(|w| w[0].0 < w[1].0));
+    let mut calls = 0;
+    let r = fill_with(&g, &o, "s", stand_in, &mut |_, _| {
+        calls += 1;
+        calls == 2
+    });
+    assert_eq!(r, Err(AbbError::Cancelled));
+    assert_eq!(calls, 2);
+    for bad in [Some(0), Some(100_000)] {
+        let o = FillOptions {
+            threads: bad,
+            chunk: 10,
+        };
+        assert!(matches!(
+            fill_with(&g, &o, "s", stand_in, &mut |_, _| false),
+            Err(AbbError::InvalidOption { ref name, .. }) if name == "threads"
+        ));
+    }
+}
+
+/// Analytic: the traced boundary lies on ω/ω0 = 1 + 20 m/M within the tolerance, with far
+/// fewer evaluations than a grid fine enough to resolve it as well; along y it finds the
+/// existence edge m/M = ε/(2R) = 0.005.
+#[test]
+fn analytic_boundary_by_bisection() {
+    let g = grid(26, 21);
+    let o = FillOptions::default().threads(Some(2));
+    let m = fill_with(&g, &o, "s", stand_in, &mut |_, _| false).expect("fill");
+    let rel_tol = 1e-9;
+    let b = boundary::trace(&m, &[Direction::AlongX], rel_tol, &o, stand_in).expect("trace");
+    let stable_edges: Vec<_> = b
+        .crossings
+        .iter()
+        .filter(|c| c.from == CellVerdict::Unstable && c.to == CellVerdict::Stable)
+        .collect();
+    // rows with 1 + 20 m/M < 5 and an equilibrium: m/M = 0.0050 .. 0.05 step 0.0025 → 19 rows
+    assert_eq!(stable_edges.len(), 19);
+    for c in &stable_edges {
+        let exact = 1.0 + 20.0 * c.y;
+        assert!((c.x - exact).abs() <= 5.0 * rel_tol, "{} vs {exact}", c.x);
+        assert!(c.width <= 5.0 * rel_tol);
+    }
+    // the crossings of one kind on consecutive rows form one curve
+    let curve = b
+        .curves
+        .iter()
+        .find(|c| c.to == CellVerdict::Stable)
+        .expect("a stable curve");
+    assert_eq!(curve.points.len(), 19);
+    // ~log2(0.2/(5e-9)) ≈ 25 evaluations per crossing, versus 5e9 cells for a uniform grid
+    assert!(b.evaluations <= 19 * 30, "{}", b.evaluations);
+
+    let by = boundary::trace(&m, &[Direction::AlongY], 1e-9, &o, stand_in).expect("trace y");
+    let ne: Vec<_> = by
+        .crossings
+        .iter()
+        .filter(|c| c.from == CellVerdict::NoEquilibrium)
+        .collect();
+    assert_eq!(ne.len(), 26);
+    for c in ne {
+        assert!((c.y - 0.005).abs() <= 1e-10, "{}", c.y);
+    }
+    // deterministic in the thread count
+    let b1 = boundary::trace(
+        &m,
+        &[Direction::AlongX, Direction::AlongY],
+        1e-9,
+        &FillOptions::default().threads(Some(1)),
+        stand_in,
+    )
+    .expect("trace");
+    let b2 = boundary::trace(
+        &m,
+        &[Direction::AlongX, Direction::AlongY],
+        1e-9,
+        &o,
+        stand_in,
+    )
+    .expect("trace");
+    assert_eq!(b1, b2);
+    assert!(boundary::trace(&m, &[Direction::AlongX], 0.0, &o, stand_in).is_err());
+}
+
+/// The writers produce every file, NPY headers with the map's shape, and the PNG signature.
+#[test]
+fn writers_and_png() {
+    let g = grid(12, 7);
+    let o = FillOptions::default().threads(Some(2));
+    let m = fill_with(&g, &o, "s", stand_in, &mut |_, _| false).expect("fill");
+    let b = boundary::trace(
+        &m,
+        &[Direction::AlongX, Direction::AlongY],
+        1e-6,
+        &o,
+        stand_in,
+    )
+    .expect("trace");
+    let dir = std::env::temp_dir().join(format!("abbsim-sweep-test-{}", std::process::id()));
+    let files = write_map(&m, Some(&b), &dir, "map").expect("write");
+    assert_eq!(files.len(), 6);
+    let csv = std::fs::read_to_string(dir.join("map.csv")).expect("csv");
+    assert_eq!(csv.lines().count(), 1 + 84);
+    assert!(csv.starts_with("iy,ix,omega_ratio,mass_ratio,verdict,code,abscissa"));
+    let npy = std::fs::read(dir.join("map_verdict.npy")).expect("npy");
+    let hl = u16::from_le_bytes([npy[8], npy[9]]) as usize;
+    assert_eq!(npy.len(), 10 + hl + 84);
+    let meta = std::fs::read_to_string(dir.join("map.json")).expect("json");
+    let compact: String = meta.split_whitespace().collect();
+    assert!(compact.contains("\"shape\":[7,12]"), "{meta}");
+    assert!(compact.contains("\"name\":\"omega_ratio\""));
+    assert!(compact.contains("\"failures\":12"));
+    let png = dir.join("map.png");
+    abbsim::sweep::plot::map_png(&m, Some(&b), "stand-in", &png, (640, 480)).expect("png");
+    let bytes = std::fs::read(&png).expect("png bytes");
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+    assert!(abbsim::sweep::plot::map_png(&m, None, "t", &png, (10, 10)).is_err());
+    if std::env::var_os("ABBSIM_KEEP_TEST_OUTPUT").is_none() {
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
