@@ -13,8 +13,10 @@
 
 pub mod eom;
 pub mod error;
+pub mod integrate;
 pub mod linalg;
 pub mod params;
 
 pub use error::{AbbError, Result};
+pub use integrate::{Method, SimOptions, Solution, Stats, paper_initial_state, simulate};
 pub use params::{Dimensional, MAX_BALLS, Param, Params, Ratios};

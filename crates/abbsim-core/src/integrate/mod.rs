@@ -1,0 +1,427 @@
+//! Time integration of `M(t, q) q̈ + N(t, q, q̇) = 0`: one entry point, two methods.
+//!
+//! * [`Method::GeneralizedAlpha`] (default): the implicit generalized-α method of Chung &
+//!   Hulbert (1993) in the form of Arnold & Brüls (2007), second order, with numerical
+//!   dissipation set by ρ∞ ∈ [0, 1], Newton on the residual with the analytic tangent, and
+//!   step-size control from a local error estimate (see [`galpha`]).
+//! * [`Method::Dop853`]: the explicit Dormand–Prince 8(5,3) pair of Hairer's DOP853 with its
+//!   7th-order dense output (see [`dop853`]). The ABB is not stiff (largest |λ| ≈ 1.4e3 s⁻¹
+//!   at ω/ω0 = 3) and its transients are sensitive, so this is the method for precise
+//!   transients.
+//!
+//! # State and units
+//! The state is `y = (q, q̇)` stacked, `2 (n + 4)` values, with `q = (x, y, α, β, φ_1 … φ_n)` in
+//! m, m, rad, rad, rad and `q̇` in m/s and rad/s (regular rotor-fixed coordinates, ERRATA 6).
+//! Time is in seconds and always starts at t = 0. Angles are never wrapped.
+//!
+//! # Tolerances
+//! As in scipy's `solve_ivp`: a step is accepted when the RMS over all `2 (n + 4)` components of
+//! `err_i / (atol + rtol · max(|y_i|, |ŷ_i|))` is at most 1, where `err` is the method's local
+//! error estimate. The same `atol` applies to every component (m, rad, m/s, rad/s).
+//!
+//! # The seam
+//! [`simulate_system`] integrates any [`MechanicalSystem`], so a time-varying spin speed or a
+//! Jeffcott rotor is another implementation of that trait; [`simulate`] builds the ABB model
+//! [`Abb`] from [`Params`] (constant ω).
+//!
+//! ```
+//! use abbsim_core::integrate::{simulate, Method, SimOptions};
+//! use abbsim_core::{Param, Params};
+//! let p = Params::paper().with(Param::OmegaRatio, 3.0).unwrap();
+//! let mut o = SimOptions::new(0.05);
+//! o.method = Method::Dop853;
+//! o.t_eval = Some(vec![0.0, 0.025, 0.05]);
+//! let sol = simulate(&p, &o).unwrap();
+//! assert!(sol.success);
+//! assert_eq!(sol.t.len(), 3);
+//! assert!((sol.r()[0] - 1e-3).abs() < 1e-15); // the paper's r(0) = 1 mm
+//! ```
+
+pub mod dop853;
+pub mod galpha;
+mod output;
+
+use std::fmt;
+use std::str::FromStr;
+
+pub use galpha::{GalphaCoefficients, galpha_coefficients};
+pub use output::{Solution, Stats};
+
+use crate::eom::{Abb, MechanicalSystem};
+use crate::error::{AbbError, Result};
+use crate::params::Params;
+
+/// The integration method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Method {
+    /// Implicit generalized-α (Chung & Hulbert 1993; Arnold & Brüls 2007 form), second order.
+    /// Name `"generalized-alpha"`.
+    #[default]
+    GeneralizedAlpha,
+    /// Explicit Dormand–Prince 8(5,3) (Hairer's DOP853) with dense output. Name `"dop853"`.
+    Dop853,
+}
+
+impl Method {
+    /// The method's name as accepted by [`FromStr`]: `"generalized-alpha"` or `"dop853"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::GeneralizedAlpha => "generalized-alpha",
+            Method::Dop853 => "dop853",
+        }
+    }
+}
+
+impl fmt::Display for Method {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Method {
+    type Err = AbbError;
+    /// `"generalized-alpha"` (also `"generalized_alpha"`, `"galpha"`) or `"dop853"`,
+    /// case-insensitive.
+    fn from_str(s: &str) -> Result<Self> {
+        match s.to_ascii_lowercase().as_str() {
+            "generalized-alpha" | "generalized_alpha" | "galpha" => Ok(Method::GeneralizedAlpha),
+            "dop853" => Ok(Method::Dop853),
+            _ => Err(AbbError::option(
+                "method",
+                format!("{s:?}"),
+                "must be \"generalized-alpha\" or \"dop853\"",
+            )),
+        }
+    }
+}
+
+/// Options of [`simulate`]. Build with [`SimOptions::new`] and change fields.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimOptions {
+    /// End time, s (> 0, finite). Integration runs over [0, t_end].
+    pub t_end: f64,
+    /// Initial state `(q, q̇)` stacked, `2 (n + 4)` values in SI units and radians; `None`
+    /// takes [`paper_initial_state`].
+    pub y0: Option<Vec<f64>>,
+    /// Output times, s: strictly increasing, within [0, t_end], non-empty. Filled by each
+    /// method's dense output. `None`: the initial state and every accepted step.
+    pub t_eval: Option<Vec<f64>>,
+    /// Integration method (default [`Method::GeneralizedAlpha`]).
+    pub method: Method,
+    /// Relative tolerance (default 1e-8; at least 1e-14, below 1).
+    pub rtol: f64,
+    /// Absolute tolerance, in the units of each component (default 1e-10; > 0).
+    pub atol: f64,
+    /// Fixed step size, s (`None`: adaptive, the default). With a fixed step the error
+    /// estimate is not used; generalized-α still halves a step whose Newton iteration fails.
+    /// For DOP853 it gives the classical fixed-step method (for order studies).
+    pub dt: Option<f64>,
+    /// First step size, s, for adaptive stepping (`None`: chosen automatically as in scipy).
+    pub first_step: Option<f64>,
+    /// Largest step size, s, for adaptive stepping (default +∞).
+    pub max_step: f64,
+    /// Smallest step size, s: below it a failing step is an error (`None`: 1e-12·t_end
+    /// adaptive, dt/1024 with a fixed dt).
+    pub min_step: Option<f64>,
+    /// Spectral radius at infinite frequency of generalized-α, in [0, 1] (default 0.8).
+    pub rho_inf: f64,
+    /// Cap on the number of steps (accepted + rejected); reaching it ends the run with
+    /// `success = false` and the solution so far (default 50 000 000).
+    pub max_steps: usize,
+    /// Newton iteration cap per generalized-α step (default 8).
+    pub newton_max_iter: usize,
+    /// Newton tolerance: the iteration has converged when the increment of (q, q̇), in the
+    /// tolerance norm above, is at most `newton_tol` (default 1e-3, i.e. the algebraic error
+    /// is a thousandth of the local error allowed).
+    pub newton_tol: f64,
+}
+
+impl SimOptions {
+    /// Defaults: paper initial state, no `t_eval`, generalized-α, `rtol = 1e-8`,
+    /// `atol = 1e-10`, adaptive steps (`dt = None`), `rho_inf = 0.8`, `max_step = ∞`,
+    /// `max_steps = 50 000 000`, `newton_max_iter = 8`, `newton_tol = 1e-3`.
+    pub fn new(t_end: f64) -> Self {
+        SimOptions {
+            t_end,
+            y0: None,
+            t_eval: None,
+            method: Method::GeneralizedAlpha,
+            rtol: 1e-8,
+            atol: 1e-10,
+            dt: None,
+            first_step: None,
+            max_step: f64::INFINITY,
+            min_step: None,
+            rho_inf: 0.8,
+            max_steps: 50_000_000,
+            newton_max_iter: 8,
+            newton_tol: 1e-3,
+        }
+    }
+}
+
+/// Largest number of output points accepted (each holds 2(n+4)+1 doubles).
+pub const MAX_OUTPUT_POINTS: usize = 20_000_000;
+
+/// The paper's initial state (section 5, ERRATA 10) in regular coordinates:
+/// r = 1 mm, ψ = 0, α = β = 18°, φ_i = i · 45° (φ1 = 45°, φ2 = 90° for the paper's two balls;
+/// for n ≠ 2 the same rule is continued), all rates zero. Returns `(q, q̇)` stacked,
+/// `2 (n + 4)` values: `x = 1e-3 m`, `y = 0`, α = β = 0.314159… rad.
+pub fn paper_initial_state(p: &Params) -> Vec<f64> {
+    let n = p.n_balls();
+    let d = n + 4;
+    let mut y = vec![0.0; 2 * d];
+    let deg = std::f64::consts::PI / 180.0;
+    y[0] = 1e-3; // x = r cos ψ with ψ = 0
+    y[1] = 0.0; // y = −r sin ψ
+    y[2] = 18.0 * deg;
+    y[3] = 18.0 * deg;
+    for i in 0..n {
+        y[4 + i] = 45.0 * deg * (i + 1) as f64;
+    }
+    y
+}
+
+/// Integrate the ABB of `p` (constant spin ω) with options `o`.
+///
+/// # Errors
+/// [`AbbError::InvalidOption`] for an invalid option (named, with its value);
+/// [`AbbError::Convergence`] when a step fails below the smallest step size (Newton failure,
+/// non-finite state, or a singular mass matrix).
+pub fn simulate(p: &Params, o: &SimOptions) -> Result<Solution> {
+    simulate_with_cancel(p, o, &mut || false)
+}
+
+/// [`simulate`] with a cancellation hook, called every few hundred steps; when it returns
+/// `true` the run stops with [`AbbError::Cancelled`].
+///
+/// # Errors
+/// As [`simulate`], plus [`AbbError::Cancelled`].
+pub fn simulate_with_cancel(
+    p: &Params,
+    o: &SimOptions,
+    cancel: &mut dyn FnMut() -> bool,
+) -> Result<Solution> {
+    let abb = Abb::new(p);
+    let y0 = match &o.y0 {
+        Some(y) => y.clone(),
+        None => paper_initial_state(p),
+    };
+    let mut sol = simulate_system(&abb, &y0, o, cancel)?;
+    sol.n_balls = p.n_balls();
+    Ok(sol)
+}
+
+/// Integrate any [`MechanicalSystem`] from `y0 = (q, q̇)` (2·ndof values); `o.y0` is ignored.
+/// This is the seam for other rotor models and spin schedules.
+///
+/// # Errors
+/// As [`simulate_with_cancel`].
+pub fn simulate_system<S: MechanicalSystem>(
+    sys: &S,
+    y0: &[f64],
+    o: &SimOptions,
+    cancel: &mut dyn FnMut() -> bool,
+) -> Result<Solution> {
+    let d = sys.ndof();
+    validate(o, y0, d)?;
+    let mut rec = output::Recorder::new(d, o.t_eval.as_deref());
+    let stats_msg = match o.method {
+        Method::GeneralizedAlpha => galpha::integrate(sys, y0, o, &mut rec, cancel)?,
+        Method::Dop853 => dop853::integrate(sys, y0, o, &mut rec, cancel)?,
+    };
+    Ok(rec.finish(stats_msg, d.saturating_sub(4)))
+}
+
+/// Outcome of a method's run: statistics, success flag and message.
+pub(crate) struct RunEnd {
+    pub stats: Stats,
+    pub success: bool,
+    pub message: String,
+}
+
+fn finite_pos(name: &str, v: f64) -> Result<()> {
+    if !(v.is_finite() && v > 0.0) {
+        return Err(AbbError::option(name, v, "must be finite and > 0"));
+    }
+    Ok(())
+}
+
+fn validate(o: &SimOptions, y0: &[f64], d: usize) -> Result<()> {
+    finite_pos("t_end", o.t_end)?;
+    if y0.len() != 2 * d {
+        return Err(AbbError::option(
+            "y0",
+            format!("length {}", y0.len()),
+            format!(
+                "must have 2 (n_balls + 4) = {} entries (q then qdot)",
+                2 * d
+            ),
+        ));
+    }
+    if let Some((i, v)) = y0.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(AbbError::option(format!("y0[{i}]"), v, "must be finite"));
+    }
+    if !(o.rtol.is_finite() && (1e-14..1.0).contains(&o.rtol)) {
+        return Err(AbbError::option("rtol", o.rtol, "must be in [1e-14, 1)"));
+    }
+    finite_pos("atol", o.atol)?;
+    if !(0.0..=1.0).contains(&o.rho_inf) {
+        return Err(AbbError::option("rho_inf", o.rho_inf, "must be in [0, 1]"));
+    }
+    if !(o.max_step > 0.0) {
+        return Err(AbbError::option("max_step", o.max_step, "must be > 0"));
+    }
+    if o.max_steps == 0 {
+        return Err(AbbError::option("max_steps", 0, "must be >= 1"));
+    }
+    if o.newton_max_iter == 0 || o.newton_max_iter > 100 {
+        return Err(AbbError::option(
+            "newton_max_iter",
+            o.newton_max_iter,
+            "must be from 1 to 100",
+        ));
+    }
+    finite_pos("newton_tol", o.newton_tol)?;
+    if let Some(h) = o.first_step {
+        finite_pos("first_step", h)?;
+    }
+    if let Some(h) = o.min_step {
+        finite_pos("min_step", h)?;
+    }
+    if let Some(dt) = o.dt {
+        finite_pos("dt", dt)?;
+        if dt > o.t_end {
+            return Err(AbbError::option(
+                "dt",
+                dt,
+                format!("must not exceed t_end = {}", o.t_end),
+            ));
+        }
+        let steps = (o.t_end / dt).ceil();
+        if steps > o.max_steps as f64 {
+            return Err(AbbError::option(
+                "dt",
+                dt,
+                format!(
+                    "t_end/dt = {steps:e} steps exceeds max_steps = {}",
+                    o.max_steps
+                ),
+            ));
+        }
+        if o.t_eval.is_none() && steps > MAX_OUTPUT_POINTS as f64 {
+            return Err(AbbError::option(
+                "dt",
+                dt,
+                format!(
+                    "output at every step would hold {steps:e} points (> {MAX_OUTPUT_POINTS}); \
+                     give t_eval"
+                ),
+            ));
+        }
+    }
+    if let Some(te) = &o.t_eval {
+        if te.is_empty() {
+            return Err(AbbError::option("t_eval", "[]", "must not be empty"));
+        }
+        if te.len() > MAX_OUTPUT_POINTS {
+            return Err(AbbError::option(
+                "t_eval",
+                format!("length {}", te.len()),
+                format!("at most {MAX_OUTPUT_POINTS} output times"),
+            ));
+        }
+        for (i, &t) in te.iter().enumerate() {
+            if !(t.is_finite() && (0.0..=o.t_end).contains(&t)) {
+                return Err(AbbError::option(
+                    format!("t_eval[{i}]"),
+                    t,
+                    format!("must be finite and within [0, t_end = {}]", o.t_end),
+                ));
+            }
+            if i > 0 && t <= te[i - 1] {
+                return Err(AbbError::option(
+                    format!("t_eval[{i}]"),
+                    t,
+                    format!("must be strictly increasing (previous {})", te[i - 1]),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The scipy error norm: RMS of `e_i / (atol + rtol max(|y_i|, |z_i|))`.
+#[inline]
+pub(crate) fn err_norm(e: &[f64], y: &[f64], z: &[f64], rtol: f64, atol: f64) -> f64 {
+    let mut s = 0.0;
+    for i in 0..e.len() {
+        let sc = atol + rtol * y[i].abs().max(z[i].abs());
+        let v = e[i] / sc;
+        s += v * v;
+    }
+    (s / e.len() as f64).sqrt()
+}
+
+/// Scipy's `select_initial_step` (Hairer, Nørsett & Wanner, II.4): `y0`, its derivative `f0`,
+/// and a function evaluating the derivative at a trial state; `order` is the error
+/// estimator's order.
+pub(crate) fn initial_step(
+    y0: &[f64],
+    f0: &[f64],
+    rtol: f64,
+    atol: f64,
+    order: f64,
+    t_end: f64,
+    f: &mut dyn FnMut(&[f64], &mut [f64]) -> bool,
+) -> f64 {
+    let n = y0.len();
+    let d0 = err_norm(y0, y0, y0, rtol, atol);
+    let d1 = err_norm(f0, y0, y0, rtol, atol);
+    let h0 = if d0 < 1e-5 || d1 < 1e-5 {
+        1e-6
+    } else {
+        0.01 * d0 / d1
+    }
+    .min(t_end);
+    let y1: Vec<f64> = (0..n).map(|i| y0[i] + h0 * f0[i]).collect();
+    let mut f1 = vec![0.0; n];
+    if !f(&y1, &mut f1) {
+        return h0;
+    }
+    let df: Vec<f64> = (0..n).map(|i| (f1[i] - f0[i]) / h0).collect();
+    let d2 = err_norm(&df, y0, y0, rtol, atol);
+    let h1 = if d1 <= 1e-15 && d2 <= 1e-15 {
+        (h0 * 1e-3).max(1e-6)
+    } else {
+        (0.01 / d1.max(d2)).powf(1.0 / (order + 1.0))
+    };
+    (100.0 * h0).min(h1).min(t_end)
+}
+
+/// First-order right-hand side `ẏ = (q̇, −M⁻¹N)` of `y = (q, q̇)`, by the small LU in `work`
+/// (ndof² entries) and `piv`. Returns `false` if the mass matrix is singular or a value is
+/// not finite.
+#[inline]
+pub(crate) fn rhs<S: MechanicalSystem>(
+    sys: &S,
+    t: f64,
+    y: &[f64],
+    out: &mut [f64],
+    work: &mut [f64],
+    piv: &mut [usize],
+) -> bool {
+    let d = sys.ndof();
+    let (q, v) = y.split_at(d);
+    let (oq, ov) = out.split_at_mut(d);
+    oq.copy_from_slice(v);
+    sys.mass_force(t, q, v, work, ov);
+    for x in ov.iter_mut() {
+        *x = -*x;
+    }
+    if !crate::linalg::lu_factor(work, d, piv) {
+        return false;
+    }
+    crate::linalg::lu_solve(work, d, piv, ov);
+    ov.iter().all(|x| x.is_finite())
+}
