@@ -1,0 +1,435 @@
+//! Equilibria of the ABB at constant spin: the balanced states (r* = α* = β* = 0) and the
+//! unbalanced ones (r* ≠ 0), all constant in the rotor-fixed frame.
+//!
+//! # Balanced states (eq. 24)
+//!
+//! With x = y = α = β = 0 and q̇ = 0 the equations of [`crate::eom`] reduce to
+//! `Σ cos φ_i = −Mε/(mR)` and `Σ sin φ_i = 0` (the α, β and ball equations hold identically).
+//! Write `b = Mε/(mR)`. A solution exists iff `b ≤ n` (and, for one ball, iff `b = 1`):
+//! otherwise [`AbbError::NoEquilibrium`].
+//!
+//! * `n = 2`: `φ_1 = −φ_2 = +arccos(−b/2)` (ERRATA 2; never eq. 31), i.e. ±120° at the baseline.
+//! * `n ≥ 3`: eq. (24) defines an (n − 2)-parameter family. [`balanced`] returns its
+//!   **symmetric fan**: the balls evenly spaced by an angle δ, symmetric about the direction
+//!   opposite the mass centre, `φ_k = π + (k − (n−1)/2)·δ` (k = 0 … n−1, wrapped to (−π, π]),
+//!   where δ ∈ [0, 2π/n] solves `sin(nδ/2)/sin(δ/2) = b` (the left side decreases from n to 0 on
+//!   that interval, so the solution is unique). For n = 2 this is the closed form above; at
+//!   ε = 0 the balls are evenly spaced (δ = 2π/n); at b = n they all sit at π.
+//! * `n = 1`: the ball must sit at φ = π and exactly cancel the imbalance, `mR = Mε`.
+//!
+//! # Unbalanced states
+//!
+//! [`unbalanced`] solves `N(q, 0) = 0` with r ≠ 0 by damped Newton (analytic tangent of
+//! [`crate::eom::Abb::tangents`], on the non-dimensional problem) from a fixed set of starts,
+//! documented on the function, and returns the distinct solutions, each with its own linear
+//! stability.
+
+use std::f64::consts::PI;
+
+use crate::eom::{Abb, PolarState};
+use crate::error::{AbbError, Result};
+use crate::linalg::{lu_factor, lu_solve};
+use crate::params::Params;
+
+/// How the balanced ball configuration degenerates; decides the structural zero roots
+/// (ERRATA 9) analytically.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct BalancedShape {
+    /// Number of balls.
+    pub n: usize,
+    /// Σ sin² φ_i, Σ cos² φ_i, Σ sin φ_i cos φ_i of the returned angles.
+    pub s2: f64,
+    /// Σ cos² φ_i.
+    pub c2: f64,
+    /// Σ sin φ_i cos φ_i.
+    pub cs: f64,
+    /// The ball directions (cos φ_i, sin φ_i) all lie on one line: ε = 0 with two balls
+    /// (opposite balls), b = n (all balls at π), or a single ball.
+    pub collinear: bool,
+}
+
+fn no_equilibrium(p: &Params) -> AbbError {
+    AbbError::NoEquilibrium {
+        n_balls: p.n_balls(),
+        capacity: p.n_balls() as f64 * p.mass_ball() * p.radius(),
+        imbalance: p.mass_rotor() * p.eccentricity(),
+    }
+}
+
+/// The fan angle δ ∈ [0, 2π/n] with sin(nδ/2)/sin(δ/2) = b, for n ≥ 3 and 0 ≤ b ≤ n.
+/// Safeguarded Newton inside a shrinking bracket, at most 200 iterations.
+fn fan_angle(n: usize, b: f64) -> f64 {
+    let nf = n as f64;
+    if b >= nf {
+        return 0.0;
+    }
+    if b <= 0.0 {
+        return 2.0 * PI / nf;
+    }
+    // f(δ) = Σ_k cos((k − (n−1)/2) δ) − b, decreasing on [0, 2π/n]
+    let f = |d: f64| -> (f64, f64) {
+        let c = (nf - 1.0) / 2.0;
+        let (mut v, mut dv) = (0.0, 0.0);
+        for k in 0..n {
+            let t = k as f64 - c;
+            let (s, co) = (t * d).sin_cos();
+            v += co;
+            dv -= t * s;
+        }
+        (v - b, dv)
+    };
+    let (mut lo, mut hi) = (0.0, 2.0 * PI / nf);
+    let mut d = 0.5 * (lo + hi);
+    for _ in 0..200 {
+        let (v, dv) = f(d);
+        if v == 0.0 {
+            return d;
+        }
+        if v > 0.0 {
+            lo = d;
+        } else {
+            hi = d;
+        }
+        let newton = d - v / dv;
+        let next = if dv < 0.0 && newton > lo && newton < hi {
+            newton
+        } else {
+            0.5 * (lo + hi)
+        };
+        if (next - d).abs() <= 1e-16 * d.abs().max(1e-300) || hi - lo <= 4.0 * f64::EPSILON * hi {
+            return next;
+        }
+        d = next;
+    }
+    d
+}
+
+fn wrap(a: f64) -> f64 {
+    // into (−π, π]
+    let mut w = a % (2.0 * PI);
+    if w > PI {
+        w -= 2.0 * PI;
+    } else if w <= -PI {
+        w += 2.0 * PI;
+    }
+    w
+}
+
+/// Balanced ball angles without allocation: calls `emit(i, φ_i)` for each ball and returns the
+/// shape. Shared by [`balanced`] and the fast stability path.
+pub(crate) fn balanced_each(p: &Params, mut emit: impl FnMut(usize, f64)) -> Result<BalancedShape> {
+    let n = p.n_balls();
+    let nf = n as f64;
+    // non-dimensional m/M and ε/R: b = Mε/(mR) = (ε/R)/(m/M)
+    let mr = p.mass_ball() / p.mass_rotor();
+    let er = p.eccentricity() / p.radius();
+    if nf * mr < er {
+        return Err(no_equilibrium(p));
+    }
+    let edge = nf * mr == er;
+    let b = er / mr;
+    // The ball sums are set analytically: every member returned is symmetric about the x axis
+    // (Σ sin φ cos φ = 0 exactly) and the degenerate ones have exact sin/cos.
+    let (s2, c2, collinear) = match n {
+        1 => {
+            if !edge {
+                return Err(no_equilibrium(p));
+            }
+            emit(0, PI);
+            (0.0, 1.0, true)
+        }
+        2 => {
+            let a = (-b / 2.0).clamp(-1.0, 1.0).acos();
+            emit(0, a);
+            emit(1, -a);
+            let ch = (b / 2.0).min(1.0);
+            (2.0 * (1.0 - ch * ch), 2.0 * ch * ch, edge || er == 0.0)
+        }
+        _ => {
+            let delta = if edge { 0.0 } else { fan_angle(n, b) };
+            let c = (nf - 1.0) / 2.0;
+            let mut s2 = 0.0;
+            for k in 0..n {
+                // t < 0: φ = π − |t|; t > 0: φ = −(π − |t|), so that mirrored balls have
+                // exactly opposite angles
+                let t = (k as f64 - c) * delta;
+                let phi = if t == 0.0 {
+                    PI
+                } else if t < 0.0 {
+                    PI + t
+                } else {
+                    -(PI - t)
+                };
+                if t != 0.0 {
+                    s2 += t.sin().powi(2);
+                }
+                emit(k, phi);
+            }
+            (s2, nf - s2, edge)
+        }
+    };
+    let cs = 0.0;
+    Ok(BalancedShape {
+        n,
+        s2,
+        c2,
+        cs,
+        collinear,
+    })
+}
+
+/// Balanced ball angles φ*_i (rad, n entries) from eq. (24); see the module docs for the member
+/// of the family returned when n ≥ 3.
+///
+/// ```
+/// use abbsim_core::{equilibrium::balanced, Params};
+/// let phi = balanced(&Params::paper()).unwrap();
+/// assert!((phi[0].to_degrees() - 120.0).abs() < 1e-12 && (phi[1] + phi[0]).abs() == 0.0);
+/// ```
+///
+/// # Errors
+/// [`AbbError::NoEquilibrium`] when n·m·R < M·ε (the balls cannot cancel the imbalance), or
+/// for one ball when m·R ≠ M·ε.
+pub fn balanced(p: &Params) -> Result<Vec<f64>> {
+    let mut phi = vec![0.0; p.n_balls()];
+    balanced_each(p, |i, a| phi[i] = a)?;
+    Ok(phi)
+}
+
+/// The full balanced state q* = (0, 0, 0, 0, φ*_1 … φ*_n) (m, m, rad, rad, rad…), with q̇* = 0.
+///
+/// # Errors
+/// As [`balanced`].
+pub fn balanced_state(p: &Params) -> Result<Vec<f64>> {
+    let mut q = vec![0.0; p.ndof()];
+    balanced_each(p, |i, a| q[4 + i] = a)?;
+    Ok(q)
+}
+
+/// One unbalanced equilibrium (r* ≠ 0), constant in the rotor-fixed frame, with q̇* = 0.
+#[derive(Debug, Clone, PartialEq)]
+pub struct UnbalancedEquilibrium {
+    /// The regular state q* = (x, y, α, β, φ_1 … φ_n) (m, m, rad, rad, rad…).
+    pub q: Vec<f64>,
+    /// Radial displacement of the centroid r* = |(x, y)|, m.
+    pub r: f64,
+    /// ψ* = atan2(−y, x) ∈ (−π, π], rad.
+    pub psi: f64,
+    /// α*, rad.
+    pub alpha: f64,
+    /// β*, rad.
+    pub beta: f64,
+    /// Ball angles φ*_i, rad, wrapped to (−π, π] and sorted in decreasing order (any relabelling
+    /// of the balls is the same physical equilibrium).
+    pub phi: Vec<f64>,
+    /// Whether the linearization about it is asymptotically stable (abscissa < 0).
+    pub stable: bool,
+    /// Spectral abscissa max Re λ of its linearization, rad/s.
+    pub abscissa: f64,
+}
+
+/// Newton iteration cap per start.
+const NEWTON_MAX: usize = 60;
+
+/// Damped Newton on N(q, 0) = 0 (non-dimensional system `abb`), from `q`. Returns the converged
+/// state or None.
+fn newton(abb: &Abb, q: &mut [f64]) -> Option<()> {
+    let d = abb.ndof();
+    let zero = vec![0.0; d];
+    let (mut mass, mut f) = (vec![0.0; d * d], vec![0.0; d]);
+    let (mut jac, mut dqd) = (vec![0.0; d * d], vec![0.0; d * d]);
+    let mut piv = vec![0; d];
+    let mut trial = vec![0.0; d];
+    let mut ft = vec![0.0; d];
+    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    abb.mass_force(q, &zero, &mut mass, &mut f);
+    let mut fn0 = norm(&f);
+    for _ in 0..NEWTON_MAX {
+        if !fn0.is_finite() {
+            return None;
+        }
+        abb.tangents(q, &zero, &zero, &mut jac, &mut dqd);
+        if !lu_factor(&mut jac, d, &mut piv) {
+            return None;
+        }
+        let mut step: Vec<f64> = f.iter().map(|v| -v).collect();
+        lu_solve(&jac, d, &piv, &mut step);
+        // keep the small quantities small: limit the step in x, y, α, β to 0.5 (units R, rad)
+        // and in the ball angles to 1 rad
+        let big = step[..4]
+            .iter()
+            .map(|v| v.abs() / 0.5)
+            .chain(step[4..].iter().map(|v| v.abs()))
+            .fold(0.0, f64::max);
+        let mut t = if big > 1.0 { 1.0 / big } else { 1.0 };
+        let mut accepted = false;
+        for _ in 0..30 {
+            for i in 0..d {
+                trial[i] = q[i] + t * step[i];
+            }
+            abb.mass_force(&trial, &zero, &mut mass, &mut ft);
+            let fnt = norm(&ft);
+            if fnt.is_finite() && fnt < (1.0 - 1e-4 * t) * fn0 || fnt <= 1e-15 {
+                accepted = true;
+                q.copy_from_slice(&trial);
+                f.copy_from_slice(&ft);
+                fn0 = fnt;
+                break;
+            }
+            t *= 0.5;
+        }
+        let snorm = t * norm(&step);
+        if fn0 <= 1e-13 && snorm <= 1e-10 {
+            return Some(());
+        }
+        if !accepted {
+            // no decrease possible: converged to rounding, or stuck
+            return if fn0 <= 1e-12 { Some(()) } else { None };
+        }
+    }
+    if fn0 <= 1e-12 { Some(()) } else { None }
+}
+
+/// The unbalanced equilibria (r* ≠ 0) at the spin speed of `p`, each with its stability.
+///
+/// Solved on the non-dimensional problem (mass M, length R, time 1/ω0) by damped Newton with the
+/// analytic tangent (at most 60 iterations per start, backtracking line search, residual
+/// ‖N‖ ≤ 1e-13 in units M R ω0²). Starts: centroid angle ψ0 ∈ {0, π/2, π, 3π/2} (8 more at
+/// odd multiples of π/4 are added when fewer than one solution is found), the radius of the
+/// rigid-disk whirl with the whole imbalance `r0 = max(Mε + n m R, ·) ω² / |k − (M + n m) ω²|`
+/// (clamped to [1e-4 R, 0.5 R]) and α = β = 0, with the balls either all together at
+/// φ = 0 or at φ = π, or in the balanced configuration turned by ±π/2. Solutions with
+/// r* < 1e-9 R (the balanced state) are discarded; the others are deduplicated on
+/// (x, y, α, β, sorted wrapped φ) to 1e-7 and returned ordered by r*.
+/// The stability of each is that of [`crate::linearize::linearize`] about it (no structural
+/// zero roots are removed), with the abscissa in rad/s.
+///
+/// # Errors
+/// [`AbbError::Eigen`] if the eigenvalues of a linearization do not converge.
+pub fn unbalanced(p: &Params) -> Result<Vec<UnbalancedEquilibrium>> {
+    let nd = p.nondimensional();
+    let abb = Abb::new(&nd);
+    let n = nd.n_balls();
+    let d = nd.ndof();
+    let w = nd.omega();
+    let nf = n as f64;
+    let mass_b = nd.mass_ball();
+    let eps = nd.eccentricity();
+    let l = nd.length();
+    let k = 12.0 * nd.ei() / (l * l * l);
+    let mt = 1.0 + nf * mass_b;
+    let denom = (k - mt * w * w).abs().max(1e-3);
+    let r_full = ((eps + nf * mass_b) * w * w / denom).clamp(1e-4, 0.5);
+    let r_diff = ((eps - nf * mass_b).abs() * w * w / denom).clamp(1e-4, 0.5);
+    let bal: Option<Vec<f64>> = balanced(&nd).ok();
+    let mut configs: Vec<Vec<f64>> = vec![vec![0.0; n], vec![PI; n]];
+    if let Some(b) = &bal {
+        configs.push(b.iter().map(|a| a + PI / 2.0).collect());
+        configs.push(b.iter().map(|a| a - PI / 2.0).collect());
+    } else if n >= 2 {
+        // spread the balls a little so that they are not all together
+        configs.push((0..n).map(|i| 2.0 * PI * i as f64 / nf).collect());
+    }
+    let mut found: Vec<Vec<f64>> = Vec::new();
+    let try_start = |psi0: f64, r0: f64, phis: &[f64], found: &mut Vec<Vec<f64>>| {
+        let mut q = vec![0.0; d];
+        q[0] = r0 * psi0.cos();
+        q[1] = -r0 * psi0.sin();
+        q[4..].copy_from_slice(phis);
+        if newton(&abb, &mut q).is_none() {
+            return;
+        }
+        let r = q[0].hypot(q[1]);
+        if !(r >= 1e-9) || q.iter().any(|v| !v.is_finite()) {
+            return;
+        }
+        for v in &mut q[4..] {
+            *v = wrap(*v);
+        }
+        q[4..].sort_by(|a, b| b.total_cmp(a));
+        let dup = found.iter().any(|o| {
+            o.iter().zip(&q).enumerate().all(|(i, (a, b))| {
+                let diff = if i >= 4 { wrap(a - b) } else { a - b };
+                diff.abs() <= 1e-7
+            })
+        });
+        if !dup {
+            found.push(q);
+        }
+    };
+    let psis: Vec<f64> = (0..4).map(|i| i as f64 * PI / 2.0).collect();
+    for phis in &configs {
+        for &psi0 in &psis {
+            for r0 in [r_full, r_diff] {
+                try_start(psi0, r0, phis, &mut found);
+            }
+        }
+    }
+    if found.is_empty() {
+        for phis in &configs {
+            for i in 0..4 {
+                let psi0 = PI / 4.0 + i as f64 * PI / 2.0;
+                for r0 in [r_full, r_diff, 0.01] {
+                    try_start(psi0, r0, phis, &mut found);
+                }
+            }
+        }
+    }
+    found.sort_by(|a, b| a[0].hypot(a[1]).total_cmp(&b[0].hypot(b[1])));
+    let w0 = p.omega0();
+    let rr = p.radius();
+    let mut out = Vec::with_capacity(found.len());
+    for qn in found {
+        let lin = crate::linearize::linearize(&nd, &qn)?;
+        let ev = crate::stability::eigenvalues_of(&lin.a)?;
+        let abscissa = ev.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max) * w0;
+        let mut q = qn.clone();
+        q[0] *= rr;
+        q[1] *= rr;
+        let ps = PolarState::from_regular(&q, &vec![0.0; d]);
+        out.push(UnbalancedEquilibrium {
+            r: ps.r,
+            psi: ps.psi,
+            alpha: q[2],
+            beta: q[3],
+            phi: q[4..].to_vec(),
+            q,
+            stable: abscissa < 0.0,
+            abscissa,
+        });
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::Param;
+
+    #[test]
+    fn fan_solves_its_equation() {
+        for n in 3..9 {
+            for &b in &[0.0, 0.1, 1.0, 2.5, n as f64 - 1e-9, n as f64] {
+                let d = fan_angle(n, b);
+                let c = (n as f64 - 1.0) / 2.0;
+                let s: f64 = (0..n).map(|k| ((k as f64 - c) * d).cos()).sum();
+                assert!((s - b).abs() < 1e-12, "n={n} b={b} got {s}");
+            }
+        }
+    }
+
+    #[test]
+    fn n2_closed_form_and_existence() {
+        let p = Params::paper();
+        let phi = balanced(&p).expect("exists");
+        assert!((phi[0] - 2.0 * PI / 3.0).abs() < 1e-15);
+        assert_eq!(phi[1], -phi[0]);
+        let q = p.with(Param::EccentricityRatio, 0.03).expect("valid");
+        assert!(matches!(balanced(&q), Err(AbbError::NoEquilibrium { .. })));
+        let one = p.with(Param::NBalls, 1.0).expect("valid");
+        assert!(matches!(
+            balanced(&one),
+            Err(AbbError::NoEquilibrium { .. })
+        ));
+    }
+}

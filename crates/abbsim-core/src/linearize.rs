@@ -1,0 +1,102 @@
+//! Linearization of `M(q) q̈ + N(q, q̇) = 0` about an equilibrium (q*, q̇* = 0, q̈* = 0).
+//!
+//! For a perturbation `δq`, `M(q*) δq̈ + C δq̇ + K δq = 0` with `K = ∂N/∂q (q*, 0)` and
+//! `C = ∂N/∂q̇ (q*, 0)`; the term `(∂M/∂q · q̈*)` vanishes because q̈* = 0. Both come from the
+//! analytic tangents [`crate::eom::Abb::tangents`] with q̈ = 0. The first-order state matrix for
+//! the state `(δq, δq̇)` (size 2(n + 4) = 2n + 8) is
+//!
+//! ```text
+//! A = [[0, I], [−M⁻¹K, −M⁻¹C]].
+//! ```
+//!
+//! The matrices are in the units of the `Params` given: pass [`Params::nondimensional`] and a
+//! non-dimensional q* (x, y in units of R) to get the scaled problem on which the stability
+//! analysis works (eigenvalues of A are then λ/ω0).
+//!
+//! ```
+//! use abbsim_core::{equilibrium::balanced_state, linearize::linearize, Params};
+//! let p = Params::paper().nondimensional();
+//! let lin = linearize(&p, &balanced_state(&p).unwrap()).unwrap();
+//! assert_eq!(lin.a.nrows(), 12);
+//! ```
+
+use nalgebra::DMatrix;
+
+use crate::eom::Abb;
+use crate::error::{AbbError, Result};
+use crate::linalg::{lu_factor, lu_solve};
+use crate::params::Params;
+
+/// The linearized equations `M δq̈ + C δq̇ + K δq = 0` and their state matrix.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Linearization {
+    /// Mass matrix M(q*), (n+4) × (n+4), not symmetric (ERRATA 5).
+    pub m: DMatrix<f64>,
+    /// Damping and gyroscopic matrix C = ∂N/∂q̇ at (q*, 0), (n+4) × (n+4).
+    pub c: DMatrix<f64>,
+    /// Stiffness matrix K = ∂N/∂q at (q*, 0), (n+4) × (n+4).
+    pub k: DMatrix<f64>,
+    /// State matrix A = [[0, I], [−M⁻¹K, −M⁻¹C]] of size 2n + 8, state (δq, δq̇).
+    pub a: DMatrix<f64>,
+}
+
+/// Linearize about the equilibrium `q_eq` = (x, y, α, β, φ_1 … φ_n) with q̇ = 0 (units of `p`).
+///
+/// `q_eq` is not checked to be an equilibrium (any q gives the tangent linearization of the
+/// equations at (q, 0) with q̈ = 0).
+///
+/// # Errors
+/// [`AbbError::InvalidOption`] if `q_eq` has the wrong length or a non-finite entry, or if the
+/// mass matrix is singular to working precision.
+pub fn linearize(p: &Params, q_eq: &[f64]) -> Result<Linearization> {
+    let d = p.ndof();
+    if q_eq.len() != d {
+        return Err(AbbError::option(
+            "q_eq",
+            format!("length {}", q_eq.len()),
+            format!("must have n_balls + 4 = {d} entries (x, y, alpha, beta, phi_1..phi_n)"),
+        ));
+    }
+    if let Some((i, v)) = q_eq.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(AbbError::option(format!("q_eq[{i}]"), v, "must be finite"));
+    }
+    let abb = Abb::new(p);
+    let zero = vec![0.0; d];
+    let (mut mass, mut force) = (vec![0.0; d * d], vec![0.0; d]);
+    abb.mass_force(q_eq, &zero, &mut mass, &mut force);
+    let (mut kk, mut cc) = (vec![0.0; d * d], vec![0.0; d * d]);
+    abb.tangents(q_eq, &zero, &zero, &mut kk, &mut cc);
+    let mut lu = mass.clone();
+    let mut piv = vec![0; d];
+    if !lu_factor(&mut lu, d, &mut piv) {
+        return Err(AbbError::option(
+            "q_eq",
+            "(state)",
+            "mass matrix is singular to working precision at this state",
+        ));
+    }
+    let n2 = 2 * d;
+    let mut a = DMatrix::<f64>::zeros(n2, n2);
+    for i in 0..d {
+        a[(i, d + i)] = 1.0;
+    }
+    let mut col = vec![0.0; d];
+    for j in 0..d {
+        // column j of −M⁻¹K and of −M⁻¹C
+        for (src, off) in [(&kk, 0usize), (&cc, d)] {
+            for i in 0..d {
+                col[i] = -src[i * d + j];
+            }
+            lu_solve(&lu, d, &piv, &mut col);
+            for i in 0..d {
+                a[(d + i, off + j)] = col[i];
+            }
+        }
+    }
+    Ok(Linearization {
+        m: DMatrix::from_row_slice(d, d, &mass),
+        c: DMatrix::from_row_slice(d, d, &cc),
+        k: DMatrix::from_row_slice(d, d, &kk),
+        a,
+    })
+}

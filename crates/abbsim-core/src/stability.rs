@@ -1,0 +1,509 @@
+//! Linear stability of the balanced state: eigenvalues, the characteristic polynomial, the
+//! Routh–Hurwitz test and a [`Verdict`] with the spectral abscissa.
+//!
+//! # Method
+//!
+//! Everything is solved on the non-dimensional system ([`Params::nondimensional`]: mass M,
+//! length R, time 1/ω0), whose entries are of order one; eigenvalues come out as λ/ω0 and are
+//! reported in rad/s (× ω0). The SI state matrix mixes entries from 1e-3 to 1e5.
+//!
+//! * **Eigenvalues** ([`analyze`]): the state matrix of [`crate::linearize`] about
+//!   [`crate::equilibrium::balanced_state`], real Schur form with an iteration cap
+//!   (`Schur::try_new`, 100·(2n+8) iterations), eigenvalues read off the quasi-triangular factor.
+//! * **Characteristic polynomial** ([`StabilityReport::char_poly`]): for n ≥ 2 the exact
+//!   structured expansion `det P = d^(n−2) det Q` of the `charpoly` submodule (degree 12 part
+//!   `det Q`), with a bound on the error of every coefficient; for n = 1 Hessenberg + La Budde.
+//! * **Routh–Hurwitz** on the degree-12 part (after removing the structural zero roots) with
+//!   the error bounds propagated through the array (`routh` submodule): it decides only when
+//!   every first-column entry is certified by more than 8 × its error bound, otherwise it is a
+//!   tie and [`verdict_fast`] falls back to eigenvalues.
+//!
+//! # Structural zero roots (ERRATA 9)
+//!
+//! At the balanced state `K` has non-zero ball columns only in the x, y rows, where ball i
+//! contributes `mRω²(sin φ_i, −cos φ_i)`. Its kernel is the set of ball motions with
+//! `Σ sin φ_i δφ_i = Σ cos φ_i δφ_i = 0` (moving along the family of eq. 24), of dimension
+//! `n − r` with `r` = 0 at ω = 0, 1 when the ball directions are collinear (one ball; two
+//! opposite balls at ε = 0; all balls at π when n·m·R = M·ε), 2 otherwise. Left and right kernels
+//! coincide and `C` restricted to them is `D·I`, so for D > 0 the zero root has multiplicity
+//! exactly `n − r` (semisimple); for D = 0 it is `2(n − r)` (Jordan blocks: drift). These counts
+//! are decided from the parameters, never from the size of computed roots: the polynomial's
+//! lowest coefficients are set to zero (λ^z factored out) and the z computed eigenvalues closest
+//! to 0 are replaced by exact zeros.
+//!
+//! # Verdict
+//!
+//! Let the *remaining spectrum* be the eigenvalues other than the structural zeros.
+//! `Unstable` if one has Re λ > 0; otherwise `Marginal` if one has Re λ = 0, or if there are
+//! structural zeros other than the n − 2 simple ones of the n ≥ 3 family (that is: at ω = 0,
+//! at the collinear configurations, or with D = 0), since the perturbation then does not die
+//! out; otherwise `Stable`. For n ≥ 3 with D > 0 the n − 2 family zeros are left out, as the
+//! balancer then settles to a nearby member of the family (issue 5).
+//! `NoEquilibrium` when n·m·R < M·ε. The spectral abscissa is the largest Re λ of the
+//! remaining spectrum, rad/s.
+//!
+//! ```
+//! use abbsim_core::{stability::{analyze, verdict_fast, Verdict}, Param, Params};
+//! let p = Params::paper().with(Param::OmegaRatio, 3.0).unwrap();
+//! let rep = analyze(&p).unwrap();
+//! assert_eq!(rep.verdict, Verdict::Stable);
+//! assert!(rep.abscissa < 0.0);
+//! assert_eq!(verdict_fast(&p).unwrap().verdict, Verdict::Stable);
+//! ```
+
+mod charpoly;
+mod routh;
+
+use nalgebra::{Complex, DMatrix};
+use serde::{Deserialize, Serialize};
+
+use crate::equilibrium::{BalancedShape, balanced_each};
+use crate::error::{AbbError, Result};
+use crate::params::{Param, Params};
+
+use routh::Routh;
+
+/// Stability verdict of the balanced state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Verdict {
+    /// Every non-structural root has Re λ < 0 (and the structural zeros, if any, are the
+    /// simple ones of the n ≥ 3 family).
+    Stable,
+    /// A root has Re λ > 0.
+    Unstable,
+    /// No root has Re λ > 0, but a root lies on the imaginary axis or a degenerate structural
+    /// zero is present (ω = 0, collinear balls, or D = 0 with structural zeros).
+    Marginal,
+    /// No balanced state exists: n·m·R < M·ε.
+    NoEquilibrium,
+}
+
+impl Verdict {
+    /// `"stable"`, `"unstable"`, `"marginal"` or `"no_equilibrium"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Verdict::Stable => "stable",
+            Verdict::Unstable => "unstable",
+            Verdict::Marginal => "marginal",
+            Verdict::NoEquilibrium => "no_equilibrium",
+        }
+    }
+}
+
+impl std::fmt::Display for Verdict {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Full stability analysis of the balanced state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StabilityReport {
+    /// The verdict (from the eigenvalues).
+    pub verdict: Verdict,
+    /// Spectral abscissa of the remaining (non-structural) spectrum, rad/s; NaN only for
+    /// `NoEquilibrium`.
+    pub abscissa: f64,
+    /// All 2n + 8 eigenvalues of the state matrix, rad/s, the structural zeros set to exactly
+    /// 0, sorted by decreasing real part then decreasing imaginary part. Empty for
+    /// `NoEquilibrium`.
+    pub eigenvalues: Vec<Complex<f64>>,
+    /// The Routh–Hurwitz verdict on the characteristic polynomial (same rule for Marginal),
+    /// or None where it is a tie within the coefficient error bounds.
+    pub routh_hurwitz: Option<Verdict>,
+    /// det(λI − A) of the non-dimensional problem (λ in units of ω0), ascending, monic,
+    /// 2n + 9 coefficients; `char_poly[0] = det(K)/det(M)`; the structural-zero coefficients
+    /// are exactly 0. Empty for `NoEquilibrium`.
+    pub char_poly: Vec<f64>,
+    /// The balanced state q* = (0, 0, 0, 0, φ*), SI; empty for `NoEquilibrium`.
+    pub equilibrium: Vec<f64>,
+    /// Number of structural zero roots removed (ERRATA 9).
+    pub structural_zeros: usize,
+}
+
+/// Verdict of the fast path.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FastVerdict {
+    /// The verdict, equal to [`analyze`]'s.
+    pub verdict: Verdict,
+    /// Spectral abscissa in rad/s, only when the eigenvalue fallback ran.
+    pub abscissa: Option<f64>,
+    /// Whether the Routh–Hurwitz test was a tie and eigenvalues decided.
+    pub fell_back: bool,
+}
+
+/// A change of verdict along ω/ω0.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Onset {
+    /// ω/ω0 of the transition (bisected to 1e-9 relative).
+    pub omega_ratio: f64,
+    /// Verdict just below.
+    pub from: Verdict,
+    /// Verdict just above.
+    pub to: Verdict,
+}
+
+/// Counts of structural zero roots.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Structural {
+    /// Total number of structural zero roots of the full spectrum.
+    total: usize,
+    /// Of which in the degree-12 factor det Q (n ≥ 2).
+    in_q: usize,
+    /// Whether they make the verdict Marginal (anything but the simple n ≥ 3 family zeros).
+    degenerate: bool,
+}
+
+fn structural(nd: &Params, shape: &BalancedShape) -> Structural {
+    let n = shape.n;
+    let rank = if nd.omega() == 0.0 {
+        0
+    } else if shape.collinear {
+        1
+    } else {
+        2
+    };
+    let rank = rank.min(n);
+    let mult = if nd.drag() > 0.0 { 1 } else { 2 };
+    let total = (n - rank) * mult;
+    let in_q = if n >= 2 { (2 - rank) * mult } else { 0 };
+    Structural {
+        total,
+        in_q,
+        degenerate: in_q > 0 || (total > 0 && mult == 2) || (n == 1 && total > 0),
+    }
+}
+
+/// Eigenvalues of a real square matrix by the real Schur form with an iteration cap.
+///
+/// # Errors
+/// [`AbbError::Eigen`] if the QR iteration does not converge within 100·N iterations, or if the
+/// matrix has a non-finite entry.
+pub fn eigenvalues_of(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>> {
+    let dim = a.nrows();
+    let max_iterations = 100 * dim.max(1);
+    if a.iter().any(|v| !v.is_finite()) {
+        return Err(AbbError::Eigen {
+            dim,
+            max_iterations: 0,
+        });
+    }
+    let schur = nalgebra::Schur::try_new(a.clone(), f64::EPSILON, max_iterations).ok_or(
+        AbbError::Eigen {
+            dim,
+            max_iterations,
+        },
+    )?;
+    let (_, t) = schur.unpack();
+    let mut out = Vec::with_capacity(dim);
+    let mut m = 0;
+    while m < dim {
+        if m + 1 == dim || t[(m + 1, m)] == 0.0 {
+            out.push(Complex::new(t[(m, m)], 0.0));
+            m += 1;
+            continue;
+        }
+        let (a11, a12, a21, a22) = (t[(m, m)], t[(m, m + 1)], t[(m + 1, m)], t[(m + 1, m + 1)]);
+        let half = 0.5 * (a11 + a22);
+        let dd = 0.5 * (a11 - a22);
+        let disc = dd * dd + a12 * a21;
+        if disc >= 0.0 {
+            let s = disc.sqrt();
+            let big = if half >= 0.0 { half + s } else { half - s };
+            let det = a11 * a22 - a12 * a21;
+            let small = if big != 0.0 { det / big } else { 0.0 };
+            out.push(Complex::new(big, 0.0));
+            out.push(Complex::new(small, 0.0));
+        } else {
+            let s = (-disc).sqrt();
+            out.push(Complex::new(half, s));
+            out.push(Complex::new(half, -s));
+        }
+        m += 2;
+    }
+    if out.iter().any(|z| !(z.re.is_finite() && z.im.is_finite())) {
+        return Err(AbbError::Eigen {
+            dim,
+            max_iterations,
+        });
+    }
+    Ok(out)
+}
+
+/// Polynomial product (ascending).
+fn poly_mul(a: &[f64], b: &[f64]) -> Vec<f64> {
+    let mut r = vec![0.0; a.len() + b.len() - 1];
+    for (i, &x) in a.iter().enumerate() {
+        for (j, &y) in b.iter().enumerate() {
+            r[i + j] += x * y;
+        }
+    }
+    r
+}
+
+/// The remaining spectrum's verdict from its abscissa and the structural counts.
+fn verdict_from(abscissa: f64, s: &Structural) -> Verdict {
+    if abscissa > 0.0 {
+        Verdict::Unstable
+    } else if abscissa == 0.0 || s.degenerate {
+        Verdict::Marginal
+    } else {
+        Verdict::Stable
+    }
+}
+
+fn verdict_from_routh(r: Routh, s: &Structural) -> Option<Verdict> {
+    match r {
+        Routh::Unstable => Some(Verdict::Unstable),
+        Routh::Stable if s.degenerate => Some(Verdict::Marginal),
+        Routh::Stable => Some(Verdict::Stable),
+        Routh::Tie => None,
+    }
+}
+
+/// Eigenvalues (λ/ω0, structural ones zeroed, sorted) and the abscissa (λ/ω0) of the
+/// remaining spectrum at the balanced state `q` of the non-dimensional system.
+fn eigen_part(nd: &Params, q: &[f64], s: &Structural) -> Result<(Vec<Complex<f64>>, f64)> {
+    let lin = crate::linearize::linearize(nd, q)?;
+    let mut ev = eigenvalues_of(&lin.a)?;
+    // the `total` eigenvalues closest to 0 are the structural zeros
+    let mut idx: Vec<usize> = (0..ev.len()).collect();
+    idx.sort_by(|&i, &j| ev[i].norm().total_cmp(&ev[j].norm()));
+    for &i in idx.iter().take(s.total) {
+        ev[i] = Complex::new(0.0, 0.0);
+    }
+    let keep: Vec<bool> = {
+        let mut k = vec![true; ev.len()];
+        for &i in idx.iter().take(s.total) {
+            k[i] = false;
+        }
+        k
+    };
+    let abscissa = ev
+        .iter()
+        .zip(&keep)
+        .filter(|(_, k)| **k)
+        .map(|(z, _)| z.re)
+        .fold(f64::NEG_INFINITY, f64::max);
+    ev.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
+    Ok((ev, abscissa))
+}
+
+/// Full analysis of the balanced state of `p`: eigenvalues, abscissa, characteristic
+/// polynomial and Routh–Hurwitz (see the module docs for the method and the verdict rule).
+///
+/// # Errors
+/// [`AbbError::Eigen`] if the eigenvalue iteration does not converge. A missing balanced state is
+/// not an error: the report has `verdict = NoEquilibrium`, `abscissa = NaN` and empty vectors.
+pub fn analyze(p: &Params) -> Result<StabilityReport> {
+    let nd = p.nondimensional();
+    let n = nd.n_balls();
+    let mut q = vec![0.0; nd.ndof()];
+    let shape = match balanced_each(&nd, |i, a| q[4 + i] = a) {
+        Ok(s) => s,
+        Err(AbbError::NoEquilibrium { .. }) => {
+            return Ok(StabilityReport {
+                verdict: Verdict::NoEquilibrium,
+                abscissa: f64::NAN,
+                eigenvalues: Vec::new(),
+                routh_hurwitz: Some(Verdict::NoEquilibrium),
+                char_poly: Vec::new(),
+                equilibrium: Vec::new(),
+                structural_zeros: 0,
+            });
+        }
+        Err(e) => return Err(e),
+    };
+    let s = structural(&nd, &shape);
+    let (ev, abscissa) = eigen_part(&nd, &q, &s)?;
+    let verdict = verdict_from(abscissa, &s);
+    // characteristic polynomial and Routh–Hurwitz
+    let (mut char_poly, routh_v) = if n >= 2 {
+        let (c, e) = charpoly::balanced_det_q(&nd, &shape);
+        let rv = routh::routh(&c[s.in_q..], &e[s.in_q..]);
+        let mut full = c.to_vec();
+        for v in full.iter_mut().take(s.in_q) {
+            *v = 0.0;
+        }
+        let d = [0.0, nd.drag(), nd.mass_ball() * nd.radius() * nd.radius()];
+        for _ in 2..n {
+            full = poly_mul(&full, &d);
+        }
+        (full, rv)
+    } else {
+        let lin = crate::linearize::linearize(&nd, &q)?;
+        let (c, e) = charpoly::generic(&lin.a);
+        let rv = routh::routh(&c[s.total..], &e[s.total..]);
+        (c, rv)
+    };
+    let lead = char_poly.last().copied().unwrap_or(1.0);
+    for v in &mut char_poly {
+        *v /= lead;
+    }
+    for v in char_poly.iter_mut().take(s.total) {
+        *v = 0.0;
+    }
+    let w0 = p.omega0();
+    let mut equilibrium = q;
+    equilibrium[0] *= p.radius();
+    equilibrium[1] *= p.radius();
+    Ok(StabilityReport {
+        verdict,
+        abscissa: abscissa * w0,
+        eigenvalues: ev.into_iter().map(|z| z * w0).collect(),
+        routh_hurwitz: verdict_from_routh(routh_v, &s),
+        char_poly,
+        equilibrium,
+        structural_zeros: s.total,
+    })
+}
+
+/// Fast verdict: Routh–Hurwitz on the structured degree-12 characteristic polynomial with
+/// certified signs, falling back to eigenvalues (the same computation as [`analyze`]) when the
+/// test is a tie within its error bounds, or for one ball. Allocation-free unless it falls back.
+///
+/// # Errors
+/// [`AbbError::Eigen`] if the fallback's eigenvalue iteration does not converge.
+pub fn verdict_fast(p: &Params) -> Result<FastVerdict> {
+    let nd = p.nondimensional();
+    let shape = match balanced_each(&nd, |_, _| {}) {
+        Ok(s) => s,
+        Err(AbbError::NoEquilibrium { .. }) => {
+            return Ok(FastVerdict {
+                verdict: Verdict::NoEquilibrium,
+                abscissa: None,
+                fell_back: false,
+            });
+        }
+        Err(e) => return Err(e),
+    };
+    let s = structural(&nd, &shape);
+    if shape.n >= 2 {
+        let (c, e) = charpoly::balanced_det_q(&nd, &shape);
+        if let Some(v) = verdict_from_routh(routh::routh(&c[s.in_q..], &e[s.in_q..]), &s) {
+            return Ok(FastVerdict {
+                verdict: v,
+                abscissa: None,
+                fell_back: false,
+            });
+        }
+    }
+    let mut q = vec![0.0; nd.ndof()];
+    balanced_each(&nd, |i, a| q[4 + i] = a)?;
+    let (_, abscissa) = eigen_part(&nd, &q, &s)?;
+    Ok(FastVerdict {
+        verdict: verdict_from(abscissa, &s),
+        abscissa: Some(abscissa * p.omega0()),
+        fell_back: true,
+    })
+}
+
+/// Natural frequencies ω1 ≤ ω2 (rad/s) of the non-rotating rotor without balls, from eq. (37)
+/// with the stiffness corrected by ERRATA 3:
+/// `[[M, 0], [0, J]] (r̈, α̈) + [[12EI/L³, −6EI/L²], [−6EI/L², 4EI/L]] (r, α) = 0`, i.e. the roots
+/// of `MJ ω⁴ − (M·4EI/L + J·12EI/L³) ω² + 12(EI)²/L⁴ = 0` (smaller root computed without
+/// cancellation).
+///
+/// ```
+/// use abbsim_core::{stability::natural_frequencies, Params};
+/// let p = Params::paper();
+/// let (w1, w2) = natural_frequencies(&p);
+/// assert!(w1 < p.omega0() && p.omega0() < w2);
+/// ```
+pub fn natural_frequencies(p: &Params) -> (f64, f64) {
+    let (m, j, l, ei) = (p.mass_rotor(), p.j(), p.length(), p.ei());
+    let (k, kc, kr) = (12.0 * ei / (l * l * l), 6.0 * ei / (l * l), 4.0 * ei / l);
+    let a = m * j;
+    let b = m * kr + j * k;
+    let c = k * kr - kc * kc; // = 12 (EI)²/L⁴ > 0
+    let disc = (b * b - 4.0 * a * c).max(0.0).sqrt();
+    let big = (b + disc) / (2.0 * a);
+    let small = c / (a * big);
+    (small.sqrt(), big.sqrt())
+}
+
+/// Scan step of [`onset_speeds`] in ω/ω0.
+pub const ONSET_SCAN_STEP: f64 = 0.005;
+
+/// Every change of verdict along ω/ω0 ∈ [lo, hi] at the other parameters of `p`, in increasing
+/// order.
+///
+/// The range is scanned with [`verdict_fast`] at equally spaced points no further apart than
+/// [`ONSET_SCAN_STEP`] = 0.005 (at least 100 intervals, at most 1,000,000); transitions closer
+/// together than that spacing can be missed. The point ω = 0 itself is skipped (the balls are
+/// free there: every speed-zero state is Marginal). Each change between neighbouring points is
+/// bisected until the bracket is below 1e-9 relative (at most 200 halvings) and reported at the
+/// bracket's midpoint with the verdicts on either side.
+///
+/// # Errors
+/// [`AbbError::InvalidOption`] unless 0 ≤ lo < hi ≤ 1e4 (finite); errors of [`verdict_fast`].
+pub fn onset_speeds(p: &Params, lo: f64, hi: f64) -> Result<Vec<Onset>> {
+    if !(lo.is_finite() && lo >= 0.0) {
+        return Err(AbbError::option(
+            "omega_ratio range start",
+            lo,
+            "must be finite and >= 0",
+        ));
+    }
+    if !(hi.is_finite() && hi > lo && hi <= 1e4) {
+        return Err(AbbError::option(
+            "omega_ratio range end",
+            hi,
+            format!("must be finite, greater than the start {lo} and at most 1e4"),
+        ));
+    }
+    let verdict_at = |w: f64| -> Result<Verdict> {
+        let q = p.with(Param::OmegaRatio, w)?;
+        Ok(verdict_fast(&q)?.verdict)
+    };
+    let steps = (((hi - lo) / ONSET_SCAN_STEP).ceil() as usize).clamp(100, 1_000_000);
+    let mut out = Vec::new();
+    let mut prev: Option<(f64, Verdict)> = None;
+    for i in 0..=steps {
+        let w = if i == steps {
+            hi
+        } else {
+            lo + (hi - lo) * (i as f64 / steps as f64)
+        };
+        if w == 0.0 {
+            continue;
+        }
+        let v = verdict_at(w)?;
+        if let Some((wa, va)) = prev
+            && va != v
+        {
+            let (mut a, mut b, mut vb) = (wa, w, v);
+            for _ in 0..200 {
+                if b - a <= 1e-9 * b {
+                    break;
+                }
+                let mid = 0.5 * (a + b);
+                let vm = verdict_at(mid)?;
+                if vm == va {
+                    a = mid;
+                } else {
+                    b = mid;
+                    vb = vm;
+                }
+            }
+            out.push(Onset {
+                omega_ratio: 0.5 * (a + b),
+                from: va,
+                to: vb,
+            });
+        }
+        prev = Some((w, v));
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn verdict_names() {
+        assert_eq!(Verdict::NoEquilibrium.name(), "no_equilibrium");
+        assert_eq!(Verdict::Marginal.to_string(), "marginal");
+    }
+}
