@@ -35,26 +35,34 @@ regular case) by δr, δα, δβ, δε. The damping and stiffness coefficients a
 are O(1). Lagrange's equation for a scaled coordinate ``q̃`` is δ times the one for ``q``, so the
 *normalised* equations are
 
-    E_r = E_r̃ / δ,  E_ψ' = E_ψ / (δ r̃),  E_α = E_α̃ / δ,  E_β = E_β̃ / δ,  E_φi   (E_x, E_y like E_r)
+    E_r = E_r̃ / δ,  E_ψ' = E_ψ / (δ r̃),  E_α = E_α̃ / δ,  E_β = E_β̃ / δ,  E_φi
+
+(E_x, E_y like E_r)
 
 and "first order" means: each normalised equation keeps its O(δ⁰) and O(δ¹) terms and drops
 O(δ²) and beyond. Since the Lagrange operator maps δᵏ-terms of the Lagrangian to δᵏ-terms of
 ``E_q̃``, this needs the Lagrangian to O(δ²) (the φ equations need only O(δ)); F is already a
 polynomial of degree 2 in δ and enters exactly. Per equation:
 
-* r (and x, y): the O(δ⁰) part is the balls' centrifugal / tangential inertia
-  ``−mR Σ[φ̈ sin(φ+ψ) + (φ̇+ω)² cos(φ+ψ)]``; O(δ¹) holds inertia, damping, stiffness, the
-  shaft coupling and the imbalance ``Mεω²``. Dropped: O(δ²) such as εα-, rα-, α²-terms.
+* r (and x, y): the O(δ⁰) part is the balls' inertia
+  ``−mR Σ[φ̈ sin(φ+ψ) + (φ̇+ω)² cos(φ+ψ)]``; O(δ¹) holds the centroid's inertia, damping,
+  stiffness, the shaft coupling and the imbalance ``Mεω²``.
 * ψ: ``E_ψ`` starts at O(δ) and every term of it carries the factor r (ψ enters the positions
   only through r_OC). It is divided by r exactly: the code checks that ``E_ψ`` vanishes at r = 0
   for arbitrary ṙ, r̈ (the ṙ-terms of d/dt ∂T/∂ψ̇ and ∂T/∂ψ cancel) and takes the quotient from
-  the Taylor coefficients in r. With the paper's sign (eq. 19 is ``+E_ψ / r``) the ψ equation keeps
-  O(δ²) of ``E_ψ``, i.e. O(δ¹) after the division.
-* α, β: no O(δ⁰) part (the balls' O(1) velocity is in-plane, the out-of-plane variation is
-  O(δ)); O(δ¹) is all of eqs. (20)–(21), including ``mR² β Σ φ̈_i``. Dropped: O(δ²).
-* φ_i: O(δ⁰) is ``mR² φ̈ + D φ̇``, O(δ¹) the coupling to the centroid's acceleration. The O(δ²)
-  terms dropped here are the partners of the α-row's ``mR² β φ̈`` (hence the non-symmetric mass
-  matrix of ERRATA 5).
+  the Taylor coefficients in r. With the paper's sign (eq. 19 is ``+E_ψ / r``) the ψ equation
+  keeps O(δ) and O(δ²) of ``E_ψ``, i.e. O(δ⁰) and O(δ¹) after the division.
+* α, β: no O(δ⁰) part (the balls' O(1) velocity is in-plane, its out-of-plane variation is
+  O(δ)); O(δ¹) is all of eqs. (20)–(21), including ``mR² β Σ φ̈_i``.
+* φ_i: O(δ⁰) is ``mR² φ̈ + D φ̇``, O(δ¹) the coupling to the centroid's acceleration.
+
+What is dropped (worked out once with the Lagrangian to O(δ³); not part of the tests, ~6 s):
+the rotor contributes no O(δ²) term to any normalised equation; all first neglected terms come
+from the balls' offset R in the tilted plane: in the x, y equations ``mR ×`` (quadratic in
+α, β, α̇, β̇) ``×`` (ω², φ̇², φ̈, ...), in the α, β equations ``mR ×`` (α or β) ``×`` (centroid
+acceleration, e.g. ``mR β ÿ cos φ``), in the φ equations ``mR² ×`` (quadratic in the tilts),
+among them ``mR² α̈ β``, the partner of the α-row's ``mR² β φ̈`` — hence the non-symmetric mass
+matrix of ERRATA 5. ε appears in none of them.
 
 Regular coordinates: x = r cos ψ, y = −r sin ψ gives ∂(x, y)/∂r = (cos ψ, −sin ψ) and
 ∂(x, y)/∂ψ = r(−sin ψ, −cos ψ), so by covariance of Lagrange's equations
@@ -70,7 +78,7 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
-from typing import Callable, Literal
+from typing import Any, Callable, List, Literal, Union, cast
 
 import numpy as np
 import pytest
@@ -88,7 +96,7 @@ _P = sp.symbols("M m R L EI J J_z epsilon D c_t c_r omega", real=True)
 M, m, R, L, EI, J, Jz, EPS, DRAG, CT, CR, W = _P
 T_SYM, DELTA, Z = sp.symbols("t delta Z", real=True)
 
-#: centroid coordinates (r, ψ) or (x, y), the tilts and one ball angle; their rates and accelerations
+#: names of the centroid coordinates (r, ψ) or (x, y); then α, β and one ball angle φ
 _NAMES = {"polar": ("r", "psi"), "regular": ("x", "y")}
 
 
@@ -156,7 +164,12 @@ class Derivation:
 
 
 def _lagrange(
-    lag: sp.Expr, diss: sp.Expr, q: list[sp.Symbol], qd: list[sp.Symbol], qdd: list[sp.Symbol], rows: int
+    lag: sp.Expr,
+    diss: sp.Expr,
+    q: list[sp.Symbol],
+    qd: list[sp.Symbol],
+    qdd: list[sp.Symbol],
+    rows: int,
 ) -> list[sp.Expr]:
     """Eq. (17) for the first ``rows`` coordinates, total time derivative by the chain rule."""
 
@@ -165,20 +178,79 @@ def _lagrange(
             (sp.diff(e, a) * b for a, b in zip([*q, *qd], [*qd, *qdd])), sp.Integer(0)
         )
 
-    return [ddt(sp.diff(lag, qd[k])) - sp.diff(lag, q[k]) + sp.diff(diss, qd[k]) for k in range(rows)]
+    return [
+        ddt(sp.diff(lag, qd[k])) - sp.diff(lag, q[k]) + sp.diff(diss, qd[k]) for k in range(rows)
+    ]
 
 
 def _abs_terms(e: sp.Expr) -> sp.Expr:
     return sum((sp.Abs(a) for a in sp.Add.make_args(sp.expand(e))), sp.Integer(0))
 
 
-def energies(kind: Kind, scale: sp.Expr) -> dict[str, sp.Expr]:
-    """T (rotor, one ball), V and F (rotor, one ball) with r, α, β, ε (or x, y, α, β, ε)
-    multiplied by ``scale`` (δ for the truncation, 1 for the untruncated equations)."""
+class Series:
+    """A power series in δ truncated after δ^order (coefficients free of δ); enough of the
+    arithmetic of sympy expressions to compute the kinetic energy with either."""
+
+    def __init__(self, coeffs: list[sp.Expr]) -> None:
+        self.c = coeffs
+
+    @classmethod
+    def of(cls, e: sp.Expr, order: int) -> Series:
+        return cls(_taylor(e, DELTA, order))
+
+    def _lift(self, o: Series | sp.Expr) -> Series:
+        return o if isinstance(o, Series) else Series([o, *([sp.Integer(0)] * (len(self.c) - 1))])
+
+    def __add__(self, o: Series | sp.Expr) -> Series:
+        return Series([a + b for a, b in zip(self.c, self._lift(o).c)])
+
+    __radd__ = __add__
+
+    def __neg__(self) -> Series:
+        return Series([-a for a in self.c])
+
+    def __sub__(self, o: Series | sp.Expr) -> Series:
+        return self + (-self._lift(o))
+
+    def __rsub__(self, o: Series | sp.Expr) -> Series:
+        return self._lift(o) - self
+
+    def __mul__(self, o: Series | sp.Expr) -> Series:
+        if not isinstance(o, Series):
+            return Series([a * o for a in self.c])
+        a, b = self.c, o.c
+        return Series(
+            [sum((a[i] * b[k - i] for i in range(k + 1)), sp.Integer(0)) for k in range(len(a))]
+        )
+
+    __rmul__ = __mul__
+
+    def map(self, f: Callable[[sp.Expr], sp.Expr]) -> Series:
+        return Series([f(a) for a in self.c])
+
+    def expr(self) -> sp.Expr:
+        return sum((a * DELTA**k for k, a in enumerate(self.c)), sp.Integer(0))
+
+
+Vec = List[Union[sp.Expr, Series]]  # three components: sympy expressions or Series
+
+
+def _cross(a: Vec, b: Vec) -> Vec:
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def _dot(a: Vec, b: Vec) -> sp.Expr | Series:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def energies(kind: Kind, order: int | None) -> dict[str, sp.Expr]:
+    """T (rotor, one ball), V and F (rotor, one ball). With ``order``, r, α, β, ε (or x, y, α, β,
+    ε) are multiplied by δ and T, V are truncated after δ^order (F is exact, of degree 2 in δ);
+    with None the energies are exact (δ = 1)."""
     q, qd, _ = _coordinates(kind)
     c1, c2, al, be, ph = q
     c1d, c2d, ald, bed, phd = qd
-    s = scale
+    s = DELTA if order is not None else sp.Integer(1)
     if kind == "polar":
         in_spin = sp.Matrix([s * c1 * sp.cos(c2), -s * c1 * sp.sin(c2), 0])
     else:
@@ -187,16 +259,25 @@ def energies(kind: Kind, scale: sp.Expr) -> dict[str, sp.Expr]:
     r_oc = tilt * in_spin
     r_g = r_oc + sp.Matrix([s * EPS, 0, 0])  # eq. (5): r_CG = ε i
     r_b = r_oc + sp.Matrix([R * sp.cos(ph), R * sp.sin(ph), 0])
-    om = angular_velocity(s * al, s * be, s * ald, s * bed)
+    om_m = angular_velocity(s * al, s * be, s * ald, s * bed)
 
-    def vel(p: sp.Matrix) -> sp.Matrix:
-        comp = p.applyfunc(lambda e: sum((sp.diff(e, a) * b for a, b in zip(q, qd)), sp.Integer(0)))
-        return comp + om.cross(p)
+    def lift(v: sp.Matrix) -> Vec:
+        return [Series.of(e, order) if order is not None else e for e in v]
 
-    v_g, v_b = vel(r_g), vel(r_b)
+    def ddt_q(e: sp.Expr) -> sp.Expr:
+        return sum((sp.diff(e, a) * b for a, b in zip(q, qd)), sp.Integer(0))
+
+    om = lift(om_m)
+
+    def vel(p: Vec) -> Vec:
+        comp = [e.map(ddt_q) if isinstance(e, Series) else ddt_q(e) for e in p]
+        return [a + b for a, b in zip(comp, _cross(om, p))]
+
+    v_g, v_b = vel(lift(r_g)), vel(lift(r_b))
     half = sp.Rational(1, 2)
-    t_rot = half * (J * om[0] ** 2 + J * om[1] ** 2 + Jz * om[2] ** 2) + half * M * v_g.dot(v_g)
-    t_ball = half * m * v_b.dot(v_b)
+    t_rot = (om[0] * om[0] + om[1] * om[1]) * (half * J) + om[2] * om[2] * (half * Jz)
+    t_rot = t_rot + _dot(v_g, v_g) * (half * M)
+    t_ball = _dot(v_b, v_b) * (half * m)
     # eqs. (12)-(15): deflection and slopes at Z = L, in space axes
     wt = W * T_SYM
     if kind == "polar":
@@ -214,12 +295,17 @@ def energies(kind: Kind, scale: sp.Expr) -> dict[str, sp.Expr]:
     if kind == "polar":
         trans = (s * c1d) ** 2 + (s * c1) ** 2 * (W - c2d) ** 2  # θ̇ = ω − ψ̇
     else:
+
         def ddt(e: sp.Expr) -> sp.Expr:
             return sp.diff(e, T_SYM) + sp.diff(e, c1) * c1d + sp.diff(e, c2) * c2d
 
         trans = ddt(dx) ** 2 + ddt(dy) ** 2
     f_rot = half * CT * trans + half * CR * ((s * ald) ** 2 + (s * bed) ** 2)
     f_ball = half * DRAG * phd**2
+    if order is not None:
+        assert isinstance(t_rot, Series) and isinstance(t_ball, Series)
+        t_rot, t_ball = t_rot.expr(), t_ball.expr()
+        v = Series.of(v, order).expr()
     return {"T_rot": t_rot, "T_ball": t_ball, "V": v, "F_rot": f_rot, "F_ball": f_ball}
 
 
@@ -227,9 +313,8 @@ def energies(kind: Kind, scale: sp.Expr) -> dict[str, sp.Expr]:
 def derive(kind: Kind) -> Derivation:
     """The first-order truncated, normalised equations of motion (see the module docstring)."""
     q, qd, qdd = _coordinates(kind)
-    e = energies(kind, DELTA)
-    lag_rot = sum(_taylor(e["T_rot"] - e["V"], DELTA, 2)[k] * DELTA**k for k in range(3))
-    lag_ball = sum(_taylor(e["T_ball"], DELTA, 2)[k] * DELTA**k for k in range(3))
+    e = energies(kind, 2)  # the Lagrangian to O(δ²)
+    lag_rot, lag_ball = e["T_rot"] - e["V"], e["T_ball"]
     raw_rot = _lagrange(lag_rot, e["F_rot"], q, qd, qdd, 4)
     raw_ball = _lagrange(lag_ball, e["F_ball"], q, qd, qdd, 5)
 
@@ -258,7 +343,7 @@ def derive(kind: Kind) -> Derivation:
     args = [*_P, *q[:4], *qd[:4], *qdd[:4], q[4], qd[4], qdd[4], T_SYM]
 
     def fn(exprs: list[sp.Expr]) -> Callable[..., list[Array]]:
-        return sp.lambdify(args, exprs, modules="numpy", cse=True)
+        return cast(Callable[..., list[Array]], sp.lambdify(args, exprs, modules="numpy", cse=True))
 
     return Derivation(
         kind=kind,
@@ -342,7 +427,9 @@ def random_sample(n: int, npts: int, seed: int) -> Sample:
     polar = np.stack([r, psi, al, be], axis=1)
     regular = polar.copy()
     regular[:, :2] = _polar_to_regular(r, psi)
-    return Sample(params, pvals, polar, regular, balls, rng.uniform(0, 10, npts))
+    # times with ωt in [0, 2π): the equations are autonomous, but a large ωt would cost
+    # |ωt|·2⁻⁵³ of absolute accuracy in the trigonometric arguments
+    return Sample(params, pvals, polar, regular, balls, rng.uniform(0, 2 * math.pi, npts) / w)
 
 
 def evaluate(d: Derivation, coords: Array, s: Sample, scale: bool = False) -> Array:
@@ -459,15 +546,19 @@ def assert_close(actual: Array, expected: Array, scale: Array, what: str) -> flo
 
 
 def test_cross_method_positions_and_angular_velocity_match_eqs_7_8_11() -> None:
-    r, psi, al, be, ph, ald, bed, theta = sp.symbols("r psi alpha beta phi ald bed theta", real=True)
+    syms = sp.symbols("r psi alpha beta phi alpha_d beta_d theta", real=True)
+    r, psi, al, be, ph, ald, bed, theta = syms
     # eqs. (4)-(6): T_ω r_OC/XYZ = r (cos ψ, −sin ψ, 0) with θ = ωt − ψ
     spun = t_omega(W * T_SYM) * sp.Matrix([r * sp.cos(theta), r * sp.sin(theta), 0])
     spun = spun.subs(theta, W * T_SYM - psi).applyfunc(lambda e: sp.simplify(sp.expand_trig(e)))
     assert spun == sp.Matrix([r * sp.cos(psi), -r * sp.sin(psi), 0])
     tilt = t_beta(be) * t_alpha(al)
     r_oc = tilt * spun
-    ca, sa, cb, sb, cp, sp_ = sp.cos(al), sp.sin(al), sp.cos(be), sp.sin(be), sp.cos(psi), sp.sin(psi)
-    eq7 = sp.Matrix([r * (cb * cp - sa * sb * sp_) + EPS, -r * ca * sp_, r * (sb * cp + sa * cb * sp_)])
+    ca, sa, cb, sb = sp.cos(al), sp.sin(al), sp.cos(be), sp.sin(be)
+    cp, sp_ = sp.cos(psi), sp.sin(psi)
+    eq7 = sp.Matrix(
+        [r * (cb * cp - sa * sb * sp_) + EPS, -r * ca * sp_, r * (sb * cp + sa * cb * sp_)]
+    )
     eq8 = eq7 + sp.Matrix([R * sp.cos(ph) - EPS, R * sp.sin(ph), 0])
     assert (r_oc + sp.Matrix([EPS, 0, 0]) - eq7).expand() == sp.zeros(3, 1)
     assert (r_oc + sp.Matrix([R * sp.cos(ph), R * sp.sin(ph), 0]) - eq8).expand() == sp.zeros(3, 1)
@@ -483,7 +574,8 @@ def test_cross_method_positions_and_angular_velocity_match_eqs_7_8_11() -> None:
         sub = {a_t.diff(T_SYM): vals[ald], b_t.diff(T_SYM): vals[bed]}
         num = skew.subs(sub).subs({a_t: vals[al], b_t: vals[be]}).subs(vals)
         omega_num = np.array([float(num[2, 1]), float(num[0, 2]), float(num[1, 0])], dtype=float)
-        np.testing.assert_allclose(omega_num, np.array(eq11.subs(vals), dtype=float).ravel(), atol=1e-13)
+        expected = np.array(eq11.subs(vals), dtype=float).ravel()
+        np.testing.assert_allclose(omega_num, expected, atol=1e-13)
 
 
 @pytest.mark.parametrize("kind", ["polar", "regular"])
@@ -505,7 +597,7 @@ def test_cross_method_strain_energy_is_autonomous() -> None:
     d = derive("polar")
     s = random_sample(2, 30, seed=5)
     e1 = evaluate(d, s.polar, s)
-    s.t = s.t + 3.7
+    s.t = s.t + 1.3 / s.pvals[PARAM_NAMES.index("omega")]
     e2 = evaluate(d, s.polar, s)
     assert_close(e2, e1, evaluate(d, s.polar, s, scale=True), "autonomy")
 
@@ -519,7 +611,8 @@ def test_cross_method_derived_polar_equals_printed_18_22(n: int) -> None:
     d = derive("polar")
     s = random_sample(n, 200, seed=100 + n)
     derived = evaluate(d, s.polar, s)
-    assert_close(printed_polar(s), derived, evaluate(d, s.polar, s, scale=True), "printed (18)-(22)")
+    scale = evaluate(d, s.polar, s, scale=True)
+    assert_close(printed_polar(s), derived, scale, "printed (18)-(22)")
 
 
 @pytest.mark.parametrize("n", [2, 3])
@@ -551,3 +644,73 @@ def test_cross_method_sympy_regular_equals_rust_and_mapped_polar(n: int) -> None
     psi = s.polar[0, 1]
     mapped = to_regular_rows(evaluate(derive("polar"), s.polar, s), psi)
     assert_close(mapped, derived, scale, "mapped polar vs regular")
+
+
+# ---------------------------------------------------------------------------------------------
+# the untruncated equations
+
+
+@functools.cache
+def untruncated_statics() -> tuple[Callable[..., list[Array]], Callable[..., list[Array]]]:
+    """Exact (untruncated) steady-state equations in regular coordinates, rotor and one ball:
+    ``−∂T/∂q + ∂V/∂q + ∂F/∂q̇`` at q̇ = q̈ = 0 (d/dt ∂T/∂q̇ vanishes at rest in the spinning
+    frame). Arguments ``(*params, x, y, α, β, φ)``."""
+    q, qd, qdd = _coordinates("regular")
+    e = energies("regular", None)
+    rest: dict[sp.Symbol, int] = {v: 0 for v in (*qd, *qdd)}
+
+    def static(t: sp.Expr, v: sp.Expr, f: sp.Expr, rows: int) -> list[sp.Expr]:
+        return [
+            (-sp.diff(t, q[k]) + sp.diff(v, q[k]) + sp.diff(f, qd[k])).subs(rest).subs(T_SYM, 0)
+            for k in range(rows)
+        ]
+
+    args = [*_P, *q]
+    rot = static(e["T_rot"], e["V"], e["F_rot"], 4)
+    ball = static(e["T_ball"], sp.Integer(0), e["F_ball"], 5)
+    return (
+        cast(Callable[..., list[Array]], sp.lambdify(args, rot, modules="numpy", cse=True)),
+        cast(Callable[..., list[Array]], sp.lambdify(args, ball, modules="numpy", cse=True)),
+    )
+
+
+def test_literature_untruncated_steady_state_differs_by_percent_at_half_speed() -> None:
+    """ERRATA 5: the paper's numbers come from the truncated equations; the untruncated ones move
+    the ω/ω0 = 0.5 steady state (balls together, r/R ≈ 6 %, β ≈ 4°) by about a percent
+    (ERRATA quotes 0.6–2 %). Measured here: r −0.58 %, α −2.2 %, β −0.53 %, φ −1.3 %."""
+    from scipy.optimize import root
+
+    p = abbsim.Params.paper().replace(omega_ratio=0.5)
+    pv = [getattr(p, k) for k in PARAM_NAMES]
+    rot, ball = untruncated_statics()
+    unit = np.array([p.R, p.R, 1.0, 1.0, 1.0, 1.0])  # solve for (x/R, y/R, α, β, φ1, φ2)
+    k = 12 * p.EI / p.L**3
+    ball_force = p.m * (p.R * p.omega) ** 2
+    kr = 4 * p.EI / p.L
+    force_unit = np.array([k * p.R, k * p.R, kr, kr, ball_force, ball_force])
+
+    def truncated(z: Array) -> Array:
+        res: Array = abbsim.eom(p, z * unit, np.zeros(6))[1] / force_unit
+        return res
+
+    def full(z: Array) -> Array:
+        x = z * unit
+        out = np.zeros(6)
+        out[:4] = rot(*pv, *x[:4], 0.0)
+        for i in range(2):
+            b = ball(*pv, *x[:4], x[4 + i])
+            out[:4] += b[:4]
+            out[4 + i] = b[4]
+        res: Array = out / force_unit
+        return res
+
+    s1 = root(truncated, np.array([0.01, 0.0, 0.0, 0.0, 0.0, 0.0]), tol=1e-13)
+    s2 = root(full, s1.x, tol=1e-13)
+    for s, f in ((s1, truncated), (s2, full)):
+        assert np.abs(f(s.x)).max() < 1e-12, s.message
+    a, b = s1.x * unit, s2.x * unit
+    assert a[4] == pytest.approx(a[5], abs=1e-9) and b[4] == pytest.approx(b[5], abs=1e-9)
+    assert 0.04 < math.hypot(a[0], a[1]) / p.R < 0.08  # the steady state is the ω/ω0 = 0.5 one
+    ratio = [math.hypot(b[0], b[1]) / math.hypot(a[0], a[1]), b[2] / a[2], b[3] / a[3], b[4] / a[4]]
+    rel = np.abs(np.array(ratio) - 1)  # r, α, β, φ
+    assert np.all(rel > 3e-3) and np.all(rel < 3e-2), rel
