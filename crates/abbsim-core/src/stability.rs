@@ -8,8 +8,10 @@
 //! reported in rad/s (× ω0). The SI state matrix mixes entries from 1e-3 to 1e5.
 //!
 //! * **Eigenvalues** ([`analyze`]): the state matrix of [`crate::linearize`] about
-//!   [`crate::equilibrium::balanced_state`], real Schur form with an iteration cap
-//!   (`Schur::try_new`, 100·(2n+8) iterations), eigenvalues read off the quasi-triangular factor.
+//!   [`crate::equilibrium::balanced_state`], balanced and reduced to Hessenberg form, Francis
+//!   double-shift QR with exceptional shifts and a cap of 30 sweeps per eigenvalue
+//!   ([`eigenvalues_of`]; nalgebra's `Schur::try_new` has no exceptional shifts and did not
+//!   converge on the n ≥ 5 state matrices).
 //! * **Characteristic polynomial** ([`StabilityReport::char_poly`]): for n ≥ 2 the exact
 //!   structured expansion `det P = d^(n−2) det Q` of the `charpoly` submodule (degree 12 part
 //!   `det Q`), with a bound on the error of every coefficient; for n = 1 Hessenberg + La Budde.
@@ -52,6 +54,7 @@
 //! ```
 
 mod charpoly;
+mod eigen;
 mod routh;
 
 use nalgebra::{Complex, DMatrix};
@@ -174,53 +177,39 @@ fn structural(nd: &Params, shape: &BalancedShape) -> Structural {
     }
 }
 
-/// Eigenvalues of a real square matrix by the real Schur form with an iteration cap.
+/// Eigenvalues of a real square matrix (balancing, Hessenberg reduction, Francis double-shift
+/// QR with exceptional shifts; at most 30 sweeps per eigenvalue), in no particular order.
 ///
 /// # Errors
-/// [`AbbError::Eigen`] if the QR iteration does not converge within 100·N iterations, or if the
-/// matrix has a non-finite entry.
+/// [`AbbError::Eigen`] if an eigenvalue needs more than 30 sweeps (`max_iterations` = 30·N), or
+/// if the matrix has a non-finite entry.
 pub fn eigenvalues_of(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>> {
     let dim = a.nrows();
-    let max_iterations = 100 * dim.max(1);
+    let max_iterations = eigen::SWEEPS_PER_EIGENVALUE * dim.max(1);
+    if a.ncols() != dim {
+        return Err(AbbError::option(
+            "matrix",
+            format!("shape {}x{}", dim, a.ncols()),
+            "must be square",
+        ));
+    }
     if a.iter().any(|v| !v.is_finite()) {
         return Err(AbbError::Eigen {
             dim,
             max_iterations: 0,
         });
     }
-    let schur = nalgebra::Schur::try_new(a.clone(), f64::EPSILON, max_iterations).ok_or(
-        AbbError::Eigen {
-            dim,
-            max_iterations,
-        },
-    )?;
-    let (_, t) = schur.unpack();
-    let mut out = Vec::with_capacity(dim);
-    let mut m = 0;
-    while m < dim {
-        if m + 1 == dim || t[(m + 1, m)] == 0.0 {
-            out.push(Complex::new(t[(m, m)], 0.0));
-            m += 1;
-            continue;
+    let mut work: Vec<f64> = Vec::with_capacity(dim * dim);
+    for i in 0..dim {
+        for j in 0..dim {
+            work.push(a[(i, j)]);
         }
-        let (a11, a12, a21, a22) = (t[(m, m)], t[(m, m + 1)], t[(m + 1, m)], t[(m + 1, m + 1)]);
-        let half = 0.5 * (a11 + a22);
-        let dd = 0.5 * (a11 - a22);
-        let disc = dd * dd + a12 * a21;
-        if disc >= 0.0 {
-            let s = disc.sqrt();
-            let big = if half >= 0.0 { half + s } else { half - s };
-            let det = a11 * a22 - a12 * a21;
-            let small = if big != 0.0 { det / big } else { 0.0 };
-            out.push(Complex::new(big, 0.0));
-            out.push(Complex::new(small, 0.0));
-        } else {
-            let s = (-disc).sqrt();
-            out.push(Complex::new(half, s));
-            out.push(Complex::new(half, -s));
-        }
-        m += 2;
     }
+    let mut out = Vec::with_capacity(dim);
+    eigen::eigenvalues(&mut work, dim, &mut out).ok_or(AbbError::Eigen {
+        dim,
+        max_iterations,
+    })?;
     if out.iter().any(|z| !(z.re.is_finite() && z.im.is_finite())) {
         return Err(AbbError::Eigen {
             dim,

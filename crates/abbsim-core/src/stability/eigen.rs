@@ -1,0 +1,334 @@
+//! Eigenvalues of a small dense real matrix: balancing, reduction to Hessenberg form and the
+//! Francis double-shift QR iteration with exceptional shifts, eigenvalues only.
+//!
+//! This is the EISPACK `balanc` / `elmhes` / `hqr` sequence (Wilkinson & Reinsch, *Handbook for
+//! Automatic Computation* II, 1971; as in Press et al., *Numerical Recipes*, §11.5–11.6), with an
+//! iteration cap of 30 QR sweeps per eigenvalue (exceptional shifts at sweeps 10 and 20) and a
+//! typed error instead of an abort. It is used instead of nalgebra's `Schur`, whose shift
+//! strategy has no exceptional shifts and did not converge on the structured state matrices of
+//! the balancer with n ≥ 5 balls (several exact zero eigenvalues). Balancing (diagonal
+//! similarity by powers of two, exact in floating point) equalises row and column norms.
+
+use nalgebra::Complex;
+
+/// Sweeps allowed per eigenvalue before giving up.
+pub(crate) const SWEEPS_PER_EIGENVALUE: usize = 30;
+
+/// Eigenvalues of the row-major n × n matrix `a` (overwritten). Returns `None` if an eigenvalue
+/// needs more than [`SWEEPS_PER_EIGENVALUE`] sweeps.
+pub(crate) fn eigenvalues(a: &mut [f64], n: usize, out: &mut Vec<Complex<f64>>) -> Option<()> {
+    out.clear();
+    if n == 0 {
+        return Some(());
+    }
+    balance(a, n);
+    hessenberg(a, n);
+    // zero the multipliers left below the subdiagonal
+    for i in 2..n {
+        for j in 0..i - 1 {
+            a[i * n + j] = 0.0;
+        }
+    }
+    let mut wr = vec![0.0; n];
+    let mut wi = vec![0.0; n];
+    hqr(a, n, &mut wr, &mut wi)?;
+    out.extend(wr.iter().zip(&wi).map(|(&r, &i)| Complex::new(r, i)));
+    Some(())
+}
+
+fn balance(a: &mut [f64], n: usize) {
+    const RADIX: f64 = 2.0;
+    let sqrdx = RADIX * RADIX;
+    for _ in 0..100 {
+        let mut done = true;
+        for i in 0..n {
+            let (mut r, mut c) = (0.0, 0.0);
+            for j in 0..n {
+                if j != i {
+                    c += a[j * n + i].abs();
+                    r += a[i * n + j].abs();
+                }
+            }
+            if c != 0.0 && r != 0.0 {
+                let s = c + r;
+                let mut f = 1.0;
+                let mut g = r / RADIX;
+                let mut guard = 0;
+                while c < g && guard < 2000 {
+                    f *= RADIX;
+                    c *= sqrdx;
+                    guard += 1;
+                }
+                g = r * RADIX;
+                while c > g && guard < 4000 {
+                    f /= RADIX;
+                    c /= sqrdx;
+                    guard += 1;
+                }
+                if (c + r) / f < 0.95 * s {
+                    done = false;
+                    let gi = 1.0 / f;
+                    for j in 0..n {
+                        a[i * n + j] *= gi;
+                    }
+                    for j in 0..n {
+                        a[j * n + i] *= f;
+                    }
+                }
+            }
+        }
+        if done {
+            break;
+        }
+    }
+}
+
+/// Reduction to upper Hessenberg form by stabilised elementary similarity transformations
+/// (EISPACK `elmhes`).
+fn hessenberg(a: &mut [f64], n: usize) {
+    if n < 3 {
+        return;
+    }
+    for m in 1..n - 1 {
+        let mut x = 0.0f64;
+        let mut i = m;
+        for j in m..n {
+            if a[j * n + m - 1].abs() > x.abs() {
+                x = a[j * n + m - 1];
+                i = j;
+            }
+        }
+        if i != m {
+            for j in (m - 1)..n {
+                a.swap(i * n + j, m * n + j);
+            }
+            for j in 0..n {
+                a.swap(j * n + i, j * n + m);
+            }
+        }
+        if x != 0.0 {
+            for i in (m + 1)..n {
+                let mut y = a[i * n + m - 1];
+                if y != 0.0 {
+                    y /= x;
+                    a[i * n + m - 1] = y;
+                    for j in m..n {
+                        a[i * n + j] -= y * a[m * n + j];
+                    }
+                    for j in 0..n {
+                        a[j * n + m] += y * a[j * n + i];
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Francis double-shift QR on an upper Hessenberg matrix (EISPACK `hqr`), eigenvalues only.
+/// Indices below follow the 1-based original through `h(i, j)`.
+fn hqr(a: &mut [f64], n: usize, wr: &mut [f64], wi: &mut [f64]) -> Option<()> {
+    let ix = |i: usize, j: usize| (i - 1) * n + (j - 1);
+    let sign = |a: f64, b: f64| if b >= 0.0 { a.abs() } else { -a.abs() };
+    let mut anorm = 0.0;
+    for i in 1..=n {
+        for j in i.saturating_sub(1).max(1)..=n {
+            anorm += a[ix(i, j)].abs();
+        }
+    }
+    let mut nn = n;
+    let mut t = 0.0;
+    let (mut p, mut q, mut r, mut s, mut w, mut x, mut y, mut z);
+    while nn >= 1 {
+        let mut its = 0;
+        loop {
+            let mut l = nn;
+            while l >= 2 {
+                s = a[ix(l - 1, l - 1)].abs() + a[ix(l, l)].abs();
+                if s == 0.0 {
+                    s = anorm;
+                }
+                if a[ix(l, l - 1)].abs() + s == s {
+                    a[ix(l, l - 1)] = 0.0;
+                    break;
+                }
+                l -= 1;
+            }
+            x = a[ix(nn, nn)];
+            if l == nn {
+                wr[nn - 1] = x + t;
+                wi[nn - 1] = 0.0;
+                nn -= 1;
+                break;
+            }
+            y = a[ix(nn - 1, nn - 1)];
+            w = a[ix(nn, nn - 1)] * a[ix(nn - 1, nn)];
+            if l == nn - 1 {
+                p = 0.5 * (y - x);
+                q = p * p + w;
+                z = q.abs().sqrt();
+                x += t;
+                if q >= 0.0 {
+                    z = p + sign(z, p);
+                    wr[nn - 2] = x + z;
+                    wr[nn - 1] = x + z;
+                    if z != 0.0 {
+                        wr[nn - 1] = x - w / z;
+                    }
+                    wi[nn - 2] = 0.0;
+                    wi[nn - 1] = 0.0;
+                } else {
+                    wr[nn - 2] = x + p;
+                    wr[nn - 1] = x + p;
+                    wi[nn - 2] = -z;
+                    wi[nn - 1] = z;
+                }
+                nn = nn.saturating_sub(2);
+                break;
+            }
+            if its == SWEEPS_PER_EIGENVALUE {
+                return None;
+            }
+            if its == 10 || its == 20 {
+                t += x;
+                for i in 1..=nn {
+                    a[ix(i, i)] -= x;
+                }
+                s = a[ix(nn, nn - 1)].abs() + a[ix(nn - 1, nn - 2)].abs();
+                x = 0.75 * s;
+                y = x;
+                w = -0.4375 * s * s;
+            }
+            its += 1;
+            let mut m = nn - 2;
+            loop {
+                z = a[ix(m, m)];
+                r = x - z;
+                s = y - z;
+                p = (r * s - w) / a[ix(m + 1, m)] + a[ix(m, m + 1)];
+                q = a[ix(m + 1, m + 1)] - z - r - s;
+                r = a[ix(m + 2, m + 1)];
+                s = p.abs() + q.abs() + r.abs();
+                p /= s;
+                q /= s;
+                r /= s;
+                if m == l {
+                    break;
+                }
+                let u = a[ix(m, m - 1)].abs() * (q.abs() + r.abs());
+                let v = p.abs() * (a[ix(m - 1, m - 1)].abs() + z.abs() + a[ix(m + 1, m + 1)].abs());
+                if u + v == v {
+                    break;
+                }
+                m -= 1;
+            }
+            for i in (m + 2)..=nn {
+                a[ix(i, i - 2)] = 0.0;
+                if i != m + 2 {
+                    a[ix(i, i - 3)] = 0.0;
+                }
+            }
+            let mut k = m;
+            while k < nn {
+                if k != m {
+                    p = a[ix(k, k - 1)];
+                    q = a[ix(k + 1, k - 1)];
+                    r = 0.0;
+                    if k != nn - 1 {
+                        r = a[ix(k + 2, k - 1)];
+                    }
+                    x = p.abs() + q.abs() + r.abs();
+                    if x != 0.0 {
+                        p /= x;
+                        q /= x;
+                        r /= x;
+                    }
+                }
+                s = sign((p * p + q * q + r * r).sqrt(), p);
+                if s != 0.0 {
+                    if k == m {
+                        if l != m {
+                            a[ix(k, k - 1)] = -a[ix(k, k - 1)];
+                        }
+                    } else {
+                        a[ix(k, k - 1)] = -s * x;
+                    }
+                    p += s;
+                    x = p / s;
+                    y = q / s;
+                    z = r / s;
+                    q /= p;
+                    r /= p;
+                    for j in k..=nn {
+                        p = a[ix(k, j)] + q * a[ix(k + 1, j)];
+                        if k != nn - 1 {
+                            p += r * a[ix(k + 2, j)];
+                            a[ix(k + 2, j)] -= p * z;
+                        }
+                        a[ix(k + 1, j)] -= p * y;
+                        a[ix(k, j)] -= p * x;
+                    }
+                    let mmin = if nn < k + 3 { nn } else { k + 3 };
+                    for i in l..=mmin {
+                        p = x * a[ix(i, k)] + y * a[ix(i, k + 1)];
+                        if k != nn - 1 {
+                            p += z * a[ix(i, k + 2)];
+                            a[ix(i, k + 2)] -= p * r;
+                        }
+                        a[ix(i, k + 1)] -= p * q;
+                        a[ix(i, k)] -= p;
+                    }
+                }
+                k += 1;
+            }
+            if l >= nn - 1 {
+                break;
+            }
+        }
+    }
+    Some(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn companion_and_rotation() {
+        // companion matrix of (λ−1)(λ−2)(λ−3)(λ²+1) = λ⁵ −6λ⁴ +12λ³ −12λ² +11λ −6
+        let c = [-6.0, 11.0, -12.0, 12.0, -6.0]; // ascending without the leading 1
+        let n = 5;
+        let mut a = vec![0.0; n * n];
+        for i in 1..n {
+            a[i * n + i - 1] = 1.0;
+        }
+        for i in 0..n {
+            a[i * n + n - 1] = -c[i];
+        }
+        let mut ev = Vec::new();
+        eigenvalues(&mut a, n, &mut ev).expect("converges");
+        let mut want = [
+            Complex::new(1.0, 0.0),
+            Complex::new(2.0, 0.0),
+            Complex::new(3.0, 0.0),
+            Complex::new(0.0, 1.0),
+            Complex::new(0.0, -1.0),
+        ];
+        for z in want.iter_mut() {
+            let best = ev
+                .iter()
+                .map(|e| (e - *z).norm())
+                .fold(f64::INFINITY, f64::min);
+            assert!(best < 1e-10, "{z}: {ev:?}");
+        }
+        // a cyclic permutation (the classic case needing exceptional shifts)
+        let n = 4;
+        let mut a = vec![0.0; n * n];
+        for i in 0..n {
+            a[((i + 1) % n) * n + i] = 1.0;
+        }
+        eigenvalues(&mut a, n, &mut ev).expect("converges");
+        for z in &ev {
+            assert!((z.norm() - 1.0).abs() < 1e-12);
+        }
+    }
+}

@@ -1,0 +1,504 @@
+//! Linear stability of the balanced state (issue 5): analytic, cross-method and literature
+//! tests. Everything runs on the paper's baseline (section 5, m = 0.01 kg per ERRATA 1) unless
+//! a test says otherwise.
+mod common;
+
+use abbsim::core::eom::mass_and_force;
+use abbsim::core::equilibrium::{balanced, balanced_state};
+use abbsim::core::linearize::linearize;
+use abbsim::core::stability::{
+    Verdict, analyze, eigenvalues_of, natural_frequencies, onset_speeds, verdict_fast,
+};
+use abbsim::{Param, Params};
+use nalgebra::{Complex, DMatrix};
+
+fn at(w: f64) -> Params {
+    Params::paper().with(Param::OmegaRatio, w).expect("valid")
+}
+
+fn horner(c: &[f64], z: Complex<f64>) -> Complex<f64> {
+    c.iter()
+        .rev()
+        .fold(Complex::new(0.0, 0.0), |acc, &a| acc * z + a)
+}
+
+// ---------------------------------------------------------------------------------------------
+// analytic
+// ---------------------------------------------------------------------------------------------
+
+/// analytic: ω1, ω2 are the roots of det(K − ω²M) = 0 of the corrected eq. (37) (ERRATA 3);
+/// at the baseline (J = MR²/4, L = R) the quartic is ω⁴ − 700·… in units of ω0 with
+/// (ω/ω0)² = (7 ∓ √37)/10 · … ; checked as (ω1/ω0)² = (700 − √370000)/(0.005·120000).
+#[test]
+fn analytic_natural_frequencies_baseline() {
+    let p = Params::paper();
+    let (w1, w2) = natural_frequencies(&p);
+    let w0 = p.omega0();
+    let s = 370_000f64.sqrt();
+    assert!(((w1 / w0).powi(2) - (700.0 - s) / 600.0).abs() < 1e-13);
+    assert!(((w2 / w0).powi(2) - (700.0 + s) / 600.0).abs() < 1e-13);
+    // det(K − ω² M) = 0 at both, for a non-paper rotor too
+    let q = Params::paper()
+        .with(Param::LengthRatio, 2.3)
+        .and_then(|q| q.with(Param::InertiaRatio, 0.13))
+        .expect("valid");
+    let (m, j, l, ei) = (q.mass_rotor(), q.j(), q.length(), q.ei());
+    let (k, kc, kr) = (12.0 * ei / l.powi(3), 6.0 * ei / (l * l), 4.0 * ei / l);
+    let (a1, a2) = natural_frequencies(&q);
+    assert!(a1 < a2);
+    for w in [a1, a2] {
+        let det = (k - w * w * m) * (kr - w * w * j) - kc * kc;
+        assert!(det.abs() < 1e-9 * k * kr, "{det}");
+    }
+}
+
+/// analytic: the state matrix has the block form [[0, I], [−M⁻¹K, −M⁻¹C]].
+#[test]
+fn analytic_state_matrix_blocks() {
+    let p = at(3.0).nondimensional();
+    let q = balanced_state(&p).expect("exists");
+    let lin = linearize(&p, &q).expect("linearizes");
+    let d = p.ndof();
+    let minv = lin.m.clone().try_inverse().expect("invertible");
+    let lower_k = -(&minv * &lin.k);
+    let lower_c = -(&minv * &lin.c);
+    for i in 0..d {
+        for j in 0..d {
+            assert_eq!(lin.a[(i, j)], 0.0);
+            assert_eq!(lin.a[(i, d + j)], if i == j { 1.0 } else { 0.0 });
+            assert!((lin.a[(d + i, j)] - lower_k[(i, j)]).abs() < 1e-12);
+            assert!((lin.a[(d + i, d + j)] - lower_c[(i, j)]).abs() < 1e-12);
+        }
+    }
+}
+
+/// Number of eigenvalues of the raw (undeflated) state matrix with |λ| < 1e-6 ω0.
+fn near_zero_roots(p: &Params) -> usize {
+    let nd = p.nondimensional();
+    let lin = linearize(&nd, &balanced_state(&nd).expect("exists")).expect("linearizes");
+    let ev = eigenvalues_of(&lin.a).expect("converges");
+    ev.iter().filter(|z| z.norm() < 1e-6).count()
+}
+
+/// analytic: the structural zero roots of ERRATA 9 are counted from the parameters; the count
+/// equals the number of numerically tiny roots of the raw spectrum, and the report carries
+/// exactly that many exact zeros. Zero structural roots off the structural set.
+#[test]
+fn analytic_structural_zeros() {
+    let base = at(3.0);
+    let cases: Vec<(&str, Params, usize, Verdict)> = vec![
+        ("generic n=2", base, 0, Verdict::Stable),
+        (
+            "omega = 0",
+            base.with(Param::OmegaRatio, 0.0).expect("valid"),
+            2,
+            Verdict::Marginal,
+        ),
+        (
+            "eps = 0 (balls opposite)",
+            base.with(Param::EccentricityRatio, 0.0).expect("valid"),
+            1,
+            Verdict::Marginal,
+        ),
+        (
+            "2mR = M eps (both balls at 180 deg)",
+            base.with(Param::EccentricityRatio, 0.02).expect("valid"),
+            1,
+            Verdict::Marginal,
+        ),
+        (
+            "n = 3 family",
+            base.with(Param::NBalls, 3.0).expect("valid"),
+            1,
+            Verdict::Stable,
+        ),
+        (
+            "n = 5 family",
+            base.with(Param::NBalls, 5.0).expect("valid"),
+            3,
+            Verdict::Stable,
+        ),
+        (
+            "n = 4, eps = 0",
+            base.with(Param::NBalls, 4.0)
+                .and_then(|q| q.with(Param::EccentricityRatio, 0.0))
+                .expect("valid"),
+            2,
+            Verdict::Stable,
+        ),
+        (
+            "n = 3 at the edge 3mR = M eps",
+            base.with(Param::NBalls, 3.0)
+                .and_then(|q| q.with(Param::EccentricityRatio, 0.03))
+                .expect("valid"),
+            2,
+            Verdict::Marginal,
+        ),
+    ];
+    for (name, p, z, v) in cases {
+        let rep = analyze(&p).expect("analyzes");
+        assert_eq!(rep.structural_zeros, z, "{name}");
+        assert_eq!(near_zero_roots(&p), z, "{name}: raw spectrum");
+        let exact = rep
+            .eigenvalues
+            .iter()
+            .filter(|e| e.re == 0.0 && e.im == 0.0)
+            .count();
+        assert_eq!(exact, z, "{name}: exact zeros in the report");
+        assert!(rep.char_poly[..z].iter().all(|&c| c == 0.0), "{name}");
+        assert!(rep.char_poly[z] != 0.0, "{name}");
+        assert_eq!(rep.verdict, v, "{name}");
+        let f = verdict_fast(&p).expect("fast");
+        assert_eq!(f.verdict, v, "{name}: fast path");
+    }
+}
+
+/// analytic: with D = 0 the structural zeros are double (Jordan blocks, the balls drift), so
+/// the n = 3 family is Marginal at best; the n − 2 ball-drag roots −D/(mR²) are present for
+/// n ≥ 3.
+#[test]
+fn analytic_drag_free_family_and_drag_roots() {
+    let p3 = at(3.0).with(Param::NBalls, 3.0).expect("valid");
+    let rep = analyze(&p3).expect("analyzes");
+    let nd = p3.nondimensional();
+    let drag_root = -nd.drag() / (nd.mass_ball() * nd.radius().powi(2)) * p3.omega0();
+    assert!(
+        rep.eigenvalues
+            .iter()
+            .any(|z| (z.re - drag_root).abs() < 1e-9 * drag_root.abs() && z.im.abs() < 1e-9)
+    );
+    let p0 = p3.with(Param::DragRatio, 0.0).expect("valid");
+    let rep0 = analyze(&p0).expect("analyzes");
+    assert_eq!(rep0.structural_zeros, 2);
+    assert_ne!(rep0.verdict, Verdict::Stable);
+    assert_eq!(verdict_fast(&p0).expect("fast").verdict, rep0.verdict);
+}
+
+// ---------------------------------------------------------------------------------------------
+// cross-method
+// ---------------------------------------------------------------------------------------------
+
+/// cross-method: the analytic K, C of `linearize` equal central finite differences of the
+/// non-linear force N(q, q̇) of `eom`, at the balanced state and at a displaced state with
+/// J_z ≠ 2J (ERRATA 8); M equals the mass matrix of `eom`.
+#[test]
+fn cross_linearization_matches_finite_differences() {
+    let mut rng = common::rng(11);
+    let mut cases = vec![at(3.0).nondimensional(), at(0.5).nondimensional()];
+    for n in [2, 3] {
+        cases.push(common::random_params(&mut rng, n).nondimensional());
+    }
+    for (ci, p) in cases.iter().enumerate() {
+        let d = p.ndof();
+        let mut q = vec![0.0; d];
+        if let Ok(b) = balanced_state(p) {
+            q = b;
+        }
+        if ci >= 2 {
+            // a displaced, non-equilibrium state: the tangent is still ∂N at (q, 0)
+            q[0] = 0.01;
+            q[1] = -0.02;
+            q[2] = 0.03;
+            q[3] = -0.04;
+            for (i, v) in q[4..].iter_mut().enumerate() {
+                *v = 0.7 + 1.9 * i as f64;
+            }
+        }
+        let lin = linearize(p, &q).expect("linearizes");
+        let zero = vec![0.0; d];
+        let (m0, _) = mass_and_force(p, &q, &zero).expect("ok");
+        assert_eq!(lin.m, m0);
+        let h = 1e-6;
+        for j in 0..d {
+            let mut qp = q.clone();
+            let mut qm = q.clone();
+            qp[j] += h;
+            qm[j] -= h;
+            let fp = mass_and_force(p, &qp, &zero).expect("ok").1;
+            let fm = mass_and_force(p, &qm, &zero).expect("ok").1;
+            let mut vp = zero.clone();
+            let mut vm = zero.clone();
+            vp[j] = h;
+            vm[j] = -h;
+            let gp = mass_and_force(p, &q, &vp).expect("ok").1;
+            let gm = mass_and_force(p, &q, &vm).expect("ok").1;
+            for i in 0..d {
+                let fk = (fp[i] - fm[i]) / (2.0 * h);
+                let fc = (gp[i] - gm[i]) / (2.0 * h);
+                let sk = 1.0 + lin.k[(i, j)].abs();
+                let sc = 1.0 + lin.c[(i, j)].abs();
+                assert!(
+                    (fk - lin.k[(i, j)]).abs() < 1e-7 * sk,
+                    "K[{i}][{j}] case {ci}"
+                );
+                assert!(
+                    (fc - lin.c[(i, j)]).abs() < 1e-7 * sc,
+                    "C[{i}][{j}] case {ci}"
+                );
+            }
+        }
+    }
+}
+
+/// cross-method: the structured characteristic polynomial equals det(λ²M + λC + K)/det(M),
+/// evaluated by a complex LU at points in the complex plane; its constant term is
+/// det(K)/det(M); its roots are the eigenvalues of the state matrix. For n = 2, 3 and 4.
+#[test]
+fn cross_char_poly_vs_determinant_and_eigenvalues() {
+    let mut rng = common::rng(5);
+    let mut cases = vec![at(0.5), at(1.0), at(3.0)];
+    for n in [2, 2, 3, 4] {
+        loop {
+            let p = common::random_params(&mut rng, n);
+            if balanced(&p).is_ok() {
+                cases.push(p);
+                break;
+            }
+        }
+    }
+    for p in cases {
+        let nd = p.nondimensional();
+        let rep = analyze(&p).expect("analyzes");
+        let q = balanced_state(&nd).expect("exists");
+        let lin = linearize(&nd, &q).expect("ok");
+        let detm = lin.m.determinant();
+        let detk = lin.k.determinant();
+        let c0 = rep.char_poly[0];
+        // for n ≥ 3 the family makes det K structurally zero (c0 = 0 exactly, det K rounding)
+        let want0 = if rep.structural_zeros > 0 {
+            0.0
+        } else {
+            detk / detm
+        };
+        assert!(
+            (c0 - want0).abs() <= 1e-9 * c0.abs().max(1e-20),
+            "constant term {c0} vs det K/det M {}",
+            want0
+        );
+        let d = nd.ndof();
+        for z in [
+            Complex::new(0.3, 0.7),
+            Complex::new(-1.1, 2.0),
+            Complex::new(0.05, -0.4),
+            Complex::new(2.5, 0.1),
+        ] {
+            let pz = DMatrix::<Complex<f64>>::from_fn(d, d, |i, j| {
+                z * z * lin.m[(i, j)] + z * lin.c[(i, j)] + Complex::new(lin.k[(i, j)], 0.0)
+            });
+            let want = pz.determinant() / detm;
+            let got = horner(&rep.char_poly, z);
+            assert!(
+                (got - want).norm() <= 1e-10 * want.norm().max(1e-300),
+                "n = {}: {got} vs {want} at {z}",
+                p.n_balls()
+            );
+        }
+        // roots: each eigenvalue (λ/ω0) makes the polynomial small relative to its terms
+        for ev in &rep.eigenvalues {
+            let z = *ev / p.omega0();
+            let mag: f64 = rep
+                .char_poly
+                .iter()
+                .enumerate()
+                .map(|(k, c)| c.abs() * z.norm().powi(k as i32))
+                .sum();
+            assert!(horner(&rep.char_poly, z).norm() <= 1e-9 * mag, "root {z}");
+        }
+    }
+}
+
+/// cross-method: the fast Routh–Hurwitz verdict equals the eigenvalue verdict at 12,000 random
+/// parameter points (n = 2, 3, 4; continuous distributions, hence off the structural set), and
+/// the report's own Routh–Hurwitz verdict, where it decides, agrees too. The fast path must
+/// fall back to eigenvalues rarely (< 2 % of the points).
+#[test]
+fn cross_routh_hurwitz_equals_eigenvalues_random() {
+    let mut rng = common::rng(2024);
+    let (mut tried, mut fell, mut decided_rh, mut noeq) = (0usize, 0usize, 0usize, 0usize);
+    let mut counts = [0usize; 4];
+    while tried < 12_000 {
+        let n = match tried % 10 {
+            8 => 3,
+            9 => 4,
+            _ => 2,
+        };
+        let p = common::random_params(&mut rng, n);
+        let rep = analyze(&p).expect("analyzes");
+        if rep.verdict == Verdict::NoEquilibrium {
+            noeq += 1;
+            assert_eq!(
+                verdict_fast(&p).expect("fast").verdict,
+                Verdict::NoEquilibrium
+            );
+            continue;
+        }
+        tried += 1;
+        let f = verdict_fast(&p).expect("fast");
+        assert_eq!(f.verdict, rep.verdict, "params {p:?}");
+        if f.fell_back {
+            fell += 1;
+        }
+        if let Some(v) = rep.routh_hurwitz {
+            decided_rh += 1;
+            assert_eq!(v, rep.verdict, "params {p:?}");
+        }
+        counts[rep.verdict as usize] += 1;
+    }
+    assert!(noeq > 0);
+    assert!(
+        counts[0] > 1000 && counts[1] > 1000,
+        "both verdicts occur: {counts:?}"
+    );
+    assert!(fell * 50 < tried, "fell back at {fell} of {tried} points");
+    assert!(decided_rh + fell >= tried);
+}
+
+/// cross-method: eigenvalues on the non-dimensional problem agree with eigenvalues of the SI
+/// state matrix to the accuracy the SI problem allows (1e-6 ω0), and the abscissa is the
+/// largest real part.
+#[test]
+fn cross_si_vs_nondimensional() {
+    for w in [0.5, 3.0] {
+        let p = at(w);
+        let rep = analyze(&p).expect("analyzes");
+        let lin = linearize(&p, &balanced_state(&p).expect("exists")).expect("ok");
+        let ev = eigenvalues_of(&lin.a).expect("converges");
+        for z in &rep.eigenvalues {
+            let best = ev
+                .iter()
+                .map(|e| (e - z).norm())
+                .fold(f64::INFINITY, f64::min);
+            assert!(best < 1e-6 * p.omega0(), "{z}: {best}");
+        }
+        let max = rep
+            .eigenvalues
+            .iter()
+            .map(|z| z.re)
+            .fold(f64::MIN, f64::max);
+        assert_eq!(max, rep.abscissa);
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// literature (the paper's statements, ERRATA applied)
+// ---------------------------------------------------------------------------------------------
+
+/// literature (section 5, Figs. 5–7): ω/ω0 = 0.5 and 1 are unstable, 3 is stable.
+#[test]
+fn literature_paper_speeds() {
+    for (w, v) in [
+        (0.5, Verdict::Unstable),
+        (1.0, Verdict::Unstable),
+        (3.0, Verdict::Stable),
+    ] {
+        let rep = analyze(&at(w)).expect("analyzes");
+        assert_eq!(rep.verdict, v, "omega/omega0 = {w}");
+        assert_eq!(rep.routh_hurwitz, Some(v), "omega/omega0 = {w}");
+        assert_eq!(verdict_fast(&at(w)).expect("fast").verdict, v);
+    }
+}
+
+/// literature (eq. 36, Fig. 3): 2m/M < ε/R leaves no balanced equilibrium at any speed.
+#[test]
+fn literature_no_equilibrium_below_the_straight_boundary() {
+    for w in [0.5, 1.0, 3.0] {
+        for (mr, er) in [(0.004, 0.01), (0.01, 0.0201), (0.001, 0.05)] {
+            let p = at(w)
+                .with(Param::MassRatio, mr)
+                .and_then(|q| q.with(Param::EccentricityRatio, er))
+                .expect("valid");
+            let rep = analyze(&p).expect("analyzes");
+            assert_eq!(rep.verdict, Verdict::NoEquilibrium);
+            assert!(rep.abscissa.is_nan());
+            assert_eq!(
+                verdict_fast(&p).expect("fast").verdict,
+                Verdict::NoEquilibrium
+            );
+        }
+    }
+}
+
+fn speeds() -> impl Iterator<Item = f64> {
+    (1..=50).map(|i| 0.1 * i as f64)
+}
+
+/// literature (Fig. 4a, b; conclusion 4): with D = 0, or with ζ_t = 0, the balanced state is
+/// unstable at every speed tried (ω/ω0 = 0.1, 0.2, …, 5).
+#[test]
+fn literature_no_drag_or_no_translational_damping_is_unstable() {
+    for (param, name) in [(Param::DragRatio, "D"), (Param::ZetaT, "zeta_t")] {
+        for w in speeds() {
+            let p = at(w).with(param, 0.0).expect("valid");
+            let rep = analyze(&p).expect("analyzes");
+            assert_eq!(rep.verdict, Verdict::Unstable, "{name} = 0 at {w}");
+            assert_eq!(verdict_fast(&p).expect("fast").verdict, Verdict::Unstable);
+        }
+    }
+}
+
+/// literature (Fig. 4c; conclusion 4): without rotational damping, ζ_r = 0, the balanced state
+/// is stable at ω/ω0 = 3.
+#[test]
+fn literature_no_rotational_damping_still_stable_at_3() {
+    let p = at(3.0).with(Param::ZetaR, 0.0).expect("valid");
+    assert_eq!(analyze(&p).expect("analyzes").verdict, Verdict::Stable);
+    assert_eq!(verdict_fast(&p).expect("fast").verdict, Verdict::Stable);
+}
+
+/// literature (Fig. 7d, ERRATA 2): for n = 2 the balanced ball angles are ±120°.
+#[test]
+fn literature_balanced_angles_120_degrees() {
+    let phi = balanced(&Params::paper()).expect("exists");
+    assert!((phi[0].to_degrees() - 120.0).abs() < 1e-12);
+    assert!((phi[1].to_degrees() + 120.0).abs() < 1e-12);
+}
+
+/// literature, conclusion (3) (ERRATA 11): "stable when ω exceeds the first natural
+/// frequency" is contradicted: ω1 < ω0 but ω = ω0 is unstable; the balancer becomes stable only
+/// above the onset speed, which lies between ω1 and ω2 at the baseline (so the second part of
+/// the conclusion, ω may be below ω2, holds).
+#[test]
+fn literature_conclusion_3_is_contradicted() {
+    let p = Params::paper();
+    let (w1, w2) = natural_frequencies(&p);
+    let w0 = p.omega0();
+    assert!(w1 < w0);
+    assert_eq!(analyze(&p).expect("analyzes").verdict, Verdict::Unstable);
+    let onsets = onset_speeds(&p, 0.0, 5.0).expect("scan");
+    let last = onsets.last().expect("a transition");
+    assert_eq!(last.to, Verdict::Stable);
+    assert!(last.omega_ratio > w1 / w0 && last.omega_ratio < w2 / w0);
+}
+
+/// analytic: each onset speed is a genuine change of verdict to 1e-9 relative, and the scan
+/// finds the same changes as a direct check at the bracket ends.
+#[test]
+fn analytic_onset_speeds_bracket_a_change() {
+    let p = Params::paper();
+    let onsets = onset_speeds(&p, 0.0, 5.0).expect("scan");
+    assert!(!onsets.is_empty());
+    for o in &onsets {
+        let below = verdict_fast(&at(o.omega_ratio * (1.0 - 2e-9)))
+            .expect("ok")
+            .verdict;
+        let above = verdict_fast(&at(o.omega_ratio * (1.0 + 2e-9)))
+            .expect("ok")
+            .verdict;
+        assert_eq!((below, above), (o.from, o.to), "{o:?}");
+        assert_eq!(
+            analyze(&at(o.omega_ratio * (1.0 - 2e-9)))
+                .expect("ok")
+                .verdict,
+            o.from
+        );
+        assert_eq!(
+            analyze(&at(o.omega_ratio * (1.0 + 2e-9)))
+                .expect("ok")
+                .verdict,
+            o.to
+        );
+    }
+    assert!(onset_speeds(&p, 1.0, 1.0).is_err());
+    assert!(onset_speeds(&p, -1.0, 1.0).is_err());
+    assert!(onset_speeds(&p, 0.0, f64::NAN).is_err());
+}
