@@ -4,6 +4,7 @@
 mod eom;
 mod errors;
 mod params;
+mod sweep;
 
 use pyo3::prelude::*;
 
@@ -13,6 +14,7 @@ fn _abbsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<params::PyParams>()?;
     m.add_function(wrap_pyfunction!(eom::eom_py, m)?)?;
     // -- registrations of further areas go below, one block per file --
+    m.add_function(wrap_pyfunction!(sweep::stability_map_py, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

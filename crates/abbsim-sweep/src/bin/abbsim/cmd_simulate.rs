@@ -1,0 +1,202 @@
+//! `abbsim simulate`: a time response from the paper's initial state (r = 1 mm, ψ = 0,
+//! α = β = 18°, φ_i = i·45°, zero rates) or a given one, as CSV (and a PNG).
+//!
+//! ```text
+//! abbsim simulate --omega-ratio 3 --t-end 20 --out resp.csv [--png resp.png]
+//!                 [--method generalized-alpha|dop853] [--rtol 1e-8] [--atol 1e-10] [--dt H]
+//!                 [--rho-inf 0.8] [--points 2001] [--y0 v1,v2,...] [--set NAME=VALUE ...]
+//! ```
+//! CSV columns: `t` (s), `x`, `y`, `r` (m), `psi`, `alpha`, `beta`, `phi_1..phi_n` (rad, as
+//! integrated, never wrapped), then the rates `xdot ... phidot_n` (SI).
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use abbsim_core::integrate::{self, SimOptions};
+use abbsim_core::{AbbError, Param};
+use abbsim_sweep::plot::{self, Panel};
+use abbsim_sweep::write::WriteError;
+
+use crate::{CliError, cmd_params};
+
+/// Options of `abbsim simulate`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Spin speed ω/ω0 (applied after --set).
+    #[arg(long, allow_negative_numbers = true)]
+    omega_ratio: Option<f64>,
+    /// End time, s.
+    #[arg(long, allow_negative_numbers = true)]
+    t_end: f64,
+    /// `generalized-alpha` (default) or `dop853`.
+    #[arg(long, default_value = "generalized-alpha")]
+    method: String,
+    /// Relative tolerance.
+    #[arg(long, allow_negative_numbers = true)]
+    rtol: Option<f64>,
+    /// Absolute tolerance.
+    #[arg(long, allow_negative_numbers = true)]
+    atol: Option<f64>,
+    /// Fixed step size, s (default adaptive).
+    #[arg(long, allow_negative_numbers = true)]
+    dt: Option<f64>,
+    /// Spectral radius at infinity of generalized-α, in [0, 1].
+    #[arg(long, allow_negative_numbers = true)]
+    rho_inf: Option<f64>,
+    /// Number of evenly spaced output times from 0 to t_end (0: every accepted step).
+    #[arg(long, default_value_t = 2001)]
+    points: usize,
+    /// Initial state (q, qdot) stacked, 2(n+4) comma-separated values (SI, rad).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    y0: Option<Vec<f64>>,
+    /// Changes to the baseline, NAME=VALUE.
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    set: Vec<String>,
+    /// CSV output file.
+    #[arg(long)]
+    out: PathBuf,
+    /// PNG of r/R, alpha, beta and the ball angles against time.
+    #[arg(long)]
+    png: Option<PathBuf>,
+}
+
+/// Run `abbsim simulate`.
+pub fn run(a: Args) -> Result<(), CliError> {
+    let mut p = cmd_params::params_from_assignments(&a.set)?;
+    if let Some(w) = a.omega_ratio {
+        p = p.with(Param::OmegaRatio, w)?;
+    }
+    let mut o = SimOptions::new(a.t_end);
+    o.method = a.method.parse()?;
+    if let Some(v) = a.rtol {
+        o.rtol = v;
+    }
+    if let Some(v) = a.atol {
+        o.atol = v;
+    }
+    if let Some(v) = a.rho_inf {
+        o.rho_inf = v;
+    }
+    o.dt = a.dt;
+    o.y0 = a.y0;
+    if a.points > integrate::MAX_OUTPUT_POINTS {
+        return Err(AbbError::option(
+            "points",
+            a.points,
+            format!("must be at most {}", integrate::MAX_OUTPUT_POINTS),
+        )
+        .into());
+    }
+    if a.points == 1 {
+        return Err(AbbError::option("points", 1, "must be 0 (every step) or >= 2").into());
+    }
+    if a.points >= 2 && a.t_end.is_finite() && a.t_end > 0.0 {
+        let n = a.points;
+        o.t_eval = Some(
+            (0..n)
+                .map(|k| {
+                    if k == n - 1 {
+                        a.t_end
+                    } else {
+                        a.t_end * k as f64 / (n - 1) as f64
+                    }
+                })
+                .collect(),
+        );
+    }
+    let sol = integrate::simulate(&p, &o)?;
+    let n = sol.n_balls;
+    let mut head = String::from("t,x,y,r,psi,alpha,beta");
+    for i in 1..=n {
+        let _ = write!(head, ",phi_{i}");
+    }
+    head.push_str(",xdot,ydot,alphadot,betadot");
+    for i in 1..=n {
+        let _ = write!(head, ",phidot_{i}");
+    }
+    let (r, psi) = (sol.r(), sol.psi());
+    let mut text = head;
+    text.push('\n');
+    for k in 0..sol.len() {
+        let q = &sol.q[k];
+        let qd = &sol.qdot[k];
+        let _ = write!(
+            text,
+            "{:e},{:e},{:e},{:e},{:e}",
+            sol.t[k], q[0], q[1], r[k], psi[k]
+        );
+        for v in q[2..].iter().chain(qd.iter()) {
+            let _ = write!(text, ",{v:e}");
+        }
+        text.push('\n');
+    }
+    std::fs::write(&a.out, text).map_err(|e| WriteError::Io {
+        path: a.out.clone(),
+        message: e.to_string(),
+    })?;
+    say!(
+        "{}: {} output points, {} steps ({} rejected), nfev {}, {}",
+        o.method.name(),
+        sol.len(),
+        sol.stats.steps,
+        sol.stats.rejected,
+        sol.stats.nfev,
+        sol.message
+    );
+    if let Some(k) = sol.len().checked_sub(1) {
+        let deg = 180.0 / std::f64::consts::PI;
+        let mut line = format!(
+            "at t = {} s: r/R = {:e}, alpha = {:e} rad, beta = {:e} rad",
+            sol.t[k],
+            r[k] / p.radius(),
+            sol.q[k][2],
+            sol.q[k][3]
+        );
+        for i in 0..n {
+            let phi = sol.q[k][4 + i] * deg;
+            let wrapped = (phi + 180.0).rem_euclid(360.0) - 180.0;
+            let _ = write!(line, ", phi_{} = {wrapped:.4} deg (mod 360)", i + 1);
+        }
+        say!("{line}");
+    }
+    say!("wrote {}", a.out.display());
+    if let Some(png) = &a.png {
+        let rr: Vec<f64> = r.iter().map(|v| v / p.radius()).collect();
+        let (al, be) = (sol.alpha(), sol.beta());
+        let deg = 180.0 / std::f64::consts::PI;
+        let phis: Vec<Vec<f64>> = (0..n)
+            .map(|i| sol.phi(i).iter().map(|v| v * deg).collect())
+            .collect();
+        let names: Vec<String> = (1..=n).map(|i| format!("phi_{i}")).collect();
+        let panels = [
+            Panel {
+                label: "r/R",
+                series: vec![("r/R", &rr[..])],
+            },
+            Panel {
+                label: "alpha [rad]",
+                series: vec![("alpha", &al[..])],
+            },
+            Panel {
+                label: "beta [rad]",
+                series: vec![("beta", &be[..])],
+            },
+            Panel {
+                label: "phi [deg]",
+                series: names
+                    .iter()
+                    .zip(&phis)
+                    .map(|(nm, v)| (nm.as_str(), &v[..]))
+                    .collect(),
+            },
+        ];
+        let title = format!(
+            "time response, omega/omega0 = {:.4} ({})",
+            p.ratios().omega_ratio,
+            o.method.name()
+        );
+        plot::lines_png(&title, "t [s]", &sol.t, &panels, png, 900)?;
+        say!("wrote {}", png.display());
+    }
+    Ok(())
+}

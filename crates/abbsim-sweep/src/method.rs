@@ -1,0 +1,121 @@
+//! The two per-cell methods of a stability map, on top of [`abbsim_core::stability`].
+//!
+//! * [`Method::Full`]: [`abbsim_core::stability::analyze`] in every cell: eigenvalues, verdict
+//!   and spectral abscissa (rad/s).
+//! * [`Method::Fast`]: [`abbsim_core::stability::verdict_fast`]: the verdict from Routh–Hurwitz on
+//!   the characteristic polynomial, falling back to eigenvalues near a tie or a structural zero
+//!   root; the abscissa is NaN where Routh–Hurwitz decided alone.
+//!
+//! Both give the same verdicts (tested on the figure-3/4 grids).
+//!
+//! ```
+//! use abbsim_core::{Param, Params};
+//! use abbsim_sweep::grid::{Axis, Grid};
+//! use abbsim_sweep::method::{Method, fill};
+//! use abbsim_sweep::fill::{CellVerdict, FillOptions};
+//! let x = Axis::linear(Param::OmegaRatio, 0.5, 3.0, 6).unwrap();
+//! let y = Axis::from_values(Param::MassRatio, vec![0.01]).unwrap();
+//! let g = Grid::new(Params::paper(), x, y).unwrap();
+//! let m = fill(&g, Method::Full, &FillOptions::default(), &mut |_, _| false).unwrap();
+//! assert_eq!(m.verdict_at(0, 0), CellVerdict::Unstable);   // ω/ω0 = 0.5
+//! assert_eq!(m.verdict_at(0, 5), CellVerdict::Stable);     // ω/ω0 = 3
+//! ```
+
+use std::str::FromStr;
+
+use abbsim_core::stability::{self, Verdict};
+use abbsim_core::{AbbError, Params, Result};
+
+use crate::boundary::{self, Boundary, Direction};
+use crate::fill::{CellResult, CellVerdict, FillOptions, StabilityMap, fill_with};
+use crate::grid::Grid;
+
+/// How each cell is evaluated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Method {
+    /// Routh–Hurwitz verdict with eigenvalue fallback (abscissa only where it fell back).
+    Fast,
+    /// Eigenvalues, verdict and abscissa in every cell.
+    Full,
+}
+
+impl Method {
+    /// `"fast"` or `"full"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Fast => "fast",
+            Method::Full => "full",
+        }
+    }
+
+    /// Evaluate one cell.
+    ///
+    /// # Errors
+    /// Whatever the core returns; [`fill_with`] turns it into a Failed (or NoEquilibrium) cell.
+    pub fn evaluate(self, p: &Params) -> Result<CellResult> {
+        match self {
+            Method::Full => {
+                let r = stability::analyze(p)?;
+                Ok(CellResult::new(cell_verdict(r.verdict), r.abscissa))
+            }
+            Method::Fast => {
+                let f = stability::verdict_fast(p)?;
+                Ok(CellResult {
+                    verdict: cell_verdict(f.verdict),
+                    abscissa: f.abscissa.unwrap_or(f64::NAN),
+                    fell_back: f.fell_back,
+                })
+            }
+        }
+    }
+}
+
+impl FromStr for Method {
+    type Err = AbbError;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "fast" => Ok(Method::Fast),
+            "full" => Ok(Method::Full),
+            _ => Err(AbbError::option("method", s, "must be `fast` or `full`")),
+        }
+    }
+}
+
+/// The map verdict of a core verdict.
+pub fn cell_verdict(v: Verdict) -> CellVerdict {
+    match v {
+        Verdict::Stable => CellVerdict::Stable,
+        Verdict::Unstable => CellVerdict::Unstable,
+        Verdict::Marginal => CellVerdict::Marginal,
+        Verdict::NoEquilibrium => CellVerdict::NoEquilibrium,
+        #[allow(unreachable_patterns)]
+        _ => CellVerdict::Failed,
+    }
+}
+
+/// Fill a map with one of the two methods (see [`fill_with`] for the layout, threads and hook).
+///
+/// # Errors
+/// As [`fill_with`].
+pub fn fill(
+    grid: &Grid,
+    method: Method,
+    opts: &FillOptions,
+    hook: &mut dyn FnMut(usize, usize) -> bool,
+) -> Result<StabilityMap> {
+    fill_with(grid, opts, method.name(), |p| method.evaluate(p), hook)
+}
+
+/// Trace the boundaries of a map with one of the two methods (see [`boundary::trace`]).
+///
+/// # Errors
+/// As [`boundary::trace`].
+pub fn trace(
+    map: &StabilityMap,
+    method: Method,
+    directions: &[Direction],
+    rel_tol: f64,
+    opts: &FillOptions,
+) -> Result<Boundary> {
+    boundary::trace(map, directions, rel_tol, opts, |p| method.evaluate(p))
+}
