@@ -78,7 +78,7 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
-from typing import Any, Callable, List, Literal, Union, cast
+from typing import Callable, List, Literal, Union, cast
 
 import numpy as np
 import pytest
