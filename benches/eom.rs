@@ -24,7 +24,15 @@ fn bench_eom(c: &mut Criterion) {
             bch.iter(|| abb.mass_force(black_box(&q), black_box(&qd), &mut m, &mut f))
         });
         c.bench_function(&format!("tangents n={n}"), |bch| {
-            bch.iter(|| abb.tangents(black_box(&q), black_box(&qd), black_box(&qdd), &mut a, &mut b))
+            bch.iter(|| {
+                abb.tangents(
+                    black_box(&q),
+                    black_box(&qd),
+                    black_box(&qdd),
+                    &mut a,
+                    &mut b,
+                )
+            })
         });
         c.bench_function(&format!("accelerations (M, N, LU, solve) n={n}"), |bch| {
             bch.iter(|| abb.accelerations(black_box(&q), black_box(&qd), &mut m, &mut piv, &mut f))
