@@ -6,7 +6,10 @@
 //! With x = y = α = β = 0 and q̇ = 0 the equations of [`crate::eom`] reduce to
 //! `Σ cos φ_i = −Mε/(mR)` and `Σ sin φ_i = 0` (the α, β and ball equations hold identically).
 //! Write `b = Mε/(mR)`. A solution exists iff `b ≤ n` (and, for one ball, iff `b = 1`):
-//! otherwise [`AbbError::NoEquilibrium`].
+//! otherwise [`AbbError::NoEquilibrium`]. The edge `b = n` (all balls at π, a structural case of
+//! ERRATA 9) is recognised when n·(m/M) and ε/R agree to [`EDGE_ULPS`] = 16 units in the last
+//! place, the round-off of the ratio ↔ SI conversion, so that `eccentricity_ratio = 2·mass_ratio`
+//! set through the ratios lands on it.
 //!
 //! * `n = 2`: `φ_1 = −φ_2 = +arccos(−b/2)` (ERRATA 2; never eq. 31), i.e. ±120° at the baseline.
 //! * `n ≥ 3`: eq. (24) defines an (n − 2)-parameter family. [`balanced`] returns its
@@ -30,6 +33,10 @@ use crate::eom::{Abb, PolarState};
 use crate::error::{AbbError, Result};
 use crate::linalg::{lu_factor, lu_solve};
 use crate::params::Params;
+
+/// Relative width, in units of f64::EPSILON, within which n·m·R = M·ε counts as the edge of
+/// existence (all balls at π).
+pub const EDGE_ULPS: f64 = 16.0;
 
 /// How the balanced ball configuration degenerates; decides the structural zero roots
 /// (ERRATA 9) analytically.
@@ -123,11 +130,13 @@ pub(crate) fn balanced_each(p: &Params, mut emit: impl FnMut(usize, f64)) -> Res
     // non-dimensional m/M and ε/R: b = Mε/(mR) = (ε/R)/(m/M)
     let mr = p.mass_ball() / p.mass_rotor();
     let er = p.eccentricity() / p.radius();
-    if nf * mr < er {
+    // the edge n·m·R = M·ε is recognised to EDGE_ULPS units in the last place: the ratios are
+    // recomputed from SI fields and round-trip to ≤ 8 ulp (see `params`)
+    let edge = (nf * mr - er).abs() <= EDGE_ULPS * f64::EPSILON * er;
+    if nf * mr < er && !edge {
         return Err(no_equilibrium(p));
     }
-    let edge = nf * mr == er;
-    let b = er / mr;
+    let b = if edge { nf } else { er / mr };
     // The ball sums are set analytically: every member returned is symmetric about the x axis
     // (Σ sin φ cos φ = 0 exactly) and the degenerate ones have exact sin/cos.
     let (s2, c2, collinear) = match n {
@@ -139,7 +148,11 @@ pub(crate) fn balanced_each(p: &Params, mut emit: impl FnMut(usize, f64)) -> Res
             (0.0, 1.0, true)
         }
         2 => {
-            let a = (-b / 2.0).clamp(-1.0, 1.0).acos();
+            let a = if edge {
+                PI
+            } else {
+                (-b / 2.0).clamp(-1.0, 1.0).acos()
+            };
             emit(0, a);
             emit(1, -a);
             let ch = (b / 2.0).min(1.0);
