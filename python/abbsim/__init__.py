@@ -27,6 +27,17 @@ from ._abbsim import (
     Params,
     __version__,
 )
+from ._maps import BoundaryCurve, StabilityMap, stability_map
+from ._stability import (
+    StabilityResult,
+    UnbalancedEquilibrium,
+    balanced_equilibrium,
+    natural_frequencies,
+    onset_speeds,
+    onset_transitions,
+    stability,
+    unbalanced_equilibria,
+)
 
 __all__ = [
     "AbbError",
@@ -37,6 +48,17 @@ __all__ = [
     "Params",
     "__version__",
     "eom",
+    "BoundaryCurve",
+    "StabilityMap",
+    "stability_map",
+    "StabilityResult",
+    "UnbalancedEquilibrium",
+    "balanced_equilibrium",
+    "natural_frequencies",
+    "onset_speeds",
+    "onset_transitions",
+    "stability",
+    "unbalanced_equilibria",
 ]
 
 

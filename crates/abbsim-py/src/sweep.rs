@@ -73,7 +73,7 @@ fn compute(
 #[pyo3(
     name = "_stability_map",
     signature = (p, x_name, x_values, y_name, y_values, method = "fast", n_threads = None,
-                 rel_tol = Some(1e-6), progress = None)
+                 boundary = true, rel_tol = 1e-6, progress = None)
 )]
 pub fn stability_map_py<'py>(
     py: Python<'py>,
@@ -84,7 +84,8 @@ pub fn stability_map_py<'py>(
     y_values: PyReadonlyArray1<'py, f64>,
     method: &str,
     n_threads: Option<usize>,
-    rel_tol: Option<f64>,
+    boundary: bool,
+    rel_tol: f64,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let xp: Param = x_name.parse().py()?;
@@ -95,6 +96,7 @@ pub fn stability_map_py<'py>(
     let grid = Grid::new(p.inner, x, y).py()?;
     let opts = FillOptions::default().threads(n_threads);
     opts.resolved_threads().py()?;
+    let rel_tol = boundary.then_some(rel_tol);
     let (map, boundary) = compute(py, &grid, method, &opts, rel_tol, progress)?;
 
     let (ny, nx) = map.shape();

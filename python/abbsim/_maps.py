@@ -1,0 +1,235 @@
+"""Stability maps over any two parameters (the Python face of abbsim-sweep)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any, Optional
+
+import numpy as _np
+
+from . import _abbsim
+from ._abbsim import ParameterError, Params
+
+__all__ = ["BoundaryCurve", "StabilityMap", "VERDICTS", "stability_map"]
+
+#: Verdict names in code order (``StabilityMap.codes`` holds these indices).
+VERDICTS: tuple[str, ...] = ("unstable", "stable", "marginal", "no_equilibrium", "failed")
+
+_COLOURS = {
+    "unstable": "#ebebeb",
+    "stable": "#78be78",
+    "marginal": "#f0c850",
+    "no_equilibrium": "#9696af",
+    "failed": "#dc3c3c",
+}
+
+
+def _frozen(a: _np.ndarray) -> _np.ndarray:
+    a = _np.ascontiguousarray(a)
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True)
+class BoundaryCurve:
+    """One stability boundary: crossings of one kind on consecutive rows or columns.
+
+    Attributes
+    ----------
+    from_verdict, to_verdict : str
+        Verdicts on the side of smaller and larger index.
+    direction : str
+        ``"x"``: located by bisection in x along rows; ``"y"``: in y along columns.
+    x, y : ndarray, shape (k,)
+        Points of the curve, in the units of the axis parameters.
+    """
+
+    from_verdict: str
+    to_verdict: str
+    direction: str
+    x: _np.ndarray
+    y: _np.ndarray
+
+
+@dataclass(frozen=True)
+class StabilityMap:
+    """A filled stability map. Arrays are read-only, shape ``(len(y), len(x))``, row-major:
+    ``verdict[iy, ix]`` is the verdict at ``x_name = x[ix]``, ``y_name = y[iy]``.
+
+    Attributes
+    ----------
+    x_name, y_name : str
+        The parameters on the axes (names as in ``Params``).
+    x, y : ndarray
+        Axis values (SI units for dimensional parameters, 1 for ratios).
+    verdict : ndarray of str
+        ``"stable"``, ``"unstable"``, ``"marginal"``, ``"no_equilibrium"`` or ``"failed"``.
+    codes : ndarray of uint8
+        The same as indices into ``VERDICTS``.
+    abscissa : ndarray of float64
+        Spectral abscissa max Re(lambda), rad/s (structural zero roots excluded); NaN where not
+        computed (method ``"fast"`` when Routh-Hurwitz decided, no equilibrium, failed cells).
+    method : str
+        ``"fast"`` or ``"full"``.
+    failures : int
+        Number of failed cells; ``first_failure`` describes the first one (or is None).
+    boundary : tuple of BoundaryCurve
+        The stability boundaries located by bisection (empty if not traced).
+    evaluations : int
+        Cell evaluations spent on the boundary.
+    """
+
+    x_name: str
+    y_name: str
+    x: _np.ndarray
+    y: _np.ndarray
+    verdict: _np.ndarray
+    codes: _np.ndarray
+    abscissa: _np.ndarray
+    method: str
+    failures: int
+    first_failure: Optional[str]
+    fallbacks: int
+    boundary: tuple[BoundaryCurve, ...]
+    evaluations: int
+
+    @property
+    def stable(self) -> _np.ndarray:
+        """Boolean array, True where the verdict is ``"stable"``."""
+        return self.codes == 1
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(len(y), len(x))``."""
+        return (len(self.y), len(self.x))
+
+    def plot(self, ax: Any = None, *, legend: bool = True) -> Any:
+        """Draw the map with its boundary on matplotlib axes (created if None); returns the axes.
+
+        matplotlib is imported only here.
+        """
+        import matplotlib.pyplot as plt
+        from matplotlib.colors import ListedColormap
+        from matplotlib.patches import Patch
+
+        if ax is None:
+            _, ax = plt.subplots()
+        cmap = ListedColormap([_COLOURS[v] for v in VERDICTS])
+        ax.pcolormesh(self.x, self.y, self.codes, cmap=cmap, vmin=-0.5, vmax=4.5, shading="nearest")
+        for k, c in enumerate(self.boundary):
+            ax.plot(c.x, c.y, "k-", lw=1.2, label="boundary" if k == 0 else None)
+        ax.set_xlabel(self.x_name)
+        ax.set_ylabel(self.y_name)
+        ax.set_title(f"stability map ({self.method})")
+        if legend:
+            present = [v for i, v in enumerate(VERDICTS) if bool((self.codes == i).any())]
+            handles = [Patch(color=_COLOURS[v], label=v) for v in present]
+            if self.boundary:
+                from matplotlib.lines import Line2D
+
+                handles.append(Line2D([0], [0], color="k", label="boundary"))
+            ax.legend(handles=handles, loc="upper right", fontsize="small")
+        return ax
+
+
+def _axis(which: str, spec: object) -> tuple[str, _np.ndarray]:
+    if not isinstance(spec, (tuple, list)) or len(spec) != 2 or not isinstance(spec[0], str):
+        raise ParameterError(f"invalid option `{which}` = {spec!r}: must be a pair (name, values)")
+    name, values = spec
+    try:
+        arr = _np.ascontiguousarray(values, dtype=_np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ParameterError(f"invalid option `{which}`: values cannot be read as real numbers ({exc})") from None
+    if arr.ndim == 0:
+        arr = arr.reshape(1)
+    if arr.ndim != 1:
+        raise ParameterError(f"invalid option `{which}` of shape {arr.shape}: values must be one-dimensional")
+    return name, arr
+
+
+def stability_map(
+    p: Params,
+    x: tuple[str, Sequence[float] | _np.ndarray],
+    y: tuple[str, Sequence[float] | _np.ndarray],
+    method: str = "fast",
+    n_threads: Optional[int] = None,
+    *,
+    boundary: bool = True,
+    rel_tol: float = 1e-6,
+    progress: Optional[Callable[[int, int], object]] = None,
+) -> StabilityMap:
+    """Stability of the balanced state over a grid of two parameters, filled in parallel.
+
+    Each cell is ``p.replace(y_name=y[iy]).replace(x_name=x[ix])`` (setting a ratio keeps the
+    other ratios). Runs with the GIL released; Ctrl-C interrupts it between chunks of cells.
+
+    Parameters
+    ----------
+    p : Params
+        Base parameters.
+    x, y : (str, array_like)
+        Parameter name (any ``Params`` field or ratio) and its values, finite and strictly
+        monotonic.
+    method : {"fast", "full"}
+        ``"fast"``: Routh-Hurwitz verdict, eigenvalues only where the test is close to a tie;
+        ``"full"``: eigenvalues and abscissa in every cell. Both give the same verdicts.
+    n_threads : int, optional
+        Worker threads (default: all cores). The result does not depend on it.
+    boundary : bool
+        Locate the boundaries by bisection (``rel_tol`` of the axis span).
+    progress : callable(done, total), optional
+        Called between chunks with the number of cells done; an exception it raises stops
+        the fill and propagates.
+
+    Returns
+    -------
+    StabilityMap
+        Arrays of shape ``(len(y), len(x))``.
+
+    Raises
+    ------
+    ParameterError
+        Unknown names, empty or non-monotonic axes, coupled or identical axes, grids larger
+        than 50 million cells, bad ``method`` or ``n_threads``.
+    KeyboardInterrupt
+        On Ctrl-C.
+
+    Examples
+    --------
+    >>> import numpy as np, abbsim
+    >>> m = abbsim.stability_map(abbsim.Params.paper(), x=("omega_ratio", [0.5, 1.0, 3.0]),
+    ...                          y=("mass_ratio", [0.01, 0.02]))
+    >>> m.shape, m.verdict[0].tolist()
+    ((2, 3), ['unstable', 'unstable', 'stable'])
+    """
+    if not isinstance(p, Params):
+        raise ParameterError(f"invalid option `p` of type {type(p).__name__}: must be abbsim.Params")
+    xn, xs = _axis("x", x)
+    yn, ys = _axis("y", y)
+    if not isinstance(method, str):
+        raise ParameterError(f"invalid option `method` = {method!r}: must be `fast` or `full`")
+    if n_threads is not None and (isinstance(n_threads, bool) or not isinstance(n_threads, int) or n_threads < 1):
+        raise ParameterError(f"invalid option `n_threads` = {n_threads!r}: must be an integer >= 1 or None")
+    r = _abbsim._stability_map(p, xn, xs, yn, ys, method, n_threads, bool(boundary), float(rel_tol), progress)
+    codes = r["verdict"]
+    names = _np.array(VERDICTS)[codes]
+    curves = tuple(
+        BoundaryCurve(c["from"], c["to"], c["direction"], _frozen(c["points"][:, 0]), _frozen(c["points"][:, 1]))
+        for c in r["curves"]
+    )
+    return StabilityMap(
+        x_name=xn,
+        y_name=yn,
+        x=_frozen(r["x"]),
+        y=_frozen(r["y"]),
+        verdict=_frozen(names),
+        codes=_frozen(codes),
+        abscissa=_frozen(r["abscissa"]),
+        method=r["method"],
+        failures=int(r["failures"]),
+        first_failure=r["first_failure"],
+        fallbacks=int(r["fallbacks"]),
+        boundary=curves,
+        evaluations=int(r["evaluations"]),
+    )
