@@ -235,3 +235,138 @@ fn writers_and_png() {
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
+
+// ---- with the real per-cell methods of abbsim-core's stability ----
+
+use abbsim::stability;
+use abbsim::sweep::method::{self, Method};
+
+fn figure_grid(y: Param, ny: usize, nx: usize) -> Grid {
+    let x = Axis::linear(Param::OmegaRatio, 0.05, 5.0, nx).expect("x");
+    let lo = if y == Param::MassRatio {
+        0.05 / ny as f64
+    } else {
+        0.0
+    };
+    let y = Axis::linear(y, lo, 0.05, ny).expect("y");
+    Grid::new(Params::paper(), x, y).expect("grid")
+}
+
+/// Cross-method: every cell of the full map equals the single-point `stability::analyze`, bit
+/// for bit, on 1 and 2 threads.
+#[test]
+fn cross_method_full_map_cells_equal_single_point_analyze() {
+    let g = figure_grid(Param::MassRatio, 7, 9);
+    let m1 = method::fill(
+        &g,
+        Method::Full,
+        &FillOptions::default().threads(Some(1)),
+        &mut |_, _| false,
+    )
+    .expect("fill");
+    let m2 = method::fill(
+        &g,
+        Method::Full,
+        &FillOptions::default().threads(Some(2)),
+        &mut |_, _| false,
+    )
+    .expect("fill");
+    assert_eq!(m1.verdict, m2.verdict);
+    assert_eq!(bits(&m1.abscissa), bits(&m2.abscissa));
+    for iy in 0..7 {
+        for ix in 0..9 {
+            let r = stability::analyze(&g.cell_params(iy, ix).expect("valid")).expect("analyze");
+            assert_eq!(
+                m1.verdict_at(iy, ix),
+                method::cell_verdict(r.verdict),
+                "({iy}, {ix})"
+            );
+            assert_eq!(
+                m1.abscissa_at(iy, ix).to_bits(),
+                r.abscissa.to_bits(),
+                "({iy}, {ix})"
+            );
+        }
+    }
+}
+
+/// Cross-method: fast and full give the same verdict in every cell of coarse (10 × 20) versions
+/// of the five figure-3/4 grids (the full-size grids are compared in release runs, see notes).
+#[test]
+fn cross_method_fast_equals_full_on_figure_grids() {
+    let o = FillOptions::default().threads(Some(2));
+    for y in [
+        Param::MassRatio,
+        Param::EccentricityRatio,
+        Param::DragRatio,
+        Param::ZetaT,
+        Param::ZetaR,
+    ] {
+        let g = figure_grid(y, 10, 20);
+        let fast = method::fill(&g, Method::Fast, &o, &mut |_, _| false).expect("fast");
+        let full = method::fill(&g, Method::Full, &o, &mut |_, _| false).expect("full");
+        assert_eq!(fast.failures + full.failures, 0);
+        for i in 0..fast.verdict.len() {
+            assert_eq!(fast.verdict[i], full.verdict[i], "{y} cell {i}");
+        }
+        // where the fast method fell back, its abscissa is the full one
+        for i in 0..fast.verdict.len() {
+            if fast.abscissa[i].is_finite() {
+                assert_eq!(fast.abscissa[i].to_bits(), full.abscissa[i].to_bits());
+            }
+        }
+    }
+}
+
+/// Literature (paper, section 4): fig. 3 has no stable cell where 2 m/M < ε/R; fig. 4 has no
+/// stable cell at D = 0 or ζ_t = 0 and a stable region at ζ_r = 0; ω/ω0 = 3 is stable and 0.5 is
+/// not at the baseline.
+#[test]
+fn literature_figures_3_and_4_statements() {
+    let o = FillOptions::default().threads(Some(2));
+    let fill = |y: Param, ny: usize| {
+        method::fill(&figure_grid(y, ny, 25), Method::Fast, &o, &mut |_, _| false).expect("fill")
+    };
+    let a = fill(Param::MassRatio, 20);
+    let nx = a.grid.x.len();
+    let mut stable_above = 0;
+    for (iy, &mr) in a.grid.y.values().iter().enumerate() {
+        for ix in 0..nx {
+            let v = a.verdict_at(iy, ix);
+            if 2.0 * mr < 0.01 {
+                assert_eq!(v, CellVerdict::NoEquilibrium, "m/M = {mr}");
+            } else if v == CellVerdict::Stable {
+                stable_above += 1;
+            }
+        }
+    }
+    assert!(stable_above > 0);
+    let b = fill(Param::EccentricityRatio, 21);
+    for (iy, &er) in b.grid.y.values().iter().enumerate() {
+        for ix in 0..nx {
+            if er > 0.02 {
+                assert_eq!(
+                    b.verdict_at(iy, ix),
+                    CellVerdict::NoEquilibrium,
+                    "eps/R = {er}"
+                );
+            }
+        }
+    }
+    for (y, zero_row_stable) in [
+        (Param::DragRatio, false),
+        (Param::ZetaT, false),
+        (Param::ZetaR, true),
+    ] {
+        let m = fill(y, 6);
+        assert_eq!(m.grid.y.values()[0], 0.0);
+        let row0 = (0..nx)
+            .filter(|&ix| m.verdict_at(0, ix) == CellVerdict::Stable)
+            .count();
+        assert_eq!(row0 > 0, zero_row_stable, "{y} = 0: {row0} stable cells");
+        let rest = (nx..m.verdict.len())
+            .filter(|&i| m.verdict[i] == CellVerdict::Stable)
+            .count();
+        assert!(rest > 0, "{y}: a stable region above 0");
+    }
+}
