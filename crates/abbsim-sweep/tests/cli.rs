@@ -1,0 +1,250 @@
+//! Tests of the `abbsim` binary: outputs of every subcommand and clear errors (exit code 2,
+//! message naming the option and the value) for hostile input.
+#![allow(missing_docs)]
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn abbsim(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_abbsim"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn text(o: &Output) -> (String, String) {
+    (
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("abbsim-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+#[test]
+fn map_writes_every_file() {
+    let out = tmp("map");
+    let o = abbsim(&[
+        "map",
+        "--x",
+        "omega_ratio=0.5:4:8",
+        "--y",
+        "mass_ratio=0.004:0.04:5",
+        "--method",
+        "full",
+        "--threads",
+        "2",
+        "--set",
+        "c_r=0.04",
+        "--out",
+        out.to_str().expect("utf-8 path"),
+    ]);
+    let (so, se) = text(&o);
+    assert!(o.status.success(), "{so}{se}");
+    assert!(so.contains("5 x 8 cells (full)"), "{so}");
+    for f in [
+        "map.csv",
+        "map.json",
+        "map.png",
+        "map_verdict.npy",
+        "map_abscissa.npy",
+        "map_x.npy",
+        "map_y.npy",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let meta = std::fs::read_to_string(out.join("map.json")).expect("json");
+    assert!(
+        meta.contains("\"c_r\": 0.04"),
+        "base parameters recorded"
+    );
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn figures_small() {
+    let out = tmp("fig");
+    let o = abbsim(&[
+        "figures",
+        "--nx",
+        "6",
+        "--ny",
+        "4",
+        "--out",
+        out.to_str().expect("utf-8 path"),
+    ]);
+    let (so, se) = text(&o);
+    assert!(o.status.success(), "{so}{se}");
+    for f in ["fig3a", "fig3b", "fig4a", "fig4b", "fig4c"] {
+        assert!(out.join(format!("{f}.png")).is_file(), "{f}.png");
+        assert!(out.join(format!("{f}_verdict.npy")).is_file(), "{f}.npy");
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn map_errors_are_clear() {
+    let out = tmp("err");
+    let o = out.to_str().expect("utf-8 path");
+    let cases: [(&[&str], &str); 9] = [
+        (
+            &["--x", "omega_ratiox=0:5:3", "--y", "mass_ratio=0.01"],
+            "omega_ratiox",
+        ),
+        (
+            &["--x", "omega_ratio=0:5", "--y", "mass_ratio=0.01"],
+            "LO:HI:N",
+        ),
+        (
+            &["--x", "omega_ratio=0:5:0", "--y", "mass_ratio=0.01"],
+            "at least one point",
+        ),
+        (
+            &["--x", "omega_ratio=0:five:3", "--y", "mass_ratio=0.01"],
+            "`five` is not a number",
+        ),
+        (
+            &["--x", "omega_ratio=5:0:3:cubic", "--y", "mass_ratio=0.01"],
+            "cubic",
+        ),
+        (
+            &[
+                "--x",
+                "omega_ratio=0:5:100000",
+                "--y",
+                "mass_ratio=0.01:0.02:100000",
+            ],
+            "10000000000 cells",
+        ),
+        (
+            &["--x", "omega_ratio=0:5:3", "--y", "omega_ratio=1"],
+            "different parameters",
+        ),
+        (
+            &[
+                "--x",
+                "omega_ratio=0:5:3",
+                "--y",
+                "mass_ratio=0.01",
+                "--method",
+                "slow",
+            ],
+            "slow",
+        ),
+        (
+            &[
+                "--x",
+                "omega_ratio=0:5:3",
+                "--y",
+                "mass_ratio=0.01",
+                "--threads",
+                "0",
+            ],
+            "threads",
+        ),
+    ];
+    for (args, want) in cases {
+        let mut a = vec!["map"];
+        a.extend_from_slice(args);
+        a.extend_from_slice(&["--out", o]);
+        let r = abbsim(&a);
+        let (_, se) = text(&r);
+        assert_eq!(r.status.code(), Some(2), "{args:?}: {se}");
+        assert!(se.contains(want), "{args:?}: {se}");
+    }
+    let r = abbsim(&[
+        "map",
+        "--x",
+        "omega_ratio=1",
+        "--y",
+        "mass_ratio=0.01",
+        "--set",
+        "M=-1",
+        "--out",
+        o,
+    ]);
+    let (_, se) = text(&r);
+    assert!(se.contains("`M` = -1"), "{se}");
+    assert!(!out.exists(), "no output on errors");
+}
+
+#[test]
+fn stability_and_onset() {
+    let o = abbsim(&["stability", "--omega-ratio", "3"]);
+    let (so, se) = text(&o);
+    assert!(o.status.success(), "{se}");
+    assert!(so.contains("verdict      = stable"), "{so}");
+    assert!(so.contains("eigenvalues (12)"), "{so}");
+    let o = abbsim(&["stability", "--omega-ratio", "0.5"]);
+    assert!(text(&o).0.contains("verdict      = unstable"));
+    let o = abbsim(&[
+        "stability",
+        "--omega-ratio",
+        "3",
+        "--set",
+        "eccentricity_ratio=0.05",
+    ]);
+    assert!(text(&o).0.contains("no_equilibrium"));
+    let o = abbsim(&["stability", "--omega-ratio", "-3"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).1.contains("omega_ratio"));
+    let o = abbsim(&["onset"]);
+    let (so, se) = text(&o);
+    assert!(o.status.success(), "{se}");
+    assert!(so.contains("unstable -> stable"), "{so}");
+    let o = abbsim(&["onset", "--from", "3", "--to", "1"]);
+    assert_eq!(o.status.code(), Some(2), "reversed range is refused");
+}
+
+#[test]
+fn simulate_csv_and_png() {
+    let out = tmp("sim");
+    std::fs::create_dir_all(&out).expect("dir");
+    let csv = out.join("resp.csv");
+    let png = out.join("resp.png");
+    let o = abbsim(&[
+        "simulate",
+        "--omega-ratio",
+        "3",
+        "--t-end",
+        "0.05",
+        "--method",
+        "dop853",
+        "--points",
+        "11",
+        "--out",
+        csv.to_str().expect("utf-8"),
+        "--png",
+        png.to_str().expect("utf-8"),
+    ]);
+    let (so, se) = text(&o);
+    assert!(o.status.success(), "{so}{se}");
+    let body = std::fs::read_to_string(&csv).expect("csv");
+    let mut lines = body.lines();
+    assert!(
+        lines
+            .next()
+            .expect("header")
+            .starts_with("t,x,y,r,psi,alpha,beta,phi_1,phi_2")
+    );
+    assert_eq!(lines.count(), 11);
+    assert!(png.is_file());
+    for (args, want) in [
+        (vec!["--t-end", "-1"], "t_end"),
+        (vec!["--t-end", "1", "--rho-inf", "2"], "rho_inf"),
+        (vec!["--t-end", "1", "--method", "euler"], "euler"),
+        (vec!["--t-end", "1", "--points", "1"], "points"),
+        (vec!["--t-end", "1", "--y0", "1,2,3"], "y0"),
+    ] {
+        let mut a = vec!["simulate", "--out", csv.to_str().expect("utf-8")];
+        a.extend(args.iter().copied());
+        let r = abbsim(&a);
+        assert_eq!(r.status.code(), Some(2), "{args:?}");
+        assert!(text(&r).1.contains(want), "{args:?}: {}", text(&r).1);
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}
