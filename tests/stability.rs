@@ -333,8 +333,15 @@ fn cross_routh_hurwitz_equals_eigenvalues_random() {
             continue;
         }
         tried += 1;
+        // the eigenvalue verdict alone (D > 0, off the structural set: no Marginal case)
+        let eig = if rep.abscissa < 0.0 {
+            Verdict::Stable
+        } else {
+            Verdict::Unstable
+        };
+        assert_eq!(rep.verdict, eig, "params {p:?}");
         let f = verdict_fast(&p).expect("fast");
-        assert_eq!(f.verdict, rep.verdict, "params {p:?}");
+        assert_eq!(f.verdict, eig, "params {p:?}");
         if f.fell_back {
             fell += 1;
         }
@@ -501,4 +508,116 @@ fn analytic_onset_speeds_bracket_a_change() {
     assert!(onset_speeds(&p, 1.0, 1.0).is_err());
     assert!(onset_speeds(&p, -1.0, 1.0).is_err());
     assert!(onset_speeds(&p, 0.0, f64::NAN).is_err());
+}
+
+/// analytic: degenerate, undamped and strongly structured systems (no damping at all, ε = 0,
+/// several balls, extreme ratios) still give an answer: the eigenvalue iteration converges and
+/// the fast path agrees. The first case was found by hypothesis (n = 4, D = ζ_t = ε = 0).
+#[test]
+fn analytic_degenerate_systems_converge() {
+    let d = Params::paper().dimensional();
+    let found = Params::new(abbsim::Dimensional {
+        mass_ball: 0.1875,
+        length: 0.0303353701406532,
+        jz: 0.00125,
+        eccentricity: 0.0,
+        drag: 0.0,
+        c_t: 0.0,
+        c_r: 0.9078108209039737,
+        omega: 4.5 * 2073.3216152313435,
+        n_balls: 4,
+        ..d
+    })
+    .expect("valid");
+    // found by hypothesis: ω = 0 with D and ε ≈ 3e-19 (a cluster of 10 roots within 1e-19)
+    let r = |n: usize, mr: f64, er: f64, dr: f64, zt: f64, zr: f64, lr: f64, pr: f64| {
+        Params::from_ratios(abbsim::Ratios {
+            omega_ratio: 0.0,
+            mass_ratio: mr,
+            eccentricity_ratio: er,
+            drag_ratio: dr,
+            zeta_t: zt,
+            zeta_r: zr,
+            length_ratio: lr,
+            polar_inertia_ratio: pr,
+            n_balls: n,
+            ..abbsim::Ratios::paper()
+        })
+        .expect("valid")
+    };
+    let tiny = 2.829926951245623e-19;
+    let mut cases = vec![
+        found,
+        r(
+            5,
+            0.04844577135105196,
+            tiny,
+            tiny,
+            1e-6,
+            0.1349067952198916,
+            1.8163921992019942,
+            1.0,
+        ),
+        r(2, 0.125, 0.0, tiny, 0.0, 0.25, 1.0, 1.0),
+    ];
+    for n in [2.0, 3.0, 4.0, 6.0] {
+        for (dr, zt, zr, er) in [
+            (0.0, 0.0, 0.0, 0.0),
+            (0.0, 0.0, 0.0, 0.01),
+            (0.01, 0.0, 0.0, 0.0),
+            (0.0, 0.01, 0.0, 0.0),
+        ] {
+            for w in [0.0, 0.7, 1.0, 4.5] {
+                let p = at(w)
+                    .with(Param::NBalls, n)
+                    .and_then(|p| p.with(Param::DragRatio, dr))
+                    .and_then(|p| p.with(Param::ZetaT, zt))
+                    .and_then(|p| p.with(Param::ZetaR, zr))
+                    .and_then(|p| p.with(Param::EccentricityRatio, er))
+                    .expect("valid");
+                cases.push(p);
+            }
+        }
+    }
+    for p in cases {
+        let rep = analyze(&p).unwrap_or_else(|e| panic!("{p:?}: {e}"));
+        assert!(rep.abscissa.is_finite());
+        assert_eq!(
+            verdict_fast(&p).expect("fast").verdict,
+            rep.verdict,
+            "{p:?}"
+        );
+    }
+}
+
+/// analytic: with no dissipation at all the linearization is gyroscopic-conservative (M, K
+/// symmetric, C skew), its spectrum is symmetric about the imaginary axis, and the verdict is
+/// never Stable (Marginal when every root is on the axis to 1e-8 of the spectral radius).
+#[test]
+fn analytic_conservative_never_stable() {
+    for w in [0.5, 1.0, 3.0, 4.5] {
+        let p = at(w)
+            .with(Param::DragRatio, 0.0)
+            .and_then(|p| p.with(Param::ZetaT, 0.0))
+            .and_then(|p| p.with(Param::ZetaR, 0.0))
+            .expect("valid");
+        let nd = p.nondimensional();
+        let lin = linearize(&nd, &balanced_state(&nd).expect("exists")).expect("ok");
+        assert!((&lin.m - lin.m.transpose()).amax() == 0.0);
+        assert!((&lin.k - lin.k.transpose()).amax() < 1e-15 * lin.k.amax());
+        assert!((&lin.c + lin.c.transpose()).amax() < 1e-15 * lin.c.amax());
+        let rep = analyze(&p).expect("analyzes");
+        assert_ne!(rep.verdict, Verdict::Stable, "{w}");
+        assert_eq!(verdict_fast(&p).expect("fast").verdict, rep.verdict);
+        // spectrum symmetric about the imaginary axis
+        for z in &rep.eigenvalues {
+            let mirror = Complex::new(-z.re, z.im);
+            let best = rep
+                .eigenvalues
+                .iter()
+                .map(|e| (e - mirror).norm())
+                .fold(f64::INFINITY, f64::min);
+            assert!(best < 1e-6 * p.omega0(), "{z}");
+        }
+    }
 }

@@ -29,10 +29,11 @@ pub enum AbbError {
         /// The rule it broke, in words.
         rule: String,
     },
-    /// The balls cannot cancel the imbalance: n·m·R < M·ε, so no balanced equilibrium exists.
+    /// The balls cannot cancel the imbalance: n·m·R < M·ε (or, for one ball, m·R ≠ M·ε), so no
+    /// balanced equilibrium exists.
     #[error(
         "no balanced equilibrium: the {n_balls} balls can cancel at most n*m*R = {capacity:e} kg*m \
-         but the imbalance is M*eps = {imbalance:e} kg*m"
+         but the imbalance is M*eps = {imbalance:e} kg*m (a single ball needs m*R = M*eps exactly)"
     )]
     NoEquilibrium {
         /// Number of balls.

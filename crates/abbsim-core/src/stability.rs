@@ -9,7 +9,7 @@
 //!
 //! * **Eigenvalues** ([`analyze`]): the state matrix of [`crate::linearize`] about
 //!   [`crate::equilibrium::balanced_state`], balanced and reduced to Hessenberg form, Francis
-//!   double-shift QR with exceptional shifts and a cap of 30 sweeps per eigenvalue
+//!   double-shift QR with exceptional shifts and a cap of 60 sweeps per eigenvalue
 //!   ([`eigenvalues_of`]; nalgebra's `Schur::try_new` has no exceptional shifts and did not
 //!   converge on the n ≥ 5 state matrices).
 //! * **Characteristic polynomial** ([`StabilityReport::char_poly`]): for n ≥ 2 the exact
@@ -35,6 +35,12 @@
 //!
 //! # Verdict
 //!
+//! The verdict of [`analyze`] (and of [`verdict_fast`]) is the Routh–Hurwitz verdict where the
+//! test certifies one, and the eigenvalue verdict below where it is a tie; at 12,000 random
+//! parameter points the two never disagree (tests/stability.rs), but where a real part is
+//! smaller than the eigenvalue error (D ≈ 1e-19 at ω = 0, say) the certified sign is the one
+//! to trust.
+//!
 //! Let the *remaining spectrum* be the eigenvalues other than the structural zeros.
 //! `Unstable` if one has Re λ > 0; otherwise `Marginal` if one has Re λ = 0, or if there are
 //! structural zeros other than the n − 2 simple ones of the n ≥ 3 family (that is: at ω = 0,
@@ -43,6 +49,12 @@
 //! balancer then settles to a nearby member of the family (issue 5).
 //! `NoEquilibrium` when n·m·R < M·ε. The spectral abscissa is the largest Re λ of the
 //! remaining spectrum, rad/s.
+//!
+//! **Conservative case.** With no dissipation at all (D = c_t = c_r = 0) the linearization at
+//! the balanced state is conservative (M and K symmetric, C skew: gyroscopic), so its spectrum is
+//! symmetric about the imaginary axis and it is never asymptotically stable; there, and only
+//! there, roots with |Re λ| ≤ [`CONSERVATIVE_REL`] · max|λ| count as on the axis: the verdict is
+//! `Marginal` if all are, `Unstable` otherwise (the Routh array of the even polynomial is a tie).
 //!
 //! ```
 //! use abbsim_core::{stability::{analyze, verdict_fast, Verdict}, Param, Params};
@@ -102,7 +114,8 @@ impl std::fmt::Display for Verdict {
 /// Full stability analysis of the balanced state.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StabilityReport {
-    /// The verdict (from the eigenvalues).
+    /// The verdict: the Routh–Hurwitz verdict where it is certified, else the eigenvalue verdict
+    /// (they agree except where |Re λ| is below the eigenvalue error, ≈ 1e-16 ω0).
     pub verdict: Verdict,
     /// Spectral abscissa of the remaining (non-structural) spectrum, rad/s; NaN only for
     /// `NoEquilibrium`.
@@ -155,6 +168,8 @@ struct Structural {
     in_q: usize,
     /// Whether they make the verdict Marginal (anything but the simple n ≥ 3 family zeros).
     degenerate: bool,
+    /// No dissipation at all (D = c_t = c_r = 0): the linearization is conservative.
+    conservative: bool,
 }
 
 fn structural(nd: &Params, shape: &BalancedShape) -> Structural {
@@ -174,14 +189,15 @@ fn structural(nd: &Params, shape: &BalancedShape) -> Structural {
         total,
         in_q,
         degenerate: in_q > 0 || (total > 0 && mult == 2) || (n == 1 && total > 0),
+        conservative: nd.drag() == 0.0 && nd.c_t() == 0.0 && nd.c_r() == 0.0,
     }
 }
 
 /// Eigenvalues of a real square matrix (balancing, Hessenberg reduction, Francis double-shift
-/// QR with exceptional shifts; at most 30 sweeps per eigenvalue), in no particular order.
+/// QR with exceptional shifts; at most 60 sweeps per eigenvalue), in no particular order.
 ///
 /// # Errors
-/// [`AbbError::Eigen`] if an eigenvalue needs more than 30 sweeps (`max_iterations` = 30·N), or
+/// [`AbbError::Eigen`] if an eigenvalue needs more than 60 sweeps (`max_iterations` = 60·N), or
 /// if the matrix has a non-finite entry.
 pub fn eigenvalues_of(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>> {
     let dim = a.nrows();
@@ -231,7 +247,19 @@ fn poly_mul(a: &[f64], b: &[f64]) -> Vec<f64> {
 }
 
 /// The remaining spectrum's verdict from its abscissa and the structural counts.
-fn verdict_from(abscissa: f64, s: &Structural) -> Verdict {
+/// Relative size, against the spectral radius, below which |Re λ| counts as zero in the
+/// conservative case only (see [`Verdict`]).
+pub const CONSERVATIVE_REL: f64 = 1e-8;
+
+fn verdict_from(abscissa: f64, radius: f64, s: &Structural) -> Verdict {
+    if s.conservative {
+        // spectrum symmetric about the imaginary axis: never asymptotically stable
+        return if abscissa > CONSERVATIVE_REL * radius {
+            Verdict::Unstable
+        } else {
+            Verdict::Marginal
+        };
+    }
     if abscissa > 0.0 {
         Verdict::Unstable
     } else if abscissa == 0.0 || s.degenerate {
@@ -244,6 +272,7 @@ fn verdict_from(abscissa: f64, s: &Structural) -> Verdict {
 fn verdict_from_routh(r: Routh, s: &Structural) -> Option<Verdict> {
     match r {
         Routh::Unstable => Some(Verdict::Unstable),
+        Routh::Stable if s.conservative => None,
         Routh::Stable if s.degenerate => Some(Verdict::Marginal),
         Routh::Stable => Some(Verdict::Stable),
         Routh::Tie => None,
@@ -252,7 +281,7 @@ fn verdict_from_routh(r: Routh, s: &Structural) -> Option<Verdict> {
 
 /// Eigenvalues (λ/ω0, structural ones zeroed, sorted) and the abscissa (λ/ω0) of the
 /// remaining spectrum at the balanced state `q` of the non-dimensional system.
-fn eigen_part(nd: &Params, q: &[f64], s: &Structural) -> Result<(Vec<Complex<f64>>, f64)> {
+fn eigen_part(nd: &Params, q: &[f64], s: &Structural) -> Result<(Vec<Complex<f64>>, f64, f64)> {
     let lin = crate::linearize::linearize(nd, q)?;
     let mut ev = eigenvalues_of(&lin.a)?;
     // the `total` eigenvalues closest to 0 are the structural zeros
@@ -274,8 +303,9 @@ fn eigen_part(nd: &Params, q: &[f64], s: &Structural) -> Result<(Vec<Complex<f64
         .filter(|(_, k)| **k)
         .map(|(z, _)| z.re)
         .fold(f64::NEG_INFINITY, f64::max);
+    let radius = ev.iter().map(|z| z.norm()).fold(0.0, f64::max);
     ev.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
-    Ok((ev, abscissa))
+    Ok((ev, abscissa, radius))
 }
 
 /// Full analysis of the balanced state of `p`: eigenvalues, abscissa, characteristic
@@ -304,8 +334,8 @@ pub fn analyze(p: &Params) -> Result<StabilityReport> {
         Err(e) => return Err(e),
     };
     let s = structural(&nd, &shape);
-    let (ev, abscissa) = eigen_part(&nd, &q, &s)?;
-    let verdict = verdict_from(abscissa, &s);
+    let (ev, abscissa, radius) = eigen_part(&nd, &q, &s)?;
+    let eigen_verdict = verdict_from(abscissa, radius, &s);
     // characteristic polynomial and Routh–Hurwitz
     let (mut char_poly, routh_v) = if n >= 2 {
         let (c, e) = charpoly::balanced_det_q(&nd, &shape);
@@ -332,6 +362,10 @@ pub fn analyze(p: &Params) -> Result<StabilityReport> {
     for v in char_poly.iter_mut().take(s.total) {
         *v = 0.0;
     }
+    let routh_hurwitz = verdict_from_routh(routh_v, &s);
+    // a certified Routh–Hurwitz verdict wins: its error bound is explicit, while the sign of a
+    // real part below the eigenvalue error (≈ 1e-16 ω0) is rounding
+    let verdict = routh_hurwitz.unwrap_or(eigen_verdict);
     let w0 = p.omega0();
     let mut equilibrium = q;
     equilibrium[0] *= p.radius();
@@ -340,7 +374,7 @@ pub fn analyze(p: &Params) -> Result<StabilityReport> {
         verdict,
         abscissa: abscissa * w0,
         eigenvalues: ev.into_iter().map(|z| z * w0).collect(),
-        routh_hurwitz: verdict_from_routh(routh_v, &s),
+        routh_hurwitz,
         char_poly,
         equilibrium,
         structural_zeros: s.total,
@@ -379,9 +413,9 @@ pub fn verdict_fast(p: &Params) -> Result<FastVerdict> {
     }
     let mut q = vec![0.0; nd.ndof()];
     balanced_each(&nd, |i, a| q[4 + i] = a)?;
-    let (_, abscissa) = eigen_part(&nd, &q, &s)?;
+    let (_, abscissa, radius) = eigen_part(&nd, &q, &s)?;
     Ok(FastVerdict {
-        verdict: verdict_from(abscissa, &s),
+        verdict: verdict_from(abscissa, radius, &s),
         abscissa: Some(abscissa * p.omega0()),
         fell_back: true,
     })

@@ -4,6 +4,7 @@
 mod eom;
 mod errors;
 mod params;
+mod stability;
 mod sweep;
 
 use pyo3::prelude::*;
@@ -15,6 +16,14 @@ fn _abbsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(eom::eom_py, m)?)?;
     // -- registrations of further areas go below, one block per file --
     m.add_function(wrap_pyfunction!(sweep::stability_map_py, m)?)?;
+    m.add_class::<stability::PyStabilityResult>()?;
+    m.add_class::<stability::PyUnbalanced>()?;
+    m.add_function(wrap_pyfunction!(stability::stability_py, m)?)?;
+    m.add_function(wrap_pyfunction!(stability::verdict_fast_py, m)?)?;
+    m.add_function(wrap_pyfunction!(stability::balanced_py, m)?)?;
+    m.add_function(wrap_pyfunction!(stability::unbalanced_py, m)?)?;
+    m.add_function(wrap_pyfunction!(stability::natural_frequencies_py, m)?)?;
+    m.add_function(wrap_pyfunction!(stability::onset_speeds_py, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -2,9 +2,9 @@
 //! Francis double-shift QR iteration with exceptional shifts, eigenvalues only.
 //!
 //! This is the EISPACK `balanc` / `elmhes` / `hqr` sequence (Wilkinson & Reinsch, *Handbook for
-//! Automatic Computation* II, 1971; as in Press et al., *Numerical Recipes*, §11.5–11.6), with an
-//! iteration cap of 30 QR sweeps per eigenvalue (exceptional shifts at sweeps 10 and 20) and a
-//! typed error instead of an abort. It is used instead of nalgebra's `Schur`, whose shift
+//! Automatic Computation* II, 1971; as in Press et al., *Numerical Recipes*, §11.5–11.6), with
+//! LAPACK `dlahqr`'s deflation test (Ahues & Kressner), an iteration cap of 60 QR sweeps per
+//! eigenvalue (exceptional shifts every 10 sweeps) and a typed error instead of an abort. It is used instead of nalgebra's `Schur`, whose shift
 //! strategy has no exceptional shifts and did not converge on the structured state matrices of
 //! the balancer with n ≥ 5 balls (several exact zero eigenvalues). Balancing (diagonal
 //! similarity by powers of two, exact in floating point) equalises row and column norms.
@@ -12,28 +12,49 @@
 use nalgebra::Complex;
 
 /// Sweeps allowed per eigenvalue before giving up.
-pub(crate) const SWEEPS_PER_EIGENVALUE: usize = 30;
+pub(crate) const SWEEPS_PER_EIGENVALUE: usize = 60;
 
-/// Eigenvalues of the row-major n × n matrix `a` (overwritten). Returns `None` if an eigenvalue
-/// needs more than [`SWEEPS_PER_EIGENVALUE`] sweeps.
+/// Eigenvalues of the row-major n × n matrix `a` (overwritten). Returns `None` if, in each of
+/// three attempts (balanced, balanced transpose, unbalanced), an eigenvalue needs more than
+/// [`SWEEPS_PER_EIGENVALUE`] sweeps.
 pub(crate) fn eigenvalues(a: &mut [f64], n: usize, out: &mut Vec<Complex<f64>>) -> Option<()> {
     out.clear();
     if n == 0 {
         return Some(());
     }
-    balance(a, n);
-    hessenberg(a, n);
-    // zero the multipliers left below the subdiagonal
-    for i in 2..n {
-        for j in 0..i - 1 {
-            a[i * n + j] = 0.0;
-        }
-    }
+    let orig = a.to_vec();
     let mut wr = vec![0.0; n];
     let mut wi = vec![0.0; n];
-    hqr(a, n, &mut wr, &mut wi)?;
-    out.extend(wr.iter().zip(&wi).map(|(&r, &i)| Complex::new(r, i)));
-    Some(())
+    // Attempts: balanced; balanced transpose (a different Hessenberg form, same eigenvalues);
+    // unbalanced. QR stagnation on one reduction rarely survives another.
+    for attempt in 0..3 {
+        if attempt > 0 {
+            for i in 0..n {
+                for j in 0..n {
+                    a[i * n + j] = if attempt == 1 {
+                        orig[j * n + i]
+                    } else {
+                        orig[i * n + j]
+                    };
+                }
+            }
+        }
+        if attempt < 2 {
+            balance(a, n);
+        }
+        hessenberg(a, n);
+        // zero the multipliers left below the subdiagonal
+        for i in 2..n {
+            for j in 0..i - 1 {
+                a[i * n + j] = 0.0;
+            }
+        }
+        if hqr(a, n, &mut wr, &mut wi).is_some() {
+            out.extend(wr.iter().zip(&wi).map(|(&r, &i)| Complex::new(r, i)));
+            return Some(());
+        }
+    }
+    None
 }
 
 fn balance(a: &mut [f64], n: usize) {
@@ -124,6 +145,42 @@ fn hessenberg(a: &mut [f64], n: usize) {
     }
 }
 
+/// Whether the subdiagonal entry h(l, l−1) (1-based, active block ending at `nn`) can be set to
+/// zero: the LAPACK `dlahqr` test, i.e. below the safe minimum, or small relative to the
+/// neighbouring diagonal (falling back to the neighbouring subdiagonals, then to ‖H‖, when
+/// those are zero) and passing the conservative criterion of Ahues & Kressner (2004).
+fn negligible(a: &[f64], n: usize, l: usize, nn: usize, anorm: f64) -> bool {
+    let ix = |i: usize, j: usize| (i - 1) * n + (j - 1);
+    let ulp = f64::EPSILON;
+    let smlnum = f64::MIN_POSITIVE * (n as f64 / ulp);
+    let h = a[ix(l, l - 1)].abs();
+    if h <= smlnum {
+        return true;
+    }
+    let mut tst = a[ix(l - 1, l - 1)].abs() + a[ix(l, l)].abs();
+    if tst == 0.0 {
+        if l >= 3 {
+            tst += a[ix(l - 1, l - 2)].abs();
+        }
+        if l < nn {
+            tst += a[ix(l + 1, l)].abs();
+        }
+    }
+    if tst == 0.0 {
+        tst = anorm;
+    }
+    if h > ulp * tst {
+        return false;
+    }
+    let up = a[ix(l - 1, l)].abs();
+    let (ab, ba) = (h.max(up), h.min(up));
+    let diff = (a[ix(l - 1, l - 1)] - a[ix(l, l)]).abs();
+    let hll = a[ix(l, l)].abs();
+    let (aa, bb) = (hll.max(diff), hll.min(diff));
+    let s = aa + ab;
+    ba * (ab / s) <= smlnum.max(ulp * (bb * (aa / s)))
+}
+
 /// Francis double-shift QR on an upper Hessenberg matrix (EISPACK `hqr`), eigenvalues only.
 /// Indices below follow the 1-based original through `h(i, j)`.
 fn hqr(a: &mut [f64], n: usize, wr: &mut [f64], wi: &mut [f64]) -> Option<()> {
@@ -143,11 +200,7 @@ fn hqr(a: &mut [f64], n: usize, wr: &mut [f64], wi: &mut [f64]) -> Option<()> {
         loop {
             let mut l = nn;
             while l >= 2 {
-                s = a[ix(l - 1, l - 1)].abs() + a[ix(l, l)].abs();
-                if s == 0.0 {
-                    s = anorm;
-                }
-                if a[ix(l, l - 1)].abs() + s == s {
+                if negligible(a, n, l, nn, anorm) {
                     a[ix(l, l - 1)] = 0.0;
                     break;
                 }
@@ -188,7 +241,7 @@ fn hqr(a: &mut [f64], n: usize, wr: &mut [f64], wi: &mut [f64]) -> Option<()> {
             if its == SWEEPS_PER_EIGENVALUE {
                 return None;
             }
-            if its == 10 || its == 20 {
+            if its > 0 && its % 10 == 0 {
                 t += x;
                 for i in 1..=nn {
                     a[ix(i, i)] -= x;

@@ -1,0 +1,244 @@
+"""Equilibria and linear stability of the balanced state (the Python face of
+``abbsim_core::{equilibrium, stability}``).
+
+All quantities are SI (rad/s for eigenvalues and abscissae, m and rad for states). Stability is
+computed on the non-dimensional problem (mass M, length R, time 1/omega0) and reported in SI.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as _np
+
+from . import _abbsim
+from ._abbsim import ParameterError, Params, StabilityResult, UnbalancedEquilibrium
+
+__all__ = [
+    "StabilityResult",
+    "UnbalancedEquilibrium",
+    "balanced_equilibrium",
+    "natural_frequencies",
+    "onset_speeds",
+    "onset_transitions",
+    "stability",
+    "unbalanced_equilibria",
+]
+
+
+def _params(p: object) -> Params:
+    if not isinstance(p, Params):
+        raise ParameterError(f"invalid option `p` = {p!r}: must be an abbsim.Params")
+    return p
+
+
+def stability(p: Params) -> StabilityResult:
+    """Linear stability of the balanced equilibrium (r = alpha = beta = 0, eq. 24).
+
+    Eigenvalues of the (2n+8)-dimensional state matrix of the equations linearized about the
+    balanced state (ball angles from :func:`balanced_equilibrium`) and a Routh-Hurwitz test on
+    its characteristic polynomial. Structural zero eigenvalues (ERRATA 9: omega = 0, eps = 0
+    with two balls, n m R = M eps, and the n - 2 of the family for n >= 3) are recognised from
+    the parameters and set to exactly 0; the verdict is judged on the other eigenvalues.
+
+    Parameters
+    ----------
+    p : Params
+        The system, at its spin speed ``p.omega``.
+
+    Returns
+    -------
+    StabilityResult
+        Frozen; ``.verdict`` is ``"stable"``, ``"unstable"``, ``"marginal"`` or
+        ``"no_equilibrium"``, ``.stable`` a bool, ``.abscissa`` the largest real part of the
+        non-structural eigenvalues (rad/s, NaN without an equilibrium), ``.eigenvalues`` a
+        complex array of shape (2n+8,) in rad/s, ``.routh_hurwitz`` the verdict of the
+        Routh-Hurwitz test or None where it is undecided within rounding, ``.char_poly`` the
+        monic characteristic polynomial of the non-dimensional problem (ascending, shape
+        (2n+9,)), ``.equilibrium`` the balanced state q* and ``.structural_zeros``.
+
+    Raises
+    ------
+    ConvergenceError
+        If the eigenvalue iteration does not converge (a bounded number of sweeps).
+
+    Examples
+    --------
+    >>> import abbsim
+    >>> rep = abbsim.stability(abbsim.Params.paper().replace(omega_ratio=3.0))
+    >>> rep.verdict, rep.stable, rep.routh_hurwitz
+    ('stable', True, 'stable')
+    >>> rep.eigenvalues.shape, bool(rep.abscissa < 0)
+    ((12,), True)
+    >>> abbsim.stability(abbsim.Params.paper().replace(omega_ratio=0.5)).verdict
+    'unstable'
+    >>> abbsim.stability(abbsim.Params.paper().replace(eccentricity_ratio=0.03)).verdict
+    'no_equilibrium'
+    """
+    return _abbsim._stability(_params(p))
+
+
+def balanced_equilibrium(p: Params) -> _np.ndarray:
+    """Ball angles of the balanced equilibrium, rad, shape (n_balls,).
+
+    From eq. (24): for two balls ``phi_1 = -phi_2 = arccos(-M eps / (2 m R))`` (ERRATA 2); for
+    n >= 3 balls the symmetric fan of the (n-2)-parameter family (balls evenly spaced about
+    the direction opposite the mass centre); for one ball ``pi`` when ``m R = M eps``.
+
+    Parameters
+    ----------
+    p : Params
+        The system.
+
+    Returns
+    -------
+    ndarray, shape (n_balls,)
+        Ball angles in (-pi, pi], rad, in the rotor-fixed frame from the direction of the mass
+        centre.
+
+    Raises
+    ------
+    NoEquilibriumError
+        If the balls cannot cancel the imbalance: ``n m R < M eps``.
+
+    Examples
+    --------
+    >>> import numpy as np, abbsim
+    >>> np.degrees(abbsim.balanced_equilibrium(abbsim.Params.paper())).round(6)
+    array([ 120., -120.])
+    >>> abbsim.balanced_equilibrium(abbsim.Params.paper().replace(eccentricity_ratio=0.05))
+    ... # doctest: +IGNORE_EXCEPTION_DETAIL
+    Traceback (most recent call last):
+    ...
+    abbsim.NoEquilibriumError: no balanced equilibrium: ...
+    """
+    return _abbsim._balanced_equilibrium(_params(p))
+
+
+def unbalanced_equilibria(p: Params) -> list[UnbalancedEquilibrium]:
+    """The unbalanced equilibria (r != 0, constant in the rotor-fixed frame), with stability.
+
+    Found by damped Newton on the non-linear equations from a fixed set of starting points
+    (centroid angle on a grid, balls together or in the turned balanced configuration),
+    deduplicated and ordered by r. Each carries the stability of its own linearization.
+
+    Parameters
+    ----------
+    p : Params
+        The system, at its spin speed.
+
+    Returns
+    -------
+    list of UnbalancedEquilibrium
+        Frozen objects with ``r`` (m), ``psi``, ``alpha``, ``beta`` (rad), ``phi`` (rad, shape
+        (n,), decreasing), ``q`` (the regular state, shape (n+4,)), ``stable`` (bool) and
+        ``abscissa`` (rad/s). May be empty.
+
+    Examples
+    --------
+    >>> import abbsim
+    >>> eqs = abbsim.unbalanced_equilibria(abbsim.Params.paper().replace(omega_ratio=0.5))
+    >>> [e.stable for e in eqs].count(True)
+    1
+    >>> s = [e for e in eqs if e.stable][0]
+    >>> round(s.r / 0.1, 4), bool(abs(s.phi[0] - s.phi[1]) < 1e-9)
+    (0.0612, True)
+    """
+    return list(_abbsim._unbalanced_equilibria(_params(p)))
+
+
+def natural_frequencies(p: Params) -> tuple[float, float]:
+    """Natural frequencies (omega_1, omega_2), rad/s, of the rotor without balls.
+
+    Eq. (37) with the stiffness matrix corrected by ERRATA 3:
+    ``[[M, 0], [0, J]] (r'', alpha'') + [[12EI/L^3, -6EI/L^2], [-6EI/L^2, 4EI/L]] (r, alpha) = 0``.
+
+    Parameters
+    ----------
+    p : Params
+        The system (only M, J, L, EI are used).
+
+    Returns
+    -------
+    (float, float)
+        ``omega_1 <= omega_2`` in rad/s.
+
+    Examples
+    --------
+    >>> import abbsim
+    >>> p = abbsim.Params.paper()
+    >>> w1, w2 = abbsim.natural_frequencies(p)
+    >>> round(w1 / p.omega0, 6), round(w2 / p.omega0, 6)
+    (0.39099, 1.476638)
+    """
+    return _abbsim._natural_frequencies(_params(p))
+
+
+def _range(omega_ratio: Sequence[float]) -> tuple[float, float]:
+    try:
+        lo, hi = (float(v) for v in omega_ratio)
+    except (TypeError, ValueError):
+        raise ParameterError(
+            f"invalid option `omega_ratio` = {omega_ratio!r}: must be a pair (lo, hi) of reals"
+        ) from None
+    return lo, hi
+
+
+def onset_transitions(
+    p: Params, omega_ratio: Sequence[float] = (0.0, 5.0)
+) -> list[tuple[float, str, str]]:
+    """Every change of the stability verdict along omega/omega0, with its direction.
+
+    Parameters
+    ----------
+    p : Params
+        The system; every parameter but the speed is kept (ratios held, as in the paper's maps).
+    omega_ratio : (float, float), optional
+        The range ``(lo, hi)`` of omega/omega0, ``0 <= lo < hi <= 1e4``. Default (0, 5).
+
+    Returns
+    -------
+    list of (float, str, str)
+        ``(omega_ratio, verdict_below, verdict_above)`` in increasing order. The range is
+        scanned at a spacing of at most 0.005 in omega/omega0 (changes closer together can be
+        missed; the point omega = 0 is skipped) and each change is bisected to 1e-9 relative.
+
+    Raises
+    ------
+    ParameterError
+        For an invalid range.
+
+    Examples
+    --------
+    >>> import abbsim
+    >>> [(round(w, 6), a, b) for w, a, b in abbsim.onset_transitions(abbsim.Params.paper())]
+    [(1.083154, 'unstable', 'stable')]
+    """
+    lo, hi = _range(omega_ratio)
+    return list(_abbsim._onset_speeds(_params(p), lo, hi))
+
+
+def onset_speeds(p: Params, omega_ratio: Sequence[float] = (0.0, 5.0)) -> list[float]:
+    """Every unstable/stable transition along omega/omega0, as omega_ratio values.
+
+    The speeds of :func:`onset_transitions` (which also gives the direction of each change).
+
+    Parameters
+    ----------
+    p : Params
+        The system.
+    omega_ratio : (float, float), optional
+        The range ``(lo, hi)`` of omega/omega0; default (0, 5).
+
+    Returns
+    -------
+    list of float
+        omega/omega0 of each change of verdict, increasing, located to 1e-9 relative.
+
+    Examples
+    --------
+    >>> import abbsim
+    >>> [round(w, 6) for w in abbsim.onset_speeds(abbsim.Params.paper())]
+    [1.083154]
+    """
+    return [w for w, _, _ in onset_transitions(p, omega_ratio)]
