@@ -1,14 +1,45 @@
-//! Benchmarks of the stability-map fill (criterion). Run with `cargo bench --bench sweep`.
+//! Benchmarks of the stability maps (criterion): one cell with each method at the paper's
+//! baseline (ω/ω0 = 3), and a 256 × 256 map of ω/ω0 ∈ [0.05, 5] × m/M ∈ [0.0002, 0.05] with each
+//! method on 1 and 2 threads. Run with `cargo bench --bench sweep`; cells per second = 65,536 /
+//! the time of one map. `benches/python/map_baseline.py` times numpy on the same grid.
 #![allow(missing_docs)]
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use std::hint::black_box;
+use std::time::Duration;
 
-fn bench_placeholder(c: &mut Criterion) {
-    let p = abbsim::Params::paper();
-    c.bench_function("params_with", |b| {
-        b.iter(|| p.with(abbsim::Param::OmegaRatio, std::hint::black_box(3.0)))
-    });
+use abbsim::sweep::fill::FillOptions;
+use abbsim::sweep::grid::{Axis, Grid};
+use abbsim::sweep::method::{self, Method};
+use abbsim::{Param, Params};
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+
+fn one_cell(c: &mut Criterion) {
+    let p = Params::paper().with(Param::OmegaRatio, 3.0).expect("valid");
+    let mut g = c.benchmark_group("cell");
+    for m in [Method::Fast, Method::Full] {
+        g.bench_function(m.name(), |b| b.iter(|| m.evaluate(black_box(&p))));
+    }
+    g.finish();
 }
 
-criterion_group!(benches, bench_placeholder);
+fn map_256(c: &mut Criterion) {
+    let x = Axis::linear(Param::OmegaRatio, 0.05, 5.0, 256).expect("x");
+    let y = Axis::linear(Param::MassRatio, 0.0002, 0.05, 256).expect("y");
+    let grid = Grid::new(Params::paper(), x, y).expect("grid");
+    let mut g = c.benchmark_group("map_256x256");
+    g.throughput(Throughput::Elements(grid.cells() as u64));
+    g.sample_size(10);
+    g.measurement_time(Duration::from_secs(8));
+    for m in [Method::Fast, Method::Full] {
+        for threads in [1, 2] {
+            let o = FillOptions::default().threads(Some(threads));
+            g.bench_function(format!("{}_{}threads", m.name(), threads), |b| {
+                b.iter(|| method::fill(&grid, m, &o, &mut |_, _| false))
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, one_cell, map_256);
 criterion_main!(benches);

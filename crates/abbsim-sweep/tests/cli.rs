@@ -58,10 +58,7 @@ fn map_writes_every_file() {
         assert!(out.join(f).is_file(), "{f} missing");
     }
     let meta = std::fs::read_to_string(out.join("map.json")).expect("json");
-    assert!(
-        meta.contains("\"c_r\": 0.04"),
-        "base parameters recorded"
-    );
+    assert!(meta.contains("\"c_r\": 0.04"), "base parameters recorded");
     let _ = std::fs::remove_dir_all(&out);
 }
 
