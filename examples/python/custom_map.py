@@ -26,8 +26,8 @@ def main() -> None:
     print(m)
     print(f"stable fraction: {np.mean(m.stable):.3f}")
     if args.png:
-        fig = m.plot()
-        fig.savefig(args.png)
+        ax = m.plot()  # matplotlib axes with the map, its boundary and a legend
+        ax.figure.savefig(args.png, dpi=120)
         print(f"wrote {args.png}")
 
 
