@@ -370,3 +370,49 @@ fn literature_figures_3_and_4_statements() {
         assert!(rest > 0, "{y}: a stable region above 0");
     }
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig { cases: 24, ..Default::default() })]
+
+    /// Property: for random grids over random pairs of ratios, the map (verdicts, abscissa bits,
+    /// failure count) and its boundary do not depend on the thread count, and every cell is a
+    /// verdict or a counted failure (never a panic, never NaN in a full-method stable/unstable cell).
+    #[test]
+    fn property_map_independent_of_threads(
+        nx in 1usize..10, ny in 1usize..6, lo in 0.0f64..4.0, span in 0.01f64..2.0,
+        yi in 0usize..5, full in proptest::bool::ANY, chunk in 1usize..50,
+    ) {
+        let ys = [Param::MassRatio, Param::DragRatio, Param::ZetaT, Param::EccentricityRatio, Param::LengthRatio];
+        let x = if nx == 1 {
+            Axis::from_values(Param::OmegaRatio, vec![lo]).expect("x")
+        } else {
+            Axis::linear(Param::OmegaRatio, lo, lo + span, nx).expect("x")
+        };
+        let y = if ny == 1 {
+            Axis::from_values(ys[yi], vec![0.02]).expect("y")
+        } else {
+            Axis::linear(ys[yi], 0.0, 0.04, ny).expect("y")
+        };
+        let g = Grid::new(Params::paper(), x, y).expect("grid");
+        let m = if full { Method::Full } else { Method::Fast };
+        let o1 = FillOptions { threads: Some(1), chunk };
+        let o2 = FillOptions { threads: Some(2), chunk: 4096 };
+        let a = method::fill(&g, m, &o1, &mut |_, _| false).expect("fill");
+        let b = method::fill(&g, m, &o2, &mut |_, _| false).expect("fill");
+        proptest::prop_assert_eq!(&a.verdict, &b.verdict);
+        proptest::prop_assert_eq!(bits(&a.abscissa), bits(&b.abscissa));
+        proptest::prop_assert_eq!(a.failures, b.failures);
+        let ta = method::trace(&a, m, &[Direction::AlongX, Direction::AlongY], 1e-6, &o1).expect("trace");
+        let tb = method::trace(&b, m, &[Direction::AlongX, Direction::AlongY], 1e-6, &o2).expect("trace");
+        proptest::prop_assert_eq!(ta, tb);
+        let failed = a.verdict.iter().filter(|v| **v == CellVerdict::Failed).count();
+        proptest::prop_assert_eq!(failed, a.failures);
+        if full {
+            for (v, ab) in a.verdict.iter().zip(&a.abscissa) {
+                if matches!(v, CellVerdict::Stable | CellVerdict::Unstable) {
+                    proptest::prop_assert!(ab.is_finite());
+                }
+            }
+        }
+    }
+}

@@ -176,3 +176,55 @@ def test_plot_smoke(paper: abbsim.Params) -> None:
     m = abbsim.stability_map(paper, ("omega_ratio", XS), ("mass_ratio", np.linspace(0.001, 0.05, 8)))
     ax = m.plot()
     assert ax.get_xlabel() == "omega_ratio" and ax.get_ylabel() == "mass_ratio"
+
+
+def test_reversed_single_point_and_any_layout(paper: abbsim.Params) -> None:
+    ys = np.linspace(0.006, 0.05, 5)
+    fwd = abbsim.stability_map(paper, ("omega_ratio", XS), ("mass_ratio", ys), "full", boundary=False)
+    rev = abbsim.stability_map(paper, ("omega_ratio", XS[::-1]), ("mass_ratio", ys[::-1]), "full", boundary=False)
+    assert np.array_equal(fwd.codes, rev.codes[::-1, ::-1])
+    assert fwd.abscissa.tobytes() == np.ascontiguousarray(rev.abscissa[::-1, ::-1]).tobytes()
+    one = abbsim.stability_map(paper, ("omega_ratio", 3.0), ("mass_ratio", [0.01]))
+    assert one.shape == (1, 1) and one.verdict[0, 0] == "stable"
+    wide = np.zeros((2, 48))
+    wide[0] = np.repeat(XS, 2)
+    strided = wide[0, ::2]  # non-contiguous view
+    assert not strided.flags.c_contiguous
+    s = abbsim.stability_map(paper, ("omega_ratio", strided), ("mass_ratio", ys.astype(np.float32).astype(object)), "full", boundary=False)
+    assert np.array_equal(s.x, XS)
+    ints = abbsim.stability_map(paper, ("omega_ratio", [1, 2, 3]), ("zeta_t", range(3)), boundary=False)
+    assert ints.shape == (3, 3) and not ints.stable[0].any()
+
+
+try:
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+except ImportError:  # pragma: no cover
+    given = None
+
+if given is not None:
+
+    @settings(max_examples=15, deadline=None)
+    @given(
+        nx=st.integers(1, 12),
+        ny=st.integers(1, 6),
+        lo=st.floats(0.0, 4.0),
+        y_name=st.sampled_from(["mass_ratio", "drag_ratio", "zeta_t", "eccentricity_ratio", "length_ratio"]),
+        method=st.sampled_from(["fast", "full"]),
+    )
+    def test_property_map_independent_of_threads(nx: int, ny: int, lo: float, y_name: str, method: str) -> None:
+        p = abbsim.Params.paper()
+        xs = np.linspace(lo, lo + 1.0, nx) if nx > 1 else np.array([lo])
+        ys = np.linspace(0.001, 0.04, ny) if ny > 1 else np.array([0.02])
+        a = abbsim.stability_map(p, ("omega_ratio", xs), (y_name, ys), method, n_threads=1)
+        b = abbsim.stability_map(p, ("omega_ratio", xs), (y_name, ys), method, n_threads=2)
+        assert np.array_equal(a.codes, b.codes)
+        assert a.abscissa.tobytes() == b.abscissa.tobytes()
+        assert [(c.from_verdict, c.to_verdict, c.x.tobytes(), c.y.tobytes()) for c in a.boundary] == [
+            (c.from_verdict, c.to_verdict, c.x.tobytes(), c.y.tobytes()) for c in b.boundary
+        ]
+        assert set(np.unique(a.verdict)) <= set(abbsim._maps.VERDICTS)
+        # never NaN where an eigenvalue computation decided (full: every cell with an equilibrium)
+        if method == "full":
+            has_eq = (a.verdict != "no_equilibrium") & (a.verdict != "failed")
+            assert np.isfinite(a.abscissa[has_eq]).all()
