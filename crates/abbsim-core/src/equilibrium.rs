@@ -439,9 +439,12 @@ mod tests {
         assert_eq!(phi[1], -phi[0]);
         let q = p.with(Param::EccentricityRatio, 0.03).expect("valid");
         assert!(matches!(balanced(&q), Err(AbbError::NoEquilibrium { .. })));
+        // one ball balances only when m R = M ε (the baseline has m/M = ε/R exactly)
         let one = p.with(Param::NBalls, 1.0).expect("valid");
+        assert_eq!(balanced(&one).expect("edge"), vec![PI]);
+        let off = one.with(Param::EccentricityRatio, 0.005).expect("valid");
         assert!(matches!(
-            balanced(&one),
+            balanced(&off),
             Err(AbbError::NoEquilibrium { .. })
         ));
     }

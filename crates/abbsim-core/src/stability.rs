@@ -525,6 +525,22 @@ mod tests {
     use super::*;
 
     #[test]
+    fn sweeps_on_the_baseline_are_few() {
+        let p = Params::paper()
+            .with(Param::OmegaRatio, 3.0)
+            .expect("valid")
+            .nondimensional();
+        let q = crate::equilibrium::balanced_state(&p).expect("exists");
+        let a = crate::linearize::linearize(&p, &q).expect("ok").a;
+        let flat: Vec<f64> = (0..12)
+            .flat_map(|i| (0..12).map(move |j| (i, j)))
+            .map(|(i, j)| a[(i, j)])
+            .collect();
+        let s = eigen::sweeps(&flat, 12).expect("converges");
+        assert!(s <= 36, "{s} sweeps (3 per eigenvalue pair is typical)");
+    }
+
+    #[test]
     fn verdict_names() {
         assert_eq!(Verdict::NoEquilibrium.name(), "no_equilibrium");
         assert_eq!(Verdict::Marginal.to_string(), "marginal");

@@ -183,7 +183,8 @@ fn negligible(a: &[f64], n: usize, l: usize, nn: usize, anorm: f64) -> bool {
 
 /// Francis double-shift QR on an upper Hessenberg matrix (EISPACK `hqr`), eigenvalues only.
 /// Indices below follow the 1-based original through `h(i, j)`.
-fn hqr(a: &mut [f64], n: usize, wr: &mut [f64], wi: &mut [f64]) -> Option<()> {
+fn hqr(a: &mut [f64], n: usize, wr: &mut [f64], wi: &mut [f64]) -> Option<usize> {
+    let mut total = 0usize;
     let ix = |i: usize, j: usize| (i - 1) * n + (j - 1);
     let sign = |a: f64, b: f64| if b >= 0.0 { a.abs() } else { -a.abs() };
     let mut anorm = 0.0;
@@ -252,6 +253,7 @@ fn hqr(a: &mut [f64], n: usize, wr: &mut [f64], wi: &mut [f64]) -> Option<()> {
                 w = -0.4375 * s * s;
             }
             its += 1;
+            total += 1;
             let mut m = nn - 2;
             loop {
                 z = a[ix(m, m)];
@@ -311,24 +313,44 @@ fn hqr(a: &mut [f64], n: usize, wr: &mut [f64], wi: &mut [f64]) -> Option<()> {
                     z = r / s;
                     q /= p;
                     r /= p;
-                    for j in k..=nn {
-                        p = a[ix(k, j)] + q * a[ix(k + 1, j)];
-                        if k != nn - 1 {
-                            p += r * a[ix(k + 2, j)];
-                            a[ix(k + 2, j)] -= p * z;
+                    // rows k, k+1 (, k+2), columns k..=nn: contiguous slices, no index checks
+                    let (k0, c0, c1) = (k - 1, k - 1, nn);
+                    let (head, tail) = a.split_at_mut((k0 + 1) * n);
+                    let rk = &mut head[k0 * n + c0..k0 * n + c1];
+                    if k != nn - 1 {
+                        let (t1, t2) = tail.split_at_mut(n);
+                        let rk1 = &mut t1[c0..c1];
+                        let rk2 = &mut t2[c0..c1];
+                        for ((u0, u1), u2) in rk.iter_mut().zip(rk1.iter_mut()).zip(rk2.iter_mut())
+                        {
+                            let pp = *u0 + q * *u1 + r * *u2;
+                            *u2 -= pp * z;
+                            *u1 -= pp * y;
+                            *u0 -= pp * x;
                         }
-                        a[ix(k + 1, j)] -= p * y;
-                        a[ix(k, j)] -= p * x;
+                    } else {
+                        let rk1 = &mut tail[c0..c1];
+                        for (u0, u1) in rk.iter_mut().zip(rk1.iter_mut()) {
+                            let pp = *u0 + q * *u1;
+                            *u1 -= pp * y;
+                            *u0 -= pp * x;
+                        }
                     }
                     let mmin = if nn < k + 3 { nn } else { k + 3 };
                     for i in l..=mmin {
-                        p = x * a[ix(i, k)] + y * a[ix(i, k + 1)];
+                        let base = (i - 1) * n + k - 1;
                         if k != nn - 1 {
-                            p += z * a[ix(i, k + 2)];
-                            a[ix(i, k + 2)] -= p * r;
+                            let w3 = &mut a[base..base + 3];
+                            let pp = x * w3[0] + y * w3[1] + z * w3[2];
+                            w3[2] -= pp * r;
+                            w3[1] -= pp * q;
+                            w3[0] -= pp;
+                        } else {
+                            let w2 = &mut a[base..base + 2];
+                            let pp = x * w2[0] + y * w2[1];
+                            w2[1] -= pp * q;
+                            w2[0] -= pp;
                         }
-                        a[ix(i, k + 1)] -= p * q;
-                        a[ix(i, k)] -= p;
                     }
                 }
                 k += 1;
@@ -338,7 +360,22 @@ fn hqr(a: &mut [f64], n: usize, wr: &mut [f64], wi: &mut [f64]) -> Option<()> {
             }
         }
     }
-    Some(())
+    Some(total)
+}
+
+/// Total QR sweeps used for the eigenvalues of `a` (first successful attempt), for tests.
+#[cfg(test)]
+pub(crate) fn sweeps(a: &[f64], n: usize) -> Option<usize> {
+    let mut w = a.to_vec();
+    balance(&mut w, n);
+    hessenberg(&mut w, n);
+    for i in 2..n {
+        for j in 0..i - 1 {
+            w[i * n + j] = 0.0;
+        }
+    }
+    let (mut wr, mut wi) = (vec![0.0; n], vec![0.0; n]);
+    hqr(&mut w, n, &mut wr, &mut wi)
 }
 
 #[cfg(test)]
