@@ -353,7 +353,7 @@ pub fn unbalanced(p: &Params) -> Result<Vec<UnbalancedEquilibrium>> {
             return;
         }
         let r = q[0].hypot(q[1]);
-        if !(r >= 1e-9) || q.iter().any(|v| !v.is_finite()) {
+        if r.is_nan() || r < 1e-9 || q.iter().any(|v| !v.is_finite()) {
             return;
         }
         for v in &mut q[4..] {

@@ -32,6 +32,11 @@ pub(crate) enum Routh {
     Tie,
 }
 
+/// Whether `v` is finite and farther from zero than MARGIN times its error bound.
+fn certified(v: f64, e: f64) -> bool {
+    v.is_finite() && v.abs() > MARGIN * e
+}
+
 /// Routh–Hurwitz on ascending coefficients `c` (degree `c.len() − 1` ≤ 2·16 − 1) with error
 /// bounds `e`. Allocation-free.
 pub(crate) fn routh(c: &[f64], e: &[f64]) -> Routh {
@@ -48,22 +53,16 @@ pub(crate) fn routh(c: &[f64], e: &[f64]) -> Routh {
         return Routh::Tie;
     }
     let lead = c[nd];
-    if !(lead.abs() > MARGIN * e[nd]) || !lead.is_finite() {
+    if !certified(lead, e[nd]) {
         return Routh::Tie;
     }
     let sg = lead.signum();
     // necessary condition: every coefficient positive (after normalising the sign)
-    let mut all_sure = true;
     for k in 0..=nd {
-        let v = sg * c[k];
-        if v < -MARGIN * e[k] {
+        if sg * c[k] < -MARGIN * e[k] {
             return Routh::Unstable;
         }
-        if !(v > MARGIN * e[k]) {
-            all_sure = false;
-        }
     }
-    let _ = all_sure;
     let (mut r0, mut e0) = ([0.0f64; WMAX + 1], [0.0f64; WMAX + 1]);
     let (mut r1, mut e1) = ([0.0f64; WMAX + 1], [0.0f64; WMAX + 1]);
     for j in 0..w {
@@ -80,7 +79,7 @@ pub(crate) fn routh(c: &[f64], e: &[f64]) -> Routh {
     // row 0 first entry is the leading coefficient, certified above
     for _row in 1..=nd {
         let p = r1[0];
-        if !(p.abs() > MARGIN * e1[0]) || !p.is_finite() {
+        if !certified(p, e1[0]) {
             return Routh::Tie;
         }
         if p < 0.0 {
