@@ -311,12 +311,11 @@ fn cross_char_poly_vs_determinant_and_eigenvalues() {
 /// parameter points (n = 2, 3, 4; continuous distributions, hence off the structural set), and
 /// the report's own Routh–Hurwitz verdict, where it decides, agrees too. The fast path must
 /// fall back to eigenvalues rarely (< 2 % of the points).
-#[test]
-fn cross_routh_hurwitz_equals_eigenvalues_random() {
-    let mut rng = common::rng(2024);
+fn random_agreement(points: usize, seed: u64) -> (usize, usize) {
+    let mut rng = common::rng(seed);
     let (mut tried, mut fell, mut decided_rh, mut noeq) = (0usize, 0usize, 0usize, 0usize);
     let mut counts = [0usize; 4];
-    while tried < 12_000 {
+    while tried < points {
         let n = match tried % 10 {
             8 => 3,
             9 => 4,
@@ -339,6 +338,7 @@ fn cross_routh_hurwitz_equals_eigenvalues_random() {
         } else {
             Verdict::Unstable
         };
+        assert_eq!(rep.eigen_verdict, eig, "params {p:?}");
         assert_eq!(rep.verdict, eig, "params {p:?}");
         let f = verdict_fast(&p).expect("fast");
         assert_eq!(f.verdict, eig, "params {p:?}");
@@ -353,11 +353,17 @@ fn cross_routh_hurwitz_equals_eigenvalues_random() {
     }
     assert!(noeq > 0);
     assert!(
-        counts[0] > 1000 && counts[1] > 1000,
+        counts[0] > points / 12 && counts[1] > points / 12,
         "both verdicts occur: {counts:?}"
     );
     assert!(fell * 50 < tried, "fell back at {fell} of {tried} points");
     assert!(decided_rh + fell >= tried);
+    (tried, fell)
+}
+
+#[test]
+fn cross_routh_hurwitz_equals_eigenvalues_random() {
+    random_agreement(12_000, 2024);
 }
 
 /// cross-method: eigenvalues on the non-dimensional problem agree with eigenvalues of the SI
@@ -620,4 +626,67 @@ fn analytic_conservative_never_stable() {
             assert!(best < 1e-6 * p.omega0(), "{z}");
         }
     }
+}
+
+/// The five figure-3/4 grids (ω/ω0 ∈ [0, 5] against m/M, ε/R, D/(mR²ω0), ζ_t, ζ_r ∈ [0, 0.05],
+/// m/M from one step above 0, the paper's other ratios) at `nx × ny` points: (cells with an
+/// equilibrium, fast-path fallbacks, disagreements of fast with analyze or with the eigenvalue
+/// verdict).
+fn figure_grid_stats(nx: usize, ny: usize) -> (usize, usize, usize) {
+    let (mut cells, mut fell, mut differ) = (0, 0, 0);
+    for y in [
+        Param::MassRatio,
+        Param::EccentricityRatio,
+        Param::DragRatio,
+        Param::ZetaT,
+        Param::ZetaR,
+    ] {
+        for j in 0..ny {
+            let yv = if y == Param::MassRatio {
+                0.05 * (j + 1) as f64 / ny as f64
+            } else {
+                0.05 * j as f64 / (ny - 1) as f64
+            };
+            for i in 0..nx {
+                let w = 5.0 * i as f64 / (nx - 1) as f64;
+                let p = at(w).with(y, yv).expect("valid");
+                let f = verdict_fast(&p).expect("fast");
+                if f.verdict == Verdict::NoEquilibrium {
+                    continue;
+                }
+                cells += 1;
+                fell += usize::from(f.fell_back);
+                let full = analyze(&p).expect("full");
+                differ += usize::from(full.verdict != f.verdict);
+                differ += usize::from(full.eigen_verdict != f.verdict);
+            }
+        }
+    }
+    (cells, fell, differ)
+}
+
+/// cross-method: on the figure-3/4 grids (coarse here, 51 × 21 per figure; the report gives the
+/// 501 × 201 figures) the fast path equals `analyze` everywhere and falls back to eigenvalues at
+/// under 5 % of the cells (the structural lines ω = 0 and ε = 0, and the boundaries).
+#[test]
+fn cross_fast_path_on_figure_grids() {
+    let (cells, fell, differ) = figure_grid_stats(51, 21);
+    assert!(cells > 4000);
+    assert_eq!(differ, 0);
+    assert!(fell * 20 < cells, "fell back at {fell} of {cells} cells");
+}
+
+/// Report helper (run with `cargo test --release --test stability -- --ignored --nocapture`):
+/// fallback counts on the full-size figure grids.
+#[test]
+#[ignore]
+#[allow(clippy::print_stdout)]
+fn report_fallbacks_on_figure_grids() {
+    let (tried, fell_r) = random_agreement(200_000, 99);
+    println!("random points: {tried}, fast-path fallbacks {fell_r}");
+    let (cells, fell, differ) = figure_grid_stats(501, 201);
+    println!(
+        "figure grids 501 x 201 x 5: {cells} cells with an equilibrium, {fell} fallbacks ({:.3} %), {differ} differences",
+        100.0 * fell as f64 / cells as f64
+    );
 }

@@ -117,6 +117,8 @@ pub struct StabilityReport {
     /// The verdict: the Routh–Hurwitz verdict where it is certified, else the eigenvalue verdict
     /// (they agree except where |Re λ| is below the eigenvalue error, ≈ 1e-16 ω0).
     pub verdict: Verdict,
+    /// The verdict from the eigenvalues alone (same rules), for cross-checks.
+    pub eigen_verdict: Verdict,
     /// Spectral abscissa of the remaining (non-structural) spectrum, rad/s; NaN only for
     /// `NoEquilibrium`.
     pub abscissa: f64,
@@ -323,6 +325,7 @@ pub fn analyze(p: &Params) -> Result<StabilityReport> {
         Err(AbbError::NoEquilibrium { .. }) => {
             return Ok(StabilityReport {
                 verdict: Verdict::NoEquilibrium,
+                eigen_verdict: Verdict::NoEquilibrium,
                 abscissa: f64::NAN,
                 eigenvalues: Vec::new(),
                 routh_hurwitz: Some(Verdict::NoEquilibrium),
@@ -372,6 +375,7 @@ pub fn analyze(p: &Params) -> Result<StabilityReport> {
     equilibrium[1] *= p.radius();
     Ok(StabilityReport {
         verdict,
+        eigen_verdict,
         abscissa: abscissa * w0,
         eigenvalues: ev.into_iter().map(|z| z * w0).collect(),
         routh_hurwitz,
