@@ -299,7 +299,7 @@ impl Grid {
     /// [`AbbError::InvalidOption`] naming `grid` with the size in cells and bytes for a grid too
     /// large, or naming the axes when they are the same or coupled (e.g. `m` and `mass_ratio`).
     pub fn new(base: Params, x: Axis, y: Axis) -> Result<Self> {
-        let cells = x.len().checked_mul(y.len()).unwrap_or(usize::MAX);
+        let cells = x.len().saturating_mul(y.len());
         if cells > MAX_CELLS {
             return Err(AbbError::option(
                 "grid",
