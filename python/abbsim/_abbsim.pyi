@@ -90,6 +90,7 @@ def _stability_map(
     progress: Any = None,
 ) -> dict[str, Any]: ...
 
+@final
 class StabilityResult:
     @property
     def verdict(self) -> str: ...
@@ -108,6 +109,7 @@ class StabilityResult:
     @property
     def structural_zeros(self) -> int: ...
 
+@final
 class UnbalancedEquilibrium:
     @property
     def r(self) -> float: ...
