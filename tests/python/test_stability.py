@@ -69,11 +69,11 @@ def numpy_state_matrix(nd: abbsim.Params) -> np.ndarray:
 
 def match_error(a: np.ndarray, b: np.ndarray) -> float:
     """Largest distance in an optimal-ish greedy matching of two eigenvalue sets."""
-    b = list(b)
+    rest = list(b)
     worst = 0.0
     for z in sorted(a, key=lambda v: (v.real, v.imag)):
-        k = int(np.argmin([abs(z - w) for w in b]))
-        worst = max(worst, abs(z - b.pop(k)))
+        k = int(np.argmin([abs(z - w) for w in rest]))
+        worst = max(worst, abs(z - rest.pop(k)))
     return worst
 
 
