@@ -49,6 +49,7 @@ fn cross_method_fill_is_bit_identical_for_any_thread_count_and_chunking() {
         let o = FillOptions {
             threads: Some(threads),
             chunk,
+            adaptive: chunk % 2 == 0,
         };
         fill_with(&g, &o, "stand-in", stand_in, &mut |_, _| false).expect("fill")
     };
@@ -106,6 +107,7 @@ fn analytic_hook_progress_and_cancel() {
     let o = FillOptions {
         threads: Some(2),
         chunk: 30,
+        adaptive: false,
     };
     let mut seen = Vec::new();
     fill_with(&g, &o, "s", stand_in, &mut |d, t| {
@@ -123,10 +125,20 @@ fn analytic_hook_progress_and_cancel() {
     });
     assert_eq!(r, Err(AbbError::Cancelled));
     assert_eq!(calls, 2);
+    // adaptive chunks start at one cell per thread: the hook runs early even on a small map
+    let mut first = None;
+    let o_adapt = FillOptions::default().threads(Some(2));
+    fill_with(&g, &o_adapt, "s", stand_in, &mut |d, _| {
+        first.get_or_insert(d);
+        false
+    })
+    .expect("fill");
+    assert_eq!(first, Some(2));
     for bad in [Some(0), Some(100_000)] {
         let o = FillOptions {
             threads: bad,
             chunk: 10,
+            adaptive: true,
         };
         assert!(matches!(
             fill_with(&g, &o, "s", stand_in, &mut |_, _| false),
@@ -395,8 +407,8 @@ proptest::proptest! {
         };
         let g = Grid::new(Params::paper(), x, y).expect("grid");
         let m = if full { Method::Full } else { Method::Fast };
-        let o1 = FillOptions { threads: Some(1), chunk };
-        let o2 = FillOptions { threads: Some(2), chunk: 4096 };
+        let o1 = FillOptions { threads: Some(1), chunk, adaptive: false };
+        let o2 = FillOptions { threads: Some(2), ..Default::default() };
         let a = method::fill(&g, m, &o1, &mut |_, _| false).expect("fill");
         let b = method::fill(&g, m, &o2, &mut |_, _| false).expect("fill");
         proptest::prop_assert_eq!(&a.verdict, &b.verdict);

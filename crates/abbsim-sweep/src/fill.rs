@@ -128,9 +128,18 @@ pub struct FillOptions {
     /// Worker threads of the local pool; `None` = the number of available cores. The result does
     /// not depend on it. Must be 1 to [`MAX_THREADS`].
     pub threads: Option<usize>,
-    /// Cells per chunk: the hook (progress, cancellation) runs between chunks. Default 4096.
+    /// Largest number of cells per chunk: the hook (progress, cancellation) runs between
+    /// chunks. Default 4096.
     pub chunk: usize,
+    /// Grow the chunks from a few cells per thread up to `chunk`, doubling while a chunk takes
+    /// less than [`CHUNK_SECONDS`], so that the hook also runs often when cells are expensive
+    /// (many balls). Only when the hook runs depends on it, never the map. Default true; false
+    /// gives chunks of exactly `chunk` cells.
+    pub adaptive: bool,
 }
+
+/// Wall time per chunk that the adaptive chunking aims below, s.
+pub const CHUNK_SECONDS: f64 = 0.05;
 
 /// Largest thread count accepted.
 pub const MAX_THREADS: usize = 1024;
@@ -140,6 +149,7 @@ impl Default for FillOptions {
         FillOptions {
             threads: None,
             chunk: 4096,
+            adaptive: true,
         }
     }
 }
@@ -269,9 +279,16 @@ where
     let mut fallbacks = 0;
     let mut first_failure = None;
     let mut buf: Vec<(CellResult, bool)> = Vec::with_capacity(opts.chunk.min(total));
+    let threads = opts.resolved_threads()?;
+    let mut size = if opts.adaptive {
+        threads.min(opts.chunk)
+    } else {
+        opts.chunk
+    };
     let mut start = 0;
     while start < total {
-        let end = (start + opts.chunk).min(total);
+        let end = (start + size).min(total);
+        let t0 = std::time::Instant::now();
         let (iy0, iy1) = (start / nx, (end - 1) / nx);
         let rows: Vec<Result<Params>> = (iy0..=iy1).map(|iy| grid.row_params(iy)).collect();
         pool.install(|| {
@@ -304,6 +321,9 @@ where
                     first_failure = Some(CellFailure { iy, ix, message });
                 }
             }
+        }
+        if opts.adaptive && size < opts.chunk && t0.elapsed().as_secs_f64() < CHUNK_SECONDS {
+            size = (2 * size).min(opts.chunk);
         }
         start = end;
         if hook(start, total) {
