@@ -1,7 +1,7 @@
 //! `abbsim figures`: the five stability maps of the paper's figures 3 and 4 at its baseline
 //! (L/R = 1, every other ratio 0.01, n = 2): ω/ω0 from 0 to 5 on x against
-//! 3a m/M, 3b ε/R, 4a D/(mR²ω0), 4b ζ_t, 4c ζ_r on y, each from 0 to 0.05 (m/M starts one step
-//! above 0, since m = 0 is not a valid parameter).
+//! 3a m/M, 3b ε/R, 4a D/(mR²ω0), 4b ζ_t, 4c ζ_r on y, each from 0 to 0.05 in `ny` points (m/M
+//! leaves out the point 0, since m = 0 is not a valid parameter: `ny − 1` rows).
 //!
 //! ```text
 //! abbsim figures --out DIR [--nx 501] [--ny 201] [--method fast|full] [--threads N]
@@ -66,16 +66,12 @@ pub const FIGURES: [(&str, Param, &str); 5] = [
 /// The grid of one figure at `nx × ny` points.
 pub fn figure_grid(y: Param, nx: usize, ny: usize) -> Result<Grid, CliError> {
     let x = Axis::linear(Param::OmegaRatio, 0.0, 5.0, nx)?;
-    let y = if y == Param::MassRatio {
-        // m/M = 0 is invalid: start one step above it
-        let step = 0.05 / ny.max(1) as f64;
-        if ny == 1 {
-            Axis::from_values(y, vec![0.05])?
-        } else {
-            Axis::linear(y, step, 0.05, ny)?
-        }
-    } else if ny == 1 {
-        Axis::from_values(y, vec![0.0])?
+    let y = if ny == 1 {
+        Axis::from_values(y, vec![if y == Param::MassRatio { 0.05 } else { 0.0 }])?
+    } else if y == Param::MassRatio {
+        // m/M = 0 is not a valid parameter: the same spacing, without the point 0
+        let step = 0.05 / (ny - 1) as f64;
+        Axis::linear(y, step, 0.05, ny - 1)?
     } else {
         Axis::linear(y, 0.0, 0.05, ny)?
     };
