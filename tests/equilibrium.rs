@@ -152,3 +152,17 @@ fn literature_stable_unbalanced_state_at_half_speed() {
     assert!((s.phi[0] - s.phi[1]).abs() < 1e-9, "{s:?}");
     assert!(s.r > 0.0 && s.alpha != 0.0 && s.beta != 0.0);
 }
+
+/// analytic (hostile input): a large ball count is refused with an error naming n_balls, not
+/// left to run for seconds.
+#[test]
+fn analytic_unbalanced_refuses_too_many_balls() {
+    let p = Params::paper().with(Param::NBalls, 200.0).expect("valid");
+    match unbalanced(&p) {
+        Err(AbbError::Parameter { name, value, .. }) => {
+            assert_eq!(name, "n_balls");
+            assert_eq!(value, 200.0);
+        }
+        other => panic!("expected a Parameter error, got {other:?}"),
+    }
+}

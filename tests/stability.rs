@@ -690,3 +690,36 @@ fn report_fallbacks_on_figure_grids() {
         100.0 * fell as f64 / cells as f64
     );
 }
+
+/// cross-method: for n ≥ 3 the eigenvalues come from the reduced 12 × 12 pencil plus the
+/// analytic family roots; they equal the eigenvalues of the full (2n+8)-dimensional state
+/// matrix; and the largest count, n = 200 (MAX_BALLS), is analysed (the full matrix with two
+/// 198-fold roots is not needed).
+#[test]
+fn cross_reduced_pencil_vs_full_state_matrix() {
+    for n in [3.0, 4.0, 7.0] {
+        for w in [0.5, 3.0] {
+            let p = at(w).with(Param::NBalls, n).expect("valid");
+            let rep = analyze(&p).expect("analyzes");
+            let nd = p.nondimensional();
+            let lin = linearize(&nd, &balanced_state(&nd).expect("exists")).expect("ok");
+            let full = eigenvalues_of(&lin.a).expect("converges");
+            assert_eq!(full.len(), rep.eigenvalues.len());
+            for z in &rep.eigenvalues {
+                let z = *z / p.omega0();
+                let best = full
+                    .iter()
+                    .map(|e| (e - z).norm())
+                    .fold(f64::INFINITY, f64::min);
+                assert!(best < 1e-7, "n = {n}, w = {w}: {z} ({best})");
+            }
+        }
+    }
+    let big = at(3.0).with(Param::NBalls, 200.0).expect("valid");
+    let rep = analyze(&big).expect("analyzes");
+    assert_eq!(rep.eigenvalues.len(), 408);
+    assert_eq!(rep.char_poly.len(), 409);
+    assert!(rep.char_poly.iter().all(|c| c.is_finite()));
+    assert_eq!(rep.structural_zeros, 198);
+    assert_eq!(verdict_fast(&big).expect("fast").verdict, rep.verdict);
+}

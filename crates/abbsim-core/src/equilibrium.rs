@@ -241,6 +241,9 @@ pub struct UnbalancedEquilibrium {
     pub abscissa: f64,
 }
 
+/// Largest number of balls for [`unbalanced`] (its cost grows as n³ per Newton step).
+pub const MAX_BALLS_UNBALANCED: usize = 50;
+
 /// Newton iteration cap per start.
 const NEWTON_MAX: usize = 60;
 
@@ -318,8 +321,19 @@ fn newton(abb: &Abb, q: &mut [f64]) -> Option<()> {
 /// zero roots are removed), with the abscissa in rad/s.
 ///
 /// # Errors
-/// [`AbbError::Eigen`] if the eigenvalues of a linearization do not converge.
+/// [`AbbError::Parameter`] for more than [`MAX_BALLS_UNBALANCED`] balls; [`AbbError::Eigen`] if
+/// the eigenvalues of a linearization do not converge.
 pub fn unbalanced(p: &Params) -> Result<Vec<UnbalancedEquilibrium>> {
+    if p.n_balls() > MAX_BALLS_UNBALANCED {
+        return Err(AbbError::parameter(
+            "n_balls",
+            p.n_balls() as f64,
+            format!(
+                "the unbalanced-equilibrium search supports at most {MAX_BALLS_UNBALANCED} balls \
+                 (dense Newton from 32 starts and a full eigen-solve per solution)"
+            ),
+        ));
+    }
     let nd = p.nondimensional();
     let abb = Abb::new(&nd);
     let n = nd.n_balls();

@@ -283,22 +283,112 @@ fn verdict_from_routh(r: Routh, s: &Structural) -> Option<Verdict> {
 
 /// Eigenvalues (λ/ω0, structural ones zeroed, sorted) and the abscissa (λ/ω0) of the
 /// remaining spectrum at the balanced state `q` of the non-dimensional system.
+/// The 12 × 12 state matrix of the balanced state of the non-dimensional system with n ≥ 3
+/// balls, reduced to (x, y, α, β, ξ_s, ξ_c): the ball motions are projected on the orthonormal
+/// pair û_c = cos φ/|cos φ|, û_s = Gram–Schmidt of sin φ against û_c (any unit vector ⟂ û_c if
+/// that vanishes). The ball columns of M, C, K are non-zero only in the x, y rows, with entries
+/// proportional to sin φ_j and cos φ_j, and the ball block is d(λ)·I, so the n − 2 motions
+/// orthogonal to both decouple exactly (roots 0 and −D/(mR²)) and the reduced pencil carries
+/// the 12 roots of det Q. O(n²) work, and no eigen-solve of a matrix with (n − 2)-fold roots.
+fn reduced_state_matrix(nd: &Params, q: &[f64]) -> Result<DMatrix<f64>> {
+    let n = nd.n_balls();
+    let d = n + 4;
+    let abb = crate::eom::Abb::new(nd);
+    let zero = vec![0.0; d];
+    let (mut m, mut f) = (vec![0.0; d * d], vec![0.0; d]);
+    abb.mass_force(q, &zero, &mut m, &mut f);
+    let (mut k, mut c) = (vec![0.0; d * d], vec![0.0; d * d]);
+    abb.tangents(q, &zero, &zero, &mut k, &mut c);
+    let sv: Vec<f64> = q[4..].iter().map(|a| a.sin()).collect();
+    let cv: Vec<f64> = q[4..].iter().map(|a| a.cos()).collect();
+    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let unit = |v: &[f64]| -> Option<Vec<f64>> {
+        let l = norm(v);
+        (l > 1e-8 * (n as f64).sqrt()).then(|| v.iter().map(|x| x / l).collect())
+    };
+    let orth = |v: &[f64], u: &[f64]| -> Vec<f64> {
+        let dot: f64 = v.iter().zip(u).map(|(a, b)| a * b).sum();
+        v.iter().zip(u).map(|(a, b)| a - dot * b).collect()
+    };
+    let fallback = |u: &[f64]| -> Vec<f64> {
+        // the first unit vector e_i with a usable component orthogonal to u
+        (0..n)
+            .find_map(|i| {
+                let mut e = vec![0.0; n];
+                e[i] = 1.0;
+                unit(&orth(&e, u))
+            })
+            .unwrap_or_else(|| vec![0.0; n])
+    };
+    let uc = unit(&cv).unwrap_or_else(|| {
+        let mut e = vec![0.0; n];
+        e[0] = 1.0;
+        e
+    });
+    let us = unit(&orth(&sv, &uc)).unwrap_or_else(|| fallback(&uc));
+    // T: (n+4) × 6, identity on x, y, α, β and [û_s, û_c] on the balls
+    let mut t = DMatrix::<f64>::zeros(d, 6);
+    for i in 0..4 {
+        t[(i, i)] = 1.0;
+    }
+    for i in 0..n {
+        t[(4 + i, 4)] = us[i];
+        t[(4 + i, 5)] = uc[i];
+    }
+    let tt = t.transpose();
+    let mr = &tt * DMatrix::from_row_slice(d, d, &m) * &t;
+    let kr = &tt * DMatrix::from_row_slice(d, d, &k) * &t;
+    let cr = &tt * DMatrix::from_row_slice(d, d, &c) * &t;
+    let lu = mr.lu();
+    let (Some(mk), Some(mc)) = (lu.solve(&kr), lu.solve(&cr)) else {
+        return Err(AbbError::option(
+            "q_eq",
+            "(balanced state)",
+            "reduced mass matrix is singular to working precision",
+        ));
+    };
+    let mut a = DMatrix::<f64>::zeros(12, 12);
+    for i in 0..6 {
+        a[(i, 6 + i)] = 1.0;
+        for j in 0..6 {
+            a[(6 + i, j)] = -mk[(i, j)];
+            a[(6 + i, 6 + j)] = -mc[(i, j)];
+        }
+    }
+    Ok(a)
+}
+
+/// Eigenvalues (λ/ω0, structural ones zeroed, sorted), the abscissa (λ/ω0) of the remaining
+/// spectrum and the spectral radius, at the balanced state `q` of the non-dimensional system.
+/// For n ≥ 3 the family roots 0 and −D/(mR²) (n − 2 each) are added analytically to the 12
+/// eigenvalues of [`reduced_state_matrix`].
 fn eigen_part(nd: &Params, q: &[f64], s: &Structural) -> Result<(Vec<Complex<f64>>, f64, f64)> {
-    let lin = crate::linearize::linearize(nd, q)?;
-    let mut ev = eigenvalues_of(&lin.a)?;
-    // the `total` eigenvalues closest to 0 are the structural zeros
+    let n = nd.n_balls();
+    let (mut ev, zeros_to_find, mut keep) = if n >= 3 {
+        let ev = eigenvalues_of(&reduced_state_matrix(nd, q)?)?;
+        (ev, s.in_q, vec![true; 12])
+    } else {
+        let lin = crate::linearize::linearize(nd, q)?;
+        let ev = eigenvalues_of(&lin.a)?;
+        let len = ev.len();
+        (ev, s.total, vec![true; len])
+    };
+    // the structural zeros among the computed eigenvalues are the ones closest to 0
     let mut idx: Vec<usize> = (0..ev.len()).collect();
     idx.sort_by(|&i, &j| ev[i].norm().total_cmp(&ev[j].norm()));
-    for &i in idx.iter().take(s.total) {
+    for &i in idx.iter().take(zeros_to_find) {
         ev[i] = Complex::new(0.0, 0.0);
+        keep[i] = false;
     }
-    let keep: Vec<bool> = {
-        let mut k = vec![true; ev.len()];
-        for &i in idx.iter().take(s.total) {
-            k[i] = false;
+    if n >= 3 {
+        let drag_root = -nd.drag() / (nd.mass_ball() * nd.radius() * nd.radius());
+        for _ in 2..n {
+            ev.push(Complex::new(0.0, 0.0));
+            keep.push(false);
+            ev.push(Complex::new(drag_root, 0.0));
+            keep.push(drag_root != 0.0);
         }
-        k
-    };
+    }
     let abscissa = ev
         .iter()
         .zip(&keep)
@@ -343,11 +433,18 @@ pub fn analyze(p: &Params) -> Result<StabilityReport> {
     let (mut char_poly, routh_v) = if n >= 2 {
         let (c, e) = charpoly::balanced_det_q(&nd, &shape);
         let rv = routh::routh(&c[s.in_q..], &e[s.in_q..]);
-        let mut full = c.to_vec();
+        // monic factors: det Q / lead and d(λ)/(mR²) = λ² + (D/mR²) λ (d^(n−2) itself would
+        // underflow for large n)
+        let lead = c[12];
+        let mut full: Vec<f64> = c.iter().map(|v| v / lead).collect();
         for v in full.iter_mut().take(s.in_q) {
             *v = 0.0;
         }
-        let d = [0.0, nd.drag(), nd.mass_ball() * nd.radius() * nd.radius()];
+        let d = [
+            0.0,
+            nd.drag() / (nd.mass_ball() * nd.radius() * nd.radius()),
+            1.0,
+        ];
         for _ in 2..n {
             full = poly_mul(&full, &d);
         }
