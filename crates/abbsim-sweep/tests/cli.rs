@@ -63,6 +63,36 @@ fn map_writes_every_file() {
 }
 
 #[test]
+fn progress_lines_without_a_terminal() {
+    let out = tmp("progress");
+    let o = abbsim(&[
+        "map",
+        "--x",
+        "omega_ratio=0.5:4:20",
+        "--y",
+        "zeta_t=0:0.04:10",
+        "--progress",
+        "--no-boundary",
+        "--out",
+        out.to_str().expect("utf-8 path"),
+    ]);
+    let (so, se) = text(&o);
+    assert!(o.status.success(), "{so}{se}");
+    assert!(se.lines().any(|l| l == "map: 200/200 cells"), "{se}");
+    let quiet = abbsim(&[
+        "map",
+        "--x",
+        "omega_ratio=0.5:4:20",
+        "--y",
+        "zeta_t=0:0.04:10",
+        "--out",
+        out.to_str().expect("utf-8 path"),
+    ]);
+    assert!(text(&quiet).1.is_empty(), "no progress unless asked when not a terminal");
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
 fn figures_small() {
     let out = tmp("fig");
     let o = abbsim(&[

@@ -38,7 +38,7 @@ pub struct Args {
     /// PNG size in pixels, WIDTHxHEIGHT.
     #[arg(long, default_value = "900x650")]
     size: String,
-    /// Show progress bars even when stderr is not a terminal.
+    /// Report progress on stderr even when it is not a terminal (plain lines every 10 %).
     #[arg(long)]
     progress: bool,
     /// Output directory (created if missing).

@@ -45,7 +45,7 @@ pub struct Args {
     /// PNG size in pixels, WIDTHxHEIGHT.
     #[arg(long, default_value = "900x650")]
     size: String,
-    /// Show the progress bar even when stderr is not a terminal.
+    /// Report progress on stderr even when it is not a terminal (plain lines every 10 %).
     #[arg(long)]
     progress: bool,
     /// File stem of the outputs.
@@ -91,14 +91,14 @@ pub fn produce(
 ) -> Result<Produced, CliError> {
     let opts = FillOptions::default().threads(threads);
     opts.resolved_threads()?;
-    let pb = progress::bar(grid.cells(), show_progress, stem);
+    let mut pb = progress::Progress::new(grid.cells(), show_progress, stem);
     let t0 = Instant::now();
     let map = method::fill(grid, method, &opts, &mut |done, _| {
-        pb.set_position(done as u64);
+        pb.update(done, grid.cells());
         false
     })?;
     let fill_seconds = t0.elapsed().as_secs_f64();
-    pb.finish_and_clear();
+    pb.finish();
     let boundary = match rel_tol {
         Some(tol) => Some(method::trace(
             &map,
