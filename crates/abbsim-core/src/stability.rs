@@ -8,7 +8,9 @@
 //! reported in rad/s (× ω0). The SI state matrix mixes entries from 1e-3 to 1e5.
 //!
 //! * **Eigenvalues** ([`analyze`]): the state matrix of [`crate::linearize`] about
-//!   [`crate::equilibrium::balanced_state`], balanced and reduced to Hessenberg form, Francis
+//!   [`crate::equilibrium::balanced_state`] (for n ≥ 3 the exactly equivalent 12 × 12 pencil on
+//!   (x, y, α, β) and the two ball combinations along sin φ and cos φ, plus the analytic roots
+//!   0 and −D/(mR²) of the other n − 2 ball motions), balanced and reduced to Hessenberg form, Francis
 //!   double-shift QR with exceptional shifts and a cap of 60 sweeps per eigenvalue
 //!   ([`eigenvalues_of`]; nalgebra's `Schur::try_new` has no exceptional shifts and did not
 //!   converge on the n ≥ 5 state matrices).
