@@ -11,6 +11,25 @@
 //!   `full`: eigenvalues and abscissa) and their fill and trace.
 //! * [`boundary`]: verdict changes located by bracketing and bisection, linked into curves.
 //! * [`write`]: CSV, NPY and JSON metadata; [`plot`]: PNG maps and line plots.
+//!
+//! ```
+//! use abbsim_core::{Param, Params};
+//! use abbsim_sweep::{Axis, CellVerdict, Direction, FillOptions, Grid, Method, method};
+//! // ω/ω0 on x, m/M on y, around the paper's baseline (figure 3a, coarse)
+//! let x = Axis::parse("omega_ratio=0.5:4:8").unwrap();
+//! let y = Axis::linear(Param::MassRatio, 0.004, 0.04, 4).unwrap();
+//! let grid = Grid::new(Params::paper(), x, y).unwrap();
+//! let opts = FillOptions::default().threads(Some(2));      // the map does not depend on it
+//! let map = method::fill(&grid, Method::Fast, &opts, &mut |_done, _total| false).unwrap();
+//! assert_eq!(map.shape(), (4, 8));                         // (len(y), len(x)), row-major
+//! assert_eq!(map.verdict_at(0, 7), CellVerdict::NoEquilibrium); // 2 m/M < ε/R
+//! assert_eq!(map.verdict_at(1, 7), CellVerdict::Stable);   // ω/ω0 = 4, m/M = 0.016
+//! let b = method::trace(&map, Method::Fast, &[Direction::AlongX], 1e-6, &opts).unwrap();
+//! assert!(b.crossings.iter().any(|c| c.to == CellVerdict::Stable));
+//! let dir = std::env::temp_dir().join("abbsim-sweep-doc");
+//! abbsim_sweep::write::write_map(&map, Some(&b), &dir, "fig3a").unwrap();
+//! # std::fs::remove_dir_all(&dir).ok();
+//! ```
 
 pub mod boundary;
 pub mod fill;
