@@ -228,3 +228,15 @@ if given is not None:
         if method == "full":
             has_eq = (a.verdict != "no_equilibrium") & (a.verdict != "failed")
             assert np.isfinite(a.abscissa[has_eq]).all()
+
+
+def test_cross_method_full_cells_equal_single_point_stability(paper: abbsim.Params) -> None:
+    ys = np.array([0.004, 0.01, 0.03])
+    xs = np.array([0.5, 1.0, 1.3, 3.0])
+    m = abbsim.stability_map(paper, ("omega_ratio", xs), ("mass_ratio", ys), "full", boundary=False)
+    for iy, yv in enumerate(ys):
+        for ix, xv in enumerate(xs):
+            rep = abbsim.stability(paper.replace(mass_ratio=float(yv)).replace(omega_ratio=float(xv)))
+            assert m.verdict[iy, ix] == rep.verdict
+            a, b = m.abscissa[iy, ix], rep.abscissa
+            assert (np.isnan(a) and np.isnan(b)) or a == b, (iy, ix, a, b)
