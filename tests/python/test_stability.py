@@ -216,3 +216,15 @@ def test_property_stability_is_a_result_and_fast_agrees(r: dict[str, float], n: 
         if rep.routh_hurwitz is not None:
             assert rep.routh_hurwitz == rep.verdict
     assert abbsim._abbsim._verdict_fast(p)[0] == rep.verdict
+
+
+@settings(max_examples=40, deadline=None)
+@given(r=ratios, n=st.integers(1, 4))
+def test_property_unbalanced_equilibria_are_equilibria(r: dict[str, float], n: int) -> None:
+    p = abbsim.Params.paper().replace(n_balls=n, **r)
+    eqs = abbsim.unbalanced_equilibria(p)
+    scale = p.M * p.eps * p.omega**2 + 12 * p.EI / p.L**3 * p.R + p.m * p.R * p.omega**2
+    for e in eqs:
+        assert e.r > 0 and math.isfinite(e.abscissa) and e.stable == (e.abscissa < 0)
+        _, N = abbsim.eom(p, e.q, np.zeros(p.ndof))
+        assert np.abs(N).max() <= 1e-9 * scale
