@@ -49,7 +49,7 @@ fn cross_method_fill_is_bit_identical_for_any_thread_count_and_chunking() {
         let o = FillOptions {
             threads: Some(threads),
             chunk,
-            adaptive: chunk % 2 == 0,
+            adaptive: chunk.is_multiple_of(2),
         };
         fill_with(&g, &o, "stand-in", stand_in, &mut |_, _| false).expect("fill")
     };

@@ -88,7 +88,10 @@ fn progress_lines_without_a_terminal() {
         "--out",
         out.to_str().expect("utf-8 path"),
     ]);
-    assert!(text(&quiet).1.is_empty(), "no progress unless asked when not a terminal");
+    assert!(
+        text(&quiet).1.is_empty(),
+        "no progress unless asked when not a terminal"
+    );
     let _ = std::fs::remove_dir_all(&out);
 }
 
