@@ -642,6 +642,7 @@ pub(crate) fn integrate<S: MechanicalSystem>(
     let mut t = 0.0;
     let mut just_rejected = false;
     let mut attempts = 0usize;
+    let mut clock = super::Clock::new();
     let (success, message) = loop {
         if t >= t_end || rec.done() {
             break (true, "reached t_end".to_string());
@@ -656,10 +657,10 @@ pub(crate) fn integrate<S: MechanicalSystem>(
             );
         }
         attempts += 1;
-        if attempts % 256 == 0 && cancel() {
+        if attempts.is_multiple_of(256) && cancel() {
             return Err(AbbError::Cancelled);
         }
-        let mut t1 = t + h;
+        let mut t1 = clock.next(t, h);
         if t_end - t1 <= 1e-9 * h {
             t1 = t_end;
         }
@@ -687,6 +688,7 @@ pub(crate) fn integrate<S: MechanicalSystem>(
             });
             std::mem::swap(&mut w.y, &mut w.y1);
             w.k.copy_within(N_STAGES * n..(N_STAGES + 1) * n, 0); // FSAL
+            clock.advance(t, h);
             t = t1;
             h = match fixed {
                 Some(dt) => (2.0 * hs).min(dt),

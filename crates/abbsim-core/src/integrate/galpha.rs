@@ -34,20 +34,27 @@
 //! then [`AbbError::Convergence`] reports t, h, the iterations and the residual norm.
 //!
 //! # Local error estimate (step-size control)
-//! After convergence the step is compared with third-order Taylor/trapezoid companions built
-//! from the same data:
+//! After convergence the step is compared with companions built from the same data:
 //!
 //! ```text
 //! e_q = q_{n+1} − (q_n + h q̇_n + h² (q̈_n / 3 + q̈_{n+1} / 6))
-//! e_v = q̇_{n+1} − (q̇_n + h (q̈_n + q̈_{n+1}) / 2)
+//! e_v = q̇_{n+1} − (q̇_n + h (q̈_n + q̈_{n+1}) / 2) + (h³/12) q⁗
+//! q⁗ ≈ 2 [(q̈_{n+1} − q̈_n)/h − (q̈_n − q̈_{n−1})/h_{n−1}] / (h + h_{n−1})
 //! ```
 //!
-//! The companion for q is exact for cubic motions; both differences are O(h³), the order of
-//! the method's local error (for the linear-in-time terms the α-lag of `a` behind `q̈`
-//! cancels between the two weights, so the estimate is O(h³) for every ρ∞). The step is
-//! accepted when the RMS norm of `(e_q, e_v)` scaled by `atol + rtol · max(|y_n|, |y_{n+1}|)`
-//! is at most 1, and the next step is `h · min(5, max(0.2, 0.9 · err^(−1/3)))`
-//! (no growth right after a rejection).
+//! The companion for q is exact for cubic motions (error O(h⁴)), and the trapezoidal rule
+//! with its leading error term `−h³ q⁗/12` is the companion for q̇, so `(e_q, e_v)` is the
+//! method's local error to leading order, O(h³) (for ρ∞ = 1 it is exactly the local error of
+//! the trapezoidal rule; for ρ∞ < 1 the α-lag of `a` behind `q̈` enters at O(h³) and is
+//! included since the companions do not use `a`). The q⁗ term is omitted on the first step.
+//! The step is accepted when the RMS norm of `(e_q, e_v)` scaled by
+//! `atol + rtol · max(|y_n|, |y_{n+1}|)` is at most 1, and the next step is
+//! `h · min(5, max(0.2, 0.9 · err^(−1/3)))` (no growth right after a rejection).
+//!
+//! # Variable steps
+//! `a` lags `q̈` by about `(α_m − α_f) h q⃛`; when the step size changes from h to h', the lag
+//! is rescaled, `a ← q̈ + (h'/h)(a − q̈)`, which keeps the method second order on variable
+//! steps (without it, a third of the steps were rejected on the ABB).
 //!
 //! # Dense output
 //! Cubic Hermite interpolation between steps: q from (q, q̇) at both ends, q̇ from (q̇, q̈).
@@ -92,6 +99,9 @@ pub fn galpha_coefficients(rho_inf: f64) -> GalphaCoefficients {
     }
 }
 
+/// Rounding level used in the Newton test: 64 ε times the magnitude of the summed terms.
+const ROUNDING: f64 = 64.0 * f64::EPSILON;
+
 enum Outcome {
     Converged,
     Failed {
@@ -119,6 +129,9 @@ struct Work {
     s: Vec<f64>,
     piv: Vec<usize>,
     res: Vec<f64>,
+    /// q̈ at the start of the previous accepted step, and that step's size (0: none yet).
+    qdd_prev: Vec<f64>,
+    h_prev: f64,
 }
 
 impl Work {
@@ -141,6 +154,8 @@ impl Work {
             s: vec![0.0; d * d],
             piv: vec![0; d],
             res: z(),
+            qdd_prev: z(),
+            h_prev: 0.0,
         }
     }
 
@@ -229,10 +244,25 @@ impl Work {
             // correction Δ = −S⁻¹ R, stored in res
             lu_solve(&self.s, d, &self.piv, &mut self.res);
             let mut sum = 0.0;
+            let (h2b0, hg0) = (h * h * (0.5 - c.beta), h * (1.0 - c.gamma));
+            let (hb, hg) = (h * h * c.beta, h * c.gamma);
+            let inv_tol = 1.0 / o.newton_tol;
             for i in 0..d {
                 let dl = -self.res[i];
-                let sq = o.atol + o.rtol * self.q[i].abs().max(self.q1[i].abs());
-                let sv = o.atol + o.rtol * self.v[i].abs().max(self.v1[i].abs());
+                // the tolerance scale plus the rounding level of the update formulas, so that
+                // an iteration that has reached rounding noise counts as converged
+                let na = (c.alpha_f * self.qdd[i]).abs()
+                    + ((1.0 - c.alpha_f) * self.qdd1[i]).abs()
+                    + (c.alpha_m * self.a[i]).abs();
+                let na = na / (1.0 - c.alpha_m) + self.a1[i].abs();
+                let nq = ROUNDING
+                    * (self.q[i].abs()
+                        + (h * self.v[i]).abs()
+                        + (h2b0 * self.a[i]).abs()
+                        + hb * na);
+                let nv = ROUNDING * (self.v[i].abs() + (hg0 * self.a[i]).abs() + hg.abs() * na);
+                let sq = o.atol + o.rtol * self.q[i].abs().max(self.q1[i].abs()) + nq * inv_tol;
+                let sv = o.atol + o.rtol * self.v[i].abs().max(self.v1[i].abs()) + nv * inv_tol;
                 let (eq, ev) = (bp * dl / sq, gp * dl / sv);
                 sum += eq * eq + ev * ev;
                 self.qdd1[i] += dl;
@@ -243,7 +273,7 @@ impl Work {
             if inc <= o.newton_tol {
                 return Outcome::Converged;
             }
-            if !(inc < prev) || it == o.newton_max_iter {
+            if inc >= prev || inc.is_nan() || it == o.newton_max_iter {
                 // residual at the last iterate, for the report
                 sys.mass_force(t1, &self.q1, &self.v1, &mut self.mass, &mut self.force);
                 st.nfev += 1;
@@ -275,10 +305,22 @@ impl Work {
         let d = self.d;
         let mut sum = 0.0;
         let h2 = h * h;
+        let hp = self.h_prev;
+        // h³/12 times the divided-difference estimate of the fourth derivative of q
+        let c4 = if hp > 0.0 {
+            h * h * h / 12.0 * 2.0 / (h + hp)
+        } else {
+            0.0
+        };
         for i in 0..d {
             let eq = self.q1[i]
                 - (self.q[i] + h * self.v[i] + h2 * (self.qdd[i] / 3.0 + self.qdd1[i] / 6.0));
-            let ev = self.v1[i] - (self.v[i] + 0.5 * h * (self.qdd[i] + self.qdd1[i]));
+            let q4 = if hp > 0.0 {
+                (self.qdd1[i] - self.qdd[i]) / h - (self.qdd[i] - self.qdd_prev[i]) / hp
+            } else {
+                0.0
+            };
+            let ev = self.v1[i] - (self.v[i] + 0.5 * h * (self.qdd[i] + self.qdd1[i])) + c4 * q4;
             let sq = o.atol + o.rtol * self.q[i].abs().max(self.q1[i].abs());
             let sv = o.atol + o.rtol * self.v[i].abs().max(self.v1[i].abs());
             sum += (eq / sq) * (eq / sq) + (ev / sv) * (ev / sv);
@@ -315,7 +357,9 @@ impl Work {
         }
     }
 
-    fn accept(&mut self) {
+    fn accept(&mut self, h: f64) {
+        self.qdd_prev.copy_from_slice(&self.qdd);
+        self.h_prev = h;
         std::mem::swap(&mut self.q, &mut self.q1);
         std::mem::swap(&mut self.v, &mut self.v1);
         std::mem::swap(&mut self.qdd, &mut self.qdd1);
@@ -377,6 +421,7 @@ pub(crate) fn integrate<S: MechanicalSystem>(
     let mut t = 0.0;
     let mut just_rejected = false;
     let mut attempts = 0usize;
+    let mut clock = super::Clock::new();
     let mut y1 = vec![0.0; 2 * d];
     // step size that produced the current `a` (the initial a = q̈ has no lag)
     let mut h_acc = 0.0;
@@ -394,10 +439,10 @@ pub(crate) fn integrate<S: MechanicalSystem>(
             );
         }
         attempts += 1;
-        if attempts % 256 == 0 && cancel() {
+        if attempts.is_multiple_of(256) && cancel() {
             return Err(AbbError::Cancelled);
         }
-        let mut t1 = t + h;
+        let mut t1 = clock.next(t, h);
         if t_end - t1 <= 1e-9 * h {
             t1 = t_end;
         }
@@ -444,8 +489,9 @@ pub(crate) fn integrate<S: MechanicalSystem>(
                         yv.copy_from_slice(&w.v1);
                         rec.step(t1, &y1, &mut |_, _| {});
                     }
-                    w.accept();
+                    w.accept(hs);
                     h_acc = hs;
+                    clock.advance(t, h);
                     t = t1;
                     h = match fixed {
                         Some(dt) => (2.0 * hs).min(dt),
@@ -585,7 +631,7 @@ impl<S: MechanicalSystem> Stepper<S> {
             .try_step(&self.sys, t1, h, &self.c, &self.o, &mut self.stats)
         {
             Outcome::Converged => {
-                self.w.accept();
+                self.w.accept(h);
                 self.t = t1;
                 self.h_acc = h;
                 self.stats.steps += 1;

@@ -269,7 +269,7 @@ fn validate(o: &SimOptions, y0: &[f64], d: usize) -> Result<()> {
     if !(0.0..=1.0).contains(&o.rho_inf) {
         return Err(AbbError::option("rho_inf", o.rho_inf, "must be in [0, 1]"));
     }
-    if !(o.max_step > 0.0) {
+    if o.max_step.is_nan() || o.max_step <= 0.0 {
         return Err(AbbError::option("max_step", o.max_step, "must be > 0"));
     }
     if o.max_steps == 0 {
@@ -424,4 +424,40 @@ pub(crate) fn rhs<S: MechanicalSystem>(
     }
     crate::linalg::lu_solve(work, d, piv, ov);
     ov.iter().all(|x| x.is_finite())
+}
+
+/// Step end times without accumulated rounding: along a run of equal nominal steps h the
+/// times are `t0 + k h`, so that a fixed `dt` lands on t_end without a sliver step.
+pub(crate) struct Clock {
+    t0: f64,
+    k: u64,
+    h: f64,
+}
+
+impl Clock {
+    pub fn new() -> Self {
+        Clock {
+            t0: 0.0,
+            k: 0,
+            h: f64::NAN,
+        }
+    }
+    /// End time of a step of nominal size h from t.
+    pub fn next(&self, t: f64, h: f64) -> f64 {
+        if h == self.h {
+            self.t0 + (self.k + 1) as f64 * h
+        } else {
+            t + h
+        }
+    }
+    /// Record an accepted step of nominal size h from t.
+    pub fn advance(&mut self, t: f64, h: f64) {
+        if h == self.h {
+            self.k += 1;
+        } else {
+            self.t0 = t;
+            self.k = 1;
+            self.h = h;
+        }
+    }
 }
