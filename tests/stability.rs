@@ -723,3 +723,65 @@ fn cross_reduced_pencil_vs_full_state_matrix() {
     assert_eq!(rep.structural_zeros, 198);
     assert_eq!(verdict_fast(&big).expect("fast").verdict, rep.verdict);
 }
+
+fn ratio_value() -> impl proptest::strategy::Strategy<Value = f64> {
+    use proptest::prelude::*;
+    prop_oneof![
+        2 => Just(0.0),
+        6 => (-8.0f64..0.5).prop_map(|e| 10f64.powf(e)),
+    ]
+}
+
+use proptest::prelude::Strategy as _;
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig { cases: 256, ..Default::default() })]
+
+    /// property: for any valid parameters (zeros and extreme ratios included) `analyze` and
+    /// `verdict_fast` return a result or a typed error, never a panic; a result with an
+    /// equilibrium has a finite abscissa and 2n + 8 finite eigenvalues; the two verdicts agree;
+    /// and relabelling the balls of the balanced state leaves the spectrum (hence the verdict)
+    /// unchanged.
+    #[test]
+    fn property_analyze_is_total_and_relabelling_invariant(
+        w in ratio_value(), mr in (-4.0f64..-0.3).prop_map(|e| 10f64.powf(e)),
+        er in ratio_value(), dr in ratio_value(), zt in ratio_value(), zr in ratio_value(),
+        lr in (-0.7f64..0.7).prop_map(|e| 10f64.powf(e)), n in 1usize..6, shift in 1usize..5,
+    ) {
+        let r = abbsim::Ratios { omega_ratio: w, mass_ratio: mr, eccentricity_ratio: er,
+            drag_ratio: dr, zeta_t: zt, zeta_r: zr, length_ratio: lr, n_balls: n,
+            ..abbsim::Ratios::paper() };
+        let p = Params::from_ratios(r).expect("valid ratios");
+        let rep = match analyze(&p) {
+            Ok(rep) => rep,
+            Err(e) => { proptest::prop_assert!(false, "unexpected error {e}"); unreachable!() }
+        };
+        let fast = verdict_fast(&p).expect("fast path after a successful analyze");
+        proptest::prop_assert_eq!(fast.verdict, rep.verdict);
+        if rep.verdict == Verdict::NoEquilibrium {
+            proptest::prop_assert!(rep.abscissa.is_nan());
+            return Ok(());
+        }
+        proptest::prop_assert!(rep.abscissa.is_finite());
+        proptest::prop_assert_eq!(rep.eigenvalues.len(), 2 * n + 8);
+        proptest::prop_assert!(rep.eigenvalues.iter().all(|z| z.re.is_finite() && z.im.is_finite()));
+        // relabel the balls: the state matrix is permutation-similar. Compared off the
+        // structural set only: structural zeros with D = 0 are defective (Jordan blocks), whose
+        // computed eigenvalues move by ~√u under any rounding change, relabelling included.
+        if rep.structural_zeros > 0 && dr == 0.0 {
+            return Ok(());
+        }
+        let nd = p.nondimensional();
+        let q = balanced_state(&nd).expect("exists");
+        let mut q2 = q.clone();
+        for i in 0..n {
+            q2[4 + i] = q[4 + (i + shift) % n];
+        }
+        let e1 = eigenvalues_of(&linearize(&nd, &q).expect("ok").a).expect("converges");
+        let e2 = eigenvalues_of(&linearize(&nd, &q2).expect("ok").a).expect("converges");
+        let a1 = e1.iter().map(|z| z.re).fold(f64::MIN, f64::max);
+        let a2 = e2.iter().map(|z| z.re).fold(f64::MIN, f64::max);
+        let scale = e1.iter().map(|z| z.norm()).fold(1.0, f64::max);
+        proptest::prop_assert!((a1 - a2).abs() <= 1e-8 * scale, "{} vs {}", a1, a2);
+    }
+}
