@@ -28,6 +28,7 @@ from ._abbsim import (
     __version__,
 )
 from ._maps import BoundaryCurve, StabilityMap, stability_map
+from ._simulate import Solution, simulate, state_from_paper
 from ._stability import (
     StabilityResult,
     UnbalancedEquilibrium,
@@ -59,6 +60,9 @@ __all__ = [
     "onset_transitions",
     "stability",
     "unbalanced_equilibria",
+    "Solution",
+    "simulate",
+    "state_from_paper",
 ]
 
 

@@ -134,3 +134,32 @@ def _balanced_equilibrium(p: Params) -> npt.NDArray[np.float64]: ...
 def _unbalanced_equilibria(p: Params) -> list[UnbalancedEquilibrium]: ...
 def _natural_frequencies(p: Params) -> tuple[float, float]: ...
 def _onset_speeds(p: Params, lo: float, hi: float) -> list[tuple[float, str, str]]: ...
+
+def _simulate(
+    p: Params,
+    t_end: float,
+    y0: npt.NDArray[np.float64] | None = None,
+    t_eval: npt.NDArray[np.float64] | None = None,
+    method: str = "generalized-alpha",
+    rtol: float = 1e-08,
+    atol: float = 1e-10,
+    dt: float | None = None,
+    rho_inf: float = 0.8,
+    first_step: float | None = None,
+    max_step: float | None = None,
+    max_steps: int = 50000000,
+) -> dict[str, Any]: ...
+def _state_from_paper(
+    p: Params,
+    r: float,
+    psi: float,
+    alpha: float,
+    beta: float,
+    phi: npt.NDArray[np.float64],
+    r_dot: float,
+    psi_dot: float,
+    alpha_dot: float,
+    beta_dot: float,
+    phi_dot: npt.NDArray[np.float64],
+) -> npt.NDArray[np.float64]: ...
+def _paper_initial_state(p: Params) -> npt.NDArray[np.float64]: ...

@@ -1,0 +1,356 @@
+"""Time responses (the Python face of ``abbsim_core::integrate``).
+
+The state is integrated in the regular rotor-fixed coordinates
+``q = (x, y, alpha, beta, phi_1..phi_n)`` (m, m, rad, rad, rad) with ``x = r cos(psi)``,
+``y = -r sin(psi)``; the paper's ``r`` and ``psi`` are derived outputs. Time in s, angles in rad,
+never wrapped (``psi`` is unwrapped along the output).
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any, Optional
+
+import numpy as _np
+
+from . import _abbsim
+from ._abbsim import ParameterError, Params
+
+__all__ = ["Solution", "simulate", "state_from_paper"]
+
+_DEG = math.pi / 180.0
+
+
+def _params(p: object) -> Params:
+    if not isinstance(p, Params):
+        raise ParameterError(f"invalid option `p` = {p!r}: must be an abbsim.Params")
+    return p
+
+
+def _real(name: str, value: object) -> float:
+    """A real scalar (int, float, numpy real) as float, or ParameterError naming it."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ParameterError(f"invalid option `{name}` = {value!r}: must be a real number")
+    return float(value)
+
+
+def _opt_real(name: str, value: object) -> Optional[float]:
+    return None if value is None else _real(name, value)
+
+
+def _vec(name: str, value: object) -> _np.ndarray:
+    from . import _vector
+
+    return _vector(name, value)
+
+
+def _frozen(a: _np.ndarray) -> _np.ndarray:
+    a = _np.ascontiguousarray(a)
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True, repr=False)
+class Solution:
+    """A time response. Arrays are read-only; ``k = len(t)`` output times.
+
+    Attributes
+    ----------
+    t : ndarray, shape (k,)
+        Output times, s (``t_eval``, or the initial time and every accepted step).
+    q, qdot : ndarray, shape (k, n_balls + 4)
+        Regular coordinates ``(x, y, alpha, beta, phi_1..phi_n)`` (m, rad) and their rates
+        (m/s, rad/s), one row per output time.
+    x, y : ndarray, shape (k,)
+        Centroid in the rotor-fixed frame, m (``x = r cos psi``, ``y = -r sin psi``).
+    r : ndarray, shape (k,)
+        Radial displacement of the centroid, m.
+    psi : ndarray, shape (k,)
+        Angle psi = atan2(-y, x), rad, unwrapped along the output.
+    alpha, beta : ndarray, shape (k,)
+        Disk rotations, rad.
+    phi : ndarray, shape (n_balls, k)
+        Ball angles, rad, as integrated (unwrapped).
+    success : bool
+        True if the run reached ``t_end``; otherwise ``message`` says why (e.g. ``max_steps``).
+    message : str
+        What happened.
+    method : str
+        ``"generalized-alpha"`` or ``"dop853"``.
+    nfev, njev, nlu : int
+        Evaluations of M and N, of the tangents, and LU factorizations (scipy's names).
+    steps, rejected, newton_iterations, newton_failures : int
+        Accepted and rejected steps, Newton iterations and failures (generalized-alpha).
+    radius : float
+        The ball race radius R of the parameters, m (for ``r / R``).
+    omega_ratio : float
+        omega/omega0 of the parameters.
+    """
+
+    t: _np.ndarray
+    q: _np.ndarray
+    qdot: _np.ndarray
+    success: bool
+    message: str
+    method: str
+    nfev: int
+    njev: int
+    nlu: int
+    steps: int
+    rejected: int
+    newton_iterations: int
+    newton_failures: int
+    radius: float
+    omega_ratio: float
+    x: _np.ndarray = field(init=False)
+    y: _np.ndarray = field(init=False)
+    r: _np.ndarray = field(init=False)
+    psi: _np.ndarray = field(init=False)
+    alpha: _np.ndarray = field(init=False)
+    beta: _np.ndarray = field(init=False)
+    phi: _np.ndarray = field(init=False)
+
+    def __post_init__(self) -> None:
+        q = self.q
+        x, y = q[:, 0], q[:, 1]
+        raw = _np.where((x == 0.0) & (y == 0.0), 0.0, _np.arctan2(-y, x))
+        derived = {
+            "x": x,
+            "y": y,
+            "r": _np.hypot(x, y),
+            "psi": _np.unwrap(raw) if raw.size else raw,
+            "alpha": q[:, 2],
+            "beta": q[:, 3],
+            "phi": q[:, 4:].T,
+        }
+        for k, v in derived.items():
+            object.__setattr__(self, k, _frozen(_np.array(v, dtype=_np.float64)))
+
+    @property
+    def n_balls(self) -> int:
+        """Number of balls."""
+        return int(self.q.shape[1]) - 4
+
+    @property
+    def y_end(self) -> _np.ndarray:
+        """The last output state ``(q, qdot)`` stacked, shape (2 (n_balls + 4),)."""
+        return _np.concatenate([self.q[-1], self.qdot[-1]])
+
+    def __repr__(self) -> str:
+        k = len(self.t)
+        span = f"t = {self.t[0]:.6g} .. {self.t[-1]:.6g} s" if k else "t = (empty)"
+        end = ""
+        if k:
+            phis = ", ".join(f"{v / _DEG:.4g}" for v in self.phi[:, -1])
+            end = (
+                f", end: r/R = {self.r[-1] / self.radius:.4g}, alpha = {self.alpha[-1]:.4g} rad, "
+                f"beta = {self.beta[-1]:.4g} rad, phi = [{phis}] deg"
+            )
+        return (
+            f"Solution(method={self.method!r}, success={self.success}, message={self.message!r}, "
+            f"{span} ({k} points), n_balls={self.n_balls}, omega_ratio={self.omega_ratio:.6g}, "
+            f"nfev={self.nfev}, njev={self.njev}, nlu={self.nlu}, steps={self.steps}, "
+            f"rejected={self.rejected}{end})"
+        )
+
+    def plot(self, fig: Any = None) -> Any:
+        """Draw the four panels of the paper's figures 5-7 (r/R, alpha, beta, phi in degrees
+        against t in s) on a matplotlib figure (created if None) and return it.
+
+        matplotlib is imported only here.
+        """
+        from .plotting import plot_solution
+
+        return plot_solution(self, fig=fig)
+
+
+def state_from_paper(
+    p: Params,
+    r: float = 1e-3,
+    psi: float = 0.0,
+    alpha: float = 18.0 * _DEG,
+    beta: float = 18.0 * _DEG,
+    phi: Optional[Sequence[float]] = None,
+    *,
+    r_dot: float = 0.0,
+    psi_dot: float = 0.0,
+    alpha_dot: float = 0.0,
+    beta_dot: float = 0.0,
+    phi_dot: Optional[Sequence[float]] = None,
+) -> _np.ndarray:
+    """A regular state ``(q, qdot)`` from the paper's polar coordinates.
+
+    Parameters
+    ----------
+    p : Params
+        The system (gives n_balls).
+    r : float
+        Radial displacement of the centroid, m (>= 0). Default 1 mm (section 5).
+    psi : float
+        Angle psi, rad. Default 0.
+    alpha, beta : float
+        Disk rotations, rad. Default 18 deg each (section 5).
+    phi : array_like, shape (n_balls,), optional
+        Ball angles, rad. Default ``phi_i = i * 45 deg`` (45 and 90 deg for two balls).
+    r_dot, psi_dot, alpha_dot, beta_dot : float
+        Rates, m/s and rad/s (default 0, ERRATA 10).
+    phi_dot : array_like, shape (n_balls,), optional
+        Ball rates, rad/s (default zeros).
+
+    Returns
+    -------
+    ndarray, shape (2 (n_balls + 4),)
+        ``(x, y, alpha, beta, phi_1..phi_n, xdot, ydot, alphadot, betadot, phidot_1..)`` with
+        ``x = r cos psi``, ``y = -r sin psi``.
+
+    Raises
+    ------
+    ParameterError
+        If a value is not a finite real, ``r < 0``, or ``phi``/``phi_dot`` has the wrong length.
+
+    Examples
+    --------
+    >>> import numpy as np, abbsim
+    >>> p = abbsim.Params.paper()
+    >>> y0 = abbsim.state_from_paper(p, r=1e-3, psi=0.0, alpha=0.1, beta=0.1, phi=[0.8, 1.6])
+    >>> y0.shape, float(y0[0]), float(y0[4])
+    ((12,), 0.001, 0.8)
+    >>> np.degrees(abbsim.state_from_paper(p)[2:6]).round(6).tolist()  # the paper's defaults
+    [18.0, 18.0, 45.0, 90.0]
+    """
+    p = _params(p)
+    n = p.n_balls
+    phi_a = _np.array([_DEG * 45.0 * (i + 1) for i in range(n)]) if phi is None else _vec("phi", phi)
+    phid_a = _np.zeros(n) if phi_dot is None else _vec("phi_dot", phi_dot)
+    if len(phid_a) != n:
+        raise ParameterError(f"invalid option `phi_dot` of length {len(phid_a)}: must have n_balls = {n} entries")
+    return _abbsim._state_from_paper(
+        p,
+        _real("r", r),
+        _real("psi", psi),
+        _real("alpha", alpha),
+        _real("beta", beta),
+        phi_a,
+        _real("r_dot", r_dot),
+        _real("psi_dot", psi_dot),
+        _real("alpha_dot", alpha_dot),
+        _real("beta_dot", beta_dot),
+        phid_a,
+    )
+
+
+_METHODS = ("generalized-alpha", "dop853")
+
+
+def simulate(
+    p: Params,
+    t_end: float,
+    y0: Optional[Sequence[float]] = None,
+    *,
+    t_eval: Optional[Sequence[float]] = None,
+    method: str = "generalized-alpha",
+    rtol: float = 1e-8,
+    atol: float = 1e-10,
+    dt: Optional[float] = None,
+    rho_inf: float = 0.8,
+    first_step: Optional[float] = None,
+    max_step: Optional[float] = None,
+    max_steps: int = 50_000_000,
+) -> Solution:
+    """Integrate the nonlinear equations of motion (18)-(22) from t = 0 to ``t_end``.
+
+    Parameters
+    ----------
+    p : Params
+        The system (constant spin speed ``p.omega``).
+    t_end : float
+        End time, s (> 0).
+    y0 : array_like, shape (2 (n_balls + 4),), optional
+        Initial regular state ``(q, qdot)`` (see ``state_from_paper``). Default: the paper's
+        initial state, r = 1 mm, psi = 0, alpha = beta = 18 deg, phi_i = i * 45 deg, zero rates.
+    t_eval : array_like, optional
+        Output times, s: strictly increasing within [0, t_end], filled by each method's dense
+        output. Default: the initial time and every accepted step.
+    method : {"generalized-alpha", "dop853"}
+        Implicit generalized-alpha (Chung & Hulbert 1993, second order, numerical dissipation
+        ``rho_inf``) or the explicit Dormand-Prince 8(5,3) pair (Hairer's DOP853, with 7th-order
+        dense output). The system is not stiff; for precise transients prefer ``"dop853"``.
+    rtol, atol : float
+        Tolerances of the local error estimate as in scipy: a step is accepted when the RMS of
+        ``err_i / (atol + rtol * max(|y_i|, |y_new_i|))`` over all components is <= 1.
+        ``atol`` applies to every component (m, rad, m/s, rad/s).
+    dt : float, optional
+        Fixed step size, s (no error control). generalized-alpha still halves a step whose
+        Newton iteration fails.
+    rho_inf : float
+        Spectral radius at infinite frequency of generalized-alpha, in [0, 1].
+    first_step, max_step : float, optional
+        First and largest step size of adaptive stepping, s.
+    max_steps : int
+        Cap on attempted steps; reaching it returns the solution so far with ``success=False``.
+
+    Returns
+    -------
+    Solution
+        Frozen result with ``t``, ``r``, ``psi``, ``alpha``, ``beta``, ``phi``, ``x``, ``y``,
+        ``q``, ``qdot`` and the statistics.
+
+    Raises
+    ------
+    ParameterError
+        For an invalid option (named in the message, with the value received).
+    ConvergenceError
+        When a step fails below the smallest step size (attributes ``t``, ``h``,
+        ``iterations``, ``residual``).
+    KeyboardInterrupt
+        On Ctrl-C: the GIL is released during the run and signals are checked every 50 ms.
+
+    Examples
+    --------
+    >>> import numpy as np, abbsim
+    >>> p = abbsim.Params.paper().replace(omega_ratio=3.0)
+    >>> sol = abbsim.simulate(p, 0.01, method="dop853", t_eval=np.linspace(0.0, 0.01, 5))
+    >>> sol.success, sol.t.shape, sol.phi.shape
+    (True, (5,), (2, 5))
+    >>> round(float(sol.r[0]), 6), round(float(np.degrees(sol.phi[1, 0])), 6)
+    (0.001, 90.0)
+    """
+    p = _params(p)
+    if not isinstance(method, str) or method.lower() not in _METHODS:
+        raise ParameterError(f"invalid option `method` = {method!r}: must be \"generalized-alpha\" or \"dop853\"")
+    if isinstance(max_steps, bool) or not isinstance(max_steps, numbers.Integral) or int(max_steps) < 1:
+        raise ParameterError(f"invalid option `max_steps` = {max_steps!r}: must be an integer >= 1")
+    raw = _abbsim._simulate(
+        p,
+        _real("t_end", t_end),
+        None if y0 is None else _vec("y0", y0),
+        None if t_eval is None else _vec("t_eval", t_eval),
+        method.lower(),
+        _real("rtol", rtol),
+        _real("atol", atol),
+        _opt_real("dt", dt),
+        _real("rho_inf", rho_inf),
+        _opt_real("first_step", first_step),
+        _opt_real("max_step", max_step),
+        min(int(max_steps), 2**63 - 1),
+    )
+    return Solution(
+        t=_frozen(raw["t"]),
+        q=_frozen(raw["q"]),
+        qdot=_frozen(raw["qdot"]),
+        success=bool(raw["success"]),
+        message=str(raw["message"]),
+        method=str(raw["method"]),
+        nfev=int(raw["nfev"]),
+        njev=int(raw["njev"]),
+        nlu=int(raw["nlu"]),
+        steps=int(raw["steps"]),
+        rejected=int(raw["rejected"]),
+        newton_iterations=int(raw["newton_iterations"]),
+        newton_failures=int(raw["newton_failures"]),
+        radius=float(p.R),
+        omega_ratio=float(p.omega_ratio),
+    )

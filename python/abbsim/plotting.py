@@ -1,0 +1,57 @@
+"""Plots of time responses (matplotlib is an optional dependency, imported lazily)."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as _np
+
+if TYPE_CHECKING:
+    from ._simulate import Solution
+
+__all__ = ["plot_solution"]
+
+
+def plot_solution(sol: "Solution", fig: Any = None) -> Any:
+    """The four panels of the paper's figures 5-7 for one time response.
+
+    (a) r/R, (b) alpha, (c) beta, (d) ball angles phi_i, angles in degrees, against t in s.
+    Ball angles are shown as integrated (unwrapped), as in the paper.
+
+    Parameters
+    ----------
+    sol : Solution
+        The response (``abbsim.simulate``).
+    fig : matplotlib Figure, optional
+        Figure to draw on (cleared); a new 8 x 7 inch figure if None.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    if fig is None:
+        fig = plt.figure(figsize=(8.0, 7.0))
+    else:
+        fig.clear()
+    axes = fig.subplots(4, 1, sharex=True)
+    t = sol.t
+    axes[0].plot(t, sol.r / sol.radius, color="C0", lw=1.0)
+    axes[0].set_ylabel("r/R (-)")
+    axes[1].plot(t, _np.degrees(sol.alpha), color="C1", lw=1.0)
+    axes[1].set_ylabel("alpha (deg)")
+    axes[2].plot(t, _np.degrees(sol.beta), color="C2", lw=1.0)
+    axes[2].set_ylabel("beta (deg)")
+    for i, ph in enumerate(sol.phi):
+        axes[3].plot(t, _np.degrees(ph), lw=1.0, label=f"phi_{i + 1}")
+    axes[3].set_ylabel("phi (deg)")
+    axes[3].set_xlabel("t (s)")
+    if sol.n_balls <= 6:
+        axes[3].legend(loc="best", fontsize="small")
+    for ax, tag in zip(axes, "abcd"):
+        ax.grid(True, lw=0.3)
+        ax.text(0.005, 0.9, f"({tag})", transform=ax.transAxes, fontsize="small", va="top")
+    fig.suptitle(f"time response, omega/omega0 = {sol.omega_ratio:.4g} ({sol.method})")
+    fig.tight_layout()
+    return fig
