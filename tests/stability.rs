@@ -585,6 +585,10 @@ fn analytic_degenerate_systems_converge() {
             }
         }
     }
+    // one ball at its only balanced case m R = M ε (the baseline ratios), at several speeds
+    for w in [0.0, 0.5, 3.0] {
+        cases.push(at(w).with(Param::NBalls, 1.0).expect("valid"));
+    }
     for p in cases {
         let rep = analyze(&p).unwrap_or_else(|e| panic!("{p:?}: {e}"));
         assert!(rep.abscissa.is_finite());
