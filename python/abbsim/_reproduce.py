@@ -257,7 +257,9 @@ def run(out: Path, *, nx: int = 401, ny: int = 201, t_end: float = 20.0, quiet: 
     responses: dict[str, Any] = {}
     for stem, w in RESPONSES:
         p = base.replace(omega_ratio=w)
-        sol = abbsim.simulate(p, t_end)
+        # output on a fixed grid (dense output / exact stepping): memory grows with the plot,
+        # not with the number of steps
+        sol = abbsim.simulate(p, t_end, t_eval=np.linspace(0.0, t_end, 4001))
         if not sol.success:
             raise abbsim.ConvergenceError(f"time response at omega/omega0 = {w} failed: {sol.message}")
         _plot_response(sol, p, f"Figure {stem[3:]}: time response at omega/omega0 = {w:g}", out / f"{stem}.png")
