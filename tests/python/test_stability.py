@@ -228,3 +228,17 @@ def test_property_unbalanced_equilibria_are_equilibria(r: dict[str, float], n: i
         assert e.r > 0 and math.isfinite(e.abscissa) and e.stable == (e.abscissa < 0)
         _, N = abbsim.eom(p, e.q, np.zeros(p.ndof))
         assert np.abs(N).max() <= 1e-9 * scale
+
+
+def test_cross_time_response_settles_to_the_stable_unbalanced_state(paper: abbsim.Params) -> None:
+    """Consistency of the two halves (issue 5): the omega/omega0 = 0.5 response from the paper's
+    initial state settles to the stable unbalanced equilibrium, to 1e-6 relative. The slowest
+    mode decays at 1.73 rad/s, so 15 s leaves ~1e-11 of the initial offset."""
+    p = paper.replace(omega_ratio=0.5)
+    sol = abbsim.simulate(p, t_end=15.0)
+    assert sol.success
+    final = np.array([sol.x[-1], sol.y[-1], sol.alpha[-1], sol.beta[-1]])
+    phi = np.sort(np.angle(np.exp(1j * sol.phi[:, -1])))[::-1]
+    (s,) = [e for e in abbsim.unbalanced_equilibria(p) if e.stable]
+    np.testing.assert_allclose(final, s.q[:4], rtol=1e-6, atol=1e-6 * np.abs(s.q[:4]).max())
+    np.testing.assert_allclose(phi, s.phi, rtol=1e-6)
