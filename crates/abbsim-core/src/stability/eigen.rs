@@ -133,11 +133,15 @@ fn hessenberg(a: &mut [f64], n: usize) {
                 if y != 0.0 {
                     y /= x;
                     a[i * n + m - 1] = y;
-                    for j in m..n {
-                        a[i * n + j] -= y * a[m * n + j];
+                    // row i −= y · row m (columns m..n), on disjoint slices
+                    let (top, bottom) = a.split_at_mut(i * n);
+                    let src = &top[m * n + m..m * n + n];
+                    for (t, s) in bottom[m..n].iter_mut().zip(src) {
+                        *t -= y * s;
                     }
-                    for j in 0..n {
-                        a[j * n + m] += y * a[j * n + i];
+                    // column m += y · column i
+                    for row in a.chunks_exact_mut(n) {
+                        row[m] += y * row[i];
                     }
                 }
             }
