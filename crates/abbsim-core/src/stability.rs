@@ -205,7 +205,6 @@ fn structural(nd: &Params, shape: &BalancedShape) -> Structural {
 /// if the matrix has a non-finite entry.
 pub fn eigenvalues_of(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>> {
     let dim = a.nrows();
-    let max_iterations = eigen::SWEEPS_PER_EIGENVALUE * dim.max(1);
     if a.ncols() != dim {
         return Err(AbbError::option(
             "matrix",
@@ -213,30 +212,13 @@ pub fn eigenvalues_of(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>> {
             "must be square",
         ));
     }
-    if a.iter().any(|v| !v.is_finite()) {
-        return Err(AbbError::Eigen {
-            dim,
-            max_iterations: 0,
-        });
-    }
     let mut work: Vec<f64> = Vec::with_capacity(dim * dim);
     for i in 0..dim {
         for j in 0..dim {
             work.push(a[(i, j)]);
         }
     }
-    let mut out = Vec::with_capacity(dim);
-    eigen::eigenvalues(&mut work, dim, &mut out).ok_or(AbbError::Eigen {
-        dim,
-        max_iterations,
-    })?;
-    if out.iter().any(|z| !(z.re.is_finite() && z.im.is_finite())) {
-        return Err(AbbError::Eigen {
-            dim,
-            max_iterations,
-        });
-    }
-    Ok(out)
+    eigenvalues_flat(work, dim)
 }
 
 /// Polynomial product (ascending).
@@ -360,6 +342,67 @@ fn reduced_state_matrix(nd: &Params, q: &[f64]) -> Result<DMatrix<f64>> {
     Ok(a)
 }
 
+/// The state matrix of [`crate::linearize::linearize`] as a row-major buffer, without the
+/// nalgebra matrices (the hot path of [`analyze`]).
+fn state_matrix_flat(nd: &Params, q: &[f64]) -> Result<Vec<f64>> {
+    let d = nd.ndof();
+    let abb = crate::eom::Abb::new(nd);
+    let zero = vec![0.0; d];
+    let (mut m, mut f) = (vec![0.0; d * d], vec![0.0; d]);
+    abb.mass_force(q, &zero, &mut m, &mut f);
+    let (mut k, mut c) = (vec![0.0; d * d], vec![0.0; d * d]);
+    abb.tangents(q, &zero, &zero, &mut k, &mut c);
+    let mut piv = vec![0; d];
+    if !crate::linalg::lu_factor(&mut m, d, &mut piv) {
+        return Err(AbbError::option(
+            "q_eq",
+            "(balanced state)",
+            "mass matrix is singular to working precision",
+        ));
+    }
+    let n2 = 2 * d;
+    let mut a = vec![0.0; n2 * n2];
+    for i in 0..d {
+        a[i * n2 + d + i] = 1.0;
+    }
+    let mut col = vec![0.0; d];
+    for j in 0..d {
+        for (src, off) in [(&k, 0usize), (&c, d)] {
+            for i in 0..d {
+                col[i] = -src[i * d + j];
+            }
+            crate::linalg::lu_solve(&m, d, &piv, &mut col);
+            for i in 0..d {
+                a[(d + i) * n2 + off + j] = col[i];
+            }
+        }
+    }
+    Ok(a)
+}
+
+/// [`eigenvalues_of`] on a row-major buffer (consumed).
+fn eigenvalues_flat(mut a: Vec<f64>, dim: usize) -> Result<Vec<Complex<f64>>> {
+    let max_iterations = eigen::SWEEPS_PER_EIGENVALUE * dim.max(1);
+    if a.iter().any(|v| !v.is_finite()) {
+        return Err(AbbError::Eigen {
+            dim,
+            max_iterations: 0,
+        });
+    }
+    let mut out = Vec::with_capacity(dim);
+    eigen::eigenvalues(&mut a, dim, &mut out).ok_or(AbbError::Eigen {
+        dim,
+        max_iterations,
+    })?;
+    if out.iter().any(|z| !(z.re.is_finite() && z.im.is_finite())) {
+        return Err(AbbError::Eigen {
+            dim,
+            max_iterations,
+        });
+    }
+    Ok(out)
+}
+
 /// Eigenvalues (λ/ω0, structural ones zeroed, sorted), the abscissa (λ/ω0) of the remaining
 /// spectrum and the spectral radius, at the balanced state `q` of the non-dimensional system.
 /// For n ≥ 3 the family roots 0 and −D/(mR²) (n − 2 each) are added analytically to the 12
@@ -370,8 +413,7 @@ fn eigen_part(nd: &Params, q: &[f64], s: &Structural) -> Result<(Vec<Complex<f64
         let ev = eigenvalues_of(&reduced_state_matrix(nd, q)?)?;
         (ev, s.in_q, vec![true; 12])
     } else {
-        let lin = crate::linearize::linearize(nd, q)?;
-        let ev = eigenvalues_of(&lin.a)?;
+        let ev = eigenvalues_flat(state_matrix_flat(nd, q)?, 2 * (n + 4))?;
         let len = ev.len();
         (ev, s.total, vec![true; len])
     };
