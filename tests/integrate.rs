@@ -770,3 +770,49 @@ fn report_time_responses() {
         }
     }
 }
+
+/// Issue 5's check: the steady state of the ω/ω0 = 0.5 response (paper initial state, DOP853
+/// defaults, t = 20 s) is one of `equilibrium::unbalanced`, marked stable, to 1e-6 relative.
+#[test]
+fn cross_method_half_speed_steady_state_is_a_stable_unbalanced_equilibrium() {
+    let p = paper_at(0.5);
+    let mut o = SimOptions::new(20.0);
+    o.method = Method::Dop853;
+    o.t_eval = Some(vec![20.0]);
+    let s = simulate(&p, &o).expect("runs");
+    let q = &s.q[0];
+    let wrap = |a: f64| {
+        let w = a.rem_euclid(std::f64::consts::TAU);
+        if w > std::f64::consts::PI {
+            w - std::f64::consts::TAU
+        } else {
+            w
+        }
+    };
+    let mut phi: Vec<f64> = q[4..].iter().map(|&a| wrap(a)).collect();
+    phi.sort_by(|a, b| b.total_cmp(a));
+    let r = q[0].hypot(q[1]);
+    let eqs = abbsim::equilibrium::unbalanced(&p).expect("equilibria");
+    let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+    let hit = eqs.iter().find(|e| {
+        rel(r, e.r) < 1e-6
+            && rel(q[2], e.alpha) < 1e-6
+            && rel(q[3], e.beta) < 1e-6
+            && phi.iter().zip(&e.phi).all(|(a, b)| rel(*a, *b) < 1e-6)
+    });
+    let e = hit.unwrap_or_else(|| {
+        panic!(
+            "steady state r = {r:e}, alpha = {}, beta = {}, phi = {phi:?} is none of {:?}",
+            q[2],
+            q[3],
+            eqs.iter()
+                .map(|e| (e.r, e.alpha, e.beta, e.phi.clone()))
+                .collect::<Vec<_>>()
+        )
+    });
+    assert!(
+        e.stable,
+        "the equilibrium reached is marked unstable (abscissa {})",
+        e.abscissa
+    );
+}
