@@ -273,7 +273,9 @@ def simulate(
         initial state, r = 1 mm, psi = 0, alpha = beta = 18 deg, phi_i = i * 45 deg, zero rates.
     t_eval : array_like, optional
         Output times, s: strictly increasing within [0, t_end], filled by each method's dense
-        output. Default: the initial time and every accepted step.
+        output (the run stops at the last one). Default: the initial time and every accepted
+        step (about 1e6 points for 20 s of generalized-alpha at the default rtol; give
+        ``t_eval`` for long runs).
     method : {"generalized-alpha", "dop853"}
         Implicit generalized-alpha (Chung & Hulbert 1993, second order, numerical dissipation
         ``rho_inf``) or the explicit Dormand-Prince 8(5,3) pair (Hairer's DOP853, with 7th-order

@@ -426,8 +426,20 @@ pub(crate) fn integrate<S: MechanicalSystem>(
     // step size that produced the current `a` (the initial a = q̈ has no lag)
     let mut h_acc = 0.0;
     let (success, message) = loop {
-        if t >= t_end || rec.done() {
+        if t >= t_end {
             break (true, "reached t_end".to_string());
+        }
+        if rec.done() {
+            break (true, format!("reached the last output time (t = {t} s)"));
+        }
+        if rec.full() {
+            break (
+                false,
+                format!(
+                    "output limit of {} points reached at t = {t} s; give t_eval",
+                    super::MAX_OUTPUT_POINTS
+                ),
+            );
         }
         if attempts >= o.max_steps {
             break (

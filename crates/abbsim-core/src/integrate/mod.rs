@@ -103,8 +103,10 @@ pub struct SimOptions {
     /// Initial state `(q, q̇)` stacked, `2 (n + 4)` values in SI units and radians; `None`
     /// takes [`paper_initial_state`].
     pub y0: Option<Vec<f64>>,
-    /// Output times, s: strictly increasing, within [0, t_end], non-empty. Filled by each
-    /// method's dense output. `None`: the initial state and every accepted step.
+    /// Output times, s: strictly increasing, within [0, t_end], non-empty, at most
+    /// [`MAX_OUTPUT_POINTS`]. Filled by each method's dense output; the run stops at the last
+    /// one. `None`: the initial state and every accepted step (memory then grows with the
+    /// number of steps; the run ends with `success = false` at [`MAX_OUTPUT_POINTS`] points).
     pub t_eval: Option<Vec<f64>>,
     /// Integration method (default [`Method::GeneralizedAlpha`]).
     pub method: Method,

@@ -189,6 +189,11 @@ impl<'a> Recorder<'a> {
         }
     }
 
+    /// `true` when the output holds [`super::MAX_OUTPUT_POINTS`] points.
+    pub fn full(&self) -> bool {
+        self.t.len() >= super::MAX_OUTPUT_POINTS
+    }
+
     /// `true` once every requested output time has been recorded.
     pub fn done(&self) -> bool {
         self.t_eval.is_some_and(|te| self.next >= te.len())
