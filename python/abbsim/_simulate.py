@@ -156,15 +156,16 @@ class Solution:
             f"rejected={self.rejected}{end})"
         )
 
-    def plot(self, fig: Any = None) -> Any:
+    def plot(self, fig: Any = None, *, wrap: bool = False) -> Any:
         """Draw the four panels of the paper's figures 5-7 (r/R, alpha, beta, phi in degrees
-        against t in s) on a matplotlib figure (created if None) and return it.
+        against t in s) on a matplotlib figure (created if None) and return it. ``wrap=True``
+        shows the ball angles in (-180, 180] deg instead of as integrated.
 
         matplotlib is imported only here.
         """
         from .plotting import plot_solution
 
-        return plot_solution(self, fig=fig)
+        return plot_solution(self, fig=fig, wrap=wrap)
 
 
 def state_from_paper(

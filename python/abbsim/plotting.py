@@ -12,11 +12,12 @@ if TYPE_CHECKING:
 __all__ = ["plot_solution"]
 
 
-def plot_solution(sol: "Solution", fig: Any = None) -> Any:
+def plot_solution(sol: "Solution", fig: Any = None, *, wrap: bool = False) -> Any:
     """The four panels of the paper's figures 5-7 for one time response.
 
     (a) r/R, (b) alpha, (c) beta, (d) ball angles phi_i, angles in degrees, against t in s.
-    Ball angles are shown as integrated (unwrapped), as in the paper.
+    Ball angles are shown as integrated (unwrapped) unless ``wrap`` is True, which maps them
+    to (-180, 180] deg (with breaks where they jump), the form of the paper's figure 7(d).
 
     Parameters
     ----------
@@ -24,6 +25,8 @@ def plot_solution(sol: "Solution", fig: Any = None) -> Any:
         The response (``abbsim.simulate``).
     fig : matplotlib Figure, optional
         Figure to draw on (cleared); a new 8 x 7 inch figure if None.
+    wrap : bool
+        Wrap the ball angles to (-180, 180] deg.
 
     Returns
     -------
@@ -44,7 +47,12 @@ def plot_solution(sol: "Solution", fig: Any = None) -> Any:
     axes[2].plot(t, _np.degrees(sol.beta), color="C2", lw=1.0)
     axes[2].set_ylabel("beta (deg)")
     for i, ph in enumerate(sol.phi):
-        axes[3].plot(t, _np.degrees(ph), lw=1.0, label=f"phi_{i + 1}")
+        deg = _np.degrees(ph)
+        if wrap:
+            deg = 180.0 - _np.mod(180.0 - deg, 360.0)
+            jumps = _np.abs(_np.diff(deg)) > 180.0
+            deg = _np.where(_np.r_[False, jumps], _np.nan, deg)
+        axes[3].plot(t, deg, lw=1.0, label=f"phi_{i + 1}")
     axes[3].set_ylabel("phi (deg)")
     axes[3].set_xlabel("t (s)")
     if sol.n_balls <= 6:

@@ -261,6 +261,13 @@ def test_plot_draws_four_labelled_panels(fast: abbsim.Params) -> None:
     assert axes[3].get_xlabel() == "t (s)"
     np.testing.assert_allclose(axes[0].lines[0].get_ydata(), sol.r / fast.R)
     np.testing.assert_allclose(axes[3].lines[1].get_ydata(), np.degrees(sol.phi[1]))
+    fig2 = sol.plot(wrap=True)
+    wrapped = fig2.axes[3].lines[1].get_ydata()
+    ok = np.isfinite(wrapped)
+    assert ((wrapped[ok] > -180.0) & (wrapped[ok] <= 180.0)).all()
+    for fn in (np.cos, np.sin):
+        np.testing.assert_allclose(fn(np.radians(wrapped[ok])), fn(sol.phi[1][ok]), atol=1e-12)
     import matplotlib.pyplot as plt
 
     plt.close(fig)
+    plt.close(fig2)
