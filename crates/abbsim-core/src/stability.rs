@@ -20,7 +20,10 @@
 //! * **Routh–Hurwitz** on the degree-12 part (after removing the structural zero roots) with
 //!   the error bounds propagated through the array (`routh` submodule): it decides only when
 //!   every first-column entry is certified by more than 8 × its error bound, otherwise it is a
-//!   tie and [`verdict_fast`] falls back to eigenvalues.
+//!   tie and [`verdict_fast`] falls back to eigenvalues. Measured (tests/stability.rs,
+//!   `report_fallbacks_on_figure_grids`): no fallback on the five figure-3/4 grids at
+//!   501 × 201 (433,365 cells with an equilibrium), 266 of 200,000 random parameter points
+//!   (0.13 %), and no disagreement with the eigenvalue verdict in either.
 //!
 //! # Structural zero roots (ERRATA 9)
 //!
