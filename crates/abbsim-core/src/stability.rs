@@ -345,18 +345,25 @@ fn reduced_state_matrix(nd: &Params, q: &[f64]) -> Result<DMatrix<f64>> {
     Ok(a)
 }
 
-/// The state matrix of [`crate::linearize::linearize`] as a row-major buffer, without the
-/// nalgebra matrices (the hot path of [`analyze`]).
-fn state_matrix_flat(nd: &Params, q: &[f64]) -> Result<Vec<f64>> {
+/// Largest matrix handed to the QR solve by the stability analysis: 2n + 8 ≤ 12 for n ≤ 2,
+/// and the 12 × 12 reduced matrix for n ≥ 3.
+const EIG_MAX: usize = eigen::SMALL;
+
+/// The state matrix of [`crate::linearize::linearize`] for n ≤ 2 balls (dimension 2n + 8 ≤ 12)
+/// into the row-major buffer `a` (length ≥ dim²), without allocating. Returns the dimension.
+fn state_matrix_small(nd: &Params, q: &[f64], a: &mut [f64]) -> Result<usize> {
+    const DMAX: usize = EIG_MAX / 2;
     let d = nd.ndof();
+    debug_assert!(d <= DMAX);
     let abb = crate::eom::Abb::new(nd);
-    let zero = vec![0.0; d];
-    let (mut m, mut f) = (vec![0.0; d * d], vec![0.0; d]);
-    abb.mass_force(q, &zero, &mut m, &mut f);
-    let (mut k, mut c) = (vec![0.0; d * d], vec![0.0; d * d]);
-    abb.tangents(q, &zero, &zero, &mut k, &mut c);
-    let mut piv = vec![0; d];
-    if !crate::linalg::lu_factor(&mut m, d, &mut piv) {
+    let zero = [0.0; DMAX];
+    let (mut m, mut f) = ([0.0; DMAX * DMAX], [0.0; DMAX]);
+    let (mut k, mut c) = ([0.0; DMAX * DMAX], [0.0; DMAX * DMAX]);
+    let (m, k, c) = (&mut m[..d * d], &mut k[..d * d], &mut c[..d * d]);
+    abb.mass_force(&q[..d], &zero[..d], m, &mut f[..d]);
+    abb.tangents(&q[..d], &zero[..d], &zero[..d], k, c);
+    let mut piv = [0; DMAX];
+    if !crate::linalg::lu_factor(m, d, &mut piv[..d]) {
         return Err(AbbError::option(
             "q_eq",
             "(balanced state)",
@@ -364,87 +371,172 @@ fn state_matrix_flat(nd: &Params, q: &[f64]) -> Result<Vec<f64>> {
         ));
     }
     let n2 = 2 * d;
-    let mut a = vec![0.0; n2 * n2];
+    let a = &mut a[..n2 * n2];
+    a.fill(0.0);
     for i in 0..d {
         a[i * n2 + d + i] = 1.0;
     }
-    let mut col = vec![0.0; d];
+    let mut col = [0.0; DMAX];
+    let col = &mut col[..d];
     for j in 0..d {
-        for (src, off) in [(&k, 0usize), (&c, d)] {
+        for (src, off) in [(&*k, 0usize), (&*c, d)] {
             for i in 0..d {
                 col[i] = -src[i * d + j];
             }
-            crate::linalg::lu_solve(&m, d, &piv, &mut col);
+            crate::linalg::lu_solve(m, d, &piv[..d], col);
             for i in 0..d {
                 a[(d + i) * n2 + off + j] = col[i];
             }
         }
     }
-    Ok(a)
+    Ok(n2)
 }
 
 /// [`eigenvalues_of`] on a row-major buffer (consumed).
 fn eigenvalues_flat(mut a: Vec<f64>, dim: usize) -> Result<Vec<Complex<f64>>> {
+    let (mut wr, mut wi) = (vec![0.0; dim], vec![0.0; dim]);
+    eigen_checked(&mut a, dim, &mut wr, &mut wi)?;
+    Ok(wr
+        .iter()
+        .zip(&wi)
+        .map(|(&r, &i)| Complex::new(r, i))
+        .collect())
+}
+
+/// [`eigen::eigenvalues_into`] with the finiteness checks and the typed error.
+fn eigen_checked(a: &mut [f64], dim: usize, wr: &mut [f64], wi: &mut [f64]) -> Result<()> {
     let max_iterations = eigen::SWEEPS_PER_EIGENVALUE * dim.max(1);
-    if a.iter().any(|v| !v.is_finite()) {
+    if a[..dim * dim].iter().any(|v| !v.is_finite()) {
         return Err(AbbError::Eigen {
             dim,
             max_iterations: 0,
         });
     }
-    let mut out = Vec::with_capacity(dim);
-    eigen::eigenvalues(&mut a, dim, &mut out).ok_or(AbbError::Eigen {
+    eigen::eigenvalues_into(a, dim, wr, wi).ok_or(AbbError::Eigen {
         dim,
         max_iterations,
     })?;
-    if out.iter().any(|z| !(z.re.is_finite() && z.im.is_finite())) {
+    if wr[..dim].iter().chain(&wi[..dim]).any(|v| !v.is_finite()) {
         return Err(AbbError::Eigen {
             dim,
             max_iterations,
         });
     }
-    Ok(out)
+    Ok(())
 }
 
-/// Eigenvalues (λ/ω0, structural ones zeroed, sorted), the abscissa (λ/ω0) of the remaining
-/// spectrum and the spectral radius, at the balanced state `q` of the non-dimensional system.
-/// For n ≥ 3 the family roots 0 and −D/(mR²) (n − 2 each) are added analytically to the 12
-/// eigenvalues of [`reduced_state_matrix`].
-fn eigen_part(nd: &Params, q: &[f64], s: &Structural) -> Result<(Vec<Complex<f64>>, f64, f64)> {
+/// The computed eigenvalues at a balanced state (λ/ω0, at most [`EIG_MAX`], in solver order,
+/// the structural zeros among them set to exactly 0 and marked), the abscissa of the remaining
+/// spectrum and the spectral radius, both including the analytic family roots for n ≥ 3.
+/// The one computation behind [`analyze`], [`abscissa_and_verdict`] and the fallback of
+/// [`verdict_fast`], so that their abscissas agree bit for bit.
+struct Spectrum {
+    dim: usize,
+    re: [f64; EIG_MAX],
+    im: [f64; EIG_MAX],
+    keep: [bool; EIG_MAX],
+    abscissa: f64,
+    radius: f64,
+}
+
+/// [`Spectrum`] at the balanced state `q` of the non-dimensional system. For n ≥ 3 the 12
+/// eigenvalues of [`reduced_state_matrix`] (the family roots 0 and −D/(mR²), n − 2 each, are
+/// analytic); allocation-free for n ≤ 2.
+fn spectrum(nd: &Params, q: &[f64], s: &Structural) -> Result<Spectrum> {
     let n = nd.n_balls();
-    let (mut ev, zeros_to_find, mut keep) = if n >= 3 {
-        let ev = eigenvalues_of(&reduced_state_matrix(nd, q)?)?;
-        (ev, s.in_q, vec![true; 12])
+    let mut a = [0.0; EIG_MAX * EIG_MAX];
+    let (dim, zeros_to_find) = if n >= 3 {
+        let r = reduced_state_matrix(nd, q)?;
+        for i in 0..12 {
+            for j in 0..12 {
+                a[i * 12 + j] = r[(i, j)];
+            }
+        }
+        (12, s.in_q)
     } else {
-        let ev = eigenvalues_flat(state_matrix_flat(nd, q)?, 2 * (n + 4))?;
-        let len = ev.len();
-        (ev, s.total, vec![true; len])
+        (state_matrix_small(nd, q, &mut a)?, s.total)
     };
-    // the structural zeros among the computed eigenvalues are the ones closest to 0
-    let mut idx: Vec<usize> = (0..ev.len()).collect();
-    idx.sort_by(|&i, &j| ev[i].norm().total_cmp(&ev[j].norm()));
-    for &i in idx.iter().take(zeros_to_find) {
-        ev[i] = Complex::new(0.0, 0.0);
-        keep[i] = false;
+    let mut sp = Spectrum {
+        dim,
+        re: [0.0; EIG_MAX],
+        im: [0.0; EIG_MAX],
+        keep: [true; EIG_MAX],
+        abscissa: f64::NEG_INFINITY,
+        radius: 0.0,
+    };
+    eigen_checked(&mut a, dim, &mut sp.re, &mut sp.im)?;
+    // the structural zeros among the computed eigenvalues are the ones closest to 0 (ties to
+    // the lower index)
+    let mut norm = [0.0; EIG_MAX];
+    for i in 0..dim {
+        norm[i] = sp.re[i].hypot(sp.im[i]);
     }
-    if n >= 3 {
-        let drag_root = -nd.drag() / (nd.mass_ball() * nd.radius() * nd.radius());
-        for _ in 2..n {
-            ev.push(Complex::new(0.0, 0.0));
-            keep.push(false);
-            ev.push(Complex::new(drag_root, 0.0));
-            keep.push(drag_root != 0.0);
+    for _ in 0..zeros_to_find.min(dim) {
+        let mut best: Option<usize> = None;
+        for i in 0..dim {
+            if sp.keep[i] && best.is_none_or(|b| norm[i].total_cmp(&norm[b]).is_lt()) {
+                best = Some(i);
+            }
+        }
+        if let Some(i) = best {
+            sp.re[i] = 0.0;
+            sp.im[i] = 0.0;
+            norm[i] = 0.0;
+            sp.keep[i] = false;
         }
     }
-    let abscissa = ev
-        .iter()
-        .zip(&keep)
-        .filter(|(_, k)| **k)
-        .map(|(z, _)| z.re)
-        .fold(f64::NEG_INFINITY, f64::max);
-    let radius = ev.iter().map(|z| z.norm()).fold(0.0, f64::max);
+    for i in 0..dim {
+        if sp.keep[i] {
+            sp.abscissa = sp.abscissa.max(sp.re[i]);
+        }
+        sp.radius = sp.radius.max(norm[i]);
+    }
+    if n >= 3 {
+        let drag_root = family_drag_root(nd);
+        if drag_root != 0.0 {
+            sp.abscissa = sp.abscissa.max(drag_root);
+        }
+        sp.radius = sp.radius.max(drag_root.abs());
+    }
+    Ok(sp)
+}
+
+/// The root −D/(mR²) of each of the n − 2 decoupled family motions (n ≥ 3), λ/ω0.
+fn family_drag_root(nd: &Params) -> f64 {
+    -nd.drag() / (nd.mass_ball() * nd.radius() * nd.radius())
+}
+
+/// All 2n + 8 eigenvalues (λ/ω0) of a [`Spectrum`], family roots appended for n ≥ 3, sorted by
+/// decreasing real part then decreasing imaginary part.
+fn all_eigenvalues(nd: &Params, sp: &Spectrum) -> Vec<Complex<f64>> {
+    let n = nd.n_balls();
+    let mut ev: Vec<Complex<f64>> = Vec::with_capacity(2 * n + 8);
+    ev.extend((0..sp.dim).map(|i| Complex::new(sp.re[i], sp.im[i])));
+    if n >= 3 {
+        let drag_root = family_drag_root(nd);
+        for _ in 2..n {
+            ev.push(Complex::new(0.0, 0.0));
+            ev.push(Complex::new(drag_root, 0.0));
+        }
+    }
     ev.sort_by(|a, b| b.re.total_cmp(&a.re).then(b.im.total_cmp(&a.im)));
-    Ok((ev, abscissa, radius))
+    ev
+}
+
+/// The Routh–Hurwitz verdict at a balanced state (n ≥ 2: on the structured degree-12 factor,
+/// allocation-free), or None for one ball (decided on the generic polynomial in [`analyze`]).
+fn routh_structured(nd: &Params, shape: &BalancedShape, s: &Structural) -> Option<Verdict> {
+    let (c, e) = charpoly::balanced_det_q(nd, shape);
+    verdict_from_routh(routh::routh(&c[s.in_q..], &e[s.in_q..]), s)
+}
+
+/// The generic characteristic polynomial (Hessenberg + La Budde) and its Routh–Hurwitz verdict
+/// for one ball.
+fn routh_one_ball(nd: &Params, q: &[f64], s: &Structural) -> Result<(Vec<f64>, Option<Verdict>)> {
+    let lin = crate::linearize::linearize(nd, q)?;
+    let (c, e) = charpoly::generic(&lin.a);
+    let rv = routh::routh(&c[s.total..], &e[s.total..]);
+    Ok((c, verdict_from_routh(rv, s)))
 }
 
 /// Full analysis of the balanced state of `p`: eigenvalues, abscissa, characteristic
@@ -474,12 +566,13 @@ pub fn analyze(p: &Params) -> Result<StabilityReport> {
         Err(e) => return Err(e),
     };
     let s = structural(&nd, &shape);
-    let (ev, abscissa, radius) = eigen_part(&nd, &q, &s)?;
+    let sp = spectrum(&nd, &q, &s)?;
+    let (abscissa, radius) = (sp.abscissa, sp.radius);
+    let ev = all_eigenvalues(&nd, &sp);
     let eigen_verdict = verdict_from(abscissa, radius, &s);
     // characteristic polynomial and Routh–Hurwitz
-    let (mut char_poly, routh_v) = if n >= 2 {
+    let (mut char_poly, routh_hurwitz) = if n >= 2 {
         let (c, e) = charpoly::balanced_det_q(&nd, &shape);
-        let rv = routh::routh(&c[s.in_q..], &e[s.in_q..]);
         // monic factors: det Q / lead and d(λ)/(mR²) = λ² + (D/mR²) λ (d^(n−2) itself would
         // underflow for large n)
         let lead = c[12];
@@ -495,11 +588,10 @@ pub fn analyze(p: &Params) -> Result<StabilityReport> {
         for _ in 2..n {
             full = poly_mul(&full, &d);
         }
+        let rv = verdict_from_routh(routh::routh(&c[s.in_q..], &e[s.in_q..]), &s);
         (full, rv)
     } else {
-        let lin = crate::linearize::linearize(&nd, &q)?;
-        let (c, e) = charpoly::generic(&lin.a);
-        let rv = routh::routh(&c[s.total..], &e[s.total..]);
+        let (c, rv) = routh_one_ball(&nd, &q, &s)?;
         (c, rv)
     };
     let lead = char_poly.last().copied().unwrap_or(1.0);
@@ -509,7 +601,6 @@ pub fn analyze(p: &Params) -> Result<StabilityReport> {
     for v in char_poly.iter_mut().take(s.total) {
         *v = 0.0;
     }
-    let routh_hurwitz = verdict_from_routh(routh_v, &s);
     // a certified Routh–Hurwitz verdict wins: its error bound is explicit, while the sign of a
     // real part below the eigenvalue error (≈ 1e-16 ω0) is rounding
     let verdict = routh_hurwitz.unwrap_or(eigen_verdict);
@@ -549,23 +640,94 @@ pub fn verdict_fast(p: &Params) -> Result<FastVerdict> {
         Err(e) => return Err(e),
     };
     let s = structural(&nd, &shape);
-    if shape.n >= 2 {
-        let (c, e) = charpoly::balanced_det_q(&nd, &shape);
-        if let Some(v) = verdict_from_routh(routh::routh(&c[s.in_q..], &e[s.in_q..]), &s) {
-            return Ok(FastVerdict {
-                verdict: v,
-                abscissa: None,
-                fell_back: false,
+    if shape.n >= 2
+        && let Some(v) = routh_structured(&nd, &shape, &s)
+    {
+        return Ok(FastVerdict {
+            verdict: v,
+            abscissa: None,
+            fell_back: false,
+        });
+    }
+    let mut q_stack = [0.0; EIG_MAX / 2];
+    let mut q_heap = Vec::new();
+    let (q, _) = balanced_q(&nd, &mut q_stack, &mut q_heap)?;
+    let sp = spectrum(&nd, q, &s)?;
+    Ok(FastVerdict {
+        verdict: verdict_from(sp.abscissa, sp.radius, &s),
+        abscissa: Some(sp.abscissa * p.omega0()),
+        fell_back: true,
+    })
+}
+
+/// The balanced state q* of the non-dimensional system `nd` in `stack` (n ≤ 2) or `heap`, and
+/// its shape.
+fn balanced_q<'a>(
+    nd: &Params,
+    stack: &'a mut [f64; EIG_MAX / 2],
+    heap: &'a mut Vec<f64>,
+) -> Result<(&'a mut [f64], BalancedShape)> {
+    let d = nd.ndof();
+    let q: &mut [f64] = if d <= stack.len() {
+        &mut stack[..d]
+    } else {
+        heap.resize(d, 0.0);
+        heap
+    };
+    let shape = balanced_each(nd, |i, a| q[4 + i] = a)?;
+    Ok((q, shape))
+}
+
+/// The verdict and spectral abscissa of [`abscissa_and_verdict`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VerdictAbscissa {
+    /// The verdict, equal to [`analyze`]'s `verdict`.
+    pub verdict: Verdict,
+    /// Spectral abscissa of the remaining (non-structural) spectrum, rad/s, bit for bit
+    /// [`analyze`]'s `abscissa`; NaN for `NoEquilibrium`.
+    pub abscissa: f64,
+}
+
+/// The verdict and spectral abscissa (rad/s) of the balanced state of `p`: the same
+/// computation as [`analyze`] (same eigen-solve, same structural zeros, same Routh–Hurwitz
+/// test; the results are bit for bit its `verdict` and `abscissa`) without building the
+/// eigenvalue list, the characteristic polynomial or the equilibrium. Allocation-free for
+/// n ≤ 2 balls. The per-cell computation of the full stability map.
+///
+/// ```
+/// use abbsim_core::{stability::{abscissa_and_verdict, analyze}, Param, Params};
+/// let p = Params::paper().with(Param::OmegaRatio, 3.0).unwrap();
+/// let (lean, full) = (abscissa_and_verdict(&p).unwrap(), analyze(&p).unwrap());
+/// assert_eq!(lean.verdict, full.verdict);
+/// assert_eq!(lean.abscissa.to_bits(), full.abscissa.to_bits());
+/// ```
+///
+/// # Errors
+/// [`AbbError::Eigen`] if the eigenvalue iteration does not converge.
+pub fn abscissa_and_verdict(p: &Params) -> Result<VerdictAbscissa> {
+    let nd = p.nondimensional();
+    let mut q_stack = [0.0; EIG_MAX / 2];
+    let mut q_heap = Vec::new();
+    let (q, shape) = match balanced_q(&nd, &mut q_stack, &mut q_heap) {
+        Ok(qs) => qs,
+        Err(AbbError::NoEquilibrium { .. }) => {
+            return Ok(VerdictAbscissa {
+                verdict: Verdict::NoEquilibrium,
+                abscissa: f64::NAN,
             });
         }
-    }
-    let mut q = vec![0.0; nd.ndof()];
-    balanced_each(&nd, |i, a| q[4 + i] = a)?;
-    let (_, abscissa, radius) = eigen_part(&nd, &q, &s)?;
-    Ok(FastVerdict {
-        verdict: verdict_from(abscissa, radius, &s),
-        abscissa: Some(abscissa * p.omega0()),
-        fell_back: true,
+        Err(e) => return Err(e),
+    };
+    let s = structural(&nd, &shape);
+    let sp = spectrum(&nd, q, &s)?;
+    let routh = if shape.n >= 2 {
+        routh_structured(&nd, &shape, &s)
+    } else {
+        routh_one_ball(&nd, q, &s)?.1
+    };
+    Ok(VerdictAbscissa {
+        verdict: routh.unwrap_or_else(|| verdict_from(sp.abscissa, sp.radius, &s)),
+        abscissa: sp.abscissa * p.omega0(),
     })
 }
 

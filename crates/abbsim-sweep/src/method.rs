@@ -1,7 +1,8 @@
 //! The two per-cell methods of a stability map, on top of [`abbsim_core::stability`].
 //!
-//! * [`Method::Full`]: [`abbsim_core::stability::analyze`] in every cell: eigenvalues, verdict
-//!   and spectral abscissa (rad/s).
+//! * [`Method::Full`]: [`abbsim_core::stability::abscissa_and_verdict`] in every cell: the
+//!   eigenvalue solve of [`abbsim_core::stability::analyze`], its verdict and spectral abscissa
+//!   (rad/s), bit for bit, without the eigenvalue list and characteristic polynomial.
 //! * [`Method::Fast`]: [`abbsim_core::stability::verdict_fast`]: the verdict from Routh–Hurwitz on
 //!   the characteristic polynomial, falling back to eigenvalues near a tie or a structural zero
 //!   root; the abscissa is NaN where Routh–Hurwitz decided alone.
@@ -55,7 +56,7 @@ impl Method {
     pub fn evaluate(self, p: &Params) -> Result<CellResult> {
         match self {
             Method::Full => {
-                let r = stability::analyze(p)?;
+                let r = stability::abscissa_and_verdict(p)?;
                 Ok(CellResult::new(cell_verdict(r.verdict), r.abscissa))
             }
             Method::Fast => {

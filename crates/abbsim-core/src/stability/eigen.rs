@@ -9,35 +9,62 @@
 //! the balancer with n ≥ 5 balls (several exact zero eigenvalues). Balancing (diagonal
 //! similarity by powers of two, exact in floating point) equalises row and column norms.
 
+#[cfg(test)]
 use nalgebra::Complex;
+
+/// Largest dimension whose work arrays live on the stack.
+pub(crate) const SMALL: usize = 12;
 
 /// Sweeps allowed per eigenvalue before giving up.
 pub(crate) const SWEEPS_PER_EIGENVALUE: usize = 60;
 
-/// Eigenvalues of the row-major n × n matrix `a` (overwritten). Returns `None` if, in each of
-/// three attempts (balanced, balanced transpose, unbalanced), an eigenvalue needs more than
-/// [`SWEEPS_PER_EIGENVALUE`] sweeps.
+/// Eigenvalues of the row-major n × n matrix `a` (overwritten), appended to `out` after
+/// clearing it. See [`eigenvalues_into`].
+#[cfg(test)]
 pub(crate) fn eigenvalues(a: &mut [f64], n: usize, out: &mut Vec<Complex<f64>>) -> Option<()> {
     out.clear();
+    let (mut wr, mut wi) = (vec![0.0; n], vec![0.0; n]);
+    eigenvalues_into(a, n, &mut wr, &mut wi)?;
+    out.extend(wr.iter().zip(&wi).map(|(&r, &i)| Complex::new(r, i)));
+    Some(())
+}
+
+/// Eigenvalues of the row-major n × n matrix `a` (overwritten): real parts into `wr[..n]`,
+/// imaginary parts into `wi[..n]` (complex pairs adjacent, positive imaginary part second).
+/// Returns `None` if, in each of three attempts (balanced, balanced transpose, unbalanced), an
+/// eigenvalue needs more than [`SWEEPS_PER_EIGENVALUE`] sweeps. Allocation-free for
+/// n ≤ [`SMALL`].
+pub(crate) fn eigenvalues_into(
+    a: &mut [f64],
+    n: usize,
+    wr: &mut [f64],
+    wi: &mut [f64],
+) -> Option<()> {
     if n == 0 {
         return Some(());
     }
-    let orig = a.to_vec();
-    let mut wr = vec![0.0; n];
-    let mut wi = vec![0.0; n];
+    let (a, wr, wi) = (&mut a[..n * n], &mut wr[..n], &mut wi[..n]);
+    // the copy for the retries lives on the stack up to SMALL × SMALL
+    let mut orig_stack = [0.0; SMALL * SMALL];
+    let orig_heap;
+    let orig: &[f64] = if n <= SMALL {
+        orig_stack[..n * n].copy_from_slice(a);
+        &orig_stack[..n * n]
+    } else {
+        orig_heap = a.to_vec();
+        &orig_heap
+    };
     // Attempts: balanced; balanced transpose (a different Hessenberg form, same eigenvalues);
     // unbalanced. QR stagnation on one reduction rarely survives another.
     for attempt in 0..3 {
-        if attempt > 0 {
-            for i in 0..n {
-                for j in 0..n {
-                    a[i * n + j] = if attempt == 1 {
-                        orig[j * n + i]
-                    } else {
-                        orig[i * n + j]
-                    };
+        if attempt == 1 {
+            for (i, row) in a.chunks_exact_mut(n).enumerate() {
+                for (j, v) in row.iter_mut().enumerate() {
+                    *v = orig[j * n + i];
                 }
             }
+        } else if attempt == 2 {
+            a.copy_from_slice(orig);
         }
         if attempt < 2 {
             balance(a, n);
@@ -45,12 +72,9 @@ pub(crate) fn eigenvalues(a: &mut [f64], n: usize, out: &mut Vec<Complex<f64>>) 
         hessenberg(a, n);
         // zero the multipliers left below the subdiagonal
         for i in 2..n {
-            for j in 0..i - 1 {
-                a[i * n + j] = 0.0;
-            }
+            a[i * n..i * n + i - 1].fill(0.0);
         }
-        if hqr(a, n, &mut wr, &mut wi).is_some() {
-            out.extend(wr.iter().zip(&wi).map(|(&r, &i)| Complex::new(r, i)));
+        if hqr(a, n, wr, wi).is_some() {
             return Some(());
         }
     }
@@ -267,9 +291,10 @@ fn hqr(a: &mut [f64], n: usize, wr: &mut [f64], wi: &mut [f64]) -> Option<usize>
                 q = a[ix(m + 1, m + 1)] - z - r - s;
                 r = a[ix(m + 2, m + 1)];
                 s = p.abs() + q.abs() + r.abs();
-                p /= s;
-                q /= s;
-                r /= s;
+                let si = 1.0 / s;
+                p *= si;
+                q *= si;
+                r *= si;
                 if m == l {
                     break;
                 }
@@ -297,9 +322,11 @@ fn hqr(a: &mut [f64], n: usize, wr: &mut [f64], wi: &mut [f64]) -> Option<usize>
                     }
                     x = p.abs() + q.abs() + r.abs();
                     if x != 0.0 {
-                        p /= x;
-                        q /= x;
-                        r /= x;
+                        // one division instead of three (they are on the critical path)
+                        let xi = 1.0 / x;
+                        p *= xi;
+                        q *= xi;
+                        r *= xi;
                     }
                 }
                 s = sign((p * p + q * q + r * r).sqrt(), p);
@@ -312,11 +339,13 @@ fn hqr(a: &mut [f64], n: usize, wr: &mut [f64], wi: &mut [f64]) -> Option<usize>
                         a[ix(k, k - 1)] = -s * x;
                     }
                     p += s;
-                    x = p / s;
-                    y = q / s;
-                    z = r / s;
-                    q /= p;
-                    r /= p;
+                    // two independent reciprocals instead of five dependent divisions
+                    let (si, pi) = (1.0 / s, 1.0 / p);
+                    x = p * si;
+                    y = q * si;
+                    z = r * si;
+                    q *= pi;
+                    r *= pi;
                     // rows k, k+1 (, k+2), columns k..=nn: contiguous slices, no index checks
                     let (k0, c0, c1) = (k - 1, k - 1, nn);
                     let (head, tail) = a.split_at_mut((k0 + 1) * n);
