@@ -310,9 +310,9 @@ fn near_deg(angle_rad: f64, target_deg: f64, tol_deg: f64) -> bool {
 }
 
 // The generalized-α runs with default settings (rtol 1e-8) take 0.3–1 million steps: about
-// 0.5 s in a release build but 5–10 s each in a debug build, where abbsim-core is compiled
-// without optimization. They are the `long_literature_*` tests, marked `#[ignore]`; run them
-// with `cargo test --release --test integrate -- --ignored`. The DOP853 cases run always.
+// 0.5 s with optimization, 5–10 s each without. The workspace compiles abbsim-core with
+// opt-level 2 in the dev profile (root Cargo.toml), so these `long_literature_*` tests run in
+// every `cargo test`.
 
 fn check_balanced(p: &Params, method: Method) {
     // Figure 7: r, α, β → 0, φ1 → +120°, φ2 → −120°. The run settles by t ≈ 6 s (see the
@@ -349,7 +349,6 @@ fn literature_balances_at_omega_ratio_3_dop853_defaults() {
 }
 
 #[test]
-#[ignore = "long in debug builds; run with --release -- --ignored"]
 fn long_literature_balances_at_omega_ratio_3_galpha_defaults() {
     check_balanced(&paper_at(3.0), Method::GeneralizedAlpha);
 }
@@ -382,7 +381,6 @@ fn literature_keeps_varying_at_omega_ratio_1_dop853() {
 }
 
 #[test]
-#[ignore = "long in debug builds; run with --release -- --ignored"]
 fn long_literature_keeps_varying_at_omega_ratio_1_galpha() {
     check_varying(&paper_at(1.0), Method::GeneralizedAlpha);
 }
@@ -423,7 +421,6 @@ fn literature_settles_unbalanced_at_omega_ratio_0_5_dop853() {
 }
 
 #[test]
-#[ignore = "long in debug builds; run with --release -- --ignored"]
 fn long_literature_settles_unbalanced_at_omega_ratio_0_5_galpha_same_state() {
     let a = check_settled_half(Method::Dop853);
     let b = check_settled_half(Method::GeneralizedAlpha);
