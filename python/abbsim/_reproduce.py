@@ -258,8 +258,10 @@ def run(out: Path, *, nx: int = 401, ny: int = 201, t_end: float = 20.0, quiet: 
     for stem, w in RESPONSES:
         p = base.replace(omega_ratio=w)
         # output on a fixed grid (dense output / exact stepping): memory grows with the plot,
-        # not with the number of steps
-        sol = abbsim.simulate(p, t_end, t_eval=np.linspace(0.0, t_end, 4001))
+        # not with the number of steps; 0.5 ms resolves the fastest transient (|lambda| ~ 1.4e3
+        # 1/s at omega/omega0 = 3) without aliasing in the plot
+        n_out = max(4001, int(round(t_end * 2000.0)) + 1)
+        sol = abbsim.simulate(p, t_end, t_eval=np.linspace(0.0, t_end, n_out))
         if not sol.success:
             raise abbsim.ConvergenceError(f"time response at omega/omega0 = {w} failed: {sol.message}")
         _plot_response(sol, p, f"Figure {stem[3:]}: time response at omega/omega0 = {w:g}", out / f"{stem}.png")
