@@ -55,6 +55,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     except abbsim.AbbError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:  # an output folder that cannot be created or written
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except ImportError as exc:  # matplotlib missing for the plots
+        print(f"error: {exc} (install the plotting extra: pip install 'abbsim[plot]')", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

@@ -1,0 +1,49 @@
+"""``python -m abbsim reproduce`` writes every promised file (on a coarse grid, short runs)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+FILES = [f"fig{k}.png" for k in ("3a", "3b", "4a", "4b", "4c", "5", "6", "7")] + ["summary.md", "summary.json"]
+
+
+def test_reproduce_writes_everything(tmp_path: Path) -> None:
+    out = tmp_path / "figs"
+    res = subprocess.run(
+        [sys.executable, "-m", "abbsim", "reproduce", "--out", str(out), "--nx", "41", "--ny", "21", "--t-end", "8"],
+        capture_output=True,
+        text=True,
+        timeout=900,
+    )
+    assert res.returncode == 0, res.stderr
+    assert "[10/10]" in res.stderr  # progress is shown
+    for name in FILES:
+        f = out / name
+        assert f.is_file() and f.stat().st_size > 1000, name
+    s = json.loads((out / "summary.json").read_text())
+    assert abs(s["natural_frequencies"]["omega_1_ratio"] - 0.39099) < 1e-4
+    assert len(s["onset_speeds_omega_ratio"]) == 1
+    assert len(s["errata_applied"]) == 11
+    claims = {c["claim"]: c["holds"] for c in s["claims"]}
+    assert len(claims) == 11
+    # every claim of the paper holds on the computed results, except conclusion (3) (ERRATA 11)
+    for claim, holds in claims.items():
+        assert holds == (not claim.startswith("conclusion (3)")), claim
+    md = (out / "summary.md").read_text()
+    assert "DOES NOT HOLD" in md and "Errata applied" in md
+
+
+def test_reproduce_bad_output_folder(tmp_path: Path) -> None:
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    res = subprocess.run(
+        [sys.executable, "-m", "abbsim", "reproduce", "--out", str(blocker / "sub"), "--nx", "5", "--ny", "3"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert res.returncode != 0
+    assert "Traceback" not in res.stderr and "error" in res.stderr.lower()
