@@ -85,3 +85,11 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     )?;
     Ok(())
 }
+
+/// Panic on purpose (tests only): proves that a Rust panic reaches Python as
+/// `abbsim.PanicException` and that the interpreter survives it. No public function panics on
+/// input; this one exists so that the safety net itself is tested.
+#[pyfunction]
+pub fn _panic_for_tests(message: &str) -> PyResult<()> {
+    panic!("deliberate panic for the test suite: {message}");
+}

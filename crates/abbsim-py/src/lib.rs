@@ -15,6 +15,7 @@ fn _abbsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     m.add_class::<params::PyParams>()?;
     m.add_function(wrap_pyfunction!(eom::eom_py, m)?)?;
+    m.add_function(wrap_pyfunction!(errors::_panic_for_tests, m)?)?;
     // -- registrations of further areas go below, one block per file --
     m.add_function(wrap_pyfunction!(sweep::stability_map_py, m)?)?;
     m.add_class::<stability::PyStabilityResult>()?;
