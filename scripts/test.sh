@@ -31,6 +31,9 @@ step "pytest (tests/python and the package's doctests)"
 "$VENV/bin/python" -m pytest -q tests/python python/abbsim
 # pytest exits 5 when it collects nothing; set -e turns that into a failure too.
 
+step "mypy on the typed package"
+"$VENV/bin/python" -m mypy python/abbsim
+
 step "mypy.stubtest on the compiled module"
 "$VENV/bin/python" -m mypy.stubtest abbsim._abbsim --ignore-missing-stub
 

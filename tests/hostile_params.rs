@@ -26,21 +26,7 @@ const HOSTILE: [f64; 14] = [
 ];
 
 fn set(d: &mut Dimensional, p: Param, v: f64) {
-    match p {
-        Param::MassRotor => d.mass_rotor = v,
-        Param::MassBall => d.mass_ball = v,
-        Param::Radius => d.radius = v,
-        Param::Length => d.length = v,
-        Param::Ei => d.ei = v,
-        Param::J => d.j = v,
-        Param::Jz => d.jz = v,
-        Param::Eccentricity => d.eccentricity = v,
-        Param::Drag => d.drag = v,
-        Param::CT => d.c_t = v,
-        Param::CR => d.c_r = v,
-        Param::Omega => d.omega = v,
-        _ => unreachable!("dimensional only"),
-    }
+    d.set(p, v).expect("a dimensional field");
 }
 
 /// A valid `Params` must give finite equations everywhere the state is finite.

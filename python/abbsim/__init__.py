@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as _np
 
-from . import _abbsim
+from . import _abbsim, _checks
 from ._abbsim import (
     AbbError,
     ConvergenceError,
@@ -66,19 +66,6 @@ __all__ = [
 ]
 
 
-def _vector(name: str, value: object) -> _np.ndarray:
-    """Any array-like of reals as a contiguous float64 vector, or ParameterError."""
-    try:
-        if _np.iscomplexobj(value):
-            raise TypeError("complex values are not accepted")
-        arr = _np.ascontiguousarray(value, dtype=_np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ParameterError(f"invalid option `{name}`: cannot be read as real numbers ({exc})") from None
-    if arr.ndim != 1:
-        raise ParameterError(f"invalid option `{name}` of shape {arr.shape}: must be one-dimensional")
-    return arr
-
-
 def eom(p: Params, q: object, qdot: object) -> tuple[_np.ndarray, _np.ndarray]:
     """Mass matrix and force vector of the equations of motion at a state.
 
@@ -112,4 +99,4 @@ def eom(p: Params, q: object, qdot: object) -> tuple[_np.ndarray, _np.ndarray]:
     >>> M.shape, bool(np.abs(N).max() < 1e-9)
     ((6, 6), True)
     """
-    return _abbsim._eom(p, _vector("q", q), _vector("qdot", qdot))
+    return _abbsim._eom(_checks.params(p), _checks.vector("q", q), _checks.vector("qdot", qdot))

@@ -124,7 +124,7 @@ class StabilityMap:
         ax.set_title(f"stability map ({self.method})")
         if legend:
             present = [v for i, v in enumerate(VERDICTS) if bool((self.codes == i).any())]
-            handles = [Patch(color=_COLOURS[v], label=v) for v in present]
+            handles: list[Any] = [Patch(color=_COLOURS[v], label=v) for v in present]
             if self.boundary:
                 from matplotlib.lines import Line2D
 

@@ -15,8 +15,10 @@ from dataclasses import dataclass, field
 from typing import Any, Optional
 
 import numpy as _np
+import numpy.typing as npt
 
 from . import _abbsim
+from . import _checks
 from ._abbsim import ParameterError, Params
 
 __all__ = ["Solution", "simulate", "state_from_paper"]
@@ -24,10 +26,7 @@ __all__ = ["Solution", "simulate", "state_from_paper"]
 _DEG = math.pi / 180.0
 
 
-def _params(p: object) -> Params:
-    if not isinstance(p, Params):
-        raise ParameterError(f"invalid option `p` = {p!r}: must be an abbsim.Params")
-    return p
+_params = _checks.params
 
 
 def _real(name: str, value: object) -> float:
@@ -41,10 +40,7 @@ def _opt_real(name: str, value: object) -> Optional[float]:
     return None if value is None else _real(name, value)
 
 
-def _vec(name: str, value: object) -> _np.ndarray:
-    from . import _vector
-
-    return _vector(name, value)
+_vec = _checks.vector
 
 
 def _frozen(a: _np.ndarray) -> _np.ndarray:
@@ -249,9 +245,9 @@ _METHODS = ("generalized-alpha", "dop853")
 def simulate(
     p: Params,
     t_end: float,
-    y0: Optional[Sequence[float]] = None,
+    y0: Optional[npt.ArrayLike] = None,
     *,
-    t_eval: Optional[Sequence[float]] = None,
+    t_eval: Optional[npt.ArrayLike] = None,
     method: str = "generalized-alpha",
     rtol: float = 1e-8,
     atol: float = 1e-10,

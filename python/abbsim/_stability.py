@@ -12,6 +12,7 @@ from collections.abc import Sequence
 import numpy as _np
 
 from . import _abbsim
+from . import _checks
 from ._abbsim import ParameterError, Params, StabilityResult, UnbalancedEquilibrium
 
 __all__ = [
@@ -26,10 +27,7 @@ __all__ = [
 ]
 
 
-def _params(p: object) -> Params:
-    if not isinstance(p, Params):
-        raise ParameterError(f"invalid option `p` = {p!r}: must be an abbsim.Params")
-    return p
+_params = _checks.params
 
 
 def stability(p: Params) -> StabilityResult:

@@ -243,7 +243,6 @@ impl Abb {
         let w2 = w * w;
         let g = (self.jz - 2.0 * self.j) * w;
         let ka = self.kr + (self.jz - self.j) * w2;
-        let (mut s2, mut c2, mut cs) = (0.0, 0.0, 0.0);
         let (mut pcs, mut ps2, mut pc2) = (0.0, 0.0, 0.0);
         let (mut us2, mut uc2, mut ucs) = (0.0, 0.0, 0.0);
         let mut sum_pdd = 0.0;
@@ -257,9 +256,6 @@ impl Abb {
             let pdd = qdd[col];
             let u = 2.0 * w * pd + w2;
             let wi = w + pd;
-            s2 += s * s;
-            c2 += c * c;
-            cs += c * s;
             pcs += pd * c * s;
             ps2 += pd * s * s;
             pc2 += pd * c * c;
@@ -318,7 +314,6 @@ impl Abb {
         dq[3 * d + 3] = ka + mr2 * uc2;
         dqd[3 * d + 2] = -(g + 2.0 * mr2 * pc2);
         dqd[3 * d + 3] = self.c_r - 2.0 * mr2 * pcs;
-        let _ = (s2, c2, cs);
     }
 
     /// Accelerations q̈ = −M(q)⁻¹ N(q, q̇) into `out`, by an LU factorization with partial
@@ -562,8 +557,8 @@ pub fn polar_residual(p: &Params, s: &PolarState, acc: &[f64]) -> Vec<f64> {
     let mut e = vec![0.0; n + 4];
     let mut b18 = 0.0;
     let mut b19 = 0.0;
-    let (mut s2, mut c2, mut cs, mut pcs, mut ps2, mut pc2, mut us2, mut uc2, mut ucs, mut spdd) =
-        (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    let (mut s2, mut c2, mut cs, mut pcs, mut ps2, mut pc2, mut us2, mut uc2, mut ucs) =
+        (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
     for i in 0..n {
         let (ph, pd, pdd) = (s.phi[i], s.phi_dot[i], acc[4 + i]);
         let (sa, ca) = (ph + psi).sin_cos();
@@ -580,12 +575,10 @@ pub fn polar_residual(p: &Params, s: &PolarState, acc: &[f64]) -> Vec<f64> {
         us2 += u * si * si;
         uc2 += u * ci * ci;
         ucs += u * ci * si;
-        spdd += pdd - u * ci * si;
         // eq. (22)
         e[4 + i] = m * rr * rr * pdd + dd * pd - m * rr * (rdd - r * th * th) * sa
             + m * rr * (-r * psdd + 2.0 * rd * th) * ca;
     }
-    let _ = spdd;
     // eq. (18)
     e[0] = mt * (rdd - r * th * th) + ct * rd + k * r
         - kc * al * sp

@@ -79,6 +79,54 @@ pub struct Dimensional {
     pub n_balls: usize,
 }
 
+impl Dimensional {
+    /// Set one dimensional field by name (SI units). The whole set is validated later, by
+    /// [`Params::new`].
+    ///
+    /// # Errors
+    /// [`AbbError::InvalidOption`] if `p` is a ratio (set those through [`Params::with`] or
+    /// [`Ratios`]); [`AbbError::Parameter`] if `n_balls` is not a whole number in
+    /// 1..=[`MAX_BALLS`].
+    pub fn set(&mut self, p: Param, value: f64) -> Result<()> {
+        match p {
+            Param::MassRotor => self.mass_rotor = value,
+            Param::MassBall => self.mass_ball = value,
+            Param::Radius => self.radius = value,
+            Param::Length => self.length = value,
+            Param::Ei => self.ei = value,
+            Param::J => self.j = value,
+            Param::Jz => self.jz = value,
+            Param::Eccentricity => self.eccentricity = value,
+            Param::Drag => self.drag = value,
+            Param::CT => self.c_t = value,
+            Param::CR => self.c_r = value,
+            Param::Omega => self.omega = value,
+            Param::NBalls => {
+                if !(value.is_finite()
+                    && value.fract() == 0.0
+                    && value >= 1.0
+                    && value <= MAX_BALLS as f64)
+                {
+                    return Err(AbbError::parameter(
+                        "n_balls",
+                        value,
+                        format!("must be an integer from 1 to {MAX_BALLS}"),
+                    ));
+                }
+                self.n_balls = value as usize;
+            }
+            ratio => {
+                return Err(AbbError::option(
+                    ratio.name(),
+                    value,
+                    "is a ratio, not a dimensional field",
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
 /// The non-dimensional view of the parameters, plus the three scales (M, R, EI) that make them
 /// dimensional again. Build [`Params`] from it with [`Params::from_ratios`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -626,35 +674,7 @@ impl Params {
             return Params::from_ratios(r);
         }
         let mut d = self.d;
-        match p {
-            Param::MassRotor => d.mass_rotor = value,
-            Param::MassBall => d.mass_ball = value,
-            Param::Radius => d.radius = value,
-            Param::Length => d.length = value,
-            Param::Ei => d.ei = value,
-            Param::J => d.j = value,
-            Param::Jz => d.jz = value,
-            Param::Eccentricity => d.eccentricity = value,
-            Param::Drag => d.drag = value,
-            Param::CT => d.c_t = value,
-            Param::CR => d.c_r = value,
-            Param::Omega => d.omega = value,
-            Param::NBalls => {
-                if !(value.is_finite()
-                    && value.fract() == 0.0
-                    && value >= 1.0
-                    && value <= MAX_BALLS as f64)
-                {
-                    return Err(AbbError::parameter(
-                        "n_balls",
-                        value,
-                        format!("must be an integer from 1 to {MAX_BALLS}"),
-                    ));
-                }
-                d.n_balls = value as usize;
-            }
-            _ => unreachable!("ratios handled above"),
-        }
+        d.set(p, value)?;
         Params::new(d)
     }
 

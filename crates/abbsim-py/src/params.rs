@@ -45,23 +45,9 @@ fn apply(base: Params, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Params> {
     if !dims.is_empty() {
         let mut d = p.dimensional();
         for &(param, v) in &dims {
-            p = p.with(param, v).py().map(|_| p)?; // validates the single change, names it
-            match param {
-                Param::MassRotor => d.mass_rotor = v,
-                Param::MassBall => d.mass_ball = v,
-                Param::Radius => d.radius = v,
-                Param::Length => d.length = v,
-                Param::Ei => d.ei = v,
-                Param::J => d.j = v,
-                Param::Jz => d.jz = v,
-                Param::Eccentricity => d.eccentricity = v,
-                Param::Drag => d.drag = v,
-                Param::CT => d.c_t = v,
-                Param::CR => d.c_r = v,
-                Param::Omega => d.omega = v,
-                Param::NBalls => d.n_balls = v as usize,
-                _ => {}
-            }
+            // each change alone first, so that the error names the parameter at fault
+            p.with(param, v).py()?;
+            d.set(param, v).py()?;
         }
         p = Params::new(d).py()?;
     }
