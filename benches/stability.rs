@@ -1,5 +1,5 @@
 //! Benchmarks of one stability cell (criterion): `analyze` (eigenvalues + structured
-//! characteristic polynomial + Routh–Hurwitz) and `verdict_fast` (certified Routh–Hurwitz, with
+//! characteristic polynomial + Routh–Hurwitz), `abscissa_and_verdict` (the full map's cell) and `verdict_fast` (certified Routh–Hurwitz, with
 //! the eigenvalue fallback where it ties), at the paper's baseline with ω/ω0 = 3 (stable) and
 //! 0.5 (unstable), for n = 2 and n = 4 balls; plus `unbalanced` at ω/ω0 = 0.5 and
 //! `onset_speeds` on [0, 5]. Run with `cargo bench --bench stability`.
@@ -9,7 +9,9 @@ use std::hint::black_box;
 
 use abbsim::core::equilibrium::{balanced_state, unbalanced};
 use abbsim::core::linearize::linearize;
-use abbsim::core::stability::{analyze, eigenvalues_of, onset_speeds, verdict_fast};
+use abbsim::core::stability::{
+    abscissa_and_verdict, analyze, eigenvalues_of, onset_speeds, verdict_fast,
+};
 use abbsim::{Param, Params};
 use criterion::{Criterion, criterion_group, criterion_main};
 
@@ -23,6 +25,9 @@ fn cell(c: &mut Criterion) {
                 .expect("valid");
             g.bench_function(format!("analyze_n{n}_w{w}"), |b| {
                 b.iter(|| analyze(black_box(&p)))
+            });
+            g.bench_function(format!("abscissa_and_verdict_n{n}_w{w}"), |b| {
+                b.iter(|| abscissa_and_verdict(black_box(&p)))
             });
             g.bench_function(format!("verdict_fast_n{n}_w{w}"), |b| {
                 b.iter(|| verdict_fast(black_box(&p)))

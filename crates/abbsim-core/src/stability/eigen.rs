@@ -15,6 +15,10 @@ use nalgebra::Complex;
 /// Largest dimension whose work arrays live on the stack.
 pub(crate) const SMALL: usize = 12;
 
+/// Range of p² + q² + r² in which a Householder vector of the bulge chase needs no scaling.
+const SAFE_SQ_LO: f64 = 1e-280;
+const SAFE_SQ_HI: f64 = 1e280;
+
 /// Sweeps allowed per eigenvalue before giving up.
 pub(crate) const SWEEPS_PER_EIGENVALUE: usize = 60;
 
@@ -54,6 +58,19 @@ pub(crate) fn eigenvalues_into(
         orig_heap = a.to_vec();
         &orig_heap
     };
+    // the common sizes (2n + 8 = 12 and 10, the reduced 12 × 12 of n ≥ 3) get their own copy of
+    // the kernels with the dimension a constant (strides and bounds known to the compiler)
+    match n {
+        12 => attempts(a, 12, orig, wr, wi),
+        10 => attempts(a, 10, orig, wr, wi),
+        _ => attempts(a, n, orig, wr, wi),
+    }
+}
+
+/// The three attempts of [`eigenvalues_into`] (inlined per dimension).
+#[inline(always)]
+fn attempts(a: &mut [f64], n: usize, orig: &[f64], wr: &mut [f64], wi: &mut [f64]) -> Option<()> {
+    let (a, orig, wr, wi) = (&mut a[..n * n], &orig[..n * n], &mut wr[..n], &mut wi[..n]);
     // Attempts: balanced; balanced transpose (a different Hessenberg form, same eigenvalues);
     // unbalanced. QR stagnation on one reduction rarely survives another.
     for attempt in 0..3 {
@@ -81,6 +98,7 @@ pub(crate) fn eigenvalues_into(
     None
 }
 
+#[inline(always)]
 fn balance(a: &mut [f64], n: usize) {
     const RADIX: f64 = 2.0;
     let sqrdx = RADIX * RADIX;
@@ -130,6 +148,7 @@ fn balance(a: &mut [f64], n: usize) {
 
 /// Reduction to upper Hessenberg form by stabilised elementary similarity transformations
 /// (EISPACK `elmhes`).
+#[inline(always)]
 fn hessenberg(a: &mut [f64], n: usize) {
     if n < 3 {
         return;
@@ -163,11 +182,17 @@ fn hessenberg(a: &mut [f64], n: usize) {
                     for (t, s) in bottom[m..n].iter_mut().zip(src) {
                         *t -= y * s;
                     }
-                    // column m += y · column i
-                    for row in a.chunks_exact_mut(n) {
-                        row[m] += y * row[i];
-                    }
                 }
+            }
+            // column m += Σ_i y_i · column i (the multipliers y_i are in column m − 1; the
+            // elementary transformations of one step commute, so the column operations can
+            // follow all the row operations): one pass over the rows
+            for r in 0..n {
+                let mut acc = 0.0;
+                for i in (m + 1)..n {
+                    acc += a[i * n + m - 1] * a[r * n + i];
+                }
+                a[r * n + m] += acc;
             }
         }
     }
@@ -177,6 +202,7 @@ fn hessenberg(a: &mut [f64], n: usize) {
 /// zero: the LAPACK `dlahqr` test, i.e. below the safe minimum, or small relative to the
 /// neighbouring diagonal (falling back to the neighbouring subdiagonals, then to ‖H‖, when
 /// those are zero) and passing the conservative criterion of Ahues & Kressner (2004).
+#[inline(always)]
 fn negligible(a: &[f64], n: usize, l: usize, nn: usize, anorm: f64) -> bool {
     let ix = |i: usize, j: usize| (i - 1) * n + (j - 1);
     let ulp = f64::EPSILON;
@@ -211,6 +237,7 @@ fn negligible(a: &[f64], n: usize, l: usize, nn: usize, anorm: f64) -> bool {
 
 /// Francis double-shift QR on an upper Hessenberg matrix (EISPACK `hqr`), eigenvalues only.
 /// Indices below follow the 1-based original through `h(i, j)`.
+#[inline(always)]
 fn hqr(a: &mut [f64], n: usize, wr: &mut [f64], wi: &mut [f64]) -> Option<usize> {
     let mut total = 0usize;
     let ix = |i: usize, j: usize| (i - 1) * n + (j - 1);
@@ -320,13 +347,19 @@ fn hqr(a: &mut [f64], n: usize, wr: &mut [f64], wi: &mut [f64]) -> Option<usize>
                     if k != nn - 1 {
                         r = a[ix(k + 2, k - 1)];
                     }
-                    x = p.abs() + q.abs() + r.abs();
-                    if x != 0.0 {
-                        // one division instead of three (they are on the critical path)
-                        let xi = 1.0 / x;
-                        p *= xi;
-                        q *= xi;
-                        r *= xi;
+                    // the scaling by |p| + |q| + |r| only guards p² + q² + r² against
+                    // overflow and underflow: skipped (x = 1) when the sum is safely in range,
+                    // which takes a division off the critical path of the bulge chase
+                    x = 1.0;
+                    let ss = p * p + q * q + r * r;
+                    if !(ss > SAFE_SQ_LO && ss < SAFE_SQ_HI) {
+                        x = p.abs() + q.abs() + r.abs();
+                        if x != 0.0 {
+                            let xi = 1.0 / x;
+                            p *= xi;
+                            q *= xi;
+                            r *= xi;
+                        }
                     }
                 }
                 s = sign((p * p + q * q + r * r).sqrt(), p);
@@ -370,15 +403,20 @@ fn hqr(a: &mut [f64], n: usize, wr: &mut [f64], wi: &mut [f64]) -> Option<usize>
                         }
                     }
                     let mmin = if nn < k + 3 { nn } else { k + 3 };
-                    for i in l..=mmin {
-                        let base = (i - 1) * n + k - 1;
-                        if k != nn - 1 {
+                    // columns k, k+1 (, k+2), rows l..=mmin; bottom rows first: they carry the
+                    // next reflector, so its square root and division can start early
+                    if k != nn - 1 {
+                        for i in (l..=mmin).rev() {
+                            let base = (i - 1) * n + k - 1;
                             let w3 = &mut a[base..base + 3];
                             let pp = x * w3[0] + y * w3[1] + z * w3[2];
                             w3[2] -= pp * r;
                             w3[1] -= pp * q;
                             w3[0] -= pp;
-                        } else {
+                        }
+                    } else {
+                        for i in (l..=mmin).rev() {
+                            let base = (i - 1) * n + k - 1;
                             let w2 = &mut a[base..base + 2];
                             let pp = x * w2[0] + y * w2[1];
                             w2[1] -= pp * q;
