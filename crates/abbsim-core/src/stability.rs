@@ -44,7 +44,11 @@
 //! test certifies one, and the eigenvalue verdict below where it is a tie; at 12,000 random
 //! parameter points the two never disagree (tests/stability.rs), but where a real part is
 //! smaller than the eigenvalue error (D ≈ 1e-19 at ω = 0, say) the certified sign is the one
-//! to trust.
+//! to trust. [`analyze`] and [`abscissa_and_verdict`] (the full map) skip the test where the
+//! eigenvalues are decisive: the abscissa farther from 0 than [`DECISIVE_REL`] = 1e-6 of the
+//! spectral radius (outside the conservative case), a million times the eigenvalue error, where
+//! a certified Routh–Hurwitz verdict cannot differ (the `routh_hurwitz` field of the report is
+//! still computed, and the tests check that it agrees).
 //!
 //! Let the *remaining spectrum* be the eigenvalues other than the structural zeros.
 //! `Unstable` if one has Re λ > 0; otherwise `Marginal` if one has Re λ = 0, or if there are
@@ -119,8 +123,10 @@ impl std::fmt::Display for Verdict {
 /// Full stability analysis of the balanced state.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StabilityReport {
-    /// The verdict: the Routh–Hurwitz verdict where it is certified, else the eigenvalue verdict
-    /// (they agree except where |Re λ| is below the eigenvalue error, ≈ 1e-16 ω0).
+    /// The verdict: the eigenvalue verdict where the abscissa is decisive (|abscissa| >
+    /// [`DECISIVE_REL`] × spectral radius), else the Routh–Hurwitz verdict where it is certified,
+    /// else the eigenvalue verdict (they agree except where |Re λ| is below the eigenvalue error,
+    /// ≈ 1e-16 ω0).
     pub verdict: Verdict,
     /// The verdict from the eigenvalues alone (same rules), for cross-checks.
     pub eigen_verdict: Verdict,
@@ -258,6 +264,18 @@ fn verdict_from(abscissa: f64, radius: f64, s: &Structural) -> Verdict {
     }
 }
 
+/// Relative size of the abscissa, against the spectral radius, beyond which the eigenvalue
+/// verdict of [`analyze`] is final without consulting the Routh–Hurwitz test (see [`Verdict`]).
+/// The eigenvalue error is about 1e-16 of the radius for the well-conditioned spectra here, and
+/// ≈ 1e-8 (√ε) at a double root.
+pub const DECISIVE_REL: f64 = 1e-6;
+
+/// Whether the eigenvalues decide alone: not the conservative case, and the abscissa finite
+/// and farther from 0 than [`DECISIVE_REL`] × the spectral radius.
+fn eigen_decisive(sp: &Spectrum, s: &Structural) -> bool {
+    !s.conservative && sp.abscissa.is_finite() && sp.abscissa.abs() > DECISIVE_REL * sp.radius
+}
+
 fn verdict_from_routh(r: Routh, s: &Structural) -> Option<Verdict> {
     match r {
         Routh::Unstable => Some(Verdict::Unstable),
@@ -370,24 +388,57 @@ fn state_matrix_small(nd: &Params, q: &[f64], a: &mut [f64]) -> Result<usize> {
             "mass matrix is singular to working precision",
         ));
     }
+    // [−M⁻¹K, −M⁻¹C] as one d × 2d right-hand side through the LU factors (pivots, unit lower,
+    // upper): whole rows at a time
     let n2 = 2 * d;
+    let mut b = [0.0; DMAX * 2 * DMAX];
+    let b = &mut b[..d * n2];
+    for (i, row) in b.chunks_exact_mut(n2).enumerate() {
+        for j in 0..d {
+            row[j] = -k[i * d + j];
+            row[d + j] = -c[i * d + j];
+        }
+    }
+    for (kk, &p) in piv[..d].iter().enumerate() {
+        if p != kk {
+            for j in 0..n2 {
+                b.swap(kk * n2 + j, p * n2 + j);
+            }
+        }
+    }
+    for i in 1..d {
+        let (done, rest) = b.split_at_mut(i * n2);
+        let bi = &mut rest[..n2];
+        for (j, bj) in done.chunks_exact(n2).enumerate() {
+            let l = m[i * d + j];
+            if l != 0.0 {
+                for (t, v) in bi.iter_mut().zip(bj) {
+                    *t -= l * v;
+                }
+            }
+        }
+    }
+    for i in (0..d).rev() {
+        let (head, tail) = b.split_at_mut((i + 1) * n2);
+        let bi = &mut head[i * n2..];
+        for (j, bj) in tail.chunks_exact(n2).enumerate() {
+            let u = m[i * d + i + 1 + j];
+            if u != 0.0 {
+                for (t, v) in bi.iter_mut().zip(bj) {
+                    *t -= u * v;
+                }
+            }
+        }
+        let inv = 1.0 / m[i * d + i];
+        for t in bi.iter_mut() {
+            *t *= inv;
+        }
+    }
     let a = &mut a[..n2 * n2];
     a.fill(0.0);
     for i in 0..d {
         a[i * n2 + d + i] = 1.0;
-    }
-    let mut col = [0.0; DMAX];
-    let col = &mut col[..d];
-    for j in 0..d {
-        for (src, off) in [(&*k, 0usize), (&*c, d)] {
-            for i in 0..d {
-                col[i] = -src[i * d + j];
-            }
-            crate::linalg::lu_solve(m, d, &piv[..d], col);
-            for i in 0..d {
-                a[(d + i) * n2 + off + j] = col[i];
-            }
-        }
+        a[(d + i) * n2..(d + i + 1) * n2].copy_from_slice(&b[i * n2..(i + 1) * n2]);
     }
     Ok(n2)
 }
@@ -601,9 +652,11 @@ pub fn analyze(p: &Params) -> Result<StabilityReport> {
     for v in char_poly.iter_mut().take(s.total) {
         *v = 0.0;
     }
-    // a certified Routh–Hurwitz verdict wins: its error bound is explicit, while the sign of a
-    // real part below the eigenvalue error (≈ 1e-16 ω0) is rounding
-    let verdict = routh_hurwitz.unwrap_or(eigen_verdict);
+    let verdict = if eigen_decisive(&sp, &s) {
+        eigen_verdict
+    } else {
+        routh_hurwitz.unwrap_or(eigen_verdict)
+    };
     let w0 = p.omega0();
     let mut equilibrium = q;
     equilibrium[0] *= p.radius();
@@ -720,13 +773,16 @@ pub fn abscissa_and_verdict(p: &Params) -> Result<VerdictAbscissa> {
     };
     let s = structural(&nd, &shape);
     let sp = spectrum(&nd, q, &s)?;
-    let routh = if shape.n >= 2 {
-        routh_structured(&nd, &shape, &s)
+    let eigen_verdict = verdict_from(sp.abscissa, sp.radius, &s);
+    let verdict = if eigen_decisive(&sp, &s) {
+        eigen_verdict
+    } else if shape.n >= 2 {
+        routh_structured(&nd, &shape, &s).unwrap_or(eigen_verdict)
     } else {
-        routh_one_ball(&nd, q, &s)?.1
+        routh_one_ball(&nd, q, &s)?.1.unwrap_or(eigen_verdict)
     };
     Ok(VerdictAbscissa {
-        verdict: routh.unwrap_or_else(|| verdict_from(sp.abscissa, sp.radius, &s)),
+        verdict,
         abscissa: sp.abscissa * p.omega0(),
     })
 }
