@@ -140,20 +140,27 @@ def main() -> None:
     cells = a.n * a.n
     p = abbsim.Params.paper()
 
-    def best(f):  # type: ignore[no-untyped-def]
+    cpu: dict[str, float] = {}
+
+    def best(name, f):  # type: ignore[no-untyped-def]
+        # best wall time of the repeats, and the process CPU time (all threads) of that repeat:
+        # on a shared machine the CPU time per cell is the load-independent figure
         ts = []
         for _ in range(a.repeat):
-            t0 = time.perf_counter()
+            c0, t0 = time.process_time(), time.perf_counter()
             out = f()
-            ts.append(time.perf_counter() - t0)
-        return min(ts), out
+            ts.append((time.perf_counter() - t0, time.process_time() - c0))
+        t, cpu[name] = min(ts)
+        return t, out
 
-    t_np, ab_np = best(lambda: numpy_map(xs, ys))
+    t_np, ab_np = best("numpy", lambda: numpy_map(xs, ys))
     t_fast, m_fast = best(
-        lambda: abbsim.stability_map(p, ("omega_ratio", xs), ("mass_ratio", ys), "fast", a.threads, boundary=False)
+        "fast",
+        lambda: abbsim.stability_map(p, ("omega_ratio", xs), ("mass_ratio", ys), "fast", a.threads, boundary=False),
     )
     t_full, m_full = best(
-        lambda: abbsim.stability_map(p, ("omega_ratio", xs), ("mass_ratio", ys), "full", a.threads, boundary=False)
+        "full",
+        lambda: abbsim.stability_map(p, ("omega_ratio", xs), ("mass_ratio", ys), "full", a.threads, boundary=False),
     )
     ok = np.isfinite(ab_np) & np.isfinite(m_full.abscissa)
     diff = np.abs(m_full.abscissa[ok] / p.omega0 - ab_np[ok]).max()
@@ -161,6 +168,11 @@ def main() -> None:
     print(f"numpy baseline (vectorised build + batched eigvals): {t_np:8.3f} s  {cells / t_np:12.0f} cells/s")
     print(f"abbsim fast:                                         {t_fast:8.3f} s  {cells / t_fast:12.0f} cells/s  {t_np / t_fast:6.1f}x numpy")
     print(f"abbsim full:                                         {t_full:8.3f} s  {cells / t_full:12.0f} cells/s  {t_np / t_full:6.1f}x numpy")
+    print(
+        "CPU time per cell (all threads): "
+        + ", ".join(f"{k} {v / cells * 1e6:.2f} us" for k, v in cpu.items())
+        + f"; work ratio numpy/full {cpu['numpy'] / cpu['full']:.2f}, numpy/fast {cpu['numpy'] / cpu['fast']:.1f}"
+    )
     print(f"max |abscissa_full - abscissa_numpy| = {diff:.2e} omega0 over {int(ok.sum())} cells")
     same = (m_fast.codes == m_full.codes).all()
     print(f"fast and full verdicts identical: {bool(same)}")

@@ -8,6 +8,12 @@
 //! strategy has no exceptional shifts and did not converge on the structured state matrices of
 //! the balancer with n ≥ 5 balls (several exact zero eigenvalues). Balancing (diagonal
 //! similarity by powers of two, exact in floating point) equalises row and column norms.
+//!
+//! Performance (the 12 × 12 state matrices of the stability maps): work arrays on the stack,
+//! the kernels inlined per dimension (2n + 8 = 10, 12) so that strides are constants, reciprocals
+//! and unscaled Householder vectors where safe to keep divisions off the bulge chase's critical
+//! path; about 18 sweeps and 5–6 µs per matrix. faer 0.24's `Mat::eigenvalues` took about
+//! 22 µs on the same matrices (same eigenvalues to 3e-15), so it is not used.
 
 #[cfg(test)]
 use nalgebra::Complex;
