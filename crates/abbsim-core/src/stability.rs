@@ -675,7 +675,9 @@ pub fn analyze(p: &Params) -> Result<StabilityReport> {
 
 /// Fast verdict: Routh–Hurwitz on the structured degree-12 characteristic polynomial with
 /// certified signs, falling back to eigenvalues (the same computation as [`analyze`]) when the
-/// test is a tie within its error bounds, or for one ball. Allocation-free unless it falls back.
+/// test is a tie within its error bounds, or for one ball (eigenvalues, then the generic
+/// polynomial's test where they are not decisive, as in [`analyze`]). Allocation-free for
+/// n = 2 and for n ≥ 3 unless it falls back.
 ///
 /// # Errors
 /// [`AbbError::Eigen`] if the fallback's eigenvalue iteration does not converge.
@@ -706,8 +708,16 @@ pub fn verdict_fast(p: &Params) -> Result<FastVerdict> {
     let mut q_heap = Vec::new();
     let (q, _) = balanced_q(&nd, &mut q_stack, &mut q_heap)?;
     let sp = spectrum(&nd, q, &s)?;
+    let eigen_verdict = verdict_from(sp.abscissa, sp.radius, &s);
+    // one ball: the generic polynomial's test where the eigenvalues are not decisive, as in
+    // `analyze` (it can certify instability in the conservative case)
+    let verdict = if shape.n == 1 && !eigen_decisive(&sp, &s) {
+        routh_one_ball(&nd, q, &s)?.1.unwrap_or(eigen_verdict)
+    } else {
+        eigen_verdict
+    };
     Ok(FastVerdict {
-        verdict: verdict_from(sp.abscissa, sp.radius, &s),
+        verdict,
         abscissa: Some(sp.abscissa * p.omega0()),
         fell_back: true,
     })
@@ -904,6 +914,50 @@ mod tests {
             .collect();
         let s = eigen::sweeps(&flat, 12).expect("converges");
         assert!(s <= 36, "{s} sweeps (3 per eigenvalue pair is typical)");
+    }
+
+    /// Cross-method: the lean path of the full map equals `analyze` bit for bit, for one to six
+    /// balls, at ω = 0, at the edge of existence, with D = 0 and without dissipation (the
+    /// structural and conservative branches), and where verdict_fast falls back its abscissa
+    /// is the same number.
+    #[test]
+    fn abscissa_and_verdict_is_analyze_bit_for_bit() {
+        let mut cases = 0;
+        for n in 1..=6 {
+            for (w, m, d, ct) in [
+                (3.0, 0.01, 0.01, 0.01),
+                (0.5, 0.01, 0.01, 0.01),
+                (0.0, 0.01, 0.01, 0.01),
+                (1.3, 0.02, 0.0, 0.01),
+                (2.0, 0.01, 0.0, 0.0),
+                (4.0, 0.01 / n as f64, 0.01, 0.01),
+                (1.0, 0.001, 0.01, 0.01),
+            ] {
+                let p = Params::paper()
+                    .with(Param::NBalls, n as f64)
+                    .and_then(|p| p.with(Param::OmegaRatio, w))
+                    .and_then(|p| p.with(Param::MassRatio, m))
+                    .and_then(|p| p.with(Param::DragRatio, d))
+                    .and_then(|p| p.with(Param::ZetaT, ct))
+                    .and_then(|p| p.with(Param::ZetaR, ct))
+                    .expect("valid");
+                let full = analyze(&p).expect("analyze");
+                let lean = abscissa_and_verdict(&p).expect("lean");
+                assert_eq!(lean.verdict, full.verdict, "n={n} w={w} m={m} d={d}");
+                assert_eq!(
+                    lean.abscissa.to_bits(),
+                    full.abscissa.to_bits(),
+                    "n={n} w={w}"
+                );
+                let fast = verdict_fast(&p).expect("fast");
+                assert_eq!(fast.verdict, full.verdict, "n={n} w={w} m={m} d={d}");
+                if let Some(a) = fast.abscissa {
+                    assert_eq!(a.to_bits(), full.abscissa.to_bits(), "n={n} w={w}");
+                }
+                cases += usize::from(full.verdict != Verdict::NoEquilibrium);
+            }
+        }
+        assert!(cases >= 30, "{cases} cases with an equilibrium");
     }
 
     #[test]
