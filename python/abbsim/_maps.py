@@ -99,6 +99,16 @@ class StabilityMap:
         """Boolean array, True where the verdict is ``"stable"``."""
         return self.codes == 1
 
+    def __repr__(self) -> str:
+        counts = ", ".join(
+            f"{v}={int((self.codes == i).sum())}" for i, v in enumerate(VERDICTS) if (self.codes == i).any()
+        )
+        return (
+            f"StabilityMap({self.y_name} [{self.y[0]:g} .. {self.y[-1]:g}] x {self.x_name} "
+            f"[{self.x[0]:g} .. {self.x[-1]:g}], shape={self.shape}, method={self.method!r}, "
+            f"{counts}, boundary curves={len(self.boundary)}, failures={self.failures})"
+        )
+
     @property
     def shape(self) -> tuple[int, int]:
         """``(len(y), len(x))``."""

@@ -240,3 +240,12 @@ def test_cross_method_full_cells_equal_single_point_stability(paper: abbsim.Para
             assert m.verdict[iy, ix] == rep.verdict
             a, b = m.abscissa[iy, ix], rep.abscissa
             assert (np.isnan(a) and np.isnan(b)) or a == b, (iy, ix, a, b)
+
+
+def test_repr_is_short_and_readable() -> None:
+    xs = np.linspace(0.5, 3.0, 5)
+    ys = np.linspace(0.004, 0.04, 3)
+    m = abbsim.stability_map(abbsim.Params.paper(), x=("omega_ratio", xs), y=("mass_ratio", ys))
+    text = repr(m)
+    assert text.startswith("StabilityMap(mass_ratio") and "shape=(3, 5)" in text
+    assert "stable=" in text and len(text) < 300
