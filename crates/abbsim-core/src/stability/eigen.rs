@@ -377,14 +377,12 @@ fn hqr(a: &mut [f64], n: usize, wr: &mut [f64], wi: &mut [f64]) -> Option<usize>
                     } else {
                         a[ix(k, k - 1)] = -s * x;
                     }
+                    // Householder vector v = (p + s, q, r) unnormalised, H = I − β v vᵀ with
+                    // β = 1/(s (p + s)) = 2/(vᵀv): the dot products v·u run while the one
+                    // division is in flight (EISPACK normalises v by (p + s) and s instead,
+                    // three divisions on the critical path)
                     p += s;
-                    // two independent reciprocals instead of five dependent divisions
-                    let (si, pi) = (1.0 / s, 1.0 / p);
-                    x = p * si;
-                    y = q * si;
-                    z = r * si;
-                    q *= pi;
-                    r *= pi;
+                    let beta = 1.0 / (s * p);
                     // rows k, k+1 (, k+2), columns k..=nn: contiguous slices, no index checks
                     let (k0, c0, c1) = (k - 1, k - 1, nn);
                     let (head, tail) = a.split_at_mut((k0 + 1) * n);
@@ -395,17 +393,17 @@ fn hqr(a: &mut [f64], n: usize, wr: &mut [f64], wi: &mut [f64]) -> Option<usize>
                         let rk2 = &mut t2[c0..c1];
                         for ((u0, u1), u2) in rk.iter_mut().zip(rk1.iter_mut()).zip(rk2.iter_mut())
                         {
-                            let pp = *u0 + q * *u1 + r * *u2;
-                            *u2 -= pp * z;
-                            *u1 -= pp * y;
-                            *u0 -= pp * x;
+                            let g = (p * *u0 + q * *u1 + r * *u2) * beta;
+                            *u2 -= g * r;
+                            *u1 -= g * q;
+                            *u0 -= g * p;
                         }
                     } else {
                         let rk1 = &mut tail[c0..c1];
                         for (u0, u1) in rk.iter_mut().zip(rk1.iter_mut()) {
-                            let pp = *u0 + q * *u1;
-                            *u1 -= pp * y;
-                            *u0 -= pp * x;
+                            let g = (p * *u0 + q * *u1) * beta;
+                            *u1 -= g * q;
+                            *u0 -= g * p;
                         }
                     }
                     let mmin = if nn < k + 3 { nn } else { k + 3 };
@@ -415,18 +413,18 @@ fn hqr(a: &mut [f64], n: usize, wr: &mut [f64], wi: &mut [f64]) -> Option<usize>
                         for i in (l..=mmin).rev() {
                             let base = (i - 1) * n + k - 1;
                             let w3 = &mut a[base..base + 3];
-                            let pp = x * w3[0] + y * w3[1] + z * w3[2];
-                            w3[2] -= pp * r;
-                            w3[1] -= pp * q;
-                            w3[0] -= pp;
+                            let g = (p * w3[0] + q * w3[1] + r * w3[2]) * beta;
+                            w3[2] -= g * r;
+                            w3[1] -= g * q;
+                            w3[0] -= g * p;
                         }
                     } else {
                         for i in (l..=mmin).rev() {
                             let base = (i - 1) * n + k - 1;
                             let w2 = &mut a[base..base + 2];
-                            let pp = x * w2[0] + y * w2[1];
-                            w2[1] -= pp * q;
-                            w2[0] -= pp;
+                            let g = (p * w2[0] + q * w2[1]) * beta;
+                            w2[1] -= g * q;
+                            w2[0] -= g * p;
                         }
                     }
                 }
