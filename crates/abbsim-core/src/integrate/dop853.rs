@@ -19,8 +19,9 @@
 use crate::eom::MechanicalSystem;
 use crate::error::{AbbError, Result};
 
-use super::output::{Recorder, Stats};
-use super::{RunEnd, SimOptions, initial_step, rhs};
+use super::driver::{Attempt, OneStep, initial_rhs};
+use super::output::Stats;
+use super::{SimOptions, rhs};
 
 pub(crate) const C: [f64; 16] = [
     0.0,
@@ -315,20 +316,17 @@ pub(crate) const A: [[f64; 16]; 16] = [
         0.0,
     ],
 ];
-pub(crate) const B: [f64; 12] = [
-    0.054293734116568765,
-    0.0,
-    0.0,
-    0.0,
-    0.0,
-    4.450312892752409,
-    1.8915178993145003,
-    -5.801203960010585,
-    0.3111643669578199,
-    -0.1521609496625161,
-    0.20136540080403034,
-    0.04471061572777259,
-];
+/// The weights of the 8th-order solution: the first 12 entries of row 12 of [`A`] (stage 12
+/// is evaluated at the 8th-order solution, first same as last).
+pub(crate) const B: [f64; 12] = {
+    let mut b = [0.0; 12];
+    let mut j = 0;
+    while j < 12 {
+        b[j] = A[12][j];
+        j += 1;
+    }
+    b
+};
 pub(crate) const E3: [f64; 13] = [
     -0.18980075407240762,
     0.0,
@@ -436,7 +434,9 @@ pub(crate) const D: [[f64; 16]; 4] = [
 
 const N_STAGES: usize = 12;
 
-struct Work {
+/// The workspace of one DOP853 integration (the state, the stages, the dense output), driven
+/// as a one-step method by the driver.
+pub(crate) struct Work {
     n: usize,
     y: Vec<f64>,
     y1: Vec<f64>,
@@ -448,7 +448,7 @@ struct Work {
 }
 
 impl Work {
-    fn new(d: usize) -> Self {
+    pub(crate) fn new(d: usize) -> Self {
         let n = 2 * d;
         Work {
             n,
@@ -541,22 +541,54 @@ impl Work {
         let err = h.abs() * e5 / ((e5 + 0.01 * e3) * n as f64).sqrt();
         if err.is_finite() { err } else { f64::INFINITY }
     }
+}
+
+impl OneStep for Work {
+    const NAME: &'static str = "dop853";
+    const ESTIMATOR_ORDER: f64 = 7.0;
+    const ERR_EXPONENT: f64 = 1.0 / 8.0;
+    const MAX_GROWTH: f64 = 10.0;
+
+    fn start(&mut self, y0: &[f64], f0: &[f64]) {
+        self.y.copy_from_slice(y0);
+        self.k[..self.n].copy_from_slice(f0);
+    }
+
+    #[inline]
+    fn attempt<S: MechanicalSystem>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        _t1: f64,
+        h: f64,
+        _estimate: bool,
+        o: &SimOptions,
+        st: &mut Stats,
+    ) -> Attempt {
+        Attempt::Computed(self.step(sys, t, h, o, st))
+    }
 
     /// The three extra stages and the coefficients F_0..F_6 of the dense output of the step
-    /// just taken (y → y1 over h). Returns `false` if a right-hand side failed.
+    /// just taken (y → y1 over h).
     fn prepare_dense<S: MechanicalSystem>(
         &mut self,
         sys: &S,
         t: f64,
         h: f64,
         st: &mut Stats,
-    ) -> bool {
+    ) -> Result<()> {
         let n = self.n;
         for s in 13..16 {
             st.nfev += 1;
             st.nlu += 1;
             if !self.stage(sys, t, h, s) {
-                return false;
+                return Err(AbbError::Convergence {
+                    t,
+                    h,
+                    iterations: 0,
+                    residual: f64::NAN,
+                    reason: "dop853: non-finite right-hand side in the dense output".into(),
+                });
             }
         }
         for i in 0..n {
@@ -574,11 +606,15 @@ impl Work {
                 self.f[3 + r][i] = h * acc;
             }
         }
-        true
+        Ok(())
+    }
+
+    fn end_state(&self) -> &[f64] {
+        &self.y1
     }
 
     /// The dense output at fraction x ∈ [0, 1] of the step.
-    fn dense(&self, x: f64, out: &mut [f64]) {
+    fn dense(&self, x: f64, _h: f64, out: &mut [f64]) {
         for i in 0..self.n {
             let mut v = 0.0;
             for r in (0..7).rev() {
@@ -589,165 +625,29 @@ impl Work {
             out[i] = self.y[i] + v;
         }
     }
-}
 
-/// Run DOP853 over [0, t_end] (options validated by the caller).
-pub(crate) fn integrate<S: MechanicalSystem>(
-    sys: &S,
-    y0: &[f64],
-    o: &SimOptions,
-    rec: &mut Recorder<'_>,
-    cancel: &mut dyn FnMut() -> bool,
-) -> Result<RunEnd> {
-    let d = sys.ndof();
-    let n = 2 * d;
-    let mut st = Stats::default();
-    let mut w = Work::new(d);
-    w.y.copy_from_slice(y0);
-    st.nfev += 1;
-    st.nlu += 1;
-    {
-        let (k0, _) = w.k.split_at_mut(n);
-        if !rhs(sys, 0.0, y0, k0, &mut w.lu, &mut w.piv) {
-            return Err(AbbError::Convergence {
-                t: 0.0,
-                h: 0.0,
-                iterations: 0,
-                residual: f64::NAN,
-                reason: "singular mass matrix or non-finite forces at the initial state".into(),
-            });
+    /// y1 becomes the current state; k_12 = f(t + h, y1) becomes k_0 (first same as last).
+    fn accept(&mut self, _h: f64) {
+        let n = self.n;
+        std::mem::swap(&mut self.y, &mut self.y1);
+        self.k.copy_within(N_STAGES * n..(N_STAGES + 1) * n, 0);
+    }
+
+    /// As for a finite estimate; +∞ (a failed right-hand side) halves the step.
+    fn reject_factor(err: f64) -> f64 {
+        if err.is_finite() {
+            (0.9 * err.powf(-Self::ERR_EXPONENT)).clamp(0.2, 0.9)
+        } else {
+            0.5
         }
     }
-    rec.start(0.0, y0);
-    let t_end = o.t_end;
-    let fixed = o.dt;
-    let mut h = match (fixed, o.first_step) {
-        (Some(dt), _) => dt,
-        (None, Some(h)) => h,
-        (None, None) => {
-            let f0 = w.k[..n].to_vec();
-            let (lu, piv) = (&mut w.lu, &mut w.piv);
-            let mut f = |y: &[f64], out: &mut [f64]| {
-                st.nfev += 1;
-                st.nlu += 1;
-                rhs(sys, 0.0, y, out, lu, piv)
-            };
-            initial_step(y0, &f0, o.rtol, o.atol, 7.0, t_end, &mut f)
-        }
+
+    fn reject_reason(h_min: f64) -> String {
+        format!(
+            "dop853: the step size fell below min_step = {h_min:e} s (the residual field holds \
+             the error estimate; inf = non-finite right-hand side)"
+        )
     }
-    .min(o.max_step);
-    let h_min = o
-        .min_step
-        .unwrap_or(fixed.map_or(1e-12 * t_end, |dt| dt / 1024.0));
-    let mut t = 0.0;
-    let mut just_rejected = false;
-    let mut attempts = 0usize;
-    let mut clock = super::Clock::new();
-    let (success, message) = loop {
-        if t >= t_end {
-            break (true, "reached t_end".to_string());
-        }
-        if rec.done() {
-            break (true, format!("reached the last output time (t = {t} s)"));
-        }
-        if rec.full() {
-            break (
-                false,
-                format!(
-                    "output limit of {} points reached at t = {t} s; give t_eval",
-                    super::MAX_OUTPUT_POINTS
-                ),
-            );
-        }
-        if attempts >= o.max_steps {
-            break (
-                false,
-                format!(
-                    "max_steps = {} reached at t = {t} s (h = {h:e} s)",
-                    o.max_steps
-                ),
-            );
-        }
-        attempts += 1;
-        if attempts.is_multiple_of(256) && cancel() {
-            return Err(AbbError::Cancelled);
-        }
-        let mut t1 = clock.next(t, h);
-        if t_end - t1 <= 1e-9 * h {
-            t1 = t_end;
-        }
-        let hs = t1 - t;
-        let err = w.step(sys, t, hs, o, &mut st);
-        let ok = if fixed.is_some() {
-            err.is_finite()
-        } else {
-            err <= 1.0
-        };
-        if ok {
-            if rec.needs_dense(t1) && !w.prepare_dense(sys, t, hs, &mut st) {
-                return Err(AbbError::Convergence {
-                    t,
-                    h: hs,
-                    iterations: 0,
-                    residual: f64::NAN,
-                    reason: "dop853: non-finite right-hand side in the dense output".into(),
-                });
-            }
-            st.steps += 1;
-            let ww = &w;
-            rec.step(t1, &ww.y1, &mut |tt: f64, out: &mut [f64]| {
-                ww.dense((tt - t) / hs, out)
-            });
-            std::mem::swap(&mut w.y, &mut w.y1);
-            w.k.copy_within(N_STAGES * n..(N_STAGES + 1) * n, 0); // FSAL
-            clock.advance(t, h);
-            t = t1;
-            h = match fixed {
-                Some(dt) => (2.0 * hs).min(dt),
-                None => {
-                    let mut fac = if err == 0.0 {
-                        10.0
-                    } else {
-                        (0.9 * err.powf(-1.0 / 8.0)).min(10.0)
-                    };
-                    if just_rejected {
-                        fac = fac.min(1.0);
-                    }
-                    (hs * fac).min(o.max_step)
-                }
-            };
-            if t1 == t_end {
-                h = hs;
-            }
-            just_rejected = false;
-        } else {
-            st.rejected += 1;
-            just_rejected = true;
-            h = if err.is_finite() {
-                hs * (0.9 * err.powf(-1.0 / 8.0)).clamp(0.2, 0.9)
-            } else {
-                0.5 * hs
-            };
-            if h < h_min {
-                return Err(AbbError::Convergence {
-                    t,
-                    h,
-                    iterations: 0,
-                    residual: err,
-                    reason: format!(
-                        "dop853: the step size fell below min_step = {h_min:e} s \
-                         (the residual field holds the error estimate; inf = non-finite \
-                         right-hand side)"
-                    ),
-                });
-            }
-        }
-    };
-    Ok(RunEnd {
-        stats: st,
-        success,
-        message,
-    })
 }
 
 /// DOP853 advanced one fixed step at a time (no error control), for benchmarks and order
@@ -771,28 +671,16 @@ impl<S: MechanicalSystem> Stepper<S> {
         let o = SimOptions::new(1.0);
         super::validate(&o, y0, d)?;
         let mut w = Work::new(d);
-        w.y.copy_from_slice(y0);
-        let n = 2 * d;
-        let (k0, _) = w.k.split_at_mut(n);
-        if !rhs(&sys, 0.0, y0, k0, &mut w.lu, &mut w.piv) {
-            return Err(AbbError::Convergence {
-                t: 0.0,
-                h: 0.0,
-                iterations: 0,
-                residual: f64::NAN,
-                reason: "singular mass matrix or non-finite forces at the initial state".into(),
-            });
-        }
+        let mut stats = Stats::default();
+        let mut f0 = vec![0.0; 2 * d];
+        initial_rhs(&sys, y0, &mut f0, &mut w.lu, &mut w.piv, &mut stats)?;
+        w.start(y0, &f0);
         Ok(Stepper {
             sys,
             w,
             o,
             t: 0.0,
-            stats: Stats {
-                nfev: 1,
-                nlu: 1,
-                ..Stats::default()
-            },
+            stats,
         })
     }
 
@@ -816,9 +704,7 @@ impl<S: MechanicalSystem> Stepper<S> {
                 reason: "dop853: non-finite right-hand side".into(),
             });
         }
-        let n = self.w.n;
-        std::mem::swap(&mut self.w.y, &mut self.w.y1);
-        self.w.k.copy_within(N_STAGES * n..(N_STAGES + 1) * n, 0);
+        self.w.accept(h);
         self.t += h;
         self.stats.steps += 1;
         Ok(err)

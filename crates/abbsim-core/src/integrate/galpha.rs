@@ -63,8 +63,9 @@ use crate::eom::MechanicalSystem;
 use crate::error::{AbbError, Result};
 use crate::linalg::{lu_factor, lu_solve};
 
-use super::output::{Recorder, Stats};
-use super::{RunEnd, SimOptions, initial_step, rhs};
+use super::SimOptions;
+use super::driver::{Attempt, OneStep, initial_rhs};
+use super::output::Stats;
 
 /// The four generalized-α coefficients for one ρ∞.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -101,15 +102,6 @@ pub fn galpha_coefficients(rho_inf: f64) -> GalphaCoefficients {
 
 /// Rounding level used in the Newton test: 64 ε times the magnitude of the summed terms.
 const ROUNDING: f64 = 64.0 * f64::EPSILON;
-
-enum Outcome {
-    Converged,
-    Failed {
-        iterations: usize,
-        residual: f64,
-        why: &'static str,
-    },
-}
 
 /// Allocation-free workspace of one generalized-α integration.
 struct Work {
@@ -192,7 +184,8 @@ impl Work {
         self.res.iter().fold(0.0f64, |m, x| m.max(x.abs()))
     }
 
-    /// One Newton-solved step of size h from (t, q, v, qdd, a) into (q1, v1, qdd1, a1).
+    /// One Newton-solved step of size h from (t, q, v, qdd, a) into (q1, v1, qdd1, a1);
+    /// `Computed(0.0)` when it converged (no error estimate yet).
     fn try_step<S: MechanicalSystem>(
         &mut self,
         sys: &S,
@@ -201,7 +194,7 @@ impl Work {
         c: &GalphaCoefficients,
         o: &SimOptions,
         st: &mut Stats,
-    ) -> Outcome {
+    ) -> Attempt {
         let d = self.d;
         let w = (1.0 - c.alpha_f) / (1.0 - c.alpha_m);
         let bp = h * h * c.beta * w;
@@ -225,7 +218,7 @@ impl Work {
         st.nlu += 1;
         if !lu_factor(&mut self.s, d, &mut self.piv) {
             self.residual();
-            return Outcome::Failed {
+            return Attempt::Failed {
                 iterations: 0,
                 residual: self.res_norm(),
                 why: "singular iteration matrix",
@@ -235,7 +228,7 @@ impl Work {
         let mut prev = f64::INFINITY;
         for it in 1..=o.newton_max_iter {
             if !self.res.iter().all(|x| x.is_finite()) {
-                return Outcome::Failed {
+                return Attempt::Failed {
                     iterations: it - 1,
                     residual: self.res_norm(),
                     why: "non-finite residual",
@@ -271,14 +264,14 @@ impl Work {
             st.newton_iterations += 1;
             self.update(h, c);
             if inc <= o.newton_tol {
-                return Outcome::Converged;
+                return Attempt::Computed(0.0);
             }
             if inc >= prev || inc.is_nan() || it == o.newton_max_iter {
                 // residual at the last iterate, for the report
                 sys.mass_force(t1, &self.q1, &self.v1, &mut self.mass, &mut self.force);
                 st.nfev += 1;
                 self.residual();
-                return Outcome::Failed {
+                return Attempt::Failed {
                     iterations: it,
                     residual: self.res_norm(),
                     why: if it == o.newton_max_iter {
@@ -293,7 +286,7 @@ impl Work {
             st.nfev += 1;
             self.residual();
         }
-        Outcome::Failed {
+        Attempt::Failed {
             iterations: o.newton_max_iter,
             residual: self.res_norm(),
             why: "Newton iteration cap reached",
@@ -328,22 +321,6 @@ impl Work {
         (sum / (2 * d) as f64).sqrt()
     }
 
-    /// Cubic Hermite interpolant at fraction s of the step h into out = (q, q̇).
-    fn dense(&self, s: f64, h: f64, out: &mut [f64]) {
-        let d = self.d;
-        let (s2, s3) = (s * s, s * s * s);
-        let h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
-        let h10 = s3 - 2.0 * s2 + s;
-        let h01 = -2.0 * s3 + 3.0 * s2;
-        let h11 = s3 - s2;
-        for i in 0..d {
-            out[i] =
-                h00 * self.q[i] + h10 * h * self.v[i] + h01 * self.q1[i] + h11 * h * self.v1[i];
-            out[d + i] =
-                h00 * self.v[i] + h10 * h * self.qdd[i] + h01 * self.v1[i] + h11 * h * self.qdd1[i];
-        }
-    }
-
     /// Rescale the algorithmic acceleration for a change of step size from `h_old` to
     /// `h_new`: `a` lags `q̈` by `(α_m − α_f) h q⃛` to leading order, so keeping `a` fixed
     /// while h changes would leave an O(h²) error in the next step. We keep the lag
@@ -367,187 +344,99 @@ impl Work {
     }
 }
 
-/// Run generalized-α over [0, t_end] (options validated by the caller).
-pub(crate) fn integrate<S: MechanicalSystem>(
-    sys: &S,
-    y0: &[f64],
-    o: &SimOptions,
-    rec: &mut Recorder<'_>,
-    cancel: &mut dyn FnMut() -> bool,
-) -> Result<RunEnd> {
-    let d = sys.ndof();
-    let c = galpha_coefficients(o.rho_inf);
-    let mut st = Stats::default();
-    let mut w = Work::new(d);
-    w.q.copy_from_slice(&y0[..d]);
-    w.v.copy_from_slice(&y0[d..]);
-    // consistent initial acceleration M(q0) q̈0 = −N(q0, q̇0)
-    let mut f0 = vec![0.0; 2 * d];
-    let mut lu = vec![0.0; d * d];
-    let mut piv = vec![0usize; d];
-    st.nfev += 1;
-    st.nlu += 1;
-    if !rhs(sys, 0.0, y0, &mut f0, &mut lu, &mut piv) {
-        return Err(AbbError::Convergence {
-            t: 0.0,
-            h: 0.0,
-            iterations: 0,
-            residual: f64::NAN,
-            reason: "singular mass matrix or non-finite forces at the initial state".into(),
-        });
-    }
-    w.qdd.copy_from_slice(&f0[d..]);
-    w.a.copy_from_slice(&f0[d..]);
-    rec.start(0.0, y0);
+/// Generalized-α as a one-step method: the workspace, the coefficients, the size of the step
+/// that produced the current `a` (0: the initial a = q̈ has no lag) and the end state
+/// `(q1, q̇1)` stacked for the recorder.
+pub(crate) struct Galpha {
+    w: Work,
+    c: GalphaCoefficients,
+    h_acc: f64,
+    y1: Vec<f64>,
+}
 
-    let t_end = o.t_end;
-    let fixed = o.dt;
-    let mut h = match (fixed, o.first_step) {
-        (Some(dt), _) => dt,
-        (None, Some(h)) => h,
-        (None, None) => {
-            let mut f = |y: &[f64], out: &mut [f64]| {
-                st.nfev += 1;
-                st.nlu += 1;
-                rhs(sys, 0.0, y, out, &mut lu, &mut piv)
-            };
-            initial_step(y0, &f0, o.rtol, o.atol, 2.0, t_end, &mut f)
+impl Galpha {
+    pub(crate) fn new(d: usize, rho_inf: f64) -> Self {
+        Galpha {
+            w: Work::new(d),
+            c: galpha_coefficients(rho_inf),
+            h_acc: 0.0,
+            y1: vec![0.0; 2 * d],
         }
     }
-    .min(o.max_step);
-    let h_min = o
-        .min_step
-        .unwrap_or(fixed.map_or(1e-12 * t_end, |dt| dt / 1024.0));
-    let mut t = 0.0;
-    let mut just_rejected = false;
-    let mut attempts = 0usize;
-    let mut clock = super::Clock::new();
-    let mut y1 = vec![0.0; 2 * d];
-    // step size that produced the current `a` (the initial a = q̈ has no lag)
-    let mut h_acc = 0.0;
-    let (success, message) = loop {
-        if t >= t_end {
-            break (true, "reached t_end".to_string());
+}
+
+impl OneStep for Galpha {
+    const NAME: &'static str = "generalized-alpha";
+    const ESTIMATOR_ORDER: f64 = 2.0;
+    const ERR_EXPONENT: f64 = 1.0 / 3.0;
+    const MAX_GROWTH: f64 = 5.0;
+
+    /// q, q̇ from y0 and the consistent initial acceleration q̈0 = a0 from f0.
+    fn start(&mut self, y0: &[f64], f0: &[f64]) {
+        let d = self.w.d;
+        self.w.q.copy_from_slice(&y0[..d]);
+        self.w.v.copy_from_slice(&y0[d..]);
+        self.w.qdd.copy_from_slice(&f0[d..]);
+        self.w.a.copy_from_slice(&f0[d..]);
+        self.h_acc = 0.0;
+    }
+
+    /// Rescales `a` for the step size h (see [`Work::rescale`]), then solves the step.
+    #[inline]
+    fn attempt<S: MechanicalSystem>(
+        &mut self,
+        sys: &S,
+        _t: f64,
+        t1: f64,
+        h: f64,
+        estimate: bool,
+        o: &SimOptions,
+        st: &mut Stats,
+    ) -> Attempt {
+        self.w.rescale(self.h_acc, h);
+        if self.h_acc > 0.0 {
+            self.h_acc = h;
         }
-        if rec.done() {
-            break (true, format!("reached the last output time (t = {t} s)"));
+        match self.w.try_step(sys, t1, h, &self.c, o, st) {
+            Attempt::Computed(_) if estimate => Attempt::Computed(self.w.error(h, o)),
+            outcome => outcome,
         }
-        if rec.full() {
-            break (
-                false,
-                format!(
-                    "output limit of {} points reached at t = {t} s; give t_eval",
-                    super::MAX_OUTPUT_POINTS
-                ),
-            );
+    }
+
+    fn fill_end_state(&mut self) {
+        let (yq, yv) = self.y1.split_at_mut(self.w.d);
+        yq.copy_from_slice(&self.w.q1);
+        yv.copy_from_slice(&self.w.v1);
+    }
+
+    fn end_state(&self) -> &[f64] {
+        &self.y1
+    }
+
+    /// Cubic Hermite interpolant at fraction s of the step h into out = (q, q̇).
+    fn dense(&self, s: f64, h: f64, out: &mut [f64]) {
+        let (w, d) = (&self.w, self.w.d);
+        let (s2, s3) = (s * s, s * s * s);
+        let h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
+        let h10 = s3 - 2.0 * s2 + s;
+        let h01 = -2.0 * s3 + 3.0 * s2;
+        let h11 = s3 - s2;
+        for i in 0..d {
+            out[i] = h00 * w.q[i] + h10 * h * w.v[i] + h01 * w.q1[i] + h11 * h * w.v1[i];
+            out[d + i] = h00 * w.v[i] + h10 * h * w.qdd[i] + h01 * w.v1[i] + h11 * h * w.qdd1[i];
         }
-        if attempts >= o.max_steps {
-            break (
-                false,
-                format!(
-                    "max_steps = {} reached at t = {t} s (h = {h:e} s)",
-                    o.max_steps
-                ),
-            );
-        }
-        attempts += 1;
-        if attempts.is_multiple_of(256) && cancel() {
-            return Err(AbbError::Cancelled);
-        }
-        let mut t1 = clock.next(t, h);
-        if t_end - t1 <= 1e-9 * h {
-            t1 = t_end;
-        }
-        let hs = t1 - t;
-        w.rescale(h_acc, hs);
-        if h_acc > 0.0 {
-            h_acc = hs;
-        }
-        match w.try_step(sys, t1, hs, &c, o, &mut st) {
-            Outcome::Failed {
-                iterations,
-                residual,
-                why,
-            } => {
-                st.rejected += 1;
-                st.newton_failures += 1;
-                just_rejected = true;
-                h = 0.5 * hs;
-                if h < h_min {
-                    return Err(AbbError::Convergence {
-                        t,
-                        h: hs,
-                        iterations,
-                        residual,
-                        reason: format!(
-                            "generalized-alpha: {why}; the step was halved down to min_step = {h_min:e} s"
-                        ),
-                    });
-                }
-            }
-            Outcome::Converged => {
-                let err = if fixed.is_some() { 0.0 } else { w.error(hs, o) };
-                if err <= 1.0 {
-                    st.steps += 1;
-                    if rec.needs_dense(t1) {
-                        let mut dense = |tt: f64, out: &mut [f64]| w.dense((tt - t) / hs, hs, out);
-                        let (yq, yv) = y1.split_at_mut(d);
-                        yq.copy_from_slice(&w.q1);
-                        yv.copy_from_slice(&w.v1);
-                        rec.step(t1, &y1, &mut dense);
-                    } else {
-                        let (yq, yv) = y1.split_at_mut(d);
-                        yq.copy_from_slice(&w.q1);
-                        yv.copy_from_slice(&w.v1);
-                        rec.step(t1, &y1, &mut |_, _| {});
-                    }
-                    w.accept(hs);
-                    h_acc = hs;
-                    clock.advance(t, h);
-                    t = t1;
-                    h = match fixed {
-                        Some(dt) => (2.0 * hs).min(dt),
-                        None => {
-                            let mut fac = if err == 0.0 {
-                                5.0
-                            } else {
-                                (0.9 * err.powf(-1.0 / 3.0)).min(5.0)
-                            };
-                            if just_rejected {
-                                fac = fac.min(1.0);
-                            }
-                            (hs * fac).min(o.max_step)
-                        }
-                    };
-                    if t1 == t_end {
-                        // keep the nominal step for the report
-                        h = hs;
-                    }
-                    just_rejected = false;
-                } else {
-                    st.rejected += 1;
-                    just_rejected = true;
-                    h = hs * (0.9 * err.powf(-1.0 / 3.0)).clamp(0.2, 0.9);
-                    if h < h_min {
-                        return Err(AbbError::Convergence {
-                            t,
-                            h,
-                            iterations: 0,
-                            residual: err,
-                            reason: format!(
-                                "generalized-alpha: the error estimate requires a step below min_step = {h_min:e} s"
-                            ),
-                        });
-                    }
-                }
-            }
-        }
-    };
-    Ok(RunEnd {
-        stats: st,
-        success,
-        message,
-    })
+    }
+
+    fn accept(&mut self, h: f64) {
+        self.w.accept(h);
+        self.h_acc = h;
+    }
+
+    fn reject_reason(h_min: f64) -> String {
+        format!(
+            "generalized-alpha: the error estimate requires a step below min_step = {h_min:e} s"
+        )
+    }
 }
 
 /// A generalized-α integrator advanced one fixed step at a time (no error control): for
@@ -565,11 +454,9 @@ pub(crate) fn integrate<S: MechanicalSystem>(
 /// ```
 pub struct Stepper<S: MechanicalSystem> {
     sys: S,
-    w: Work,
-    c: GalphaCoefficients,
+    m: Galpha,
     o: SimOptions,
     t: f64,
-    h_acc: f64,
     stats: Stats,
 }
 
@@ -591,33 +478,18 @@ impl<S: MechanicalSystem> Stepper<S> {
             y0,
             d,
         )?;
-        let mut w = Work::new(d);
         let mut st = Stats::default();
-        w.q.copy_from_slice(&y0[..d]);
-        w.v.copy_from_slice(&y0[d..]);
         let mut f0 = vec![0.0; 2 * d];
         let mut lu = vec![0.0; d * d];
         let mut piv = vec![0usize; d];
-        st.nfev += 1;
-        st.nlu += 1;
-        if !rhs(&sys, 0.0, y0, &mut f0, &mut lu, &mut piv) {
-            return Err(AbbError::Convergence {
-                t: 0.0,
-                h: 0.0,
-                iterations: 0,
-                residual: f64::NAN,
-                reason: "singular mass matrix or non-finite forces at the initial state".into(),
-            });
-        }
-        w.qdd.copy_from_slice(&f0[d..]);
-        w.a.copy_from_slice(&f0[d..]);
+        initial_rhs(&sys, y0, &mut f0, &mut lu, &mut piv, &mut st)?;
+        let mut m = Galpha::new(d, o.rho_inf);
+        m.start(y0, &f0);
         Ok(Stepper {
             sys,
-            w,
-            c: galpha_coefficients(o.rho_inf),
+            m,
             o: o.clone(),
             t: 0.0,
-            h_acc: 0.0,
             stats: st,
         })
     }
@@ -631,32 +503,32 @@ impl<S: MechanicalSystem> Stepper<S> {
         if !(h.is_finite() && h > 0.0) {
             return Err(AbbError::option("h", h, "must be finite and > 0"));
         }
-        let a_saved = if self.h_acc > 0.0 && self.h_acc != h {
-            Some(self.w.a.clone())
+        let h_acc = self.m.h_acc;
+        let a_saved = if h_acc > 0.0 && h_acc != h {
+            Some(self.m.w.a.clone())
         } else {
             None
         };
-        self.w.rescale(self.h_acc, h);
         let t1 = self.t + h;
         match self
-            .w
-            .try_step(&self.sys, t1, h, &self.c, &self.o, &mut self.stats)
+            .m
+            .attempt(&self.sys, self.t, t1, h, false, &self.o, &mut self.stats)
         {
-            Outcome::Converged => {
-                self.w.accept(h);
+            Attempt::Computed(_) => {
+                self.m.accept(h);
                 self.t = t1;
-                self.h_acc = h;
                 self.stats.steps += 1;
                 Ok(())
             }
-            Outcome::Failed {
+            Attempt::Failed {
                 iterations,
                 residual,
                 why,
             } => {
                 if let Some(a) = a_saved {
-                    self.w.a = a;
+                    self.m.w.a = a;
                 }
+                self.m.h_acc = h_acc;
                 self.stats.rejected += 1;
                 self.stats.newton_failures += 1;
                 Err(AbbError::Convergence {
@@ -676,19 +548,19 @@ impl<S: MechanicalSystem> Stepper<S> {
     }
     /// Coordinates q at [`Stepper::t`].
     pub fn q(&self) -> &[f64] {
-        &self.w.q
+        &self.m.w.q
     }
     /// Rates q̇.
     pub fn qdot(&self) -> &[f64] {
-        &self.w.v
+        &self.m.w.v
     }
     /// Physical accelerations q̈ (satisfying the equations of motion).
     pub fn qddot(&self) -> &[f64] {
-        &self.w.qdd
+        &self.m.w.qdd
     }
     /// The algorithmic acceleration a of the method.
     pub fn accel_alg(&self) -> &[f64] {
-        &self.w.a
+        &self.m.w.a
     }
     /// Work statistics so far.
     pub fn stats(&self) -> Stats {
@@ -709,7 +581,7 @@ impl<S: MechanicalSystem> Stepper<S> {
         a: &[f64],
         h_prev: f64,
     ) -> Result<()> {
-        let d = self.w.d;
+        let d = self.m.w.d;
         for (name, v) in [("q", q), ("qdot", qdot), ("qddot", qddot), ("a", a)] {
             if v.len() != d {
                 return Err(AbbError::option(
@@ -719,11 +591,11 @@ impl<S: MechanicalSystem> Stepper<S> {
                 ));
             }
         }
-        self.w.q.copy_from_slice(q);
-        self.w.v.copy_from_slice(qdot);
-        self.w.qdd.copy_from_slice(qddot);
-        self.w.a.copy_from_slice(a);
-        self.h_acc = h_prev;
+        self.m.w.q.copy_from_slice(q);
+        self.m.w.v.copy_from_slice(qdot);
+        self.m.w.qdd.copy_from_slice(qddot);
+        self.m.w.a.copy_from_slice(a);
+        self.m.h_acc = h_prev;
         Ok(())
     }
 }

@@ -38,6 +38,7 @@
 //! ```
 
 pub mod dop853;
+mod driver;
 pub mod galpha;
 mod output;
 
@@ -229,8 +230,11 @@ pub fn simulate_system<S: MechanicalSystem>(
     validate(o, y0, d)?;
     let mut rec = output::Recorder::new(d, o.t_eval.as_deref());
     let stats_msg = match o.method {
-        Method::GeneralizedAlpha => galpha::integrate(sys, y0, o, &mut rec, cancel)?,
-        Method::Dop853 => dop853::integrate(sys, y0, o, &mut rec, cancel)?,
+        Method::GeneralizedAlpha => {
+            let mut m = galpha::Galpha::new(d, o.rho_inf);
+            driver::run(&mut m, sys, y0, o, &mut rec, cancel)?
+        }
+        Method::Dop853 => driver::run(&mut dop853::Work::new(d), sys, y0, o, &mut rec, cancel)?,
     };
     Ok(rec.finish(stats_msg, d.saturating_sub(4)))
 }
