@@ -210,24 +210,30 @@ def test_ctrl_c_interrupts_a_long_run(fast: abbsim.Params) -> None:
 
 
 def test_gil_is_released_during_a_run(fast: abbsim.Params) -> None:
-    """A Python thread makes progress while simulate runs in another thread."""
-    ticks = 0
-    done = threading.Event()
+    """The main thread makes progress while simulate runs in a worker thread.
 
-    def count() -> None:
-        nonlocal ticks
-        while not done.is_set():
-            ticks += 1
-            time.sleep(0.001)
+    The worker reads the main thread's counter just before and just after the call. Were the
+    GIL held for the whole call, the main thread could not run in between and the difference
+    would be zero; released, it counts for the whole run (about 0.1 s here). No sleeps, no
+    timing: only the ordering of the two reads around the call matters.
+    """
+    counter = [0]
+    around: list[int] = []
+    stop = threading.Event()
 
-    th = threading.Thread(target=count)
+    def worker() -> None:
+        around.append(counter[0])
+        abbsim.simulate(fast, 0.3, method="generalized-alpha", t_eval=[0.3])
+        around.append(counter[0])
+        stop.set()
+
+    th = threading.Thread(target=worker)
     th.start()
-    before = ticks
-    abbsim.simulate(fast, 0.2, method="dop853", t_eval=[0.2])
-    during = ticks - before
-    done.set()
+    while not stop.is_set():
+        counter[0] += 1
     th.join()
-    assert during > 0
+    assert len(around) == 2
+    assert around[1] - around[0] > 1000
 
 
 @settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])

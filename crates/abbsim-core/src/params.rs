@@ -440,6 +440,15 @@ impl Params {
             false,
         )?;
         check("4 EI/L (derived)", 4.0 * d.ei / l, true)?;
+        // every coefficient of the equations times omega must stay representable
+        check("c_t omega (derived)", d.c_t * d.omega, false)?;
+        check(
+            "m R omega^2 (derived)",
+            d.mass_ball * d.radius * d.omega * d.omega,
+            false,
+        )?;
+        check("c_r omega (derived)", d.c_r * d.omega, false)?;
+        check("D omega (derived)", d.drag * d.omega, false)?;
         Ok(p)
     }
 
