@@ -2,6 +2,9 @@
 //! baseline (ω/ω0 = 3), and a 256 × 256 map of ω/ω0 ∈ [0.05, 5] × m/M ∈ [0.0002, 0.05] with each
 //! method on 1 and 2 threads. Run with `cargo bench --bench sweep`; cells per second = 65,536 /
 //! the time of one map. `benches/python/map_baseline.py` times numpy on the same grid.
+//! The 2-thread figures need two idle cores: on a shared machine with one core busy (`uptime`
+//! load ≥ 1 from other work) they come out equal to the 1-thread ones; the full method's cell
+//! allocates nothing for n ≤ 2, and its CPU time per cell is the same on 1 and 2 threads.
 #![allow(missing_docs)]
 
 use std::hint::black_box;
