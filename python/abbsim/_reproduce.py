@@ -113,11 +113,18 @@ def _plot_response(sol: Any, p: abbsim.Params, title: str, path: Path) -> None:
     axes[2].set_ylabel(r"(c) $\beta$ [deg]")
     phi = np.asarray(sol.phi)
     styles = ["k-", "r--", "b-.", "g:", "m-"]
+    # Balls that keep circulating relative to the rotor (figure 6) are drawn as integrated;
+    # balls that settle are drawn wrapped to (-180, 180] deg, as in figure 7(d).
+    circulating = bool(np.ptp(np.degrees(phi), axis=1).max() > 720.0)
     for i in range(phi.shape[0]):
-        axes[3].plot(t, _wrap_deg(phi[i]), styles[i % len(styles)], lw=0.9, label=rf"$\phi_{i + 1}$")
-    axes[3].set_ylabel(r"(d) $\phi_i$ [deg]")
-    axes[3].set_ylim(-180, 180)
-    axes[3].set_yticks([-180, -120, -60, 0, 60, 120, 180])
+        y = np.degrees(phi[i]) if circulating else _wrap_deg(phi[i])
+        axes[3].plot(t, y, styles[i % len(styles)], lw=0.9, label=rf"$\phi_{i + 1}$")
+    if circulating:
+        axes[3].set_ylabel(r"(d) $\phi_i$ [deg, unwrapped]")
+    else:
+        axes[3].set_ylabel(r"(d) $\phi_i$ [deg]")
+        axes[3].set_ylim(-180, 180)
+        axes[3].set_yticks([-180, -120, -60, 0, 60, 120, 180])
     axes[3].legend(loc="upper right", fontsize=8)
     axes[3].set_xlabel("t [s]")
     for ax in axes:
