@@ -43,16 +43,7 @@ fn compute(
             })
         };
         let map = method::fill(grid, method, opts, &mut hook)?;
-        let boundary = match rel_tol {
-            Some(tol) => Some(method::trace(
-                &map,
-                method,
-                &[Direction::AlongX, Direction::AlongY],
-                tol,
-                opts,
-            )?),
-            None => None,
-        };
+        let boundary = method::trace_both(&map, method, rel_tol, opts)?;
         Ok::<_, AbbError>((map, boundary))
     });
     match result {

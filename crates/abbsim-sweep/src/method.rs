@@ -120,3 +120,27 @@ pub fn trace(
 ) -> Result<Boundary> {
     boundary::trace(map, directions, rel_tol, opts, |p| method.evaluate(p))
 }
+
+/// The boundaries along both rows and columns when `rel_tol` is given, `None` otherwise: what
+/// the `abbsim map` command and the Python `stability_map` return.
+///
+/// # Errors
+/// As [`boundary::trace`].
+pub fn trace_both(
+    map: &StabilityMap,
+    method: Method,
+    rel_tol: Option<f64>,
+    opts: &FillOptions,
+) -> Result<Option<Boundary>> {
+    rel_tol
+        .map(|tol| {
+            trace(
+                map,
+                method,
+                &[Direction::AlongX, Direction::AlongY],
+                tol,
+                opts,
+            )
+        })
+        .transpose()
+}

@@ -10,7 +10,6 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use abbsim_sweep::boundary::Direction;
 use abbsim_sweep::fill::{CellVerdict, FillOptions, StabilityMap};
 use abbsim_sweep::grid::{Axis, Grid};
 use abbsim_sweep::method::{self, Method};
@@ -99,16 +98,7 @@ pub fn produce(
     })?;
     let fill_seconds = t0.elapsed().as_secs_f64();
     pb.finish();
-    let boundary = match rel_tol {
-        Some(tol) => Some(method::trace(
-            &map,
-            method,
-            &[Direction::AlongX, Direction::AlongY],
-            tol,
-            &opts,
-        )?),
-        None => None,
-    };
+    let boundary = method::trace_both(&map, method, rel_tol, &opts)?;
     let mut files = write::write_map(&map, boundary.as_ref(), out, stem)?;
     let png = out.join(format!("{stem}.png"));
     plot::map_png(&map, boundary.as_ref(), title, &png, size)?;
