@@ -101,20 +101,7 @@ impl Dimensional {
             Param::CT => self.c_t = value,
             Param::CR => self.c_r = value,
             Param::Omega => self.omega = value,
-            Param::NBalls => {
-                if !(value.is_finite()
-                    && value.fract() == 0.0
-                    && value >= 1.0
-                    && value <= MAX_BALLS as f64)
-                {
-                    return Err(AbbError::parameter(
-                        "n_balls",
-                        value,
-                        format!("must be an integer from 1 to {MAX_BALLS}"),
-                    ));
-                }
-                self.n_balls = value as usize;
-            }
+            Param::NBalls => self.n_balls = n_balls_from(value)?,
             ratio => {
                 return Err(AbbError::option(
                     ratio.name(),
@@ -178,6 +165,53 @@ impl Ratios {
             ei: 10.0,
             n_balls: 2,
         }
+    }
+}
+
+impl Ratios {
+    /// Set one ratio, or one of the scales `M`, `R`, `EI` or `n_balls`, by name. The whole set
+    /// is validated later, by [`Params::from_ratios`].
+    ///
+    /// # Errors
+    /// [`AbbError::InvalidOption`] for a dimensional field that is not a scale;
+    /// [`AbbError::Parameter`] if `n_balls` is not a whole number in 1..=[`MAX_BALLS`].
+    pub fn set(&mut self, p: Param, value: f64) -> Result<()> {
+        match p {
+            Param::OmegaRatio => self.omega_ratio = value,
+            Param::MassRatio => self.mass_ratio = value,
+            Param::EccentricityRatio => self.eccentricity_ratio = value,
+            Param::DragRatio => self.drag_ratio = value,
+            Param::ZetaT => self.zeta_t = value,
+            Param::ZetaR => self.zeta_r = value,
+            Param::LengthRatio => self.length_ratio = value,
+            Param::InertiaRatio => self.inertia_ratio = value,
+            Param::PolarInertiaRatio => self.polar_inertia_ratio = value,
+            Param::MassRotor => self.mass_rotor = value,
+            Param::Radius => self.radius = value,
+            Param::Ei => self.ei = value,
+            Param::NBalls => self.n_balls = n_balls_from(value)?,
+            other => {
+                return Err(AbbError::option(
+                    other.name(),
+                    value,
+                    "is neither a ratio nor one of the scales M, R, EI, n_balls",
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A ball count given as a real number: a whole number in 1..=[`MAX_BALLS`].
+fn n_balls_from(value: f64) -> Result<usize> {
+    if value.is_finite() && value.fract() == 0.0 && value >= 1.0 && value <= MAX_BALLS as f64 {
+        Ok(value as usize)
+    } else {
+        Err(AbbError::parameter(
+            "n_balls",
+            value,
+            format!("must be an integer from 1 to {MAX_BALLS}"),
+        ))
     }
 }
 
@@ -668,18 +702,7 @@ impl Params {
     pub fn with(&self, p: Param, value: f64) -> Result<Params> {
         if p.is_ratio() {
             let mut r = self.ratios();
-            match p {
-                Param::OmegaRatio => r.omega_ratio = value,
-                Param::MassRatio => r.mass_ratio = value,
-                Param::EccentricityRatio => r.eccentricity_ratio = value,
-                Param::DragRatio => r.drag_ratio = value,
-                Param::ZetaT => r.zeta_t = value,
-                Param::ZetaR => r.zeta_r = value,
-                Param::LengthRatio => r.length_ratio = value,
-                Param::InertiaRatio => r.inertia_ratio = value,
-                Param::PolarInertiaRatio => r.polar_inertia_ratio = value,
-                _ => unreachable!("is_ratio covers exactly these"),
-            }
+            r.set(p, value)?;
             return Params::from_ratios(r);
         }
         let mut d = self.d;

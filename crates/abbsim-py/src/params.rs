@@ -21,18 +21,24 @@ pub struct PyParams {
     pub inner: Params,
 }
 
+/// One keyword argument: a known parameter name and a real value, or ParameterError naming it.
+fn named_value(k: &Bound<'_, PyAny>, v: &Bound<'_, PyAny>) -> PyResult<(Param, f64)> {
+    let name: String = k.extract()?;
+    let param: Param = name.parse().py()?;
+    let value: f64 = v.extract().map_err(|_| {
+        ParameterError::new_err(format!(
+            "invalid parameter `{name}` = {v}: must be a real number"
+        ))
+    })?;
+    Ok((param, value))
+}
+
 fn apply(base: Params, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Params> {
     let Some(kw) = kwargs else { return Ok(base) };
     let mut dims = Vec::new();
     let mut ratios = Vec::new();
     for (k, v) in kw.iter() {
-        let name: String = k.extract()?;
-        let param: Param = name.parse().py()?;
-        let value: f64 = v.extract().map_err(|_| {
-            ParameterError::new_err(format!(
-                "invalid parameter `{name}` = {v}: must be a real number"
-            ))
-        })?;
+        let (param, value) = named_value(&k, &v)?;
         if param.is_ratio() {
             ratios.push((param, value))
         } else {
@@ -87,45 +93,8 @@ impl PyParams {
         let mut r = abbsim_core::Ratios::paper();
         if let Some(kw) = kwargs {
             for (k, v) in kw.iter() {
-                let name: String = k.extract()?;
-                let value: f64 = v.extract().map_err(|_| {
-                    ParameterError::new_err(format!(
-                        "invalid parameter `{name}` = {v}: must be a real number"
-                    ))
-                })?;
-                match name.as_str() {
-                    "omega_ratio" => r.omega_ratio = value,
-                    "mass_ratio" => r.mass_ratio = value,
-                    "eccentricity_ratio" => r.eccentricity_ratio = value,
-                    "drag_ratio" => r.drag_ratio = value,
-                    "zeta_t" => r.zeta_t = value,
-                    "zeta_r" => r.zeta_r = value,
-                    "length_ratio" => r.length_ratio = value,
-                    "inertia_ratio" => r.inertia_ratio = value,
-                    "polar_inertia_ratio" => r.polar_inertia_ratio = value,
-                    "M" => r.mass_rotor = value,
-                    "R" => r.radius = value,
-                    "EI" => r.ei = value,
-                    "n_balls" => {
-                        if !(value.fract() == 0.0
-                            && value >= 1.0
-                            && value <= abbsim_core::MAX_BALLS as f64)
-                        {
-                            return Err(ParameterError::new_err(format!(
-                                "invalid parameter `n_balls` = {value}: must be an integer from 1 to {}",
-                                abbsim_core::MAX_BALLS
-                            )));
-                        }
-                        r.n_balls = value as usize
-                    }
-                    other => {
-                        return Err(ParameterError::new_err(format!(
-                            "invalid parameter `{other}` = {value}: not a ratio or scale accepted by from_ratios \
-                             (omega_ratio, mass_ratio, eccentricity_ratio, drag_ratio, zeta_t, zeta_r, length_ratio, \
-                             inertia_ratio, polar_inertia_ratio, M, R, EI, n_balls)"
-                        )));
-                    }
-                }
+                let (param, value) = named_value(&k, &v)?;
+                r.set(param, value).py()?;
             }
         }
         Ok(PyParams {
