@@ -43,12 +43,10 @@ pub enum AbbError {
         /// M·ε in kg·m.
         imbalance: f64,
     },
-    /// A Newton iteration or a time step failed to converge.
-    #[error(
-        "no convergence at t = {} s with step h = {h:e} s after {iterations} iterations \
-         (residual {residual:e}): {reason}",
-        fmt_f64(*.t)
-    )]
+    /// A Newton iteration or a time step failed to converge. Failures without a time axis
+    /// (continuation of equilibria, cycles and curves) carry `t = h = residual = NaN` and
+    /// `iterations = 0`, and their message is `no convergence: {reason}` only.
+    #[error("{}", fmt_convergence(*.t, *.h, *.iterations, *.residual, reason))]
     Convergence {
         /// Time reached, s.
         t: f64,
@@ -109,6 +107,20 @@ pub fn fmt_f64(v: f64) -> String {
         format!("{v}")
     } else {
         format!("{v:e}")
+    }
+}
+
+/// The message of [`AbbError::Convergence`]: the time, step, iterations and residual where the
+/// failure has a time axis (`t` not NaN), the reason alone otherwise.
+fn fmt_convergence(t: f64, h: f64, iterations: usize, residual: f64, reason: &str) -> String {
+    if t.is_nan() {
+        format!("no convergence: {reason}")
+    } else {
+        format!(
+            "no convergence at t = {} s with step h = {h:e} s after {iterations} iterations \
+             (residual {residual:e}): {reason}",
+            fmt_f64(t)
+        )
     }
 }
 
@@ -183,5 +195,14 @@ mod tests {
             c.to_string().starts_with("no convergence at t = 1e-310 s"),
             "{c}"
         );
+        // no time axis (continuation): the reason alone, no `t = NaN s`
+        let c = AbbError::Convergence {
+            t: f64::NAN,
+            h: f64::NAN,
+            iterations: 0,
+            residual: f64::NAN,
+            reason: "continuation: step too small".into(),
+        };
+        assert_eq!(c.to_string(), "no convergence: continuation: step too small");
     }
 }
