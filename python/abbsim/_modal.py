@@ -395,12 +395,12 @@ def _speeds(omega_ratio: object) -> _np.ndarray:
     bad = ~_np.isfinite(r) | (r < 0)
     if bad.any():
         i = int(_np.argmax(bad))
-        raise ParameterError(f"invalid option `omega_ratio[{i}]` = {r[i]!r}: must be finite and >= 0")
+        raise ParameterError(f"invalid option `omega_ratio[{i}]` = {float(r[i])!r}: must be finite and >= 0")
     if r.size > 1 and not (_np.diff(r) > 0).all():
         i = int(_np.argmax(~(_np.diff(r) > 0))) + 1
         raise ParameterError(
-            f"invalid option `omega_ratio[{i}]` = {r[i]!r}: must be greater than omega_ratio[{i - 1}] = "
-            f"{r[i - 1]!r} (strictly increasing)"
+            f"invalid option `omega_ratio[{i}]` = {float(r[i])!r}: must be greater than omega_ratio[{i - 1}] = "
+            f"{float(r[i - 1])!r} (strictly increasing)"
         )
     return r
 

@@ -145,6 +145,12 @@ def test_hostile_input(paper: abbsim.Params) -> None:
     for bad in ([], [0.0, float("nan")], [-1.0], [2.0, 1.0], [[1.0, 2.0]], "x"):
         with pytest.raises(abbsim.ParameterError, match="omega_ratio"):
             abbsim.campbell(paper, omega_ratio=bad)
+    # the value in the message is a plain float, not numpy's repr
+    with pytest.raises(abbsim.ParameterError, match=r"`omega_ratio\[1\]` = nan: must be finite") as e:
+        abbsim.campbell(paper, omega_ratio=np.array([0.0, np.nan]))
+    assert "np.float64" not in str(e.value)
+    with pytest.raises(abbsim.ParameterError, match=r"`omega_ratio\[1\]` = 1.0: must be greater than omega_ratio\[0\] = 2.0"):
+        abbsim.campbell(paper, omega_ratio=np.array([2.0, 1.0]))
     with pytest.raises(abbsim.ParameterError, match="balancer"):
         abbsim.campbell(paper.replace(n_balls=0), omega_ratio=[1.0], balancer=True)
     with pytest.raises(abbsim.ParameterError, match="balancer"):
