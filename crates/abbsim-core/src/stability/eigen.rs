@@ -14,6 +14,22 @@
 //! and unscaled Householder vectors where safe to keep divisions off the bulge chase's critical
 //! path; about 18 sweeps and 5–6 µs per matrix. faer 0.24's `Mat::eigenvalues` took about
 //! 22 µs on the same matrices (same eigenvalues to 3e-15), so it is not used.
+//!
+//! Where the limit is (issue 17, measured on the 70,528 state matrices of the five paper figures
+//! at 128 × 128, one core, best of 5): 6.3 µs per matrix, of which balancing 0.64 µs, Hessenberg
+//! reduction 0.96 µs and the QR sweeps 4.5 µs; numpy's batched `eigvals` (LAPACK `dgeev`) took
+//! 16–23 µs per matrix on the same matrices, the abscissae agreeing to 4.3e-15 of the spectral
+//! radius. The sweeps average 17.4 per matrix (3 per eigenvalue pair; the first pair alone
+//! takes 5.7 on the full 12 × 12 window). With the exact eigenvalues as shifts (an oracle) they
+//! would be 8.9, so even perfect shifts leave about half the QR work; Newton shifts on the
+//! characteristic polynomial cut the sweeps to 10.9 but not the time (−7 %: the Newton
+//! iterations are a serial chain, and the structured polynomial costs 0.4 µs of its own). The
+//! kernel is bound by its instruction count (93k per matrix), not by the latency of the bulge
+//! chase: advancing two matrices' QR steps alternately gained 7 %, `-C target-cpu=native`
+//! nothing, a bit-identical balancing with independent sums was slower. Reaching 5× the
+//! numpy pipeline per core (≤ 4.2 µs per map cell) would need about half the instructions per
+//! sweep, i.e. hand-vectorised kernels (the workspace forbids `unsafe`, so no runtime-dispatched
+//! SIMD intrinsics) or a different algorithm, not a tuning of this one.
 
 #[cfg(test)]
 use nalgebra::Complex;
