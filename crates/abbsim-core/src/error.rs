@@ -203,6 +203,9 @@ mod tests {
             residual: f64::NAN,
             reason: "continuation: step too small".into(),
         };
-        assert_eq!(c.to_string(), "no convergence: continuation: step too small");
+        assert_eq!(
+            c.to_string(),
+            "no convergence: continuation: step too small"
+        );
     }
 }
