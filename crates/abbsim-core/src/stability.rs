@@ -223,23 +223,39 @@ struct Structural {
     conservative: bool,
 }
 
-fn structural(nd: &Params, shape: &BalancedShape) -> Structural {
-    let n = shape.n;
-    let rank = if nd.omega() == 0.0 {
+/// The structural zero roots of one race of `n` balls (the rule of the module docs, ERRATA 9):
+/// `(total, in_q, degenerate)` — the count in the full spectrum, the count inside the degree-12
+/// factor det Q (n ≥ 2), and whether they make the verdict Marginal. `spinning` is ω ≠ 0,
+/// `collinear` whether the balls' directions are collinear, `drag` whether D > 0. The one rule
+/// behind [`structural`] (the built-in rotors) and the per-race count of [`analyze_model`].
+pub(crate) fn race_structural_zeros(
+    n: usize,
+    spinning: bool,
+    collinear: bool,
+    drag: bool,
+) -> (usize, usize, bool) {
+    let rank = if !spinning {
         0
-    } else if shape.collinear {
+    } else if collinear {
         1
     } else {
         2
-    };
-    let rank = rank.min(n);
-    let mult = if nd.drag() > 0.0 { 1 } else { 2 };
+    }
+    .min(n);
+    let mult = if drag { 1 } else { 2 };
     let total = (n - rank) * mult;
     let in_q = if n >= 2 { (2 - rank) * mult } else { 0 };
+    let degenerate = in_q > 0 || (total > 0 && mult == 2) || (n == 1 && total > 0);
+    (total, in_q, degenerate)
+}
+
+fn structural(nd: &Params, shape: &BalancedShape) -> Structural {
+    let (total, in_q, degenerate) =
+        race_structural_zeros(shape.n, nd.omega() != 0.0, shape.collinear, nd.drag() > 0.0);
     Structural {
         total,
         in_q,
-        degenerate: in_q > 0 || (total > 0 && mult == 2) || (n == 1 && total > 0),
+        degenerate,
         // c_r damps only a rotor that tilts (the Jeffcott rotor has no c_r)
         conservative: nd.drag() == 0.0
             && nd.c_t() == 0.0

@@ -214,21 +214,15 @@ fn structural_of_model(model: &Model, loads: &[(usize, f64, f64)]) -> Structural
             continue;
         }
         let nf = n as f64;
-        let collinear = n == 2 && (load == 0.0 || (load - nf).abs() <= EDGE_REL * nf);
-        let rank = if model.omega() == 0.0 {
-            0
-        } else if collinear || (n >= 2 && (load - nf).abs() <= EDGE_REL * nf) {
-            1
-        } else {
-            2
-        }
-        .min(n);
-        let mult = if race.drag > 0.0 { 1 } else { 2 };
+        // collinear ball directions: two opposite balls (no load), or all balls at the edge of
+        // existence (n m R = M ε: every ball at π)
+        let at_edge = (load - nf).abs() <= EDGE_REL * nf;
+        let collinear = (n == 2 && load == 0.0) || (n >= 2 && at_edge);
         all_drag_zero &= race.drag == 0.0;
-        let zeros = (n - rank) * mult;
+        let (zeros, _, deg) =
+            super::race_structural_zeros(n, model.omega() != 0.0, collinear, race.drag > 0.0);
         total += zeros;
-        let in_q = if n >= 2 { (2 - rank) * mult } else { 0 };
-        degenerate |= in_q > 0 || (zeros > 0 && mult == 2) || (n == 1 && zeros > 0);
+        degenerate |= deg;
     }
     let undamped = |m: &[f64]| m.iter().all(|v| *v == 0.0);
     Structural {
