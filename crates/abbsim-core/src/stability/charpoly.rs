@@ -46,7 +46,7 @@ use crate::params::Params;
 const U: f64 = f64::EPSILON / 2.0;
 
 /// A polynomial value and its magnitude run (ascending coefficients).
-#[derive(Clone, Copy)]
+#[derive(Debug, Clone, Copy)]
 struct Pa<const L: usize> {
     v: [f64; L],
     a: [f64; L],
@@ -111,8 +111,383 @@ fn mul<const A: usize, const B: usize, const O: usize>(
 
 /// `det Q(λ)` for the balanced state of the system `p` (any units; the stability analysis
 /// passes the non-dimensional system) with the ball sums of `shape`: 13 ascending coefficients
-/// and their error bounds.
+/// and their error bounds. The same as [`DetQRow::new`]`(p, shape).at(p.omega())`.
 pub(crate) fn balanced_det_q(p: &Params, shape: &BalancedShape) -> ([f64; 13], [f64; 13]) {
+    DetQRow::new(p, shape).at(p.omega())
+}
+
+/// Largest input magnitude of the fast path of [`DetQRow::at`]: the sum of the magnitudes of
+/// all coefficients of the entries of A, d, E and kc (which bounds the largest) at most this,
+/// so that no intermediate of the expansion overflows (see [`DetQRow`]).
+const FAST_INPUT_MAX: f64 = 1e40;
+
+/// `det Q(λ)` along a row of a stability map: the parts of [`balanced_det_q`] that do not
+/// depend on the spin speed ω, computed once ([`DetQRow::new`]), and the rest per ω
+/// ([`DetQRow::at`]). In every figure of the paper only ω varies along a row.
+///
+/// # Bit for bit the full expansion
+///
+/// [`DetQRow::at`] returns exactly (every bit of every coefficient and bound) what the full
+/// Laplace expansion of the module docs returns (`det_q_reference`, which it falls back to
+/// outside its fast case), so the error bounds of the module docs hold unchanged: they are a
+/// property of that computation, and this is that computation with the vanishing terms left
+/// out. Why leaving them out changes no bit:
+///
+/// * The ω-independent parts (d, kc, d·kc, and the whole Laplace term of the α, β column pair
+///   (0, 1), whose minors −(d·(−kc))(d·kc) and −kc·(−kc) contain no ω) are computed by the same
+///   operations on the same numbers; memoizing them changes nothing.
+/// * Every ω-dependent input is formed by the same expression with the same association
+///   (`2·M_t` is a row constant because `2.0 * mt * w` is `(2.0 * mt) * w`).
+/// * The products that are skipped are those with a structurally zero factor: the zero entries
+///   of Q (q02, q13, q20, q31), the zero coefficients of d (λ⁰) and kc (λ¹, λ²), the λ⁰ and λ²
+///   coefficients of A_αβ, A_βα and the even coefficients of E_xy, E_yx (all ∝ Σ sin φ cos φ,
+///   which [`crate::equilibrium`] sets to exactly 0 for every balanced state; the fast path
+///   requires `shape.cs == 0`), and the coefficients beyond each factor's degree. With every
+///   factor finite such a product is ±0. Every coefficient is an accumulator that starts at +0
+///   and adds (or subtracts) products in a fixed order; in round-to-nearest such a sum is never
+///   −0 (x + y = −0 only for x = y = −0), so adding ±0 to it changes no bit, and the remaining
+///   products are added in the original order (ascending index of the left factor). A
+///   difference `0 − p` with an omitted zero polynomial is kept as `0.0 - p` (not `-p`), and
+///   magnitudes are non-negative (+0 + a = a).
+/// * Finiteness: the fast path runs only when the sum of the magnitudes of all input
+///   coefficients is at most [`FAST_INPUT_MAX`] = 1e40. With M = max(1, that sum), the entries
+///   of the rows x, y of Q are at most 4M², their 2 × 2 minors 160M⁴, those of the rows α, β
+///   6M², each Laplace term 4800M⁶ and det Q 3·10⁴M⁶ < 10²⁴⁵ (values are bounded by the
+///   magnitudes, the same operations on absolute values): nothing overflows, so every skipped
+///   product is indeed ±0 (never inf · 0 = NaN). Larger inputs (ω/ω0 ≳ 1e9) and `cs ≠ 0` take
+///   the full expansion.
+///
+/// The tests compare the two bit for bit on random parameters (n = 2 … 6, ω = 0, D = 0, ε = 0,
+/// the edge of existence, huge ω), with the row built at one ω and evaluated at others.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct DetQRow {
+    /// The parameters and shape, for the full expansion outside the fast case (ω not read).
+    p: Params,
+    shape: BalancedShape,
+    /// Whether the fast path applies to this row (Σ sin φ cos φ = 0, row constants bounded).
+    fast: bool,
+    /// Sum of the magnitudes of the ω-independent input coefficients.
+    row_mag: f64,
+    k: f64,
+    ct: f64,
+    neg_ct: f64,
+    cr: f64,
+    mt: f64,
+    two_mt: f64,
+    neg_two_mt: f64,
+    kr: f64,
+    jz_j: f64,
+    jz_j_abs: f64,
+    jz_2j: f64,
+    mr2: f64,
+    mu2: f64,
+    s: f64,
+    c: f64,
+    /// λ² coefficients of A_αα, A_ββ: J + mR² S, J + mR² C.
+    j_s: f64,
+    j_c: f64,
+    two_nf: f64,
+    neg_two_nf: f64,
+    kcp: Pa<5>,
+    kcm: Pa<5>,
+    d: Pa<5>,
+    /// d·kc and d·(−kc): q12 and q03.
+    dkcp: Pa<5>,
+    dkcm: Pa<5>,
+    /// The Laplace term of the α, β column pair (0, 1) (ω-independent).
+    t6: Pa<13>,
+}
+
+/// `r[i + j] += p[i] q[j]` (and the magnitudes) for i in `pi`, j in `qj` (inclusive), i outer
+/// ascending: the products of [`mul`] with both factors in the given index ranges.
+#[inline(always)]
+fn mul_in<const A: usize, const B: usize, const O: usize>(
+    p: &Pa<A>,
+    pi: (usize, usize),
+    q: &Pa<B>,
+    qj: (usize, usize),
+) -> Pa<O> {
+    let mut r = Pa::<O>::zero();
+    for i in pi.0..=pi.1 {
+        let (pv, pa) = (p.v[i], p.a[i]);
+        for j in qj.0..=qj.1 {
+            r.v[i + j] += pv * q.v[j];
+            r.a[i + j] += pa * q.a[j];
+        }
+    }
+    r
+}
+
+/// `0 − p` as [`sub`] forms it (values `0.0 - v`, magnitudes unchanged).
+#[inline(always)]
+fn neg<const L: usize>(p: &Pa<L>) -> Pa<L> {
+    let mut r = *p;
+    for k in 0..L {
+        r.v[k] = 0.0 - p.v[k];
+    }
+    r
+}
+
+/// det ± t, magnitudes added.
+#[inline(always)]
+fn accumulate(det: &mut Pa<13>, t: &Pa<13>, plus: bool) {
+    for kk in 0..13 {
+        if plus {
+            det.v[kk] += t.v[kk];
+        } else {
+            det.v[kk] -= t.v[kk];
+        }
+        det.a[kk] += t.a[kk];
+    }
+}
+
+impl DetQRow {
+    /// The ω-independent parts for the system `p` (its ω is not read) and the ball sums of
+    /// `shape`.
+    pub(crate) fn new(p: &Params, shape: &BalancedShape) -> Self {
+        let nf = shape.n as f64;
+        let (mm, m, r, l, ei) = (
+            p.mass_rotor(),
+            p.mass_ball(),
+            p.radius(),
+            p.length(),
+            p.ei(),
+        );
+        let (j, jz, dr, ct, cr) = (p.j(), p.jz(), p.drag(), p.c_t(), p.c_r());
+        let mt = mm + nf * m;
+        let (k, kc, kr) = (12.0 * ei / (l * l * l), 6.0 * ei / (l * l), 4.0 * ei / l);
+        let (mu, mr2) = (m * r, m * r * r);
+        let (s, c) = (shape.s2, shape.c2);
+        type P5 = Pa<5>;
+        let kcp = P5::from(&[(kc, kc)]);
+        let kcm = P5::from(&[(-kc, kc)]);
+        let z = P5::zero();
+        let d = P5::from(&[(0.0, 0.0), (dr, dr), (mr2, mr2)]);
+        let dkcp = mul::<5, 5, 5>(&d, 2, &kcp, 0);
+        let dkcm = mul::<5, 5, 5>(&d, 2, &kcm, 0);
+        // the pair (2, 3 | 0, 1) of the expansion, exactly as `det_q_reference` forms it
+        let top = sub(
+            &mul::<5, 5, 9>(&z, 4, &z, 4),
+            &mul::<5, 5, 9>(&dkcm, 4, &dkcp, 4),
+        );
+        let bot = sub(
+            &mul::<5, 5, 5>(&z, 2, &z, 2),
+            &mul::<5, 5, 5>(&kcp, 2, &kcm, 2),
+        );
+        let t6 = mul::<9, 5, 13>(&top, 8, &bot, 4);
+        let mu2 = mu * mu;
+        let (j_s, j_c) = (j + mr2 * s, j + mr2 * c);
+        // magnitudes of the input coefficients that do not depend on ω (A: c_t, M_t, c_r, the
+        // λ² terms of A_αα, A_ββ; d; kc; the λ⁴ terms of E_xx, E_yy)
+        let row_mag = ct.abs()
+            + mt.abs()
+            + cr.abs()
+            + j_s.abs()
+            + j_c.abs()
+            + d.a[1]
+            + d.a[2]
+            + kcp.a[0]
+            + s.abs() * mu2.abs()
+            + c.abs() * mu2.abs();
+        DetQRow {
+            p: *p,
+            shape: *shape,
+            fast: shape.cs == 0.0 && row_mag <= FAST_INPUT_MAX,
+            row_mag,
+            k,
+            ct,
+            neg_ct: -ct,
+            cr,
+            mt,
+            two_mt: 2.0 * mt,
+            neg_two_mt: -2.0 * mt,
+            kr,
+            jz_j: jz - j,
+            jz_j_abs: (jz - j).abs(),
+            jz_2j: jz - 2.0 * j,
+            mr2,
+            mu2,
+            s,
+            c,
+            j_s,
+            j_c,
+            two_nf: 2.0 * nf,
+            neg_two_nf: -2.0 * nf,
+            kcp,
+            kcm,
+            d,
+            dkcp,
+            dkcm,
+            t6,
+        }
+    }
+
+    /// `det Q(λ)` at the spin speed `w` (in the units of the `p` given to [`DetQRow::new`]):
+    /// 13 ascending coefficients and their error bounds, bit for bit [`balanced_det_q`] of
+    /// those parameters at `w` (see the type's docs).
+    pub(crate) fn at(&self, w: f64) -> ([f64; 13], [f64; 13]) {
+        self.at_fast(w)
+            .unwrap_or_else(|| det_q_reference(&self.p, &self.shape, w))
+    }
+
+    /// [`DetQRow::at`] on its fast path, None outside its fast case.
+    #[inline]
+    fn at_fast(&self, w: f64) -> Option<([f64; 13], [f64; 13])> {
+        if !self.fast {
+            return None;
+        }
+        let (k, mt, mr2, mu2, s, c) = (self.k, self.mt, self.mr2, self.mu2, self.s, self.c);
+        let w2 = w * w;
+        let (w3, w4) = (w2 * w, w2 * w2);
+        let g = self.jz_2j * w;
+        let ka = self.kr + self.jz_j * w2;
+        let ka_abs = self.kr + self.jz_j_abs * w2;
+        type P5 = Pa<5>;
+        let a00 = P5::from(&[(k - mt * w2, k + mt * w2), (self.ct, self.ct), (mt, mt)]);
+        let a01 = P5::from(&[
+            (self.neg_ct * w, self.ct * w),
+            (self.neg_two_mt * w, self.two_mt * w),
+        ]);
+        let a10 = P5::from(&[
+            (self.ct * w, self.ct * w),
+            (self.two_mt * w, self.two_mt * w),
+        ]);
+        let a22 = P5::from(&[
+            (ka + mr2 * w2 * s, ka_abs + mr2 * w2 * s),
+            (self.cr, self.cr),
+            (self.j_s, self.j_s),
+        ]);
+        let a33 = P5::from(&[
+            (ka + mr2 * w2 * c, ka_abs + mr2 * w2 * c),
+            (self.cr, self.cr),
+            (self.j_c, self.j_c),
+        ]);
+        // A_αβ = g λ, A_βα = −g λ (their λ⁰, λ² terms are ∝ Σ sin φ cos φ = 0)
+        let (g_v, g_a) = (g, g.abs());
+        let mu2a = mu2.abs();
+        let neg_mu2 = -mu2;
+        let mut exx = P5::zero();
+        exx.v[0] = s * w4 * mu2;
+        exx.a[0] = (s * w4).abs() * mu2a;
+        exx.v[2] = (-2.0 * w2 * s - 4.0 * w2 * c) * mu2;
+        exx.a[2] = (2.0 * w2 * s + 4.0 * w2 * c).abs() * mu2a;
+        exx.v[4] = s * mu2;
+        exx.a[4] = s.abs() * mu2a;
+        let mut eyy = P5::zero();
+        eyy.v[0] = c * w4 * mu2;
+        eyy.a[0] = (c * w4).abs() * mu2a;
+        eyy.v[2] = (-2.0 * w2 * c - 4.0 * w2 * s) * mu2;
+        eyy.a[2] = (2.0 * w2 * c + 4.0 * w2 * s).abs() * mu2a;
+        eyy.v[4] = c * mu2;
+        eyy.a[4] = c.abs() * mu2a;
+        // E_xy, E_yx: the odd coefficients (the even ones are ∝ Σ sin φ cos φ = 0)
+        let mut exy = P5::zero();
+        exy.v[1] = self.neg_two_nf * w3 * neg_mu2;
+        exy.a[1] = (self.two_nf * w3).abs() * mu2a;
+        exy.v[3] = self.two_nf * w * neg_mu2;
+        exy.a[3] = (self.two_nf * w).abs() * mu2a;
+        let mut eyx = P5::zero();
+        eyx.v[1] = self.two_nf * w3 * neg_mu2;
+        eyx.a[1] = (self.two_nf * w3).abs() * mu2a;
+        eyx.v[3] = self.neg_two_nf * w * neg_mu2;
+        eyx.a[3] = (self.two_nf * w).abs() * mu2a;
+        // every input coefficient bounded (see the type's docs), else the full expansion
+        let mag = self.row_mag
+            + a00.a[0]
+            + a01.a[0]
+            + a01.a[1]
+            + a10.a[0]
+            + a10.a[1]
+            + a22.a[0]
+            + a33.a[0]
+            + 2.0 * g_a
+            + exx.a[0]
+            + exx.a[2]
+            + eyy.a[0]
+            + eyy.a[2]
+            + exy.a[1]
+            + exy.a[3]
+            + eyx.a[1]
+            + eyx.a[3];
+        if !(mag <= FAST_INPUT_MAX) {
+            return None;
+        }
+        let d = &self.d;
+        // Q rows x, y (degree 4); d has the coefficients λ¹, λ² only, d·a01 and d·a10 λ¹ … λ³
+        let da00 = mul_in::<5, 5, 5>(d, (1, 2), &a00, (0, 2));
+        let q00 = sub(&da00, &exx);
+        let q11 = sub(&da00, &eyy);
+        let q01 = sub(&mul_in::<5, 5, 5>(d, (1, 2), &a01, (0, 1)), &exy);
+        let q10 = sub(&mul_in::<5, 5, 5>(d, (1, 2), &a10, (0, 1)), &eyx);
+        // q01, q10 have the coefficients λ¹ … λ³; d·kc λ¹, λ²; kc λ⁰
+        let (dkcp, dkcm, kcp, kcm) = (&self.dkcp, &self.dkcm, &self.kcp, &self.kcm);
+        let mut det = Pa::<13>::zero();
+        // (0, 1 | 2, 3), +: top q00 q11 − q01 q10, bot A_αα A_ββ − A_αβ A_βα
+        let top = sub(
+            &mul_in::<5, 5, 9>(&q00, (0, 4), &q11, (0, 4)),
+            &mul_in::<5, 5, 9>(&q01, (1, 3), &q10, (1, 3)),
+        );
+        let mut gg = P5::zero();
+        gg.v[2] += g_v * (0.0 - g_v);
+        gg.a[2] += g_a * g_a;
+        let bot = sub(&mul_in::<5, 5, 5>(&a22, (0, 2), &a33, (0, 2)), &gg);
+        accumulate(
+            &mut det,
+            &mul_in::<9, 5, 13>(&top, (0, 8), &bot, (0, 4)),
+            true,
+        );
+        // (0, 2 | 1, 3), −: top q00·(d kc), bot kc·A_ββ
+        let top = mul_in::<5, 5, 9>(&q00, (0, 4), dkcp, (1, 2));
+        let bot = mul_in::<5, 5, 5>(kcp, (0, 0), &a33, (0, 2));
+        accumulate(
+            &mut det,
+            &mul_in::<9, 5, 13>(&top, (1, 6), &bot, (0, 2)),
+            false,
+        );
+        // (0, 3 | 1, 2), +: top 0 − (d·(−kc))·q10, bot kc·A_βα
+        let top = neg(&mul_in::<5, 5, 9>(dkcm, (1, 2), &q10, (1, 3)));
+        let mut bot = P5::zero();
+        bot.v[1] += kcp.v[0] * (0.0 - g_v);
+        bot.a[1] += kcp.a[0] * g_a;
+        accumulate(
+            &mut det,
+            &mul_in::<9, 5, 13>(&top, (2, 5), &bot, (1, 1)),
+            true,
+        );
+        // (1, 2 | 0, 3), +: top q01·(d kc), bot 0 − A_αβ·(−kc)
+        let top = mul_in::<5, 5, 9>(&q01, (1, 3), dkcp, (1, 2));
+        let mut ak = P5::zero();
+        ak.v[1] += g_v * kcm.v[0];
+        ak.a[1] += g_a * kcm.a[0];
+        let bot = neg(&ak);
+        accumulate(
+            &mut det,
+            &mul_in::<9, 5, 13>(&top, (2, 5), &bot, (1, 1)),
+            true,
+        );
+        // (1, 3 | 0, 2), −: top 0 − (d·(−kc))·q11, bot 0 − A_αα·(−kc)
+        let top = neg(&mul_in::<5, 5, 9>(dkcm, (1, 2), &q11, (0, 4)));
+        let bot = neg(&mul_in::<5, 5, 5>(&a22, (0, 2), kcm, (0, 0)));
+        accumulate(
+            &mut det,
+            &mul_in::<9, 5, 13>(&top, (1, 6), &bot, (0, 2)),
+            false,
+        );
+        // (2, 3 | 0, 1), +: ω-independent
+        accumulate(&mut det, &self.t6, true);
+        let mut err = det.a;
+        for e in &mut err {
+            *e *= 64.0 * U;
+        }
+        Some((det.v, err))
+    }
+}
+
+/// `det Q(λ)` of the system `p` at the spin speed `w` (in `p`'s units; its own ω is not
+/// read) with the ball sums of `shape`, by the full Laplace expansion: every product of every
+/// term, zero or not. [`DetQRow::at`] is bit for bit equal to it (and falls back to it
+/// outside its fast case).
+fn det_q_reference(p: &Params, shape: &BalancedShape, w: f64) -> ([f64; 13], [f64; 13]) {
     let nf = shape.n as f64;
     let (mm, m, r, l, ei) = (
         p.mass_rotor(),
@@ -121,7 +496,7 @@ pub(crate) fn balanced_det_q(p: &Params, shape: &BalancedShape) -> ([f64; 13], [
         p.length(),
         p.ei(),
     );
-    let (j, jz, dr, ct, cr, w) = (p.j(), p.jz(), p.drag(), p.c_t(), p.c_r(), p.omega());
+    let (j, jz, dr, ct, cr) = (p.j(), p.jz(), p.drag(), p.c_t(), p.c_r());
     let mt = mm + nf * m;
     let (k, kc, kr) = (12.0 * ei / (l * l * l), 6.0 * ei / (l * l), 4.0 * ei / l);
     let (mu, mr2) = (m * r, m * r * r);
@@ -280,4 +655,121 @@ pub(crate) fn generic(a: &DMatrix<f64>) -> (Vec<f64>, Vec<f64>) {
     // the magnitude run of the reduced matrix (already included in m to first order)
     let e = m.iter().map(|x| gamma * x).collect();
     (v, e)
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    use super::*;
+    use crate::equilibrium::balanced_each;
+    use crate::params::{Param, Ratios};
+
+    fn bits(r: &([f64; 13], [f64; 13])) -> Vec<u64> {
+        r.0.iter().chain(&r.1).map(|v| v.to_bits()).collect()
+    }
+
+    /// Random non-dimensional systems with a balanced state (n = 2 … 6), with some zero
+    /// damping, zero eccentricity and edge cases mixed in.
+    fn systems(count: usize, seed: u64) -> Vec<(Params, BalancedShape)> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut out = Vec::new();
+        while out.len() < count {
+            let mut lg = |lo: f64, hi: f64| 10f64.powf(rng.random_range(lo..hi));
+            let mut r = Ratios {
+                omega_ratio: lg(-2.0, 1.0),
+                mass_ratio: lg(-4.0, -0.5),
+                eccentricity_ratio: lg(-5.0, -1.0),
+                drag_ratio: lg(-4.0, 1.0),
+                zeta_t: lg(-4.0, 0.0),
+                zeta_r: lg(-4.0, 0.0),
+                length_ratio: lg(-1.0, 1.0),
+                inertia_ratio: lg(-2.0, 0.0),
+                polar_inertia_ratio: lg(-2.0, 0.3),
+                mass_rotor: lg(-2.0, 3.0),
+                radius: lg(-3.0, 0.0),
+                ei: lg(-1.0, 4.0),
+                n_balls: 2,
+            };
+            let pick = out.len() % 7;
+            r.n_balls = 2 + out.len() % 5;
+            match pick {
+                1 => r.drag_ratio = 0.0,
+                2 => r.eccentricity_ratio = 0.0,
+                3 => {
+                    r.zeta_t = 0.0;
+                    r.zeta_r = 0.0;
+                    r.drag_ratio = 0.0;
+                }
+                4 => r.eccentricity_ratio = r.n_balls as f64 * r.mass_ratio,
+                _ => {}
+            }
+            let Ok(p) = Params::from_ratios(r) else {
+                continue;
+            };
+            let nd = p.nondimensional();
+            if let Ok(shape) = balanced_each(&nd, |_, _| {}) {
+                out.push((nd, shape));
+            }
+        }
+        out
+    }
+
+    /// The row evaluation is the full expansion bit for bit, at the row's own ω, at other ω
+    /// (0, the paper's range, far beyond it) and where it falls back (huge ω, cs ≠ 0).
+    #[test]
+    fn row_evaluation_is_the_full_expansion_bit_for_bit() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let (mut fast, mut total) = (0, 0);
+        for (nd, shape) in systems(3000, 5) {
+            let row = DetQRow::new(&nd, &shape);
+            assert!(row.fast, "{nd:?}");
+            let own = nd.omega();
+            for w in [
+                own,
+                0.0,
+                rng.random_range(0.0..6.0),
+                10f64.powf(rng.random_range(-6.0..3.0)),
+                1e8,
+                1e12,
+                1e80,
+                1e200,
+            ] {
+                let want = det_q_reference(&nd, &shape, w);
+                assert_eq!(bits(&row.at(w)), bits(&want), "w = {w}, {nd:?}, {shape:?}");
+                total += 1;
+                fast += usize::from(row.at_fast(w).is_some());
+            }
+            // the public entry point
+            let want = det_q_reference(&nd, &shape, own);
+            assert_eq!(bits(&balanced_det_q(&nd, &shape)), bits(&want));
+            // a shape off the symmetric family takes the full expansion
+            let skew = BalancedShape { cs: 0.25, ..shape };
+            let row = DetQRow::new(&nd, &skew);
+            assert!(!row.fast);
+            assert_eq!(bits(&row.at(own)), bits(&det_q_reference(&nd, &skew, own)));
+        }
+        // the fast path ran for every ω up to 1e8 (and some beyond), the full expansion at 1e80
+        // and 1e200
+        assert!(
+            fast >= 15_000 && fast <= 18_000 && total == 24_000,
+            "{fast} of {total}"
+        );
+    }
+
+    /// A row built at one ω and evaluated at another equals the full expansion of the system
+    /// at that ω (as `Params::with(OmegaRatio, …)` forms it), so nothing ω-dependent is cached.
+    #[test]
+    fn row_built_at_one_omega_serves_every_omega() {
+        for (nd, shape) in systems(400, 9) {
+            let row = DetQRow::new(&nd, &shape);
+            for wr in [0.0, 0.05, 0.7, 1.0, 2.3, 4.99, 30.0] {
+                let other = nd.with(Param::OmegaRatio, wr).expect("valid");
+                let want = det_q_reference(&other, &shape, other.omega());
+                assert_eq!(bits(&row.at(other.omega())), bits(&want), "{wr}");
+                assert_eq!(bits(&balanced_det_q(&other, &shape)), bits(&want), "{wr}");
+            }
+        }
+    }
 }

@@ -39,7 +39,92 @@ fn certified(v: f64, e: f64) -> bool {
 
 /// Routh–Hurwitz on ascending coefficients `c` (degree `c.len() − 1` ≤ 2·16 − 1) with error
 /// bounds `e`. Allocation-free.
+///
+/// The array is kept as two rows on the stack, each new row overwriting the one two above in
+/// place (no copies), and row `i` computes only its `⌊(N − i)/2⌋ + 1` entries: the entries
+/// beyond are exact zeros with zero error bound (both of their operands are, and q and e(q)
+/// are finite), so they are left at 0 instead of being recomputed; the last row, whose first
+/// entry is never examined, is not formed, and each pivot's relative error e/|r| is computed
+/// once and reused as the next row's. The arithmetic of every examined entry is the same, in
+/// the same order, as the textbook loop over full-width rows (kept as the test reference
+/// `routh_reference`; the tests compare the two verdicts on random and adversarial
+/// polynomials).
 pub(crate) fn routh(c: &[f64], e: &[f64]) -> Routh {
+    let nd = c.len() - 1;
+    if nd == 0 {
+        return if c[0].abs() > MARGIN * e[0] {
+            Routh::Stable
+        } else {
+            Routh::Tie
+        };
+    }
+    let w = nd / 2 + 1;
+    if w > WMAX {
+        return Routh::Tie;
+    }
+    let lead = c[nd];
+    if !certified(lead, e[nd]) {
+        return Routh::Tie;
+    }
+    let sg = lead.signum();
+    // necessary condition: every coefficient positive (after normalising the sign)
+    for k in 0..=nd {
+        if sg * c[k] < -MARGIN * e[k] {
+            return Routh::Unstable;
+        }
+    }
+    let (mut ra, mut ea) = ([0.0f64; WMAX + 1], [0.0f64; WMAX + 1]);
+    let (mut rb, mut eb) = ([0.0f64; WMAX + 1], [0.0f64; WMAX + 1]);
+    for j in 0..w {
+        // descending b_i = c[nd − i]
+        if 2 * j <= nd {
+            ra[j] = sg * c[nd - 2 * j];
+            ea[j] = e[nd - 2 * j];
+        }
+        if 2 * j < nd {
+            rb[j] = sg * c[nd - 2 * j - 1];
+            eb[j] = e[nd - 2 * j - 1];
+        }
+    }
+    // (r0, e0) = row i − 2, (r1, e1) = row i − 1; row 0's first entry is the leading
+    // coefficient, certified above
+    let (mut r0, mut e0, mut r1, mut e1) = (&mut ra, &mut ea, &mut rb, &mut eb);
+    let mut rel0 = e0[0] / r0[0].abs();
+    for row in 1..=nd {
+        let p = r1[0];
+        if !certified(p, e1[0]) {
+            return Routh::Tie;
+        }
+        if p < 0.0 {
+            return Routh::Unstable;
+        }
+        if row == nd {
+            break;
+        }
+        let q = r0[0] / p;
+        let rel1 = e1[0] / p.abs();
+        let eq = q.abs() * (rel0 + rel1 + U);
+        // row `row + 1` has `len` entries; row `row − 1` (overwritten) had `len + 1`
+        let len = (nd - row - 1) / 2 + 1;
+        for j in 0..len {
+            let (a, b) = (r0[j + 1], r1[j + 1]);
+            let qb = q * b;
+            r0[j] = a - qb;
+            e0[j] = e0[j + 1] + q.abs() * e1[j + 1] + eq * b.abs() + 2.0 * U * (a.abs() + qb.abs());
+        }
+        r0[len] = 0.0;
+        e0[len] = 0.0;
+        std::mem::swap(&mut r0, &mut r1);
+        std::mem::swap(&mut e0, &mut e1);
+        rel0 = rel1;
+    }
+    Routh::Stable
+}
+
+/// The textbook form of [`routh`]: every row at full width, copied down each step. The
+/// reference its verdicts are tested against.
+#[cfg(test)]
+fn routh_reference(c: &[f64], e: &[f64]) -> Routh {
     let nd = c.len() - 1;
     if nd == 0 {
         return if c[0].abs() > MARGIN * e[0] {
@@ -134,5 +219,111 @@ mod tests {
         assert_eq!(routh(&c, &e(&c)), Routh::Unstable);
         let c = [1.0, 1.01, 1.01, 1.0];
         assert_eq!(routh(&c, &e(&c)), Routh::Stable);
+    }
+
+    /// The trimmed array (in place, shrinking rows, no last row) gives the reference's verdict
+    /// on every polynomial: products of random real roots and pairs on both sides of the axis
+    /// and on it, random coefficients of random signs and magnitudes (1e-300 … 1e300, so that
+    /// pivots over- and underflow), exact zeros, non-finite entries, and error bounds from 0 to
+    /// beyond the coefficients (ties), for every degree 0 … 31 and one beyond the stack width.
+    #[test]
+    fn trimmed_array_gives_the_reference_verdict() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(17);
+        let mut seen = [0usize; 3];
+        for case in 0..60_000 {
+            let nd = case % 34;
+            let kind = (case / 34) % 5;
+            let mut c: Vec<f64> = match kind {
+                // real roots and complex pairs near the axis, either side
+                0 | 1 => {
+                    let mut c = vec![1.0];
+                    let mut k = 0;
+                    while k < nd {
+                        let re = if kind == 0 {
+                            -10f64.powf(rng.random_range(-3.0..2.0))
+                        } else {
+                            rng.random_range(-0.05..0.02)
+                        };
+                        if k + 1 < nd && rng.random_range(0.0..1.0) < 0.6 {
+                            let im = 10f64.powf(rng.random_range(-2.0..1.0));
+                            c = poly(&c, &[re * re + im * im, -2.0 * re, 1.0]);
+                            k += 2;
+                        } else {
+                            c = poly(&c, &[-re, 1.0]);
+                            k += 1;
+                        }
+                    }
+                    c
+                }
+                // on the axis: (λ² + a)… times stable factors, exact ties of the true array
+                2 => {
+                    let mut c = vec![1.0];
+                    for k in 0..nd {
+                        c = if k % 2 == 0 && k + 1 < nd {
+                            poly(&c, &[rng.random_range(0.1..4.0), 0.0, 1.0])
+                        } else {
+                            poly(&c, &[rng.random_range(0.1..4.0), 1.0])
+                        };
+                    }
+                    c.truncate(nd + 1);
+                    c.resize(nd + 1, 1.0);
+                    c
+                }
+                // random signs and magnitudes, exact zeros
+                3 => (0..=nd)
+                    .map(|_| match rng.random_range(0..10) {
+                        0 => 0.0,
+                        1 => -10f64.powf(rng.random_range(-300.0..300.0)),
+                        _ => 10f64.powf(rng.random_range(-300.0..300.0)),
+                    })
+                    .collect(),
+                // positive with wild magnitudes, some non-finite
+                _ => (0..=nd)
+                    .map(|_| match rng.random_range(0..40) {
+                        0 => f64::NAN,
+                        1 => f64::INFINITY,
+                        2 => f64::NEG_INFINITY,
+                        _ => 10f64.powf(rng.random_range(-200.0..200.0)),
+                    })
+                    .collect(),
+            };
+            if rng.random_range(0..4) == 0 {
+                for v in &mut c {
+                    *v = -*v;
+                }
+            }
+            let rel = match rng.random_range(0..4) {
+                0 => 0.0,
+                1 => 4.0 * U,
+                2 => 10f64.powf(rng.random_range(-14.0..-1.0)),
+                _ => 10f64.powf(rng.random_range(-3.0..1.0)),
+            };
+            let e: Vec<f64> = c
+                .iter()
+                .map(|v| {
+                    if rng.random_range(0..50) == 0 {
+                        f64::INFINITY
+                    } else {
+                        rel * v.abs() * rng.random_range(0.5..2.0)
+                    }
+                })
+                .collect();
+            let (got, want) = (routh(&c, &e), routh_reference(&c, &e));
+            assert_eq!(got, want, "case {case}: c = {c:?}, e = {e:?}");
+            seen[got as usize] += 1;
+        }
+        // every outcome occurs often
+        assert!(seen.iter().all(|&k| k > 3_000), "{seen:?}");
+    }
+
+    fn poly(a: &[f64], b: &[f64]) -> Vec<f64> {
+        let mut r = vec![0.0; a.len() + b.len() - 1];
+        for (i, x) in a.iter().enumerate() {
+            for (j, y) in b.iter().enumerate() {
+                r[i + j] += x * y;
+            }
+        }
+        r
     }
 }
