@@ -4,7 +4,7 @@
 mod common;
 
 use abbsim::eom::{Abb, mass_and_force};
-use abbsim::{AbbError, Dimensional, MAX_BALLS, Param, Params, Ratios};
+use abbsim::{AbbError, Dimensional, MAX_BALLS, Param, Params, Ratios, RotorKind};
 use proptest::prelude::*;
 
 /// Values a typo or an extreme design study can produce.
@@ -525,6 +525,76 @@ proptest! {
             (Ok(q), Ok(d)) => prop_assert_eq!(bits(&q.dimensional()), bits(&d)),
             (Err(a), Err(b)) => prop_assert_eq!(format!("{a:?}"), format!("{b:?}")),
             (a, b) => prop_assert!(false, "from_ratios({r:?}): got {a:?}, reference {b:?}"),
+        }
+    }
+}
+
+/// A value of `omega_ratio` for a sweep: mostly a map's, sometimes hostile (huge, so that ω or
+/// its products overflow; negative; NaN; ±0; the row's own value).
+fn omega_value() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        6 => 0.0f64..6.0,
+        2 => (-10.0f64..310.0).prop_map(|e| 10f64.powf(e)),
+        1 => any_f64(),
+        1 => (0usize..HOSTILE.len()).prop_map(|i| HOSTILE[i]),
+        1 => Just(-0.0),
+        1 => Just(f64::NAN),
+        1 => Just(-1.0),
+        1 => Just(f64::NEG_INFINITY),
+    ]
+}
+
+fn params_bits(p: &Params) -> (Vec<u64>, String) {
+    let mut v = bits(&p.dimensional()).to_vec();
+    v.extend(p.extension_slots().map(f64::to_bits));
+    (v, p.rotor().name().to_string())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 3000, ..ProptestConfig::default() })]
+
+    /// `Params::sweep(OmegaRatio).at(v)` (the per-row precomputation of a map fill) is
+    /// `with(OmegaRatio, v)` bit for bit, with the same error, on rows made by setting one field
+    /// or ratio of the paper's parameters (any value) or from arbitrary valid dimensional sets
+    /// (extreme magnitudes, where the products with ω overflow first), for the three rotors,
+    /// at map values and hostile ones, the row's own value among them.
+    #[test]
+    fn omega_sweep_is_with(
+        (p1, v1) in field_or_ratio().prop_flat_map(|p| (Just(p), value_for(p))),
+        vals in proptest::collection::vec(prop_oneof![3 => 1e-3f64..10.0,
+            1 => (-300.0f64..300.0).prop_map(|e| 10f64.powf(e)), 1 => Just(0.0)], 12),
+        n in 0usize..8,
+        from_dimensional in proptest::bool::ANY,
+        rotor in 0usize..3,
+        ws in proptest::collection::vec(omega_value(), 6),
+    ) {
+        let row = if from_dimensional {
+            let d = Dimensional { mass_rotor: vals[0], mass_ball: vals[1], radius: vals[2],
+                length: vals[3], ei: vals[4], j: vals[5], jz: vals[6], eccentricity: vals[7],
+                drag: vals[8], c_t: vals[9], c_r: vals[10], omega: vals[11], n_balls: n };
+            Params::new(d)
+        } else {
+            Params::paper().with(p1, v1)
+        };
+        let Ok(row) = row else { return Ok(()) };
+        let rotors = [RotorKind::StodolaGreen, RotorKind::Jeffcott, RotorKind::RigidTwoPlane];
+        let row = row.with_rotor(rotors[rotor]);
+        let sweep = row.sweep(Param::OmegaRatio);
+        let own = row.get(Param::OmegaRatio);
+        for w in ws.iter().copied().chain([own, 0.0]) {
+            let (got, want) = (sweep.at(w), row.with(Param::OmegaRatio, w));
+            match (&got, &want) {
+                (Ok(a), Ok(b)) => prop_assert_eq!(params_bits(a), params_bits(b)),
+                (Err(a), Err(b)) => prop_assert_eq!(format!("{a:?}"), format!("{b:?}")),
+                _ => prop_assert!(false, "{w:e} on {row:?}: got {got:?}, with {want:?}"),
+            }
+        }
+        // another parameter goes through `with`
+        let s = row.sweep(p1);
+        match (s.at(v1), row.with(p1, v1)) {
+            (Ok(a), Ok(b)) => prop_assert_eq!(params_bits(&a), params_bits(&b)),
+            (Err(a), Err(b)) => prop_assert_eq!(format!("{a:?}"), format!("{b:?}")),
+            (a, b) => prop_assert!(false, "{p1} = {v1:e}: got {a:?}, with {b:?}"),
         }
     }
 }

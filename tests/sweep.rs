@@ -330,6 +330,70 @@ fn cross_method_fast_equals_full_on_figure_grids() {
     }
 }
 
+/// The per-row work of the fast map (the x-axis `Params::sweep` of the fill and the per-thread
+/// row cache of `verdict_fast`) never leaks between rows: with chunks that end in the middle of
+/// rows (7 and 13 cells on rows of 20), 1 to 3 threads, and a one-column grid (every cell a new
+/// row at the same ω, back to back on one thread), every cell is the verdict of
+/// `stability::analyze` on that cell's parameters alone, and the verdicts and the failure and
+/// fallback counts do not depend on the chunking or the threads.
+#[test]
+fn cross_method_fast_map_rows_do_not_leak() {
+    let wide = Axis::linear(Param::OmegaRatio, 0.05, 5.0, 20).expect("x");
+    let one = Axis::from_values(Param::OmegaRatio, vec![1.9]).expect("x");
+    for (x, yp, ys) in [
+        (&wide, Param::MassRatio, vec![0.0004, 0.002, 0.011, 0.03]),
+        (&wide, Param::EccentricityRatio, vec![0.0, 0.01, 0.02, 0.03]),
+        (&wide, Param::DragRatio, vec![0.0, 0.01, 0.2, 0.5]),
+        (
+            &one,
+            Param::MassRatio,
+            (1..=30).map(|k| k as f64 * 0.0015).collect(),
+        ),
+        (
+            &one,
+            Param::ZetaT,
+            (0..30).map(|k| k as f64 * 0.002).collect(),
+        ),
+    ] {
+        let nx = x.len();
+        let y = Axis::from_values(yp, ys.clone()).expect("y");
+        let g = Grid::new(Params::paper(), x.clone(), y).expect("grid");
+        let mut first: Option<(Vec<CellVerdict>, usize, usize)> = None;
+        for (threads, chunk) in [(1, 7), (2, 13), (3, 7), (1, 4096)] {
+            let o = FillOptions {
+                threads: Some(threads),
+                chunk,
+                adaptive: false,
+            };
+            let m = method::fill(&g, Method::Fast, &o, &mut |_, _| false).expect("fill");
+            for iy in 0..ys.len() {
+                for ix in 0..nx {
+                    let p = g.cell_params(iy, ix).expect("valid");
+                    let want = stability::analyze(&p).expect("analyze").verdict;
+                    assert_eq!(
+                        m.verdict_at(iy, ix),
+                        method::cell_verdict(want),
+                        "{yp} = {} ω/ω0 = {}, threads {threads} chunk {chunk}",
+                        ys[iy],
+                        x.values()[ix]
+                    );
+                }
+            }
+            let now = (m.verdict.clone(), m.failures, m.fallbacks);
+            match &first {
+                None => first = Some(now),
+                Some(f) => assert_eq!(f, &now, "{yp}: threads {threads} chunk {chunk}"),
+            }
+        }
+        // neighbouring rows differ somewhere (a stale row would show)
+        let (v, _, _) = first.expect("filled");
+        assert!(
+            (1..ys.len()).any(|iy| v[iy * nx..(iy + 1) * nx] != v[(iy - 1) * nx..iy * nx]),
+            "{yp}"
+        );
+    }
+}
+
 /// Literature (paper, section 4): fig. 3 has no stable cell where 2 m/M < ε/R; fig. 4 has no
 /// stable cell at D = 0 or ζ_t = 0 and a stable region at ζ_r = 0; ω/ω0 = 3 is stable and 0.5 is
 /// not at the baseline.

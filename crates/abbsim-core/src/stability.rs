@@ -792,11 +792,79 @@ pub fn analyze(p: &Params) -> Result<StabilityReport> {
     })
 }
 
+/// What [`verdict_fast`] needs of the parameters besides ω, for the cells of one map row (ω
+/// varies along the rows of every figure): the non-dimensional system, the balanced shape and
+/// the ω-independent part of det Q ([`charpoly::DetQRow`]).
+struct FastRow {
+    /// The SI parameters the row was built from (at some ω): the key, compared bit for bit in
+    /// every field but ω ([`Params::same_but_omega`]).
+    key: Params,
+    /// ω0 of the key, rad/s (it does not involve ω).
+    omega0: f64,
+    /// `key.nondimensional()`; a cell's is this with its own ω/ω0
+    /// ([`Params::with_nondimensional_omega`]).
+    nd: Params,
+    /// The balanced shape of `nd` (ω-independent), or its error (NoEquilibrium).
+    shape: Result<BalancedShape>,
+    /// For the paper's rotor with n ≥ 2: the row part of det Q.
+    det_q: Option<charpoly::DetQRow>,
+}
+
+impl FastRow {
+    fn new(p: &Params) -> Self {
+        let nd = p.nondimensional();
+        let shape = balanced_each(&nd, |_, _| {});
+        let det_q = match &shape {
+            Ok(sh) if sh.n >= 2 && nd.rotor() == RotorKind::StodolaGreen => {
+                Some(charpoly::DetQRow::new(&nd, sh))
+            }
+            _ => None,
+        };
+        FastRow {
+            key: *p,
+            omega0: p.omega0(),
+            nd,
+            shape,
+            det_q,
+        }
+    }
+}
+
+thread_local! {
+    /// The [`FastRow`] of the last cell [`verdict_fast`] evaluated on this thread: along a map
+    /// row it is built once per row and thread (a change of any other field, of the rotor or
+    /// of a rotor-specific slot, compared bit for bit, rebuilds it). The results do not depend
+    /// on it: every cached quantity is a function of the fields compared, computed by the same
+    /// operations as without the cache, and the cell's non-dimensional ω is its own ω divided
+    /// by the ω0 that `nondimensional()` divides by.
+    static FAST_ROW: std::cell::RefCell<Option<Box<FastRow>>> =
+        const { std::cell::RefCell::new(None) };
+}
+
+/// `f(row, nd)` with the [`FastRow`] of `p` (cached per thread) and `nd` =
+/// `p.nondimensional()`, bit for bit.
+fn with_fast_row<R>(p: &Params, f: impl FnOnce(&FastRow, &Params) -> R) -> R {
+    FAST_ROW.with(|cell| {
+        let mut slot = cell.borrow_mut();
+        let row: &FastRow = match &mut *slot {
+            Some(r) if r.key.same_but_omega(p) => r,
+            other => other.insert(Box::new(FastRow::new(p))),
+        };
+        let nd = row.nd.with_nondimensional_omega(p.omega() / row.omega0);
+        f(row, &nd)
+    })
+}
+
 /// Fast verdict: Routh–Hurwitz on the structured degree-12 characteristic polynomial with
 /// certified signs, falling back to eigenvalues (the same computation as [`analyze`]) when the
 /// test is a tie within its error bounds, or for one ball (eigenvalues, then the generic
 /// polynomial's test where they are not decisive, as in [`analyze`]). Allocation-free for
 /// n = 2 and for n ≥ 3 unless it falls back.
+///
+/// What does not depend on ω (the non-dimensional parameters but ω, the balanced shape, the
+/// ω-independent part of det Q, see `charpoly::DetQRow`) is computed once per map row and
+/// thread and kept while the other parameters stay the same, bit for bit; the results are
+/// those of computing everything per call, bit for bit.
 ///
 /// # Errors
 /// [`AbbError::Eigen`] if the fallback's eigenvalue iteration does not converge.
@@ -804,9 +872,13 @@ pub fn verdict_fast(p: &Params) -> Result<FastVerdict> {
     if p.rotor() == RotorKind::RigidTwoPlane {
         return two_plane::verdict_fast(p);
     }
-    let nd = p.nondimensional();
-    let shape = match balanced_each(&nd, |_, _| {}) {
-        Ok(s) => s,
+    with_fast_row(p, |row, nd| verdict_fast_in(p, row, nd))
+}
+
+/// [`verdict_fast`] of `p` with its row and non-dimensional parameters.
+fn verdict_fast_in(p: &Params, row: &FastRow, nd: &Params) -> Result<FastVerdict> {
+    let shape = match &row.shape {
+        Ok(s) => *s,
         Err(AbbError::NoEquilibrium { .. }) => {
             return Ok(FastVerdict {
                 verdict: Verdict::NoEquilibrium,
@@ -814,18 +886,19 @@ pub fn verdict_fast(p: &Params) -> Result<FastVerdict> {
                 fell_back: false,
             });
         }
-        Err(e) => return Err(e),
+        Err(e) => return Err(e.clone()),
     };
-    let s = structural(&nd, &shape);
+    let s = structural(nd, &shape);
     let mut q_stack = [0.0; EIG_MAX / 2];
     let mut q_heap = Vec::new();
     if shape.n >= 2 {
         // the paper's rotor: the exact structured polynomial needs no state vector
-        let structured = if nd.rotor() == RotorKind::StodolaGreen {
-            routh_structured(&nd, &shape, &s, &[])?
+        let structured = if let Some(dq) = &row.det_q {
+            let (c, e) = dq.at(nd.omega());
+            verdict_from_routh(routh::routh(&c[s.in_q..], &e[s.in_q..]), &s)
         } else {
-            let (q, _) = balanced_q(&nd, &mut q_stack, &mut q_heap)?;
-            routh_structured(&nd, &shape, &s, q)?
+            let (q, _) = balanced_q(nd, &mut q_stack, &mut q_heap)?;
+            routh_structured(nd, &shape, &s, q)?
         };
         if let Some(v) = structured {
             return Ok(FastVerdict {
@@ -835,13 +908,13 @@ pub fn verdict_fast(p: &Params) -> Result<FastVerdict> {
             });
         }
     }
-    let (q, _) = balanced_q(&nd, &mut q_stack, &mut q_heap)?;
-    let sp = spectrum(&nd, q, &s)?;
+    let (q, _) = balanced_q(nd, &mut q_stack, &mut q_heap)?;
+    let sp = spectrum(nd, q, &s)?;
     let eigen_verdict = verdict_from(sp.abscissa, sp.radius, &s);
     // one ball: the generic polynomial's test where the eigenvalues are not decisive, as in
     // `analyze` (it can certify instability in the conservative case)
     let verdict = if shape.n == 1 && !eigen_decisive(&sp, &s) {
-        routh_one_ball(&nd, q, &s)?.1.unwrap_or(eigen_verdict)
+        routh_one_ball(nd, q, &s)?.1.unwrap_or(eigen_verdict)
     } else {
         eigen_verdict
     };
@@ -1251,6 +1324,173 @@ mod tests {
             }
         }
         assert_eq!(checked, 40);
+    }
+
+    /// Every bit of a non-dimensional parameter set (fields, rotor, slots).
+    fn nd_bits(p: &Params) -> Vec<u64> {
+        let d = p.dimensional();
+        let mut v: Vec<u64> = [
+            d.mass_rotor,
+            d.mass_ball,
+            d.radius,
+            d.length,
+            d.ei,
+            d.j,
+            d.jz,
+            d.eccentricity,
+            d.drag,
+            d.c_t,
+            d.c_r,
+            d.omega,
+        ]
+        .iter()
+        .map(|x| x.to_bits())
+        .collect();
+        v.push(d.n_balls as u64);
+        v.push(p.rotor() as u64);
+        v.extend(p.extension_slots().map(f64::to_bits));
+        v
+    }
+
+    /// What `verdict_fast` computes for `p` through the per-thread row cache: the verdict, the
+    /// non-dimensional parameters and det Q (paper's rotor, n ≥ 2).
+    fn through_cache(p: &Params) -> (FastVerdict, Vec<u64>, Option<Vec<u64>>) {
+        let v = verdict_fast(p).expect("fast");
+        let (nd, dq) = with_fast_row(p, |row, nd| {
+            let dq = row.det_q.map(|d| {
+                let (c, e) = d.at(nd.omega());
+                c.iter()
+                    .chain(&e)
+                    .map(|x| x.to_bits())
+                    .collect::<Vec<u64>>()
+            });
+            (nd_bits(nd), dq)
+        });
+        (v, nd, dq)
+    }
+
+    /// The same without a cache: the row rebuilt from `p` alone, det Q by `balanced_det_q`.
+    fn cold(p: &Params) -> (FastVerdict, Vec<u64>, Option<Vec<u64>>) {
+        FAST_ROW.with(|c| *c.borrow_mut() = None);
+        let v = verdict_fast(p).expect("fast");
+        let nd = p.nondimensional();
+        let dq = match balanced_each(&nd, |_, _| {}) {
+            Ok(sh) if sh.n >= 2 && nd.rotor() == RotorKind::StodolaGreen => {
+                let (c, e) = charpoly::balanced_det_q(&nd, &sh);
+                Some(c.iter().chain(&e).map(|x| x.to_bits()).collect())
+            }
+            _ => None,
+        };
+        FAST_ROW.with(|c| *c.borrow_mut() = None);
+        (v, nd_bits(&nd), dq)
+    }
+
+    fn same(
+        a: &(FastVerdict, Vec<u64>, Option<Vec<u64>>),
+        b: &(FastVerdict, Vec<u64>, Option<Vec<u64>>),
+    ) -> bool {
+        a.0.verdict == b.0.verdict
+            && a.0.fell_back == b.0.fell_back
+            && a.0.abscissa.map(f64::to_bits) == b.0.abscissa.map(f64::to_bits)
+            && a.1 == b.1
+            && a.2 == b.2
+    }
+
+    /// The per-thread row cache of `verdict_fast` is never stale: rows that differ from a base
+    /// row in exactly one field each (every dimensional field but ω, the ball count, the rotor,
+    /// a rotor-specific slot, the sign of a zero), evaluated interleaved with the base row at
+    /// equal ω — so that every call follows a call at the same ω for parameters that differ in
+    /// that one field — on this thread and on two others in other orders, give what a cold evaluation gives (verdict, abscissa, the
+    /// non-dimensional parameters and det Q bit for bit). The rows do differ: det Q of each
+    /// paper-rotor row differs from the base's at every ω > 0 (J_z enters only with ω), and the
+    /// verdicts differ between rows at some ω, so a stale row would show.
+    #[test]
+    fn fast_row_cache_is_never_stale() {
+        let base = Params::paper()
+            .with(Param::MassRatio, 0.02)
+            .and_then(|p| p.with(Param::EccentricityRatio, 0.0))
+            .expect("valid");
+        let mut rows = vec![base];
+        let d0 = base.dimensional();
+        type Field = fn(&mut Dimensional) -> &mut f64;
+        let fields: [Field; 11] = [
+            |d| &mut d.mass_rotor,
+            |d| &mut d.mass_ball,
+            |d| &mut d.radius,
+            |d| &mut d.length,
+            |d| &mut d.ei,
+            |d| &mut d.j,
+            |d| &mut d.jz,
+            |d| &mut d.eccentricity,
+            |d| &mut d.drag,
+            |d| &mut d.c_t,
+            |d| &mut d.c_r,
+        ];
+        for f in fields {
+            let mut d = d0;
+            let v = f(&mut d);
+            *v = if *v == 0.0 { 5e-5 } else { *v * 1.75 };
+            rows.push(base.with_dimensional(d).expect("valid"));
+        }
+        let physical = rows.len();
+        let mut d = d0;
+        d.n_balls = 3;
+        rows.push(base.with_dimensional(d).expect("valid"));
+        rows.push(base.with_rotor(RotorKind::Jeffcott));
+        rows.push(base.with_extension_slots(&[0.5]).expect("valid"));
+        let mut d = d0;
+        d.eccentricity = -0.0;
+        rows.push(base.with_dimensional(d).expect("valid"));
+        let ws = [0.0, 0.3, 0.9, 1.1, 1.7, 3.0, 4.6];
+        let cells: Vec<Vec<Params>> = rows
+            .iter()
+            .map(|r| {
+                ws.iter()
+                    .map(|&w| r.with(Param::OmegaRatio, w).expect("valid"))
+                    .collect()
+            })
+            .collect();
+        let want: Vec<Vec<_>> = cells.iter().map(|c| c.iter().map(cold).collect()).collect();
+        // the rows differ where a stale row would show
+        for (iw, &w) in ws.iter().enumerate().skip(1) {
+            for r in 1..physical {
+                assert_ne!(want[r][iw].2, want[0][iw].2, "row {r} at {w}: same det Q");
+            }
+        }
+        let verdict_sets: std::collections::HashSet<Vec<Verdict>> = (0..ws.len())
+            .map(|iw| want.iter().map(|r| r[iw].0.verdict).collect())
+            .collect();
+        assert!(verdict_sets.len() > 1);
+        // interleaved: each cell after a cell at the same ω of a row that differs from its
+        // own in one field only (the base row and each other row in turn, both ways round)
+        let run = |order: Vec<(usize, usize)>| {
+            for (iw, r) in order {
+                let got = through_cache(&cells[r][iw]);
+                assert!(same(&got, &want[r][iw]), "row {r}, ω/ω0 = {}", ws[iw]);
+            }
+        };
+        let mut order: Vec<(usize, usize)> = Vec::new();
+        for iw in 0..ws.len() {
+            for r in 1..rows.len() {
+                order.push((iw, 0));
+                order.push((iw, r));
+            }
+        }
+        run(order.clone());
+        let backwards: Vec<(usize, usize)> = order.iter().rev().copied().collect();
+        let strided: Vec<(usize, usize)> = (0..order.len())
+            .map(|i| order[(i * 7) % order.len()])
+            .collect();
+        std::thread::scope(|sc| {
+            sc.spawn(|| run(backwards));
+            sc.spawn(|| run(strided));
+        });
+        // row by row as in a map: the cache hits, same results
+        for (r, row) in cells.iter().enumerate() {
+            for (iw, c) in row.iter().enumerate() {
+                assert!(same(&through_cache(c), &want[r][iw]), "row {r} {iw}");
+            }
+        }
     }
 
     #[test]

@@ -26,7 +26,7 @@
 //! assert_eq!(map.verdict_at(3, 9), CellVerdict::Stable);
 //! ```
 
-use abbsim_core::{AbbError, Params, Result};
+use abbsim_core::{AbbError, ParamSweep, Params, Result};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -277,16 +277,23 @@ where
     let mut failures = 0;
     let mut fallbacks = 0;
     let mut first_failure = None;
-    let rows_of = |start: usize, end: usize| -> (usize, Vec<Result<Params>>) {
+    // each row's parameters once per chunk, with the x-independent work of `with` done once
+    // (`Params::sweep`: the same parameters and errors as `row.with(xp, x)`, bit for bit)
+    let rows_of = |start: usize, end: usize| -> (usize, Vec<Result<ParamSweep>>) {
         let (iy0, iy1) = (start / nx, (end - 1) / nx);
-        (iy0, (iy0..=iy1).map(|iy| grid.row_params(iy)).collect())
+        (
+            iy0,
+            (iy0..=iy1)
+                .map(|iy| grid.row_params(iy).map(|row| row.sweep(xp)))
+                .collect(),
+        )
     };
-    let eval = |(iy0, rows): &(usize, Vec<Result<Params>>), i: usize| {
+    let eval = |(iy0, rows): &(usize, Vec<Result<ParamSweep>>), i: usize| {
         let (iy, ix) = (i / nx, i % nx);
         let r = rows[iy - iy0]
             .as_ref()
             .map_err(Clone::clone)
-            .and_then(|row| row.with(xp, xs[ix]))
+            .and_then(|row| row.at(xs[ix]))
             .and_then(|p| cell(&p));
         cell_of(r)
     };
