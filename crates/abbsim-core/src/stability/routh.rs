@@ -68,8 +68,8 @@ pub(crate) fn routh(c: &[f64], e: &[f64]) -> Routh {
     }
     let sg = lead.signum();
     // necessary condition: every coefficient positive (after normalising the sign)
-    for k in 0..=nd {
-        if sg * c[k] < -MARGIN * e[k] {
+    for (&ck, &ek) in c.iter().zip(e) {
+        if sg * ck < -MARGIN * ek {
             return Routh::Unstable;
         }
     }
@@ -90,7 +90,7 @@ pub(crate) fn routh(c: &[f64], e: &[f64]) -> Routh {
     // coefficient, certified above
     let (mut r0, mut e0, mut r1, mut e1) = (&mut ra, &mut ea, &mut rb, &mut eb);
     let mut rel0 = e0[0] / r0[0].abs();
-    for row in 1..=nd {
+    for row in 1..nd + 1 {
         let p = r1[0];
         if !certified(p, e1[0]) {
             return Routh::Tie;
@@ -106,11 +106,14 @@ pub(crate) fn routh(c: &[f64], e: &[f64]) -> Routh {
         let eq = q.abs() * (rel0 + rel1 + U);
         // row `row + 1` has `len` entries; row `row − 1` (overwritten) had `len + 1`
         let len = (nd - row - 1) / 2 + 1;
+        // rows i − 2 (entries 0 ..= len) and i − 1 (entries 1 ..= len)
+        let (x0, f0) = (&mut r0[..=len], &mut e0[..=len]);
+        let (x1, f1) = (&r1[1..=len], &e1[1..=len]);
         for j in 0..len {
-            let (a, b) = (r0[j + 1], r1[j + 1]);
+            let (a, b) = (x0[j + 1], x1[j]);
             let qb = q * b;
-            r0[j] = a - qb;
-            e0[j] = e0[j + 1] + q.abs() * e1[j + 1] + eq * b.abs() + 2.0 * U * (a.abs() + qb.abs());
+            x0[j] = a - qb;
+            f0[j] = f0[j + 1] + q.abs() * f1[j] + eq * b.abs() + 2.0 * U * (a.abs() + qb.abs());
         }
         r0[len] = 0.0;
         e0[len] = 0.0;
