@@ -409,7 +409,7 @@ impl DetQRow {
             + exy.a[3]
             + eyx.a[1]
             + eyx.a[3];
-        if !(mag <= FAST_INPUT_MAX) {
+        if mag.is_nan() || mag > FAST_INPUT_MAX {
             return None;
         }
         let d = &self.d;
@@ -753,7 +753,7 @@ mod tests {
         // the fast path ran for every ω up to 1e8 (and some beyond), the full expansion at 1e80
         // and 1e200
         assert!(
-            fast >= 15_000 && fast <= 18_000 && total == 24_000,
+            (15_000..=18_000).contains(&fast) && total == 24_000,
             "{fast} of {total}"
         );
     }
