@@ -188,56 +188,82 @@ pub(crate) struct DetQRow {
     j_c: f64,
     two_nf: f64,
     neg_two_nf: f64,
-    kcp: Pa<5>,
-    kcm: Pa<5>,
-    d: Pa<5>,
+    kcp: Pi<5>,
+    kcm: Pi<5>,
+    d: Pi<5>,
     /// d·kc and d·(−kc): q12 and q03.
-    dkcp: Pa<5>,
-    dkcm: Pa<5>,
+    dkcp: Pi<5>,
+    dkcm: Pi<5>,
     /// The Laplace term of the α, β column pair (0, 1) (ω-independent).
-    t6: Pa<13>,
+    t6: Pi<13>,
+}
+
+/// A polynomial value and its magnitude run interleaved, `[value, magnitude]` per coefficient
+/// (ascending): the layout of [`DetQRow::at`]'s fast path, where each value operation and its
+/// magnitude twin are one two-lane operation (the same IEEE operations as on [`Pa`]).
+type Pi<const L: usize> = [[f64; 2]; L];
+
+/// A [`Pa`] interleaved.
+fn interleaved<const L: usize>(p: &Pa<L>) -> Pi<L> {
+    let mut r = [[0.0; 2]; L];
+    for k in 0..L {
+        r[k] = [p.v[k], p.a[k]];
+    }
+    r
 }
 
 /// `r[i + j] += p[i] q[j]` (and the magnitudes) for i in `pi`, j in `qj` (inclusive), i outer
 /// ascending: the products of [`mul`] with both factors in the given index ranges.
 #[inline(always)]
-fn mul_in<const A: usize, const B: usize, const O: usize>(
-    p: &Pa<A>,
+fn pmul<const A: usize, const B: usize, const O: usize>(
+    p: &Pi<A>,
     pi: (usize, usize),
-    q: &Pa<B>,
+    q: &Pi<B>,
     qj: (usize, usize),
-) -> Pa<O> {
-    let mut r = Pa::<O>::zero();
+) -> Pi<O> {
+    let mut r = [[0.0; 2]; O];
     for i in pi.0..=pi.1 {
-        let (pv, pa) = (p.v[i], p.a[i]);
+        let x = p[i];
         for j in qj.0..=qj.1 {
-            r.v[i + j] += pv * q.v[j];
-            r.a[i + j] += pa * q.a[j];
+            let y = q[j];
+            r[i + j][0] += x[0] * y[0];
+            r[i + j][1] += x[1] * y[1];
         }
+    }
+    r
+}
+
+/// p − q as [`sub`] forms it (the magnitudes add).
+#[inline(always)]
+fn psub<const L: usize>(p: &Pi<L>, q: &Pi<L>) -> Pi<L> {
+    let mut r = *p;
+    for k in 0..L {
+        r[k][0] -= q[k][0];
+        r[k][1] += q[k][1];
     }
     r
 }
 
 /// `0 − p` as [`sub`] forms it (values `0.0 - v`, magnitudes unchanged).
 #[inline(always)]
-fn neg<const L: usize>(p: &Pa<L>) -> Pa<L> {
+fn pneg<const L: usize>(p: &Pi<L>) -> Pi<L> {
     let mut r = *p;
     for k in 0..L {
-        r.v[k] = 0.0 - p.v[k];
+        r[k][0] = 0.0 - p[k][0];
     }
     r
 }
 
 /// det ± t, magnitudes added.
 #[inline(always)]
-fn accumulate(det: &mut Pa<13>, t: &Pa<13>, plus: bool) {
+fn pacc(det: &mut Pi<13>, t: &Pi<13>, plus: bool) {
     for kk in 0..13 {
         if plus {
-            det.v[kk] += t.v[kk];
+            det[kk][0] += t[kk][0];
         } else {
-            det.v[kk] -= t.v[kk];
+            det[kk][0] -= t[kk][0];
         }
-        det.a[kk] += t.a[kk];
+        det[kk][1] += t[kk][1];
     }
 }
 
@@ -313,12 +339,12 @@ impl DetQRow {
             j_c,
             two_nf: 2.0 * nf,
             neg_two_nf: -2.0 * nf,
-            kcp,
-            kcm,
-            d,
-            dkcp,
-            dkcm,
-            t6,
+            kcp: interleaved(&kcp),
+            kcm: interleaved(&kcm),
+            d: interleaved(&d),
+            dkcp: interleaved(&dkcp),
+            dkcm: interleaved(&dkcm),
+            t6: interleaved(&t6),
         }
     }
 
@@ -342,144 +368,181 @@ impl DetQRow {
         let g = self.jz_2j * w;
         let ka = self.kr + self.jz_j * w2;
         let ka_abs = self.kr + self.jz_j_abs * w2;
-        type P5 = Pa<5>;
-        let a00 = P5::from(&[(k - mt * w2, k + mt * w2), (self.ct, self.ct), (mt, mt)]);
-        let a01 = P5::from(&[
-            (self.neg_ct * w, self.ct * w),
-            (self.neg_two_mt * w, self.two_mt * w),
-        ]);
-        let a10 = P5::from(&[
-            (self.ct * w, self.ct * w),
-            (self.two_mt * w, self.two_mt * w),
-        ]);
-        let a22 = P5::from(&[
-            (ka + mr2 * w2 * s, ka_abs + mr2 * w2 * s),
-            (self.cr, self.cr),
-            (self.j_s, self.j_s),
-        ]);
-        let a33 = P5::from(&[
-            (ka + mr2 * w2 * c, ka_abs + mr2 * w2 * c),
-            (self.cr, self.cr),
-            (self.j_c, self.j_c),
-        ]);
+        // the inputs as `Pa::from` forms them: (value, |magnitude|) per coefficient
+        let pair = |v: f64, a: f64| [v, a.abs()];
+        let z = [0.0, 0.0];
+        let (ct, cr) = (self.ct, self.cr);
+        let a00: Pi<5> = [
+            pair(k - mt * w2, k + mt * w2),
+            pair(ct, ct),
+            pair(mt, mt),
+            z,
+            z,
+        ];
+        let a01: Pi<5> = [
+            pair(self.neg_ct * w, ct * w),
+            pair(self.neg_two_mt * w, self.two_mt * w),
+            z,
+            z,
+            z,
+        ];
+        let a10: Pi<5> = [
+            pair(ct * w, ct * w),
+            pair(self.two_mt * w, self.two_mt * w),
+            z,
+            z,
+            z,
+        ];
+        let a22: Pi<5> = [
+            pair(ka + mr2 * w2 * s, ka_abs + mr2 * w2 * s),
+            pair(cr, cr),
+            pair(self.j_s, self.j_s),
+            z,
+            z,
+        ];
+        let a33: Pi<5> = [
+            pair(ka + mr2 * w2 * c, ka_abs + mr2 * w2 * c),
+            pair(cr, cr),
+            pair(self.j_c, self.j_c),
+            z,
+            z,
+        ];
         // A_αβ = g λ, A_βα = −g λ (their λ⁰, λ² terms are ∝ Σ sin φ cos φ = 0)
         let (g_v, g_a) = (g, g.abs());
+        // E_xx, E_yy (then `scale(mR·mR)`), E_xy, E_yx (odd coefficients only: the even ones
+        // are ∝ Σ sin φ cos φ = 0; then `scale(−mR·mR)`)
         let mu2a = mu2.abs();
         let neg_mu2 = -mu2;
-        let mut exx = P5::zero();
-        exx.v[0] = s * w4 * mu2;
-        exx.a[0] = (s * w4).abs() * mu2a;
-        exx.v[2] = (-2.0 * w2 * s - 4.0 * w2 * c) * mu2;
-        exx.a[2] = (2.0 * w2 * s + 4.0 * w2 * c).abs() * mu2a;
-        exx.v[4] = s * mu2;
-        exx.a[4] = s.abs() * mu2a;
-        let mut eyy = P5::zero();
-        eyy.v[0] = c * w4 * mu2;
-        eyy.a[0] = (c * w4).abs() * mu2a;
-        eyy.v[2] = (-2.0 * w2 * c - 4.0 * w2 * s) * mu2;
-        eyy.a[2] = (2.0 * w2 * c + 4.0 * w2 * s).abs() * mu2a;
-        eyy.v[4] = c * mu2;
-        eyy.a[4] = c.abs() * mu2a;
-        // E_xy, E_yx: the odd coefficients (the even ones are ∝ Σ sin φ cos φ = 0)
-        let mut exy = P5::zero();
-        exy.v[1] = self.neg_two_nf * w3 * neg_mu2;
-        exy.a[1] = (self.two_nf * w3).abs() * mu2a;
-        exy.v[3] = self.two_nf * w * neg_mu2;
-        exy.a[3] = (self.two_nf * w).abs() * mu2a;
-        let mut eyx = P5::zero();
-        eyx.v[1] = self.two_nf * w3 * neg_mu2;
-        eyx.a[1] = (self.two_nf * w3).abs() * mu2a;
-        eyx.v[3] = self.neg_two_nf * w * neg_mu2;
-        eyx.a[3] = (self.two_nf * w).abs() * mu2a;
+        let exx: Pi<5> = [
+            [s * w4 * mu2, (s * w4).abs() * mu2a],
+            z,
+            [
+                (-2.0 * w2 * s - 4.0 * w2 * c) * mu2,
+                (2.0 * w2 * s + 4.0 * w2 * c).abs() * mu2a,
+            ],
+            z,
+            [s * mu2, s.abs() * mu2a],
+        ];
+        let eyy: Pi<5> = [
+            [c * w4 * mu2, (c * w4).abs() * mu2a],
+            z,
+            [
+                (-2.0 * w2 * c - 4.0 * w2 * s) * mu2,
+                (2.0 * w2 * c + 4.0 * w2 * s).abs() * mu2a,
+            ],
+            z,
+            [c * mu2, c.abs() * mu2a],
+        ];
+        let exy: Pi<5> = [
+            z,
+            [
+                self.neg_two_nf * w3 * neg_mu2,
+                (self.two_nf * w3).abs() * mu2a,
+            ],
+            z,
+            [self.two_nf * w * neg_mu2, (self.two_nf * w).abs() * mu2a],
+            z,
+        ];
+        let eyx: Pi<5> = [
+            z,
+            [self.two_nf * w3 * neg_mu2, (self.two_nf * w3).abs() * mu2a],
+            z,
+            [
+                self.neg_two_nf * w * neg_mu2,
+                (self.two_nf * w).abs() * mu2a,
+            ],
+            z,
+        ];
         // every input coefficient bounded (see the type's docs), else the full expansion
         let mag = self.row_mag
-            + a00.a[0]
-            + a01.a[0]
-            + a01.a[1]
-            + a10.a[0]
-            + a10.a[1]
-            + a22.a[0]
-            + a33.a[0]
+            + a00[0][1]
+            + a01[0][1]
+            + a01[1][1]
+            + a10[0][1]
+            + a10[1][1]
+            + a22[0][1]
+            + a33[0][1]
             + 2.0 * g_a
-            + exx.a[0]
-            + exx.a[2]
-            + eyy.a[0]
-            + eyy.a[2]
-            + exy.a[1]
-            + exy.a[3]
-            + eyx.a[1]
-            + eyx.a[3];
+            + exx[0][1]
+            + exx[2][1]
+            + eyy[0][1]
+            + eyy[2][1]
+            + exy[1][1]
+            + exy[3][1]
+            + eyx[1][1]
+            + eyx[3][1];
         if mag.is_nan() || mag > FAST_INPUT_MAX {
             return None;
         }
         let d = &self.d;
         // Q rows x, y (degree 4); d has the coefficients λ¹, λ² only, d·a01 and d·a10 λ¹ … λ³
-        let da00 = mul_in::<5, 5, 5>(d, (1, 2), &a00, (0, 2));
-        let q00 = sub(&da00, &exx);
-        let q11 = sub(&da00, &eyy);
-        let q01 = sub(&mul_in::<5, 5, 5>(d, (1, 2), &a01, (0, 1)), &exy);
-        let q10 = sub(&mul_in::<5, 5, 5>(d, (1, 2), &a10, (0, 1)), &eyx);
+        let da00 = pmul::<5, 5, 5>(d, (1, 2), &a00, (0, 2));
+        let q00 = psub(&da00, &exx);
+        let q11 = psub(&da00, &eyy);
+        let q01 = psub(&pmul::<5, 5, 5>(d, (1, 2), &a01, (0, 1)), &exy);
+        let q10 = psub(&pmul::<5, 5, 5>(d, (1, 2), &a10, (0, 1)), &eyx);
         // q01, q10 have the coefficients λ¹ … λ³; d·kc λ¹, λ²; kc λ⁰
         let (dkcp, dkcm, kcp, kcm) = (&self.dkcp, &self.dkcm, &self.kcp, &self.kcm);
-        let mut det = Pa::<13>::zero();
+        let mut det: Pi<13> = [z; 13];
         // (0, 1 | 2, 3), +: top q00 q11 − q01 q10, bot A_αα A_ββ − A_αβ A_βα
-        let top = sub(
-            &mul_in::<5, 5, 9>(&q00, (0, 4), &q11, (0, 4)),
-            &mul_in::<5, 5, 9>(&q01, (1, 3), &q10, (1, 3)),
+        let top = psub(
+            &pmul::<5, 5, 9>(&q00, (0, 4), &q11, (0, 4)),
+            &pmul::<5, 5, 9>(&q01, (1, 3), &q10, (1, 3)),
         );
-        let mut gg = P5::zero();
-        gg.v[2] += g_v * (0.0 - g_v);
-        gg.a[2] += g_a * g_a;
-        let bot = sub(&mul_in::<5, 5, 5>(&a22, (0, 2), &a33, (0, 2)), &gg);
-        accumulate(
+        let mut gg: Pi<5> = [z; 5];
+        gg[2][0] += g_v * (0.0 - g_v);
+        gg[2][1] += g_a * g_a;
+        let bot = psub(&pmul::<5, 5, 5>(&a22, (0, 2), &a33, (0, 2)), &gg);
+        pacc(
             &mut det,
-            &mul_in::<9, 5, 13>(&top, (0, 8), &bot, (0, 4)),
+            &pmul::<9, 5, 13>(&top, (0, 8), &bot, (0, 4)),
             true,
         );
         // (0, 2 | 1, 3), −: top q00·(d kc), bot kc·A_ββ
-        let top = mul_in::<5, 5, 9>(&q00, (0, 4), dkcp, (1, 2));
-        let bot = mul_in::<5, 5, 5>(kcp, (0, 0), &a33, (0, 2));
-        accumulate(
+        let top = pmul::<5, 5, 9>(&q00, (0, 4), dkcp, (1, 2));
+        let bot = pmul::<5, 5, 5>(kcp, (0, 0), &a33, (0, 2));
+        pacc(
             &mut det,
-            &mul_in::<9, 5, 13>(&top, (1, 6), &bot, (0, 2)),
+            &pmul::<9, 5, 13>(&top, (1, 6), &bot, (0, 2)),
             false,
         );
         // (0, 3 | 1, 2), +: top 0 − (d·(−kc))·q10, bot kc·A_βα
-        let top = neg(&mul_in::<5, 5, 9>(dkcm, (1, 2), &q10, (1, 3)));
-        let mut bot = P5::zero();
-        bot.v[1] += kcp.v[0] * (0.0 - g_v);
-        bot.a[1] += kcp.a[0] * g_a;
-        accumulate(
+        let top = pneg(&pmul::<5, 5, 9>(dkcm, (1, 2), &q10, (1, 3)));
+        let mut bot: Pi<5> = [z; 5];
+        bot[1][0] += kcp[0][0] * (0.0 - g_v);
+        bot[1][1] += kcp[0][1] * g_a;
+        pacc(
             &mut det,
-            &mul_in::<9, 5, 13>(&top, (2, 5), &bot, (1, 1)),
+            &pmul::<9, 5, 13>(&top, (2, 5), &bot, (1, 1)),
             true,
         );
         // (1, 2 | 0, 3), +: top q01·(d kc), bot 0 − A_αβ·(−kc)
-        let top = mul_in::<5, 5, 9>(&q01, (1, 3), dkcp, (1, 2));
-        let mut ak = P5::zero();
-        ak.v[1] += g_v * kcm.v[0];
-        ak.a[1] += g_a * kcm.a[0];
-        let bot = neg(&ak);
-        accumulate(
+        let top = pmul::<5, 5, 9>(&q01, (1, 3), dkcp, (1, 2));
+        let mut ak: Pi<5> = [z; 5];
+        ak[1][0] += g_v * kcm[0][0];
+        ak[1][1] += g_a * kcm[0][1];
+        let bot = pneg(&ak);
+        pacc(
             &mut det,
-            &mul_in::<9, 5, 13>(&top, (2, 5), &bot, (1, 1)),
+            &pmul::<9, 5, 13>(&top, (2, 5), &bot, (1, 1)),
             true,
         );
         // (1, 3 | 0, 2), −: top 0 − (d·(−kc))·q11, bot 0 − A_αα·(−kc)
-        let top = neg(&mul_in::<5, 5, 9>(dkcm, (1, 2), &q11, (0, 4)));
-        let bot = neg(&mul_in::<5, 5, 5>(&a22, (0, 2), kcm, (0, 0)));
-        accumulate(
+        let top = pneg(&pmul::<5, 5, 9>(dkcm, (1, 2), &q11, (0, 4)));
+        let bot = pneg(&pmul::<5, 5, 5>(&a22, (0, 2), kcm, (0, 0)));
+        pacc(
             &mut det,
-            &mul_in::<9, 5, 13>(&top, (1, 6), &bot, (0, 2)),
+            &pmul::<9, 5, 13>(&top, (1, 6), &bot, (0, 2)),
             false,
         );
         // (2, 3 | 0, 1), +: ω-independent
-        accumulate(&mut det, &self.t6, true);
-        let mut err = det.a;
-        for e in &mut err {
-            *e *= 64.0 * U;
+        pacc(&mut det, &self.t6, true);
+        let (mut v, mut err) = ([0.0; 13], [0.0; 13]);
+        for kk in 0..13 {
+            v[kk] = det[kk][0];
+            err[kk] = det[kk][1] * (64.0 * U);
         }
-        Some((det.v, err))
+        Some((v, err))
     }
 }
 
