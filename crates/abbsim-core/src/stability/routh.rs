@@ -50,7 +50,18 @@ fn certified(v: f64, e: f64) -> bool {
 /// `routh_reference`; the tests compare the two verdicts on random and adversarial
 /// polynomials).
 pub(crate) fn routh(c: &[f64], e: &[f64]) -> Routh {
-    let nd = c.len() - 1;
+    // degree 12 (det Q of the paper's rotor away from the structural zeros) is the map's case:
+    // a copy of the same code with the degree a constant, its loops unrolled
+    if c.len() == 13 {
+        routh_of_degree(c, e, 12)
+    } else {
+        routh_of_degree(c, e, c.len() - 1)
+    }
+}
+
+/// [`routh`] for `nd = c.len() − 1`.
+#[inline(always)]
+fn routh_of_degree(c: &[f64], e: &[f64], nd: usize) -> Routh {
     if nd == 0 {
         return if c[0].abs() > MARGIN * e[0] {
             Routh::Stable
