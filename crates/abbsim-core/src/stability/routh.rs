@@ -43,7 +43,8 @@ fn certified(v: f64, e: f64) -> bool {
 /// The array is kept as two rows on the stack, each new row overwriting the one two above in
 /// place (no copies), and row `i` computes only its `⌊(N − i)/2⌋ + 1` entries: the entries
 /// beyond are exact zeros with zero error bound (both of their operands are, and q and e(q)
-/// are finite), so they are left at 0 instead of being recomputed; the last row, whose first
+/// are finite; if q overflows, the next pivot is ±inf or NaN in both forms, a tie), so they are
+/// left at 0 instead of being recomputed; the last row, whose first
 /// entry is never examined, is not formed, and each pivot's relative error e/|r| is computed
 /// once and reused as the next row's. The arithmetic of every examined entry is the same, in
 /// the same order, as the textbook loop over full-width rows (kept as the test reference
