@@ -3,8 +3,10 @@
 The state matrices of the balanced state (n = 2, non-dimensional units M = R = 1, time 1/omega0)
 are built for all cells at once from the linearization of eqs. (18)-(22) in the regular
 coordinates (x, y, alpha, beta, phi_1, phi_2), then ``numpy.linalg.eigvals`` runs batched over
-the stacked 12x12 matrices. The same run times ``abbsim.stability_map`` (fast and full) on the
-same grid and prints the ratios.
+the stacked 12x12 matrices, 4096 cells per call (``--numpy-chunk``; the one-call version over the
+whole grid is timed too: it is slower and varies with its page faults). The same run times
+``abbsim.stability_map`` (fast and full) on the same grid and prints the ratios to the chunked
+numpy pipeline.
 
 Run after a release build of the extension into a separate venv (not .venv-test):
     python -m venv .venv-bench && .venv-bench/bin/pip install numpy maturin
@@ -128,17 +130,27 @@ def state_matrices(
     return A, exists
 
 
-def numpy_map(xs: np.ndarray, ys: np.ndarray, y_name: str = "mass_ratio") -> np.ndarray:
+def numpy_map(xs: np.ndarray, ys: np.ndarray, y_name: str = "mass_ratio", chunk: int = 0) -> np.ndarray:
     """Abscissa / omega0 on the grid (len(ys), len(xs)) of omega_ratio x y_name, NaN where no
-    balanced state exists; other ratios at the paper's 0.01, L/R = 1."""
+    balanced state exists; other ratios at the paper's 0.01, L/R = 1. ``chunk`` > 0 builds and
+    solves ``chunk`` cells at a time (the arrays of a whole 256 x 256 grid are 75 MB for A alone:
+    allocated afresh in every call, their page faults cost numpy 1-3x its eigvals time, varying
+    from run to run; chunks of a few thousand cells stay in cache and are the faster, steadier
+    numpy pipeline, the baseline of the ratios)."""
     base = dict(mr=0.01, er=0.01, dr=0.01, zt=0.01, zr=0.01)
     key = {"mass_ratio": "mr", "eccentricity_ratio": "er", "drag_ratio": "dr", "zeta_t": "zt", "zeta_r": "zr"}[y_name]
     W, Y = np.meshgrid(xs, ys)
-    kw = {k: np.full_like(W, v) for k, v in base.items()}
-    kw[key] = Y
-    A, exists = state_matrices(W, **kw)
-    ab = np.linalg.eigvals(A).real.max(-1)
-    return np.where(exists, ab, np.nan)
+    kw = {k: np.full(W.size, v) for k, v in base.items()}
+    kw[key] = Y.ravel()
+    w = W.ravel()
+    step = chunk if chunk > 0 else w.size
+    out = np.empty(w.size)
+    for s in range(0, w.size, step):
+        part = slice(s, s + step)
+        A, exists = state_matrices(w[part], **{k: v[part] for k, v in kw.items()})
+        ab = np.linalg.eigvals(A).real.max(-1)
+        out[part] = np.where(exists, ab, np.nan)
+    return out.reshape(W.shape)
 
 
 def _lapack_hqr_per_cell(A: np.ndarray, cells: int) -> tuple[str, float] | None:
@@ -192,6 +204,9 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=5, help="timed rounds after the warm-up (best of k)")
     ap.add_argument("--numpy-threads", default="1", help="BLAS threads of numpy (set before import)")
     ap.add_argument("--lapack-cells", type=int, default=2000, help="matrices of the scipy LAPACK loop")
+    ap.add_argument(
+        "--numpy-chunk", type=int, default=4096, help="cells per numpy call of the baseline (0: the whole grid)"
+    )
     a = ap.parse_args()
     xs = np.linspace(0.05, 5.0, a.n)
     ys = np.linspace(0.0002, 0.05, a.n)
@@ -204,7 +219,8 @@ def main() -> None:
         )
 
     sides = {
-        "numpy": lambda: numpy_map(xs, ys),
+        "numpy": lambda: numpy_map(xs, ys, chunk=a.numpy_chunk),
+        "numpy_whole": lambda: numpy_map(xs, ys),
         "fast_1": amap("fast", 1),
         "full_1": amap("full", 1),
         f"fast_{a.threads}": amap("fast", a.threads),
@@ -237,7 +253,9 @@ def main() -> None:
     for k in sides:
         paired = statistics.median(n / t for n, t in zip(wall["numpy"], wall[k]))
         if k == "numpy":
-            label = "numpy pipeline (build + eigvals)"
+            label = f"numpy pipeline ({a.numpy_chunk or cells}-cell calls)"
+        elif k == "numpy_whole":
+            label = f"numpy pipeline ({cells}-cell call)"
         else:
             method, threads = k.split("_")
             label = f"abbsim {method}, {threads} thread(s)"
@@ -248,6 +266,7 @@ def main() -> None:
     print(f"numpy.linalg.eigvals alone (LAPACK dgeev from C): {t_eig / cells * 1e6:.2f} us/matrix")
     if t_hqr is not None:
         print(f"scipy.linalg.lapack {t_hqr[0]} (per call from Python): {t_hqr[1] * 1e6:.2f} us/matrix")
+    assert np.array_equal(out["numpy"], out["numpy_whole"], equal_nan=True)
     ab_np = out["numpy"]
     m_full, m_fast = out["full_1"], out["fast_1"]
     ok = np.isfinite(ab_np) & np.isfinite(m_full.abscissa)
