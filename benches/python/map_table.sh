@@ -16,17 +16,18 @@
 #    --release) and numpy: benches/python/map_baseline.py, the ratios to the numpy pipeline per
 #    core and on 2 threads, with the LAPACK references.
 #
-# Measured in the issue-17 session on the shared 2-core machine (load 8-13 from other helpers'
-# builds: wall times swing by 2-3x, so read the instruction counts and the CPU times):
+# Measured in the third issue-17 session (verdict map: per-row parameters and det Q, trimmed
+# Routh), before = 60a3311, after = 5dad338, 5 paired rounds, load 1.4-1.9:
 #
-#   instructions per cell (callgrind, 128 x 128, 1 thread)    c68349c   016803e   perf (68df097)
-#     full map (eigenvalues in every cell)                     103,090   131,600   106,415
-#     fast map (verdict, Routh-Hurwitz)                         11,730    14,730    14,440
+#   method threads  before s  after s  best/best  paired median
+#   full   1         0.434     0.438     0.99        0.99
+#   full   2         0.231     0.217     1.06        1.07
+#   fast   1         0.065     0.020     3.24        2.95
+#   fast   2         0.035     0.013     2.76        2.70
+#   instructions per cell (callgrind, 128 x 128): full 104,429 -> 102,999; fast 11,314 -> 3,384
 #
-#   map_baseline.py, 256 x 256, perf branch, CPU time per cell (load-independent), numpy with one
-#   BLAS thread: numpy pipeline 21.2 us; abbsim full 6.7 us (3.2x per core), fast 1.08 us
-#   (19.7x per core); paired wall ratios on 2 threads at load 13: full 3.7x, fast 30.8x (median),
-#   best/best 4.3x and 47.9x.
+#   map_baseline.py (release wheel, numpy pipeline in 4096-cell calls 19.2 us/cell): fast 49x per
+#   core, 102x on 2 threads (paired median 98x); full 3.2x per core, 5.7x on 2 threads.
 #
 set -euo pipefail
 

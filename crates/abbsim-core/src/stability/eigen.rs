@@ -27,7 +27,7 @@
 //! kernel is bound by its instruction count (93k per matrix), not by the latency of the bulge
 //! chase: advancing two matrices' QR steps alternately gained 7 %, `-C target-cpu=native`
 //! nothing, a bit-identical balancing with independent sums was slower. Reaching 5× the
-//! numpy pipeline per core (≤ 4.2 µs per map cell) would need about half the instructions per
+//! numpy pipeline per core (≤ 3.8 µs per map cell against its 19 µs) would need about half the instructions per
 //! sweep, i.e. hand-vectorised kernels (the workspace forbids `unsafe`, so no runtime-dispatched
 //! SIMD intrinsics) or a different algorithm, not a tuning of this one.
 
