@@ -10,7 +10,7 @@
 //! * hostile input: typed errors.
 #![allow(clippy::unwrap_used)]
 
-use abbsim::modal::{Whirl, campbell, critical_speeds, modes};
+use abbsim::modal::{Whirl, campbell, campbell_with_cancel, critical_speeds, modes};
 use abbsim::model::{Imbalance, Model};
 use abbsim::stability::{analyze, eigenvalues_of, natural_frequencies};
 use abbsim::{AbbError, Param, Params, RotorKind, linearize};
@@ -383,4 +383,33 @@ fn literature_rodrigues_2011_two_plane_critical_speeds() {
     for (g, w) in got.iter().zip(&want) {
         assert!((g - w).abs() <= 1e-10 * w, "{g} vs {w}");
     }
+}
+
+/// The cancel hook of `campbell_with_cancel` runs before every speed: returning true at the
+/// k-th call ends the diagram with `Cancelled` after k − 1 speeds; never returning true gives
+/// the diagram of `campbell` exactly.
+#[test]
+fn campbell_cancel_hook_is_polled_before_every_speed() {
+    let p = Params::paper();
+    let w0 = p.omega0();
+    let speeds: Vec<f64> = (1..=20).map(|i| w0 * 0.1 * f64::from(i)).collect();
+    for stop_at in [1, 7, 20] {
+        let mut calls = 0;
+        let r = campbell_with_cancel(&p, &speeds, true, &mut || {
+            calls += 1;
+            calls == stop_at
+        });
+        assert!(matches!(r, Err(AbbError::Cancelled)), "{stop_at}: {r:?}");
+        assert_eq!(calls, stop_at);
+    }
+    let mut calls = 0;
+    let c = campbell_with_cancel(&p, &speeds, true, &mut || {
+        calls += 1;
+        false
+    })
+    .expect("runs");
+    assert_eq!(calls, speeds.len());
+    // the same diagram (its NaN padding defeats `==`: compare the printed values)
+    let plain = campbell(&p, &speeds, true).expect("runs");
+    assert_eq!(format!("{c:?}"), format!("{plain:?}"));
 }

@@ -160,3 +160,34 @@ def test_hostile_input(paper: abbsim.Params) -> None:
             abbsim.critical_speeds(paper, omega_ratio=rng)  # type: ignore[arg-type]
     with pytest.raises(abbsim.ParameterError):
         abbsim.campbell(1.0, omega_ratio=[1.0])  # type: ignore[arg-type]
+
+
+def test_ctrl_c_interrupts_a_long_campbell(paper: abbsim.Params) -> None:
+    """A SIGINT from a threading.Timer while a Campbell diagram of 40,000 speeds with the balancer
+    runs (seconds of work) ends it with KeyboardInterrupt: the speeds loop polls for signals
+    every 50 ms. Generous bound: the exception within 2.5 s of the signal (before, it came only
+    when every speed was done, about 6 s after the start)."""
+    import os
+    import signal
+    import threading
+    import time
+
+    sent: list[float] = []
+
+    def interrupt() -> None:
+        sent.append(time.monotonic())
+        os.kill(os.getpid(), signal.SIGINT)
+
+    w = np.linspace(0.0, 3.0, 40_001)[1:]
+    timer = threading.Timer(0.3, interrupt)
+    t0 = time.monotonic()
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            abbsim.campbell(paper, omega_ratio=w, balancer=True)
+    finally:
+        timer.cancel()
+    caught = time.monotonic()
+    assert len(sent) == 1 and caught - sent[0] < 2.5, (caught - t0, sent)
+    # and the same call runs to the end when nobody interrupts it (a short one)
+    assert abbsim.campbell(paper, omega_ratio=w[:50], balancer=True).omega.shape == (50,)

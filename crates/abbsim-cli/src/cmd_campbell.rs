@@ -18,7 +18,7 @@ use abbsim_core::modal;
 use abbsim_sweep::plot::{self, Panel};
 use abbsim_sweep::write::WriteError;
 
-use crate::{CliError, cmd_params};
+use crate::{CliError, Host, cmd_params, interrupted};
 
 /// Options of `abbsim campbell`.
 #[derive(clap::Args)]
@@ -47,7 +47,7 @@ pub struct Args {
 }
 
 /// Run `abbsim campbell`.
-pub fn run(a: Args) -> Result<i32, CliError> {
+pub fn run(a: Args, host: &Host<'_>) -> Result<i32, CliError> {
     let p = cmd_params::params_from_assignments(&a.set)?;
     if !(2..=100_000).contains(&a.points) {
         return Err(AbbError::option("points", a.points, "must be 2 to 100000").into());
@@ -68,7 +68,8 @@ pub fn run(a: Args) -> Result<i32, CliError> {
     let omega: Vec<f64> = (0..n)
         .map(|i| w0 * (a.from + (a.to - a.from) * i as f64 / (n - 1) as f64))
         .collect();
-    let c = modal::campbell(&p, &omega, a.balancer)?;
+    let c = modal::campbell_with_cancel(&p, &omega, a.balancer, &mut || host.cancelled())
+        .map_err(interrupted)?;
     let crit = modal::critical_speeds(&p, omega[0], omega[n - 1])?;
     let m = c.n_modes;
     say!(

@@ -183,7 +183,7 @@ where
         Command::Stability(a) => cmd_stability::run(a),
         Command::Onset(a) => cmd_onset::run(a, host),
         Command::Simulate(a) => cmd_simulate::run(a, host),
-        Command::Campbell(a) => cmd_campbell::run(a),
+        Command::Campbell(a) => cmd_campbell::run(a, host),
         Command::Runup(a) => cmd_runup::run(a, host),
         Command::Basin(a) => cmd_basin::run(a, host),
         Command::Continue(a) => cmd_continue::run(a, host),

@@ -1,6 +1,8 @@
 //! `abbsim.campbell`, `abbsim.critical_speeds`: thin wrappers over `abbsim_core::modal`
 //! (the Python class `Campbell` in python/abbsim/_modal.py holds the arrays).
 
+use std::time::Duration;
+
 use abbsim_core::modal::{self, Whirl};
 use numpy::{Complex64, PyArray1, ToPyArray};
 use pyo3::prelude::*;
@@ -43,9 +45,10 @@ pub fn campbell_py<'py>(
     Bound<'py, PyArray1<i64>>,
 )> {
     let inner = p.inner;
-    let c = py
-        .detach(move || modal::campbell(&inner, &omega, balancer))
-        .py()?;
+    // Ctrl-C (KeyboardInterrupt) between speeds, polled every 50 ms
+    let c = crate::errors::detach_with_signals(py, Duration::from_millis(50), |hook| {
+        modal::campbell_with_cancel(&inner, &omega, balancer, hook)
+    })?;
     let codes: Vec<u8> = c.whirl.iter().map(|w| code(*w)).collect();
     let line: Vec<i64> = c
         .line

@@ -432,6 +432,20 @@ fn tracked(m: &[Mode]) -> Vec<Tracked<'_>> {
 /// not axisymmetric; [`AbbError::NoEquilibrium`] if the balanced state does not exist;
 /// [`AbbError::Eigen`] if an eigen decomposition fails.
 pub fn campbell(p: &Params, speeds: &[f64], balancer: bool) -> Result<Campbell> {
+    campbell_with_cancel(p, speeds, balancer, &mut || false)
+}
+
+/// [`campbell`] with a cancel hook, called before every speed (a call returning `true` ends
+/// the computation with [`AbbError::Cancelled`]; Python's Ctrl-C polls it every 50 ms).
+///
+/// # Errors
+/// Those of [`campbell`], and [`AbbError::Cancelled`].
+pub fn campbell_with_cancel(
+    p: &Params,
+    speeds: &[f64],
+    balancer: bool,
+    cancel: &mut dyn FnMut() -> bool,
+) -> Result<Campbell> {
     if speeds.is_empty() || speeds.len() > MAX_SPEEDS {
         return Err(AbbError::option(
             "speeds",
@@ -458,6 +472,9 @@ pub fn campbell(p: &Params, speeds: &[f64], balancer: bool) -> Result<Campbell> 
     let mut lines: Vec<Vec<usize>> = Vec::with_capacity(speeds.len());
     let mut next_id = 0;
     for &w in speeds {
+        if cancel() {
+            return Err(AbbError::Cancelled);
+        }
         let m = modes_at(&st, w)?;
         let ids = match (all.last(), lines.last()) {
             (Some(prev), Some(prev_ids)) => {
