@@ -104,7 +104,7 @@ use serde::{Deserialize, Serialize};
 use crate::equilibrium::{BalancedShape, balanced_each};
 use crate::error::{AbbError, Result};
 use crate::model::{Model, RotorKind};
-use crate::params::{Dimensional, EXTENSION_SLOTS, Param, Params};
+use crate::params::{Param, Params};
 
 use routh::Routh;
 
@@ -333,8 +333,13 @@ fn eigen_decisive(sp: &Spectrum, s: &Structural) -> bool {
     !s.conservative && sp.abscissa.is_finite() && sp.abscissa.abs() > DECISIVE_REL * sp.radius
 }
 
-fn verdict_from_routh(r: Routh, s: &Structural) -> Option<Verdict> {
-    match r {
+/// The Routh–Hurwitz verdict of the ascending coefficients `c` (error bounds `e`) with their
+/// `zeros` lowest coefficients — the structural zero roots, λ^zeros factored out — left out:
+/// `s.in_q` of them for det Q, `s.total` for the whole characteristic polynomial. None where
+/// the test is a tie, or certifies stability in the conservative case (where it cannot be
+/// asymptotic).
+fn routh_verdict(c: &[f64], e: &[f64], zeros: usize, s: &Structural) -> Option<Verdict> {
+    match routh::routh(&c[zeros..], &e[zeros..]) {
         Routh::Unstable => Some(Verdict::Unstable),
         Routh::Stable if s.conservative => None,
         Routh::Stable if s.degenerate => Some(Verdict::Marginal),
@@ -423,50 +428,30 @@ fn reduced_state_matrix(nd: &Params, q: &[f64]) -> Result<DMatrix<f64>> {
     Ok(a)
 }
 
-/// What a [`Model`] of the non-dimensional parameters depends on besides the spin speed ω:
-/// every field but ω, the rotor and its rotor-specific slots. [`Model::new`] only stores ω
-/// (the matrices, the race evaluation and the fused coefficients do not depend on it), and
-/// [`Model::mass_force_at`] / [`Model::tangents_at`] take it explicitly.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct ModelKey {
-    d: Dimensional,
-    rotor: RotorKind,
-    ext: [f64; EXTENSION_SLOTS],
-}
-
-impl ModelKey {
-    fn of(nd: &Params) -> Self {
-        let mut d = nd.dimensional();
-        d.omega = 0.0;
-        ModelKey {
-            d,
-            rotor: nd.rotor(),
-            ext: nd.extension_slots(),
-        }
-    }
-}
-
 thread_local! {
-    /// The model of the last cell evaluated on this thread, by its [`ModelKey`]: along a map
-    /// row of ω/ω0 (the x axis of every paper figure) the model is built once per row and
-    /// thread instead of once per cell (building it allocated and took about 20 % of a full
-    /// map cell's instructions, measured with callgrind). The results do not depend on the
-    /// cache: the model of a key evaluated at ω is the model of those parameters at ω, bit for
-    /// bit (fields compare with `==`, so −0.0 and +0.0 share a model; valid parameters are
-    /// finite).
-    static CELL_MODEL: std::cell::RefCell<Option<(ModelKey, Model)>> =
+    /// The model of the last cell evaluated on this thread, with the non-dimensional
+    /// parameters it was built from (the key): along a map row of ω/ω0 (the x axis of every
+    /// paper figure) the model is built once per row and thread instead of once per cell
+    /// (building it allocated and took about 20 % of a full map cell's instructions, measured
+    /// with callgrind). A model depends on every field but ω, the rotor and its rotor-specific
+    /// slots ([`Model::new`] only stores ω; the matrices, the race evaluation and the fused
+    /// coefficients do not depend on it, and [`Model::mass_force_at`] / [`Model::tangents_at`]
+    /// take it explicitly), so the key is compared by [`Params::same_but_omega`], the rule of
+    /// `verdict_fast`'s row cache too. The results do not depend on the cache: the model of a
+    /// key evaluated at ω is the model of those parameters at ω, bit for bit.
+    static CELL_MODEL: std::cell::RefCell<Option<(Params, Model)>> =
         const { std::cell::RefCell::new(None) };
 }
 
-/// `f(model, ω)` with the model of `nd` ([`Model::new`], cached per thread by [`ModelKey`]) and
-/// ω = `nd.omega()`; `f` must evaluate at that ω explicitly (`mass_force_at`, `tangents_at`).
+/// `f(model, ω)` with the model of `nd` ([`Model::new`], cached per thread, see
+/// [`CELL_MODEL`]) and ω = `nd.omega()`; `f` must evaluate at that ω explicitly
+/// (`mass_force_at`, `tangents_at`).
 fn with_cell_model<R>(nd: &Params, f: impl FnOnce(&Model, f64) -> R) -> R {
-    let key = ModelKey::of(nd);
     CELL_MODEL.with(|cell| {
         let mut slot = cell.borrow_mut();
         let model = match &mut *slot {
-            Some((k, m)) if *k == key => m,
-            other => &mut other.insert((key, Model::new(nd))).1,
+            Some((k, m)) if k.same_but_omega(nd) => m,
+            other => &mut other.insert((*nd, Model::new(nd))).1,
         };
         f(model, nd.omega())
     })
@@ -685,8 +670,6 @@ fn all_eigenvalues(nd: &Params, sp: &Spectrum) -> Vec<Complex<f64>> {
     ev
 }
 
-/// The Routh–Hurwitz verdict at a balanced state (n ≥ 2: on the structured degree-12 factor,
-/// allocation-free), or None for one ball (decided on the generic polynomial in [`analyze`]).
 /// The characteristic polynomial of the degree-2(nr+2) part `det Q` (n ≥ 2) and its error
 /// bounds: for the paper's rotor the exact structured expansion of `charpoly`; for other rotors
 /// Hessenberg + La Budde ([`charpoly::generic`]) on the state matrix (n = 2) or on the reduced
@@ -704,21 +687,22 @@ fn det_q(nd: &Params, shape: &BalancedShape, q: &[f64]) -> Result<(Vec<f64>, Vec
     Ok(charpoly::generic(&a))
 }
 
+/// The Routh–Hurwitz verdict at a balanced state with n ≥ 2 balls, on the degree-2(nr+2) factor
+/// det Q ([`det_q`]; for the paper's rotor the structured polynomial on the stack, no
+/// allocation per cell); None where the test does not decide.
 fn routh_structured(
     nd: &Params,
     shape: &BalancedShape,
     s: &Structural,
     q: &[f64],
 ) -> Result<Option<Verdict>> {
-    let r = if nd.rotor() == RotorKind::StodolaGreen {
-        // the structured polynomial on the stack: no allocation per cell
+    Ok(if nd.rotor() == RotorKind::StodolaGreen {
         let (c, e) = charpoly::balanced_det_q(nd, shape);
-        routh::routh(&c[s.in_q..], &e[s.in_q..])
+        routh_verdict(&c, &e, s.in_q, s)
     } else {
         let (c, e) = det_q(nd, shape, q)?;
-        routh::routh(&c[s.in_q..], &e[s.in_q..])
-    };
-    Ok(verdict_from_routh(r, s))
+        routh_verdict(&c, &e, s.in_q, s)
+    })
 }
 
 /// The generic characteristic polynomial (Hessenberg + La Budde) and its Routh–Hurwitz verdict
@@ -726,8 +710,8 @@ fn routh_structured(
 fn routh_one_ball(nd: &Params, q: &[f64], s: &Structural) -> Result<(Vec<f64>, Option<Verdict>)> {
     let lin = crate::linearize::linearize(nd, q)?;
     let (c, e) = charpoly::generic(&lin.a);
-    let rv = routh::routh(&c[s.total..], &e[s.total..]);
-    Ok((c, verdict_from_routh(rv, s)))
+    let rv = routh_verdict(&c, &e, s.total, s);
+    Ok((c, rv))
 }
 
 /// Full analysis of the balanced state of `p`: eigenvalues, abscissa, characteristic
@@ -774,7 +758,7 @@ pub fn analyze(p: &Params) -> Result<StabilityReport> {
         for _ in 2..n {
             full = poly_mul(&full, &d);
         }
-        let rv = verdict_from_routh(routh::routh(&c[s.in_q..], &e[s.in_q..]), &s);
+        let rv = routh_verdict(&c, &e, s.in_q, &s);
         (full, rv)
     } else {
         let (c, rv) = routh_one_ball(&nd, &q, &s)?;
@@ -911,7 +895,7 @@ fn verdict_fast_in(p: &Params, row: &FastRow, nd: &Params) -> Result<FastVerdict
         // the paper's rotor: the exact structured polynomial needs no state vector
         let structured = if let Some(dq) = &row.det_q {
             let (c, e) = dq.at(nd.omega());
-            verdict_from_routh(routh::routh(&c[s.in_q..], &e[s.in_q..]), &s)
+            routh_verdict(&c, &e, s.in_q, &s)
         } else {
             let (q, _) = balanced_q(nd, &mut q_stack, &mut q_heap)?;
             routh_structured(nd, &shape, &s, q)?
@@ -1335,7 +1319,7 @@ mod tests {
                 CELL_MODEL.with(|c| {
                     let c = c.borrow();
                     let (k, _) = c.as_ref().expect("cached");
-                    assert_eq!(*k, ModelKey::of(&cells[0]));
+                    assert!(k.same_but_omega(&cells[0]));
                 });
             }
         }
@@ -1428,7 +1412,7 @@ mod tests {
             .expect("valid");
         let mut rows = vec![base];
         let d0 = base.dimensional();
-        type Field = fn(&mut Dimensional) -> &mut f64;
+        type Field = fn(&mut crate::params::Dimensional) -> &mut f64;
         let fields: [Field; 11] = [
             |d| &mut d.mass_rotor,
             |d| &mut d.mass_ball,

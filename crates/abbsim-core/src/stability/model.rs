@@ -22,7 +22,7 @@
 
 use nalgebra::Complex;
 
-use super::{DECISIVE_REL, StabilityReport, Structural, charpoly, routh};
+use super::{DECISIVE_REL, StabilityReport, Structural, charpoly};
 use crate::equilibrium::fan_angle;
 use crate::error::{AbbError, Result};
 use crate::model::Model;
@@ -179,7 +179,7 @@ pub fn analyze_model(model: &Model) -> Result<StabilityReport> {
         .fold(f64::NEG_INFINITY, |m, z| m.max(z.re));
     let eigen_verdict = super::verdict_from(abscissa, radius, &s);
     let (mut c, e) = charpoly::generic(&lin.a);
-    let routh_hurwitz = super::verdict_from_routh(routh::routh(&c[s.total..], &e[s.total..]), &s);
+    let routh_hurwitz = super::routh_verdict(&c, &e, s.total, &s);
     for v in c.iter_mut().take(s.total) {
         *v = 0.0;
     }
