@@ -1118,16 +1118,10 @@ impl OmegaProducts {
     }
 }
 
-/// Whether every value is finite and ≥ 0 (the rule of [`check`] with `positive = false`),
-/// branch-free as [`all_pass`].
+/// Whether every value is finite and ≥ 0: [`all_pass`] with `positive = false` throughout.
 #[inline(always)]
 fn all_nonneg<const N: usize>(vals: &[f64; N]) -> bool {
-    let (mut zero, mut min) = (0.0, f64::INFINITY);
-    for &v in vals {
-        zero += v * 0.0;
-        min = if v < min { v } else { min };
-    }
-    zero == 0.0 && min >= 0.0
+    all_pass(&vals.map(|v| ("", v, false)))
 }
 
 impl ParamSweep {
