@@ -508,11 +508,13 @@ def critical_speeds(p: Params, omega_ratio: Sequence[float] = (0.0, 5.0)) -> _np
     """
     p = _checks.params(p)
     try:
-        lo, hi = (float(v) for v in omega_ratio)
+        a, b = omega_ratio
     except (TypeError, ValueError):
         raise ParameterError(
             f"invalid option `omega_ratio` = {omega_ratio!r}: must be a pair (lo, hi) of reals"
         ) from None
+    # the one scalar rule (bools and strings refused), as every other option
+    lo, hi = _checks.real("omega_ratio[0]", a), _checks.real("omega_ratio[1]", b)
     if not (_np.isfinite(lo) and lo >= 0):
         raise ParameterError(f"invalid option `omega_ratio` range start = {lo!r}: must be finite and >= 0")
     if not (_np.isfinite(hi) and hi > lo):

@@ -155,9 +155,12 @@ def test_hostile_input(paper: abbsim.Params) -> None:
         abbsim.campbell(paper.replace(n_balls=0), omega_ratio=[1.0], balancer=True)
     with pytest.raises(abbsim.ParameterError, match="balancer"):
         abbsim.campbell(paper, omega_ratio=[1.0], balancer="yes")  # type: ignore[arg-type]
-    for rng in ((2.0, 1.0), (float("nan"), 1.0), (0.0,), "ab"):
+    for rng in ((2.0, 1.0), (float("nan"), 1.0), (0.0,), "ab", (False, True), ("0", "3")):
         with pytest.raises(abbsim.ParameterError, match="omega_ratio"):
             abbsim.critical_speeds(paper, omega_ratio=rng)  # type: ignore[arg-type]
+    # numpy scalars are reals
+    w = abbsim.critical_speeds(paper, omega_ratio=(np.float64(0.0), np.int64(3)))
+    assert np.array_equal(w, abbsim.critical_speeds(paper, omega_ratio=(0.0, 3.0)))
     with pytest.raises(abbsim.ParameterError):
         abbsim.campbell(1.0, omega_ratio=[1.0])  # type: ignore[arg-type]
 
