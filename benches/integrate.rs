@@ -9,6 +9,7 @@
 //! active) against the constant-spin step, and whole runs from 2.5 to 3 ω0 over 2 s against the
 //! constant 3 ω0 run; target: the run-up within 10 % of the constant spin.
 
+use abbsim::Model;
 use abbsim::eom::Abb;
 use abbsim::integrate::{
     Method, SimOptions, dop853, galpha, paper_initial_state, simulate, simulate_spin,
@@ -28,7 +29,7 @@ fn params(n: usize) -> Params {
 fn bench_steps(c: &mut Criterion) {
     for n in [2usize, 5] {
         let p = params(n);
-        let y0 = paper_initial_state(&p);
+        let y0 = paper_initial_state(&Model::new(&p));
         let o = SimOptions::new(1.0);
         // 1e-5 s is a typical accepted step at the default rtol 1e-8 (about 0.5 M steps per
         // simulated second in the transient)
@@ -52,7 +53,7 @@ fn bench_runs(c: &mut Criterion) {
         o.method = m;
         o.t_eval = Some(vec![2.0]);
         group.bench_function(m.name(), |b| {
-            b.iter(|| simulate(black_box(&p), &o).expect("runs"))
+            b.iter(|| simulate(black_box(&Model::new(&p)), &o).expect("runs"))
         });
     }
     let mut o = SimOptions::new(2.0);
@@ -61,7 +62,7 @@ fn bench_runs(c: &mut Criterion) {
     o.atol = 1e-12;
     o.t_eval = Some(vec![2.0]);
     group.bench_function("dop853 rtol=1e-9 atol=1e-12", |b| {
-        b.iter(|| simulate(black_box(&p), &o).expect("runs"))
+        b.iter(|| simulate(black_box(&Model::new(&p)), &o).expect("runs"))
     });
     group.finish();
 }
@@ -69,17 +70,21 @@ fn bench_runs(c: &mut Criterion) {
 fn bench_run_up(c: &mut Criterion) {
     let p = params(2);
     let w0 = p.omega0();
-    let y0 = paper_initial_state(&p);
+    let y0 = paper_initial_state(&Model::new(&p));
     let o = SimOptions::new(1.0);
     let abb = Abb::new(&p);
     // a ramp that is active during the benchmarked steps (ω̇ ≠ 0: the Euler terms are computed)
     let ramp = Spin::ramp(2.5 * w0, 3.0 * w0, 1e6, 0.0).expect("valid");
-    let mut g = galpha::Stepper::new(Scheduled::new(&abb, &p, &ramp).expect("schedule"), &y0, &o)
-        .expect("stepper");
+    let mut g = galpha::Stepper::new(
+        Scheduled::for_model(&abb, &ramp).expect("schedule"),
+        &y0,
+        &o,
+    )
+    .expect("stepper");
     c.bench_function("generalized-alpha step n=2 h=1e-5 run-up", |b| {
         b.iter(|| g.step(black_box(1e-5)).expect("step"))
     });
-    let mut e = dop853::Stepper::new(Scheduled::new(&abb, &p, &ramp).expect("schedule"), &y0)
+    let mut e = dop853::Stepper::new(Scheduled::for_model(&abb, &ramp).expect("schedule"), &y0)
         .expect("stepper");
     c.bench_function("dop853 step n=2 h=1e-4 run-up", |b| {
         b.iter(|| e.step(black_box(1e-4)).expect("step"))
@@ -92,10 +97,12 @@ fn bench_run_up(c: &mut Criterion) {
         o.method = m;
         o.t_eval = Some(vec![2.0]);
         group.bench_function(format!("{} run-up", m.name()), |b| {
-            b.iter(|| simulate_spin(black_box(&p), &spin, &o, &mut || false).expect("runs"))
+            b.iter(|| {
+                simulate_spin(black_box(&Model::new(&p)), &spin, &o, &mut || false).expect("runs")
+            })
         });
         group.bench_function(format!("{} constant", m.name()), |b| {
-            b.iter(|| simulate(black_box(&p), &o).expect("runs"))
+            b.iter(|| simulate(black_box(&Model::new(&p)), &o).expect("runs"))
         });
     }
     group.finish();

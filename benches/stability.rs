@@ -11,6 +11,7 @@
 
 use std::hint::black_box;
 
+use abbsim::Model;
 use abbsim::core::equilibrium::{balanced_state, unbalanced};
 use abbsim::core::linearize::linearize;
 use abbsim::core::stability::{
@@ -29,13 +30,13 @@ fn cell(c: &mut Criterion) {
                 .and_then(|p| p.with(Param::NBalls, n))
                 .expect("valid");
             g.bench_function(format!("analyze_n{n}_w{w}"), |b| {
-                b.iter(|| analyze(black_box(&p)))
+                b.iter(|| analyze(black_box(&Model::new(&p))))
             });
             g.bench_function(format!("abscissa_and_verdict_n{n}_w{w}"), |b| {
-                b.iter(|| abscissa_and_verdict(black_box(&p)))
+                b.iter(|| abscissa_and_verdict(black_box(&Model::new(&p))))
             });
             g.bench_function(format!("verdict_fast_n{n}_w{w}"), |b| {
-                b.iter(|| verdict_fast(black_box(&p)))
+                b.iter(|| verdict_fast(black_box(&Model::new(&p))))
             });
         }
     }
@@ -44,9 +45,11 @@ fn cell(c: &mut Criterion) {
         .with(Param::OmegaRatio, 3.0)
         .expect("valid")
         .nondimensional();
-    let q = balanced_state(&p).expect("exists");
-    g.bench_function("linearize_n2", |b| b.iter(|| linearize(black_box(&p), &q)));
-    let a = linearize(&p, &q).expect("ok").a;
+    let q = balanced_state(&Model::new(&p)).expect("exists");
+    g.bench_function("linearize_n2", |b| {
+        b.iter(|| linearize(black_box(&Model::new(&p)), &q))
+    });
+    let a = linearize(&Model::new(&p), &q).expect("ok").a;
     g.bench_function("eigenvalues_12x12", |b| {
         b.iter(|| eigenvalues_of(black_box(&a)))
     });
@@ -62,11 +65,11 @@ fn searches(c: &mut Criterion) {
     g.sample_size(10);
     let half = Params::paper().with(Param::OmegaRatio, 0.5).expect("valid");
     g.bench_function("unbalanced_w0.5", |b| {
-        b.iter(|| unbalanced(black_box(&half)))
+        b.iter(|| unbalanced(black_box(&Model::new(&half))))
     });
     let p = Params::paper();
     g.bench_function("onset_speeds_0_5", |b| {
-        b.iter(|| onset_speeds(black_box(&p), 0.0, 5.0))
+        b.iter(|| onset_speeds(black_box(&Model::new(&p)), 0.0, 5.0))
     });
     g.finish();
 }

@@ -8,7 +8,7 @@
 //! defaults (generalized-α). Prints nfev, the number of steps and the end state's r/R.
 #![allow(clippy::print_stdout)]
 
-use abbsim::{Method, Param, Params, SimOptions, simulate};
+use abbsim::{Method, Model, Param, Params, SimOptions, simulate};
 
 fn main() -> Result<(), abbsim::AbbError> {
     let mut args = std::env::args().skip(1);
@@ -22,7 +22,7 @@ fn main() -> Result<(), abbsim::AbbError> {
         o.rtol = 1e-9;
         o.atol = 1e-12;
     }
-    let sol = simulate(&p, &o)?;
+    let sol = simulate(&Model::new(&p), &o)?;
     let last = &sol.q[sol.q.len() - 1];
     println!(
         "{} t_end={t_end} omega_ratio={w}: nfev={} steps={} r/R={:e}",

@@ -3,6 +3,7 @@
 //! `cargo run --release --example time_response`
 #![allow(clippy::print_stdout)]
 
+use abbsim::Model;
 use abbsim::{Method, Param, Params, SimOptions, simulate};
 
 fn main() -> Result<(), abbsim::AbbError> {
@@ -11,7 +12,7 @@ fn main() -> Result<(), abbsim::AbbError> {
     o.method = Method::Dop853;
     o.rtol = 1e-9;
     o.t_eval = Some((0..=100).map(|k| 0.1 * k as f64).collect());
-    let sol = simulate(&p, &o)?;
+    let sol = simulate(&Model::new(&p), &o)?;
     let q = &sol.q[sol.q.len() - 1];
     let r = q[0].hypot(q[1]);
     println!(

@@ -1,6 +1,7 @@
 //! Equilibrium branches of the balancer (issue 13 item 2): the model adapter of
 //! `abbsim_core::bifurcation` against the stability analysis (cross-method) and hostile input.
 
+use abbsim::Model;
 use abbsim::core::bifurcation::{DEFAULT_MAX_STEP, Start, equilibrium_branch};
 use abbsim::core::continuation::{Options, SpecialKind};
 use abbsim::core::equilibrium::balanced_state;
@@ -20,7 +21,7 @@ fn opts() -> Options {
 /// an unstable interval, the frequency is the critical pair of `linearize`, and the stability
 /// along the branch is the verdict of `analyze`.
 fn hopf_vs_onset(p: &Params, lo: f64, hi: f64) -> Vec<(f64, f64, f64, f64)> {
-    let onsets = onset_speeds(p, lo, hi).expect("scan");
+    let onsets = onset_speeds(&Model::new(p), lo, hi).expect("scan");
     let br = equilibrium_branch(
         p,
         Param::OmegaRatio,
@@ -41,9 +42,11 @@ fn hopf_vs_onset(p: &Params, lo: f64, hi: f64) -> Vec<(f64, f64, f64, f64)> {
     );
     // stability along the branch is the verdict of the stability analysis (every 20th point)
     for i in (0..br.parameter.len()).step_by(20) {
-        let v = analyze(&p.with(Param::OmegaRatio, br.parameter[i]).expect("valid"))
-            .expect("analyze")
-            .verdict;
+        let v = analyze(&Model::new(
+            &p.with(Param::OmegaRatio, br.parameter[i]).expect("valid"),
+        ))
+        .expect("analyze")
+        .verdict;
         assert_eq!(br.stable[i], v == Verdict::Stable, "at {}", br.parameter[i]);
     }
     // every Hopf point that is not an onset is a pair crossing while another pair stays
@@ -57,7 +60,7 @@ fn hopf_vs_onset(p: &Params, lo: f64, hi: f64) -> Vec<(f64, f64, f64, f64)> {
             onset_hopf.push(*h);
         } else {
             for w in [h.parameter * (1.0 - 1e-6), h.parameter * (1.0 + 1e-6)] {
-                let v = analyze(&p.with(Param::OmegaRatio, w).expect("valid"))
+                let v = analyze(&Model::new(&p.with(Param::OmegaRatio, w).expect("valid")))
                     .expect("analyze")
                     .verdict;
                 assert_eq!(v, Verdict::Unstable, "extra Hopf point at {}", h.parameter);
@@ -91,9 +94,12 @@ fn hopf_vs_onset(p: &Params, lo: f64, hi: f64) -> Vec<(f64, f64, f64, f64)> {
         // the frequency is the imaginary part of the critical pair of the state matrix there
         let ph = p.with(Param::OmegaRatio, h.parameter).expect("valid");
         let ev = eigenvalues_of(
-            &linearize(&ph, &balanced_state(&ph).expect("balanced"))
-                .expect("lin")
-                .a,
+            &linearize(
+                &Model::new(&ph),
+                &balanced_state(&Model::new(&ph)).expect("balanced"),
+            )
+            .expect("lin")
+            .a,
         )
         .expect("eig");
         let f = h.frequency.expect("hopf frequency");
@@ -168,7 +174,7 @@ fn hostile_continuation_input() {
     }
     assert!(run(&p, Param::NBalls, (1.0, 3.0), Start::Balanced).is_err());
     assert!(run(&p, Param::OmegaRatio, (0.1, 2.0), Start::State(&[0.0; 3])).is_err());
-    let mut q = balanced_state(&p).expect("balanced");
+    let mut q = balanced_state(&Model::new(&p)).expect("balanced");
     q[4] += 1.0; // a ball moved off its balanced place: not an equilibrium
     assert!(run(&p, Param::OmegaRatio, (0.1, 5.0), Start::State(&q)).is_err());
     let three = p.with(Param::NBalls, 3.0).expect("valid");

@@ -3,6 +3,7 @@
 //! start coordinates of a basin.
 #![allow(missing_docs)]
 
+use abbsim::Model;
 use abbsim::integrate::{Method, SimOptions, simulate};
 use abbsim::sweep::ensemble::{
     self, BasinSpec, EnsembleOptions, MAX_ENSEMBLE_BYTES, Outcome, StartCoord, bytes_per_member,
@@ -29,7 +30,7 @@ fn spec(p: Params, n: usize) -> BasinSpec {
     let a: Vec<f64> = (0..n).map(|i| 6.0 * i as f64 / n as f64).collect();
     BasinSpec {
         params: p,
-        base: paper_initial_state(&p),
+        base: paper_initial_state(&Model::new(&p)),
         x: (StartCoord::parse("phi_1", &p).expect("name"), a.clone()),
         y: (StartCoord::parse("phi_2", &p).expect("name"), a),
     }
@@ -62,7 +63,7 @@ fn cross_method_members_equal_single_simulations() {
     for i in 0..9 {
         let mut sim = o.sim.clone();
         sim.y0 = Some(s.start(i));
-        let sol = simulate(&p, &sim).expect("runs");
+        let sol = simulate(&Model::new(&p), &sim).expect("runs");
         let last = sol.len() - 1;
         assert_eq!(
             &e.final_q[i * 6..(i + 1) * 6],
@@ -90,9 +91,9 @@ fn cross_method_thread_count_and_chunking_do_not_change_bits() {
 #[test]
 fn faults_a_failing_member_is_data_with_its_error() {
     let p = p3();
-    let mut bad = paper_initial_state(&p);
+    let mut bad = paper_initial_state(&Model::new(&p));
     bad[10] = 1e200; // a ball rate whose centrifugal force overflows
-    let starts = [paper_initial_state(&p), bad].concat();
+    let starts = [paper_initial_state(&Model::new(&p)), bad].concat();
     let e = ensemble::run_list(&[p], Some(&starts), 2, &options(0.02, 2), &mut |_, _| false)
         .expect("runs");
     assert_ne!(e.outcome[0], Outcome::Failed);
@@ -145,7 +146,7 @@ fn memory_cap_refuses_up_front_with_the_size() {
 fn analytic_polar_start_coordinates() {
     let p = p3();
     let d = p.ndof();
-    let mut y = paper_initial_state(&p);
+    let mut y = paper_initial_state(&Model::new(&p));
     StartCoord::parse("r0", &p)
         .expect("name")
         .apply(&mut y, d, 2e-3);

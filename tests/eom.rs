@@ -6,12 +6,93 @@
 
 mod common;
 
-use abbsim::eom::{
-    Abb, PolarState, mass_and_force, polar_accelerations, polar_residual, residual_tangents,
-};
+use abbsim::Model;
+use abbsim::eom::{Abb, PolarState, mass_and_force, polar_accelerations, residual_tangents};
 use abbsim::{AbbError, Params};
 use nalgebra::DMatrix;
 use rand::RngExt;
+
+/// The test's oracle: the printed polar equations (18)–(22) of the paper, left side minus right
+/// side, at a polar state and its accelerations `(r̈, ψ̈, α̈, β̈, φ̈_i)`, written out from the
+/// paper independently of the library's model. Singular at r = 0 in the sense of ERRATA 6; used
+/// only to verify the regular form.
+fn polar_residual(p: &Params, s: &PolarState, acc: &[f64]) -> Vec<f64> {
+    let n = p.n_balls();
+    let (mm, m, rr, l, ei) = (
+        p.mass_rotor(),
+        p.mass_ball(),
+        p.radius(),
+        p.length(),
+        p.ei(),
+    );
+    let (j, jz, eps, dd, ct, cr, w) = (
+        p.j(),
+        p.jz(),
+        p.eccentricity(),
+        p.drag(),
+        p.c_t(),
+        p.c_r(),
+        p.omega(),
+    );
+    let mt = mm + n as f64 * m;
+    let (k, kc, kr) = (12.0 * ei / l.powi(3), 6.0 * ei / (l * l), 4.0 * ei / l);
+    let (r, psi, al, be) = (s.r, s.psi, s.alpha, s.beta);
+    let (rd, psd, ald, bed) = (s.r_dot, s.psi_dot, s.alpha_dot, s.beta_dot);
+    let (rdd, psdd, aldd, bedd) = (acc[0], acc[1], acc[2], acc[3]);
+    let (sp, cp) = psi.sin_cos();
+    let th = w - psd;
+    let mut e = vec![0.0; n + 4];
+    let mut b18 = 0.0;
+    let mut b19 = 0.0;
+    let (mut s2, mut c2, mut cs, mut pcs, mut ps2, mut pc2, mut us2, mut uc2, mut ucs) =
+        (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    for i in 0..n {
+        let (ph, pd, pdd) = (s.phi[i], s.phi_dot[i], acc[4 + i]);
+        let (sa, ca) = (ph + psi).sin_cos();
+        b18 += pdd * sa + (pd + w).powi(2) * ca;
+        b19 += pdd * ca - (pd + w).powi(2) * sa;
+        let (si, ci) = ph.sin_cos();
+        let u = 2.0 * w * pd + w * w;
+        s2 += si * si;
+        c2 += ci * ci;
+        cs += ci * si;
+        pcs += pd * ci * si;
+        ps2 += pd * si * si;
+        pc2 += pd * ci * ci;
+        us2 += u * si * si;
+        uc2 += u * ci * ci;
+        ucs += u * ci * si;
+        // eq. (22)
+        e[4 + i] = m * rr * rr * pdd + dd * pd - m * rr * (rdd - r * th * th) * sa
+            + m * rr * (-r * psdd + 2.0 * rd * th) * ca;
+    }
+    // eq. (18)
+    e[0] = mt * (rdd - r * th * th) + ct * rd + k * r
+        - kc * al * sp
+        - kc * be * cp
+        - m * rr * b18
+        - mm * eps * w * w * cp;
+    // eq. (19)
+    e[1] = mt * (r * psdd - 2.0 * rd * th) - ct * r * th - kc * al * cp + kc * be * sp
+        - m * rr * b19
+        + mm * eps * w * w * sp;
+    // eq. (20)
+    let mr2 = m * rr * rr;
+    let sum_pdd: f64 = acc[4..].iter().sum();
+    e[2] = (j + mr2 * s2) * aldd - mr2 * bedd * cs
+        + (cr + 2.0 * mr2 * pcs) * ald
+        + ((jz - 2.0 * j) * w + 2.0 * mr2 * ps2) * bed
+        - kc * r * sp
+        + (kr + (jz - j) * w * w + mr2 * us2) * al
+        + mr2 * be * (sum_pdd - ucs);
+    // eq. (21)
+    e[3] = -mr2 * aldd * cs + (j + mr2 * c2) * bedd - ((jz - 2.0 * j) * w + 2.0 * mr2 * pc2) * ald
+        + (cr - 2.0 * mr2 * pcs) * bed
+        - kc * r * cp
+        - mr2 * al * ucs
+        + (kr + (jz - j) * w * w + mr2 * uc2) * be;
+    e
+}
 
 fn residual(p: &Params, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
     let d = p.ndof();
@@ -25,7 +106,7 @@ fn residual(p: &Params, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
 fn term_scale(p: &Params, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
     // the residual of |M| |q̈| + |N| evaluated with absolute values is awkward to get exactly;
     // use the sum of the absolute values of M q̈ and the largest force terms instead.
-    let (m, f) = mass_and_force(p, q, qd).expect("valid state");
+    let (m, f) = mass_and_force(&Model::new(p), q, qd).expect("valid state");
     let d = p.ndof();
     let w = p.omega();
     let big = (p.mass_rotor() * p.eccentricity() * w * w).max(
@@ -113,7 +194,7 @@ fn analytic_tangents_match_central_differences() {
         for _ in 0..200 {
             let p = common::random_params(&mut rng, n);
             let (q, qd, qdd) = common::random_state(&mut rng, &p);
-            let (kq, cq) = residual_tangents(&p, &q, &qd, &qdd).expect("valid");
+            let (kq, cq) = residual_tangents(&Model::new(&p), &q, &qd, &qdd).expect("valid");
             let d = p.ndof();
             for (which, analytic) in [(0, &kq), (1, &cq)] {
                 for j in 0..d {
@@ -178,7 +259,7 @@ fn mass_matrix_is_regular_at_balance() {
     let mut conds = Vec::new();
     for r in [0.0, 1e-16, 1e-12, 1e-8, 1e-4] {
         let q = [r, 0.0, 0.0, 0.0, phi.0, phi.1];
-        let (m, _) = mass_and_force(&p, &q, &[0.0; 6]).expect("valid");
+        let (m, _) = mass_and_force(&Model::new(&p), &q, &[0.0; 6]).expect("valid");
         assert!(m.iter().all(|v| v.is_finite()));
         let c = cond(&m);
         assert!(c.is_finite() && c < 1e5, "cond {c} at r = {r}");
@@ -200,7 +281,8 @@ fn balanced_state_is_an_equilibrium() {
     // Σ cos φ = −Mε/(mR) = −1 and Σ sin φ = 0 at the paper's baseline: φ = ±120°.
     let p = Params::paper();
     let a = 2.0 * std::f64::consts::PI / 3.0;
-    let (_, f) = mass_and_force(&p, &[0.0, 0.0, 0.0, 0.0, a, -a], &[0.0; 6]).expect("valid");
+    let (_, f) =
+        mass_and_force(&Model::new(&p), &[0.0, 0.0, 0.0, 0.0, a, -a], &[0.0; 6]).expect("valid");
     let scale = p.mass_rotor() * p.eccentricity() * p.omega().powi(2);
     assert!(f.amax() < 1e-13 * scale, "{f}");
 }
@@ -208,12 +290,17 @@ fn balanced_state_is_an_equilibrium() {
 #[test]
 fn bad_states_are_typed_errors() {
     let p = Params::paper();
-    let e = mass_and_force(&p, &[0.0; 5], &[0.0; 6]).unwrap_err();
+    let e = mass_and_force(&Model::new(&p), &[0.0; 5], &[0.0; 6]).unwrap_err();
     assert!(
         matches!(e, AbbError::InvalidOption { ref name, .. } if name == "q"),
         "{e}"
     );
-    let e = mass_and_force(&p, &[0.0, f64::NAN, 0.0, 0.0, 0.0, 0.0], &[0.0; 6]).unwrap_err();
+    let e = mass_and_force(
+        &Model::new(&p),
+        &[0.0, f64::NAN, 0.0, 0.0, 0.0, 0.0],
+        &[0.0; 6],
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("q[1]"), "{e}");
     let mut rng = common::rng(1);
     let _ = rng.random::<f64>();

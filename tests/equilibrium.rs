@@ -2,13 +2,14 @@
 //! `abbsim::core::equilibrium`.
 mod common;
 
+use abbsim::Model;
 use abbsim::core::eom::mass_and_force;
 use abbsim::core::equilibrium::{balanced, balanced_state, unbalanced};
 use abbsim::{AbbError, Param, Params};
 
 fn force_norm(p: &Params, q: &[f64]) -> f64 {
     let zero = vec![0.0; p.ndof()];
-    let (_, f) = mass_and_force(p, q, &zero).expect("valid state");
+    let (_, f) = mass_and_force(&Model::new(p), q, &zero).expect("valid state");
     f.norm()
 }
 
@@ -29,7 +30,7 @@ fn analytic_balanced_satisfies_eq24_for_any_n() {
     for i in 0..400 {
         let n = 2 + i % 7;
         let p = common::random_params(&mut rng, n);
-        let Ok(phi) = balanced(&p) else {
+        let Ok(phi) = balanced(&Model::new(&p)) else {
             assert!(n as f64 * p.mass_ball() * p.radius() < p.mass_rotor() * p.eccentricity());
             continue;
         };
@@ -39,10 +40,10 @@ fn analytic_balanced_satisfies_eq24_for_any_n() {
         let ss: f64 = phi.iter().map(|a| a.sin()).sum();
         assert!((sc + b).abs() < 1e-12 * n as f64, "n={n}: {sc} vs {}", -b);
         assert!(ss.abs() < 1e-12 * n as f64);
-        let q = balanced_state(&p).expect("exists");
+        let q = balanced_state(&Model::new(&p)).expect("exists");
         assert_eq!(&q[4..], &phi[..]);
         assert!(force_norm(&p, &q) < 1e-12 * force_scale(&p));
-        assert_eq!(balanced(&p).expect("exists"), phi);
+        assert_eq!(balanced(&Model::new(&p)).expect("exists"), phi);
         assert!(
             phi.iter()
                 .all(|a| *a > -std::f64::consts::PI && *a <= std::f64::consts::PI)
@@ -60,14 +61,14 @@ fn analytic_existence_boundary() {
             .with(Param::NBalls, n as f64)
             .and_then(|p| p.with(Param::EccentricityRatio, 0.01 * n as f64))
             .expect("valid");
-        let phi = balanced(&p).expect("edge exists");
+        let phi = balanced(&Model::new(&p)).expect("edge exists");
         for a in &phi {
             assert!((a.abs() - std::f64::consts::PI).abs() < 1e-15, "{phi:?}");
         }
         let q = p
             .with(Param::EccentricityRatio, 0.01 * n as f64 * (1.0 + 1e-12))
             .expect("valid");
-        match balanced(&q) {
+        match balanced(&Model::new(&q)) {
             Err(AbbError::NoEquilibrium {
                 n_balls,
                 capacity,
@@ -83,12 +84,12 @@ fn analytic_existence_boundary() {
     let one = Params::paper().with(Param::NBalls, 1.0).expect("valid");
     let off = one.with(Param::EccentricityRatio, 0.005).expect("valid");
     assert!(matches!(
-        balanced(&off),
+        balanced(&Model::new(&off)),
         Err(AbbError::NoEquilibrium { .. })
     ));
     let one_edge = one;
     assert_eq!(
-        balanced(&one_edge).expect("exists"),
+        balanced(&Model::new(&one_edge)).expect("exists"),
         vec![std::f64::consts::PI]
     );
     // n = 3 at ε = 0 is the evenly spaced triple
@@ -96,7 +97,7 @@ fn analytic_existence_boundary() {
         .with(Param::NBalls, 3.0)
         .and_then(|p| p.with(Param::EccentricityRatio, 0.0))
         .expect("valid");
-    let mut phi = balanced(&tri).expect("exists");
+    let mut phi = balanced(&Model::new(&tri)).expect("exists");
     phi.sort_by(f64::total_cmp);
     // π and π ± 2π/3, i.e. −π/3, π/3, π
     let third = std::f64::consts::PI / 3.0;
@@ -119,7 +120,7 @@ fn cross_unbalanced_are_roots_of_the_nonlinear_equations() {
     }
     let mut total = 0;
     for p in &cases {
-        let eqs = unbalanced(p).expect("solves");
+        let eqs = unbalanced(&Model::new(p)).expect("solves");
         total += eqs.len();
         for (i, e) in eqs.iter().enumerate() {
             assert!(e.r > 0.0);
@@ -145,7 +146,7 @@ fn cross_unbalanced_are_roots_of_the_nonlinear_equations() {
 #[test]
 fn literature_stable_unbalanced_state_at_half_speed() {
     let p = Params::paper().with(Param::OmegaRatio, 0.5).expect("valid");
-    let eqs = unbalanced(&p).expect("solves");
+    let eqs = unbalanced(&Model::new(&p)).expect("solves");
     let stable: Vec<_> = eqs.iter().filter(|e| e.stable).collect();
     assert_eq!(stable.len(), 1, "{eqs:?}");
     let s = stable[0];
@@ -158,7 +159,7 @@ fn literature_stable_unbalanced_state_at_half_speed() {
 #[test]
 fn analytic_unbalanced_refuses_too_many_balls() {
     let p = Params::paper().with(Param::NBalls, 200.0).expect("valid");
-    match unbalanced(&p) {
+    match unbalanced(&Model::new(&p)) {
         Err(AbbError::Parameter { name, value, .. }) => {
             assert_eq!(name, "n_balls");
             assert_eq!(value, 200.0);
@@ -211,7 +212,7 @@ fn term_scales(p: &Params, q: &[f64]) -> Vec<f64> {
 /// Every entry's residual per equation, relative to that equation's force scale.
 fn scaled_residual(p: &Params, q: &[f64]) -> f64 {
     let zero = vec![0.0; p.ndof()];
-    let (_, f) = mass_and_force(p, q, &zero).expect("valid state");
+    let (_, f) = mass_and_force(&Model::new(p), q, &zero).expect("valid state");
     f.iter()
         .zip(term_scales(p, q))
         .map(|(v, s)| v.abs() / s)
@@ -234,7 +235,7 @@ fn coincide(a: &[f64], b: &[f64]) -> bool {
 }
 
 fn assert_converged_and_distinct(p: &Params) -> usize {
-    let eqs = unbalanced(p).expect("solves");
+    let eqs = unbalanced(&Model::new(p)).expect("solves");
     for (i, e) in eqs.iter().enumerate() {
         let res = scaled_residual(p, &e.q);
         assert!(

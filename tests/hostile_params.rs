@@ -3,6 +3,7 @@
 
 mod common;
 
+use abbsim::Model;
 use abbsim::eom::{Abb, mass_and_force};
 use abbsim::{AbbError, Dimensional, MAX_BALLS, Param, Params, Ratios, RotorKind};
 use proptest::prelude::*;
@@ -136,7 +137,7 @@ fn large_ball_count_is_bounded() {
         .expect("the maximum is allowed");
     assert!(equations_finite(&p));
     let d = p.ndof();
-    let (m, f) = mass_and_force(&p, &vec![0.0; d], &vec![0.0; d]).expect("valid");
+    let (m, f) = mass_and_force(&Model::new(&p), &vec![0.0; d], &vec![0.0; d]).expect("valid");
     assert_eq!((m.nrows(), f.len()), (d, d));
 }
 
@@ -186,8 +187,8 @@ proptest! {
             q2[4 + i] = q[4 + j];
             qd2[4 + i] = qd[4 + j];
         }
-        let (m1, f1) = mass_and_force(&p, &q, &qd).expect("valid");
-        let (m2, f2) = mass_and_force(&p, &q2, &qd2).expect("valid");
+        let (m1, f1) = mass_and_force(&Model::new(&p), &q, &qd).expect("valid");
+        let (m2, f2) = mass_and_force(&Model::new(&p), &q2, &qd2).expect("valid");
         let scale = f1.amax().max(1e-300);
         for k in 0..4 {
             prop_assert!((f1[k] - f2[k]).abs() <= 1e-12 * scale);

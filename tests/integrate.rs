@@ -11,6 +11,7 @@
 //! * options and failures: typed errors naming the option, cancellation, max_steps, a
 //!   forced Newton failure.
 
+use abbsim::Model;
 use abbsim::eom::{Abb, MechanicalSystem};
 use abbsim::integrate::{
     Method, SimOptions, Solution, galpha, galpha_coefficients, paper_initial_state, simulate,
@@ -253,7 +254,7 @@ fn run(p: &Params, method: Method, t_end: f64, rtol: f64, atol: f64) -> Solution
     o.rtol = rtol;
     o.atol = atol;
     o.t_eval = Some(vec![t_end]);
-    simulate(p, &o).expect("runs")
+    simulate(&Model::new(p), &o).expect("runs")
 }
 
 /// Largest error of the end state relative to a reference, per component scaled by
@@ -320,7 +321,7 @@ fn check_balanced(p: &Params, method: Method) {
     let mut o = SimOptions::new(8.0);
     o.method = method;
     o.t_eval = Some(vec![8.0]);
-    let s = simulate(p, &o).expect("runs");
+    let s = simulate(&Model::new(p), &o).expect("runs");
     assert!(s.success, "{method}: {}", s.message);
     let q = &s.q[0];
     let r = q[0].hypot(q[1]) / p.radius();
@@ -359,7 +360,7 @@ fn check_varying(p: &Params, method: Method) {
     let mut o = SimOptions::new(10.0);
     o.method = method;
     o.t_eval = Some((0..=200).map(|k| 8.0 + k as f64 * 0.01).collect());
-    let s = simulate(p, &o).expect("runs");
+    let s = simulate(&Model::new(p), &o).expect("runs");
     let r: Vec<f64> = s.r().iter().map(|v| v / p.radius()).collect();
     let (lo, hi) = r
         .iter()
@@ -392,7 +393,7 @@ fn check_settled_half(method: Method) -> Vec<f64> {
     let mut o = SimOptions::new(12.0);
     o.method = method;
     o.t_eval = Some(vec![12.0]);
-    let s = simulate(&p, &o).expect("runs");
+    let s = simulate(&Model::new(&p), &o).expect("runs");
     let (q, v) = (&s.q[0], &s.qdot[0]);
     let r = q[0].hypot(q[1]) / p.radius();
     assert!(
@@ -437,7 +438,7 @@ fn long_literature_settles_unbalanced_at_omega_ratio_0_5_galpha_same_state() {
 // ---------------------------------------------------------------- options and failures
 
 fn err_names(o: &SimOptions, p: &Params, name: &str) {
-    match simulate(p, o) {
+    match simulate(&Model::new(p), o) {
         Err(AbbError::InvalidOption { name: n, .. }) => {
             assert!(n.starts_with(name), "expected option {name}, got {n}")
         }
@@ -464,7 +465,7 @@ fn options_are_validated_and_named() {
         let mut o = base.clone();
         o.dt = Some(dt);
         if ok {
-            assert!(simulate(&p, &o).is_ok());
+            assert!(simulate(&Model::new(&p), &o).is_ok());
         } else {
             err_names(&o, &p, "dt");
         }
@@ -490,7 +491,7 @@ fn options_are_validated_and_named() {
     let mut o = base.clone();
     o.y0 = Some(vec![0.0; 11]);
     err_names(&o, &p, "y0");
-    let mut y = paper_initial_state(&p);
+    let mut y = paper_initial_state(&Model::new(&p));
     y[7] = f64::NAN;
     o.y0 = Some(y);
     err_names(&o, &p, "y0[7]");
@@ -529,7 +530,7 @@ fn cancellation_stops_the_run() {
         };
         let mut o = SimOptions::new(100.0);
         o.method = method;
-        let r = simulate_with_cancel(&p, &o, &mut cancel);
+        let r = simulate_with_cancel(&Model::new(&p), &o, &mut cancel);
         assert!(matches!(r, Err(AbbError::Cancelled)), "{method}: {r:?}");
     }
 }
@@ -541,7 +542,7 @@ fn max_steps_ends_with_success_false() {
         let mut o = SimOptions::new(1.0);
         o.method = method;
         o.max_steps = 20;
-        let s = simulate(&p, &o).expect("a result, not an error");
+        let s = simulate(&Model::new(&p), &o).expect("a result, not an error");
         assert!(!s.success);
         assert!(s.message.contains("max_steps"), "{}", s.message);
         assert!(s.len() <= 21 && s.len() >= 2);
@@ -585,7 +586,7 @@ fn numerical_failure_is_a_convergence_error_with_t_and_h() {
         abb: Abb::new(&p),
         t_bad: 0.01,
     };
-    let y0 = paper_initial_state(&p);
+    let y0 = paper_initial_state(&Model::new(&p));
     for method in [Method::GeneralizedAlpha, Method::Dop853] {
         let mut o = SimOptions::new(0.1);
         o.method = method;
@@ -607,7 +608,7 @@ fn numerical_failure_is_a_convergence_error_with_t_and_h() {
     o.newton_max_iter = 1;
     o.min_step = Some(1e-3);
     o.first_step = Some(1e-2);
-    match simulate(&p, &o) {
+    match simulate(&Model::new(&p), &o) {
         Err(AbbError::Convergence {
             t,
             iterations,
@@ -634,7 +635,7 @@ fn huge_fixed_steps_give_a_result_or_a_typed_error() {
         let mut o = SimOptions::new(1.0);
         o.method = method;
         o.dt = Some(0.5);
-        match simulate(&p, &o) {
+        match simulate(&Model::new(&p), &o) {
             Ok(s) => {
                 if s.success {
                     assert!(
@@ -652,7 +653,7 @@ fn huge_fixed_steps_give_a_result_or_a_typed_error() {
 #[test]
 fn solution_helpers_and_initial_state() {
     let p = paper_at(3.0);
-    let y0 = paper_initial_state(&p);
+    let y0 = paper_initial_state(&Model::new(&p));
     let deg = std::f64::consts::PI / 180.0;
     assert_eq!(y0.len(), 12);
     assert_eq!(
@@ -662,7 +663,7 @@ fn solution_helpers_and_initial_state() {
     assert!(y0[6..].iter().all(|&v| v == 0.0));
     let mut o = SimOptions::new(0.2);
     o.method = Method::Dop853;
-    let s = simulate(&p, &o).expect("runs");
+    let s = simulate(&Model::new(&p), &o).expect("runs");
     assert_eq!(s.t[0], 0.0);
     assert_eq!(*s.t.last().expect("t"), 0.2);
     assert!(s.t.windows(2).all(|w| w[1] > w[0]));
@@ -683,7 +684,7 @@ fn solution_helpers_and_initial_state() {
         let pn = p.with(Param::NBalls, n as f64).expect("valid");
         let mut o = SimOptions::new(0.01);
         o.t_eval = Some(vec![0.0, 0.01]);
-        let s = simulate(&pn, &o).expect("runs");
+        let s = simulate(&Model::new(&pn), &o).expect("runs");
         assert_eq!(s.q[1].len(), n + 4);
         assert_eq!(s.n_balls, n);
     }
@@ -726,7 +727,7 @@ fn report_time_responses() {
             o.method = m;
             o.t_eval = Some(ts.clone());
             let t0 = std::time::Instant::now();
-            let s = simulate(&p, &o).expect("runs");
+            let s = simulate(&Model::new(&p), &o).expect("runs");
             let el = t0.elapsed();
             let rr = p.radius();
             let r = s.r();
@@ -776,7 +777,7 @@ fn cross_method_half_speed_steady_state_is_a_stable_unbalanced_equilibrium() {
     let mut o = SimOptions::new(20.0);
     o.method = Method::Dop853;
     o.t_eval = Some(vec![20.0]);
-    let s = simulate(&p, &o).expect("runs");
+    let s = simulate(&Model::new(&p), &o).expect("runs");
     let q = &s.q[0];
     let wrap = |a: f64| {
         let w = a.rem_euclid(std::f64::consts::TAU);
@@ -789,7 +790,7 @@ fn cross_method_half_speed_steady_state_is_a_stable_unbalanced_equilibrium() {
     let mut phi: Vec<f64> = q[4..].iter().map(|&a| wrap(a)).collect();
     phi.sort_by(|a, b| b.total_cmp(a));
     let r = q[0].hypot(q[1]);
-    let eqs = abbsim::equilibrium::unbalanced(&p).expect("equilibria");
+    let eqs = abbsim::equilibrium::unbalanced(&Model::new(&p)).expect("equilibria");
     let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
     let hit = eqs.iter().find(|e| {
         rel(r, e.r) < 1e-6
@@ -821,7 +822,7 @@ fn cross_method_half_speed_steady_state_is_a_stable_unbalanced_equilibrium() {
 #[test]
 fn analytic_meaningless_tolerances_are_refused() {
     let p = Params::paper();
-    let refused = |o: &SimOptions, name: &str, rule: &str| match simulate(&p, o) {
+    let refused = |o: &SimOptions, name: &str, rule: &str| match simulate(&Model::new(&p), o) {
         Err(AbbError::InvalidOption {
             name: n, rule: r, ..
         }) => {
@@ -849,7 +850,7 @@ fn analytic_meaningless_tolerances_are_refused() {
         o.first_step = Some(0.01);
         o.atol = 1e-30;
         o.t_end = 0.01;
-        assert!(simulate(&p, &o).expect("runs").success);
+        assert!(simulate(&Model::new(&p), &o).expect("runs").success);
     }
 }
 
@@ -864,7 +865,7 @@ fn analytic_step_underflow_is_a_convergence_error_at_once() {
         o.method = method;
         o.max_steps = 1000;
         o.max_step = 1e-300;
-        match simulate(&p, &o) {
+        match simulate(&Model::new(&p), &o) {
             Err(AbbError::Convergence { t, h, reason, .. }) => {
                 assert_eq!((t, h), (0.0, 1e-300));
                 assert!(
@@ -888,7 +889,7 @@ fn analytic_smallest_atol_runs_with_the_automatic_first_step() {
         o.method = method;
         o.atol = 1e-30;
         o.t_eval = Some(vec![0.01]);
-        let s = simulate(&p, &o).expect("runs");
+        let s = simulate(&Model::new(&p), &o).expect("runs");
         assert!(s.success, "{method}: {}", s.message);
     }
 }

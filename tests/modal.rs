@@ -12,7 +12,7 @@
 
 use abbsim::modal::{Whirl, campbell, campbell_with_cancel, critical_speeds, modes};
 use abbsim::model::{Imbalance, Model};
-use abbsim::stability::{analyze, eigenvalues_of, natural_frequencies};
+use abbsim::stability::{analyze, eigenvalues_of};
 use abbsim::{AbbError, Param, Params, RotorKind, linearize};
 use nalgebra::Complex;
 
@@ -87,11 +87,21 @@ fn assert_same_set(a: &[C], b: &[C], tol: f64, what: &str) {
 
 /// Analytic: at ω = 0 the rotor alone (no damping) whirls at the natural frequencies, each once
 /// forward and once backward.
+
+/// (ω1, ω2), rad/s: the first two undamped natural frequencies per whirl pair of the rotor of
+/// `p` without balls at rest (from its matrices).
+fn natural_frequencies(p: &Params) -> (f64, f64) {
+    let w = Model::new(p)
+        .natural_frequencies_per_pair()
+        .expect("SPD mass");
+    (w[0], w.get(1).copied().unwrap_or(w[0]))
+}
+
 #[test]
 fn analytic_at_rest_frequencies_equal_natural_frequencies() {
     let p = undamped(&Params::paper());
     let (w1, w2) = natural_frequencies(&p);
-    let m = modes(&p, 0.0, false).unwrap();
+    let m = modes(&Model::new(&p), 0.0, false).unwrap();
     let f: Vec<f64> = m.iter().map(|m| m.frequency).collect();
     for (got, want) in f.iter().zip([w1, w1, w2, w2]) {
         assert!((got - want).abs() <= 1e-12 * want, "{f:?} vs {w1}, {w2}");
@@ -109,7 +119,7 @@ fn analytic_at_rest_frequencies_equal_natural_frequencies() {
     );
     let pj = undamped(&Params::paper()).with_rotor(RotorKind::Jeffcott);
     let (w, _) = natural_frequencies(&pj);
-    let mj = modes(&pj, 0.0, false).unwrap();
+    let mj = modes(&Model::new(&pj), 0.0, false).unwrap();
     assert_eq!(mj.len(), 2);
     for m in &mj {
         assert!((m.frequency - w).abs() <= 1e-12 * w);
@@ -157,7 +167,7 @@ fn analytic_stodola_green_split_equals_whirl_equation_roots() {
         let (k, kc, kr) = (12.0 * ei / l.powi(3), 6.0 * ei / l.powi(2), 4.0 * ei / l);
         let (mm, j, jz, ct, cr) = (p.mass_rotor(), p.j(), p.jz(), p.c_t(), p.c_r());
         let speeds: Vec<f64> = (0..13).map(|i| 0.25 * i as f64 * p.omega0()).collect();
-        let c = campbell(p, &speeds, false).unwrap();
+        let c = campbell(&Model::new(p), &speeds, false).unwrap();
         assert_eq!(c.n_modes, 4);
         for (i, &w) in speeds.iter().enumerate() {
             let b1 = C::new(cr, -w * jz);
@@ -205,7 +215,7 @@ fn analytic_jeffcott_whirl_without_gyroscopic_split() {
         let zeta = p.c_t() / (2.0 * (k * p.mass_rotor()).sqrt());
         let wd = wn * (1.0 - zeta * zeta).sqrt();
         let speeds: Vec<f64> = (0..9).map(|i| 0.4 * i as f64 * wn).collect();
-        let c = campbell(&p, &speeds, false).unwrap();
+        let c = campbell(&Model::new(&p), &speeds, false).unwrap();
         assert_eq!(c.n_modes, 2);
         for i in 0..speeds.len() {
             let mut wh: Vec<&str> = (0..2).map(|j| c.whirl[2 * i + j].unwrap().name()).collect();
@@ -237,7 +247,7 @@ fn analytic_jeffcott_whirl_without_gyroscopic_split() {
             assert!(w.iter().all(|x| *x == w[0]), "line {line}: {w:?}");
         }
         // critical speed: the forward line (constant ω_d) meets 1× at ω_d
-        let crit = critical_speeds(&p, 0.1 * wn, 3.0 * wn).unwrap();
+        let crit = critical_speeds(&Model::new(&p), 0.1 * wn, 3.0 * wn).unwrap();
         assert_eq!(crit.len(), 1, "{crit:?}");
         assert!((crit[0] - wd).abs() <= 1e-10 * wd, "{} vs {wd}", crit[0]);
     }
@@ -262,7 +272,7 @@ fn analytic_stodola_green_critical_speeds_closed_form() {
             .map(f64::sqrt)
             .collect();
         want.sort_by(f64::total_cmp);
-        let got = critical_speeds(&p, 0.0, 5.0 * p.omega0()).unwrap();
+        let got = critical_speeds(&Model::new(&p), 0.0, 5.0 * p.omega0()).unwrap();
         assert_eq!(got.len(), want.len(), "{got:?} vs {want:?}");
         for (g, w) in got.iter().zip(&want) {
             assert!((g - w).abs() <= 1e-10 * w, "{g} vs {w}");
@@ -287,7 +297,7 @@ fn cross_method_faer_stationary_vs_own_solver_rotating() {
             let w = ratio * p.omega0();
             let lin = linearize::linearize_model(&bare.with_omega(w), &vec![0.0; nr]).unwrap();
             let own = eigenvalues_of(&lin.a).unwrap();
-            let m = modes(&p, w, false).unwrap();
+            let m = modes(&Model::new(&p), w, false).unwrap();
             let mut mapped: Vec<C> = m.iter().map(|m| m.eigenvalue - C::new(0.0, w)).collect();
             mapped.extend(m.iter().map(|m| (m.eigenvalue - C::new(0.0, w)).conj()));
             // both solvers are backward stable: eigenvalue errors of order ε‖A‖ (‖A‖ ≈ 2.4e6 here,
@@ -315,7 +325,7 @@ fn cross_method_balancer_modes_vs_stability_eigenvalues() {
                 .unwrap()
                 .with(Param::OmegaRatio, ratio)
                 .unwrap();
-            let m = modes(&p, p.omega(), true).unwrap();
+            let m = modes(&Model::new(&p), p.omega(), true).unwrap();
             let mut ev: Vec<C> = Vec::new();
             for mode in &m {
                 ev.push(mode.eigenvalue_rotating);
@@ -333,7 +343,7 @@ fn cross_method_balancer_modes_vs_stability_eigenvalues() {
                     .min((s - l).norm());
                 assert!(d <= 1e-12 * (1.0 + l.norm()));
             }
-            let want = analyze(&p).unwrap().eigenvalues;
+            let want = analyze(&Model::new(&p)).unwrap().eigenvalues;
             assert_same_set(&ev, &want, 1e-9, &format!("n = {n}, ratio = {ratio}"));
         }
     }
@@ -347,20 +357,41 @@ fn hostile_input_typed_errors() {
         AbbError::InvalidOption { name: n, .. } => assert!(n.contains(name), "{n} vs {name}"),
         e => panic!("{e:?}"),
     };
-    opt(campbell(&p, &[], false).unwrap_err(), "speeds");
+    opt(campbell(&Model::new(&p), &[], false).unwrap_err(), "speeds");
     opt(
-        campbell(&p, &[1.0, f64::NAN], false).unwrap_err(),
+        campbell(&Model::new(&p), &[1.0, f64::NAN], false).unwrap_err(),
         "speeds[1]",
     );
-    opt(campbell(&p, &[-1.0], false).unwrap_err(), "speeds[0]");
-    opt(campbell(&p, &[2.0, 1.0], false).unwrap_err(), "speeds[1]");
-    opt(campbell(&p, &[1.0, 1.0], false).unwrap_err(), "speeds[1]");
+    opt(
+        campbell(&Model::new(&p), &[-1.0], false).unwrap_err(),
+        "speeds[0]",
+    );
+    opt(
+        campbell(&Model::new(&p), &[2.0, 1.0], false).unwrap_err(),
+        "speeds[1]",
+    );
+    opt(
+        campbell(&Model::new(&p), &[1.0, 1.0], false).unwrap_err(),
+        "speeds[1]",
+    );
     let p0 = p.with(Param::NBalls, 0.0).unwrap();
-    opt(campbell(&p0, &[1.0], true).unwrap_err(), "balancer");
-    assert!(campbell(&p0, &[1.0], false).is_ok());
-    opt(critical_speeds(&p, 10.0, 5.0).unwrap_err(), "hi");
-    opt(critical_speeds(&p, f64::NAN, 5.0).unwrap_err(), "lo");
-    opt(critical_speeds(&p, 0.0, f64::INFINITY).unwrap_err(), "hi");
+    opt(
+        campbell(&Model::new(&p0), &[1.0], true).unwrap_err(),
+        "balancer",
+    );
+    assert!(campbell(&Model::new(&p0), &[1.0], false).is_ok());
+    opt(
+        critical_speeds(&Model::new(&p), 10.0, 5.0).unwrap_err(),
+        "hi",
+    );
+    opt(
+        critical_speeds(&Model::new(&p), f64::NAN, 5.0).unwrap_err(),
+        "lo",
+    );
+    opt(
+        critical_speeds(&Model::new(&p), 0.0, f64::INFINITY).unwrap_err(),
+        "hi",
+    );
 }
 
 /// Literature: the critical speeds of the symmetric isotropic two-plane rotor that Rodrigues et
@@ -372,13 +403,13 @@ fn hostile_input_typed_errors() {
 #[test]
 fn literature_rodrigues_2011_two_plane_critical_speeds() {
     let p = Params::rodrigues_2011(0.01, 0.005, 0.005, 1.0, 0.01, 3.0).unwrap();
-    let got = critical_speeds(&p, 0.0, 3.0).unwrap();
+    let got = critical_speeds(&Model::new(&p), 0.0, 3.0).unwrap();
     assert_eq!(got.len(), 2, "{got:?}");
     assert_eq!(format!("{:.2}", got[0]), "1.00", "{got:?}");
     assert_eq!(format!("{:.2}", got[1]), "1.81", "{got:?}");
     let (k, l, mm, jt, jp): (f64, f64, f64, f64, f64) = (0.5, 3.0, 1.0, 3.25, 0.5);
     let want = [(2.0 * k / mm).sqrt(), (2.0 * k * l * l / (jt - jp)).sqrt()];
-    let got = critical_speeds(&undamped(&p), 0.0, 3.0).unwrap();
+    let got = critical_speeds(&Model::new(&undamped(&p)), 0.0, 3.0).unwrap();
     assert_eq!(got.len(), 2, "{got:?}");
     for (g, w) in got.iter().zip(&want) {
         assert!((g - w).abs() <= 1e-10 * w, "{g} vs {w}");
@@ -395,7 +426,7 @@ fn campbell_cancel_hook_is_polled_before_every_speed() {
     let speeds: Vec<f64> = (1..=20).map(|i| w0 * 0.1 * f64::from(i)).collect();
     for stop_at in [1, 7, 20] {
         let mut calls = 0;
-        let r = campbell_with_cancel(&p, &speeds, true, &mut || {
+        let r = campbell_with_cancel(&Model::new(&p), &speeds, true, &mut || {
             calls += 1;
             calls == stop_at
         });
@@ -403,13 +434,13 @@ fn campbell_cancel_hook_is_polled_before_every_speed() {
         assert_eq!(calls, stop_at);
     }
     let mut calls = 0;
-    let c = campbell_with_cancel(&p, &speeds, true, &mut || {
+    let c = campbell_with_cancel(&Model::new(&p), &speeds, true, &mut || {
         calls += 1;
         false
     })
     .expect("runs");
     assert_eq!(calls, speeds.len());
     // the same diagram (its NaN padding defeats `==`: compare the printed values)
-    let plain = campbell(&p, &speeds, true).expect("runs");
+    let plain = campbell(&Model::new(&p), &speeds, true).expect("runs");
     assert_eq!(format!("{c:?}"), format!("{plain:?}"));
 }

@@ -315,6 +315,15 @@ fn random_state(rng: &mut ChaCha8Rng, d: usize, nr: usize, len: f64, w: f64) -> 
     s
 }
 
+/// (ω1, ω2), rad/s: the first two undamped natural frequencies per whirl pair of the rotor of
+/// `p` without balls at rest (from its matrices).
+fn natural_frequencies(p: &Params) -> (f64, f64) {
+    let w = Model::new(p)
+        .natural_frequencies_per_pair()
+        .expect("SPD mass");
+    (w[0], w.get(1).copied().unwrap_or(w[0]))
+}
+
 #[test]
 fn cross_version_paper_rotor_is_bit_identical_to_the_hand_written_equations() {
     let mut rng = common::rng(1201);
@@ -539,7 +548,7 @@ fn cross_method_jeffcott_from_matrices_equals_the_built_in_one() {
         .with_rotor(RotorKind::Jeffcott);
     let a = Model::new(&p);
     let b = matrices::jeffcott_model(&p).expect("valid");
-    let q = equilibrium::balanced_state(&p).expect("exists");
+    let q = equilibrium::balanced_state(&Model::new(&p)).expect("exists");
     let (_, fa) = mf(&a, SpinState::constant(p.omega()), &q, &[0.0; 4]);
     let (_, fb) = mf(&b, SpinState::constant(p.omega()), &q, &[0.0; 4]);
     let fs = p.mass_rotor() * p.eccentricity() * p.omega().powi(2);
@@ -561,7 +570,7 @@ fn cross_method_jeffcott_from_matrices_equals_the_built_in_one() {
     o.rtol = 1e-10;
     o.atol = 1e-13;
     o.t_eval = Some((0..=30).map(|k| 0.01 * k as f64).collect());
-    let y0 = integrate::paper_initial_state(&p);
+    let y0 = integrate::paper_initial_state(&Model::new(&p));
     let sa = integrate::simulate_system(&a, &y0, &o, &mut || false).expect("runs");
     let sb = integrate::simulate_system(&b, &y0, &o, &mut || false).expect("runs");
     assert!(sa.success && sb.success);
@@ -668,10 +677,10 @@ fn analytic_jeffcott_balanced_state_and_frequencies() {
         .expect("valid")
         .with_rotor(RotorKind::Jeffcott);
     assert_eq!(p.ndof(), 4);
-    let phi = equilibrium::balanced(&p).expect("exists");
+    let phi = equilibrium::balanced(&Model::new(&p)).expect("exists");
     let want = (-p.mass_rotor() * p.eccentricity() / (2.0 * p.mass_ball() * p.radius())).acos();
     assert!((phi[0] - want).abs() < 1e-15 && phi[1] == -phi[0]);
-    let q = equilibrium::balanced_state(&p).expect("exists");
+    let q = equilibrium::balanced_state(&Model::new(&p)).expect("exists");
     assert_eq!(q.len(), 4);
     let (_, f) = mf(
         &Model::new(&p),
@@ -682,14 +691,14 @@ fn analytic_jeffcott_balanced_state_and_frequencies() {
     let fs = p.mass_rotor() * p.eccentricity() * p.omega().powi(2);
     assert!(f.iter().all(|v| v.abs() <= 1e-14 * fs), "{f:?}");
     // natural frequency sqrt(k/M) = omega0, no gyroscopic split
-    let (w1, w2) = abbsim::stability::natural_frequencies(&p);
+    let (w1, w2) = natural_frequencies(&p);
     assert!((w1 - p.omega0()).abs() <= 1e-13 * p.omega0() && w1 == w2);
     // rotor alone, undamped: rotor-frame eigenvalues ±i(ω0 − ω), ±i(ω0 + ω)
     let bare = p
         .with(Param::NBalls, 0.0)
         .and_then(|q| q.with(Param::ZetaT, 0.0))
         .expect("valid");
-    let lin = linearize::linearize(&bare, &[0.0, 0.0]).expect("ok");
+    let lin = linearize::linearize(&Model::new(&bare), &[0.0, 0.0]).expect("ok");
     let mut im: Vec<f64> = eigenvalues_of(&lin.a)
         .expect("ok")
         .iter()
@@ -714,20 +723,26 @@ fn literature_jeffcott_balancer_is_stable_only_above_the_critical_speed() {
     let base = Params::paper().with_rotor(RotorKind::Jeffcott);
     for w in [0.3, 0.5, 0.8, 0.95] {
         let p = base.with(Param::OmegaRatio, w).expect("valid");
-        let rep = analyze(&p).expect("ok");
+        let rep = analyze(&Model::new(&p)).expect("ok");
         assert_eq!(rep.verdict, Verdict::Unstable, "omega/omega0 = {w}");
-        assert_eq!(verdict_fast(&p).expect("ok").verdict, Verdict::Unstable);
+        assert_eq!(
+            verdict_fast(&Model::new(&p)).expect("ok").verdict,
+            Verdict::Unstable
+        );
     }
     for w in [2.0, 3.0, 5.0] {
         let p = base.with(Param::OmegaRatio, w).expect("valid");
-        let rep = analyze(&p).expect("ok");
+        let rep = analyze(&Model::new(&p)).expect("ok");
         assert_eq!(
             rep.verdict,
             Verdict::Stable,
             "omega/omega0 = {w}, abscissa {}",
             rep.abscissa
         );
-        assert_eq!(verdict_fast(&p).expect("ok").verdict, Verdict::Stable);
+        assert_eq!(
+            verdict_fast(&Model::new(&p)).expect("ok").verdict,
+            Verdict::Stable
+        );
         assert_eq!(rep.eigen_verdict, Verdict::Stable);
     }
     // n ≥ 3 takes the reduced 8 × 8 pencil; it must agree with the full eigenvalue problem
@@ -736,9 +751,12 @@ fn literature_jeffcott_balancer_is_stable_only_above_the_critical_speed() {
             .with(Param::OmegaRatio, 3.0)
             .and_then(|p| p.with(Param::NBalls, n))
             .expect("valid");
-        let rep = analyze(&p).expect("ok");
-        let lin = linearize::linearize(&p, &equilibrium::balanced_state(&p).expect("exists"))
-            .expect("ok");
+        let rep = analyze(&Model::new(&p)).expect("ok");
+        let lin = linearize::linearize(
+            &Model::new(&p),
+            &equilibrium::balanced_state(&Model::new(&p)).expect("exists"),
+        )
+        .expect("ok");
         let ev = eigenvalues_of(&lin.a).expect("ok");
         // the full spectrum has the 2(n−2) family roots 0 and −D/(mR²) besides the reduced ones
         let mut full: Vec<f64> = ev.iter().map(|z| z.re).collect();
@@ -762,34 +780,37 @@ fn rotor_without_balancer() {
         assert_eq!(p.ndof(), rotor.rotor_ndof());
         let mut o = SimOptions::new(0.05);
         o.method = abbsim::Method::Dop853;
-        let sol = integrate::simulate(&p, &o).expect("simulate works without balls");
+        let sol = integrate::simulate(&Model::new(&p), &o).expect("simulate works without balls");
         assert!(sol.success && sol.q.last().expect("output").len() == rotor.rotor_ndof());
         assert!(sol.phi(0).is_empty());
-        let (w1, w2) = abbsim::stability::natural_frequencies(&p);
+        let (w1, w2) = natural_frequencies(&p);
         assert!(w1 > 0.0 && w2 >= w1);
-        let rep = analyze(&p).expect("a verdict, not an error");
+        let rep = analyze(&Model::new(&p)).expect("a verdict, not an error");
         assert_eq!(rep.verdict, Verdict::NoEquilibrium);
         assert_eq!(
-            verdict_fast(&p).expect("ok").verdict,
+            verdict_fast(&Model::new(&p)).expect("ok").verdict,
             Verdict::NoEquilibrium
         );
         assert_eq!(
-            abbsim::stability::abscissa_and_verdict(&p)
+            abbsim::stability::abscissa_and_verdict(&Model::new(&p))
                 .expect("ok")
                 .verdict,
             Verdict::NoEquilibrium
         );
         assert!(matches!(
-            equilibrium::balanced(&p),
+            equilibrium::balanced(&Model::new(&p)),
             Err(AbbError::NoEquilibrium { n_balls: 0, .. })
         ));
-        match equilibrium::unbalanced(&p) {
+        match equilibrium::unbalanced(&Model::new(&p)) {
             Err(AbbError::InvalidOption { name, .. }) => assert_eq!(name, "n_balls"),
             other => panic!("expected a typed error, got {other:?}"),
         }
         // even without imbalance there is no balancer to analyse
         let p0 = p.with(Param::EccentricityRatio, 0.0).expect("valid");
-        assert_eq!(analyze(&p0).expect("ok").verdict, Verdict::NoEquilibrium);
+        assert_eq!(
+            analyze(&Model::new(&p0)).expect("ok").verdict,
+            Verdict::NoEquilibrium
+        );
     }
 }
 
@@ -934,8 +955,11 @@ fn hostile_model_input_is_a_typed_error() {
     );
     // races with no balls where balls are needed
     let p0 = p.with(Param::NBalls, 0.0).expect("valid");
-    assert!(equilibrium::unbalanced(&p0).is_err());
-    assert_eq!(analyze(&p0).expect("ok").verdict, Verdict::NoEquilibrium);
+    assert!(equilibrium::unbalanced(&Model::new(&p0)).is_err());
+    assert_eq!(
+        analyze(&Model::new(&p0)).expect("ok").verdict,
+        Verdict::NoEquilibrium
+    );
     // a race with no balls is allowed in a model and adds nothing
     let empty = Race {
         n_balls: 0,
@@ -1014,7 +1038,7 @@ fn literature_undamped_jeffcott_balancer_is_never_called_stable() {
             .and_then(|p| p.with(Param::ZetaT, 0.0))
             .expect("valid");
         assert!(p.c_r() > 0.0);
-        let v = analyze(&p).expect("ok").verdict;
+        let v = analyze(&Model::new(&p)).expect("ok").verdict;
         assert!(
             matches!(v, Verdict::Marginal | Verdict::Unstable),
             "omega/omega0 = {w}: {v:?}"
@@ -1102,12 +1126,11 @@ fn analytic_spin_derivatives_match_central_differences_for_every_rotor() {
 
 #[test]
 fn cross_method_stability_of_any_model_equals_the_built_in_analysis_for_jeffcott() {
-    // stability::analyze_model (general eigen path, balanced state from the races' resultants)
+    // stability::analyze of a model without a parameter set (generic scaling, general polynomial)
     // on the Jeffcott rotor built from matrices and on the built-in model, against
     // stability::analyze of the built-in rotor: verdicts, structural zeros, eigenvalues,
     // abscissa and balanced state; below and above the critical speed, 1–4 balls, no
     // equilibrium, no drag
-    use abbsim::stability::{analyze_model, balanced_state_of_model};
     let mut rng = common::rng(1214);
     let mut checked = [0usize; 4];
     for case in 0..80 {
@@ -1116,19 +1139,19 @@ fn cross_method_stability_of_any_model_equals_the_built_in_analysis_for_jeffcott
         if case % 10 == 7 {
             p = p.with(Param::Drag, 0.0).unwrap();
         }
-        let built = analyze(&p).expect("analyze");
+        let built = analyze(&Model::new(&p)).expect("analyze");
         for (k, m) in [Model::new(&p), matrices::jeffcott_model(&p).unwrap()]
             .iter()
             .enumerate()
         {
-            let got = analyze_model(m).expect("analyze_model");
+            let got = analyze(m).expect("analyze of the model");
             let tag = format!("case {case} model {k} n {n}");
             assert_eq!(got.verdict, built.verdict, "{tag}");
             assert_eq!(got.eigen_verdict, built.eigen_verdict, "{tag}");
             assert_eq!(got.structural_zeros, built.structural_zeros, "{tag}");
             assert_eq!(got.eigenvalues.len(), built.eigenvalues.len(), "{tag}");
             if built.verdict == Verdict::NoEquilibrium {
-                assert!(balanced_state_of_model(m).is_err());
+                assert!(m.balanced_state().is_err());
                 continue;
             }
             let radius = built
@@ -1171,7 +1194,10 @@ fn cross_method_stability_of_any_model_equals_the_built_in_analysis_for_jeffcott
         .with_rotor(RotorKind::Jeffcott)
         .with(Param::EccentricityRatio, 0.5)
         .unwrap();
-    assert_eq!(analyze(&p).unwrap().verdict, Verdict::NoEquilibrium);
+    assert_eq!(
+        analyze(&Model::new(&p)).unwrap().verdict,
+        Verdict::NoEquilibrium
+    );
     let m = matrices::jeffcott_model(&p).unwrap();
-    assert_eq!(analyze_model(&m).unwrap().verdict, Verdict::NoEquilibrium);
+    assert_eq!(analyze(&m).unwrap().verdict, Verdict::NoEquilibrium);
 }

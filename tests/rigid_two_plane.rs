@@ -23,7 +23,7 @@ fn rod(m: f64, eps: f64, chi: f64, beta: f64, w: f64) -> Params {
 }
 
 fn abscissa(p: &Params) -> f64 {
-    abscissa_and_verdict(p).expect("ok").abscissa
+    abscissa_and_verdict(&Model::new(p)).expect("ok").abscissa
 }
 
 /// Bisect f's sign change in [lo, hi] to `tol`.
@@ -123,7 +123,7 @@ fn literature_critical_speeds() {
 /// Smallest mass ratio for which the balanced state exists, by bisection on existence.
 fn existence_threshold(eps: f64, chi: f64, beta: f64) -> f64 {
     let exists = |m: f64| {
-        if equilibrium::balanced(&rod(m, eps, chi, beta, 3.0)).is_ok() {
+        if equilibrium::balanced(&Model::new(&rod(m, eps, chi, beta, 3.0))).is_ok() {
             1.0
         } else {
             -1.0
@@ -141,7 +141,7 @@ fn literature_existence_thresholds() {
     let mc = existence_threshold(0.005, 0.005, 1.0);
     assert_eq!(round_to(mc, 5), 0.00261, "{mc}");
     // below it: the typed error names the race's numbers
-    match equilibrium::balanced(&rod(0.0026, 0.005, 0.005, 1.0, 3.0)) {
+    match equilibrium::balanced(&Model::new(&rod(0.0026, 0.005, 0.005, 1.0, 3.0))) {
         Err(AbbError::NoEquilibrium {
             n_balls,
             capacity,
@@ -153,7 +153,7 @@ fn literature_existence_thresholds() {
         other => panic!("expected NoEquilibrium, got {other:?}"),
     }
     assert_eq!(
-        analyze(&rod(0.0026, 0.005, 0.005, 1.0, 3.0))
+        analyze(&Model::new(&rod(0.0026, 0.005, 0.005, 1.0, 3.0)))
             .expect("ok")
             .verdict,
         Verdict::NoEquilibrium
@@ -180,7 +180,7 @@ fn literature_static_sweep_at_omega_3_is_born_stable_then_three_hopf_points() {
     }
     // each is a Hopf point: a complex pair crosses
     for m in cr {
-        let rep = analyze(&rod(m, 0.01, 0.0, 0.0, 3.0)).expect("ok");
+        let rep = analyze(&Model::new(&rod(m, 0.01, 0.0, 0.0, 3.0))).expect("ok");
         assert!(rep.eigenvalues[0].im.abs() > 0.1);
     }
 }
@@ -197,12 +197,19 @@ fn literature_verdicts_at_the_published_simulation_points() {
         (1.5, 0.025, 0.025, Verdict::Unstable),
     ] {
         let p = rod(m, e, 0.0, 0.0, w);
-        assert_eq!(analyze(&p).expect("ok").verdict, want, "{w} {e} {m}");
-        assert_eq!(verdict_fast(&p).expect("ok").verdict, want);
+        assert_eq!(
+            analyze(&Model::new(&p)).expect("ok").verdict,
+            want,
+            "{w} {e} {m}"
+        );
+        assert_eq!(verdict_fast(&Model::new(&p)).expect("ok").verdict, want);
     }
     // 2008 fig. 12 (p. 20), dynamic ε = χ = 0.005, β = 1, (Ω, m) = (3.5, 0.005): stable
     let p = rod(0.005, 0.005, 0.005, 1.0, 3.5);
-    assert_eq!(analyze(&p).expect("ok").verdict, Verdict::Stable);
+    assert_eq!(
+        analyze(&Model::new(&p)).expect("ok").verdict,
+        Verdict::Stable
+    );
 }
 
 #[test]
@@ -243,7 +250,7 @@ fn literature_dynamic_hopf_point_of_figure_14() {
     // cross-method: the numpy reference bisects to 3.3869558705469434 (T = 7.0685); the
     // published cycle period 7.081 at 3.386 is not reproduced (ours: 7.0694, see the note §3)
     assert!((cr[0] - 3.386_955_870_546_943_4).abs() < 1e-9, "{}", cr[0]);
-    let rep = analyze(&rod(0.01, 0.005, 0.005, 1.0, cr[0])).expect("ok");
+    let rep = analyze(&Model::new(&rod(0.01, 0.005, 0.005, 1.0, cr[0]))).expect("ok");
     let t = 2.0 * std::f64::consts::PI / rep.eigenvalues[0].im.abs();
     assert!((t - 7.0685).abs() < 1e-3, "{t}");
 }
@@ -257,7 +264,7 @@ fn literature_pitchfork_eigenvalue_ratio_is_kappa() {
     for w in [0.5, 1.3, 1.7, 3.0, 4.0] {
         let kappa =
             4.0 * (1.0 - (1.0 + 4.0 * mc) * w * w) / (9.0 - w * w * (3.25 + 16.0 * mc - 0.5));
-        let rep = analyze(&rod(mc * (1.0 + 1e-8), 0.01, 0.0, 0.0, w)).expect("ok");
+        let rep = analyze(&Model::new(&rod(mc * (1.0 + 1e-8), 0.01, 0.0, 0.0, w))).expect("ok");
         let mut small: Vec<f64> = rep.eigenvalues.iter().map(|z| z.re).collect();
         small.sort_by(|a, b| a.abs().total_cmp(&b.abs()));
         let (a, b) = (small[0], small[1]);
@@ -295,7 +302,7 @@ const REF_EIGENVALUES: [(f64, f64); 8] = [
 #[test]
 fn cross_method_balanced_state_and_eigenvalues_equal_the_numpy_reference() {
     let p = rod(0.01, 0.005, 0.005, 1.0, 3.2);
-    let phi = equilibrium::balanced(&p).expect("exists");
+    let phi = equilibrium::balanced(&Model::new(&p)).expect("exists");
     let wrap = |a: f64| (a + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI);
     for race in [0, 1] {
         let mut ours: Vec<f64> = phi[2 * race..2 * race + 2]
@@ -312,7 +319,7 @@ fn cross_method_balanced_state_and_eigenvalues_equal_the_numpy_reference() {
             assert!((a - b).abs() < 1e-8, "race {race}: {a} vs {b}");
         }
     }
-    let rep = analyze(&p).expect("ok");
+    let rep = analyze(&Model::new(&p)).expect("ok");
     assert_eq!(rep.eigenvalues.len(), 16);
     assert_eq!(rep.verdict, Verdict::Unstable);
     // the upper-half-plane eigenvalues, sorted by real part
@@ -338,7 +345,7 @@ fn cross_method_linearization_equals_central_differences_of_the_residual() {
         (rod(0.01, 0.005, 0.005, 1.0, 3.2), true),
     ] {
         let m = rigid_two_plane::model_with_tilt_terms(&p, tilt_terms).expect("valid");
-        let q = equilibrium::balanced_state(&p).expect("exists");
+        let q = equilibrium::balanced_state(&Model::new(&p)).expect("exists");
         let d = m.ndof();
         // the balanced state is an equilibrium of the full equations
         let zero = vec![0.0; d];
@@ -399,7 +406,7 @@ fn cross_method_tilt_terms_move_the_figure_14_hopf_as_the_reference_says() {
     let f = |w: f64| {
         let p = rod(0.01, 0.005, 0.005, 1.0, w);
         let m = rigid_two_plane::model_with_tilt_terms(&p, true).expect("valid");
-        let q = equilibrium::balanced_state(&p).expect("exists");
+        let q = equilibrium::balanced_state(&Model::new(&p)).expect("exists");
         let lin = linearize_model(&m, &q).expect("ok");
         let ev = eigenvalues_of(&lin.a).expect("ok");
         ev.iter().map(|z| z.re).fold(f64::NEG_INFINITY, f64::max)
@@ -445,7 +452,10 @@ fn rotor_is_named_and_the_parameters_keep_through_changes() {
     assert_eq!(rigid_two_plane::balls_per_race(&p5), [3, 2]);
     assert_eq!(Model::new(&p5).ndof(), 9);
     // three balls in a race form a family: never reported Stable
-    assert_ne!(analyze(&p5).expect("ok").verdict, Verdict::Stable);
+    assert_ne!(
+        analyze(&Model::new(&p5)).expect("ok").verdict,
+        Verdict::Stable
+    );
 }
 
 #[test]
@@ -491,11 +501,14 @@ fn hostile_constructor_input_is_a_typed_error_naming_the_argument() {
         }
     }
     // the unbalanced-equilibrium search is one-race: a typed error, not a wrong answer
-    match equilibrium::unbalanced(&p) {
+    match equilibrium::unbalanced(&Model::new(&p)) {
         Err(AbbError::InvalidOption { name, .. }) => assert_eq!(name, "rotor"),
         other => panic!("expected InvalidOption, got {other:?}"),
     }
     // no balls: no balanced state to analyse
     let p0 = p.with(Param::NBalls, 0.0).expect("valid");
-    assert_eq!(analyze(&p0).expect("ok").verdict, Verdict::NoEquilibrium);
+    assert_eq!(
+        analyze(&Model::new(&p0)).expect("ok").verdict,
+        Verdict::NoEquilibrium
+    );
 }

@@ -275,12 +275,12 @@ fn analytic_zero_acceleration_schedules_equal_constant_spin_for_the_two_plane_ro
     let w = p.omega();
     for method in [Method::GeneralizedAlpha, Method::Dop853] {
         let o = opts(20.0, method, 1e-8, 1e-10);
-        let base = simulate(&p, &o).expect("runs");
+        let base = simulate(&Model::new(&p), &o).expect("runs");
         for spin in [
             Spin::ramp(w, w, 5.0, 2.0).expect("valid"),
             Spin::table(vec![0.0, 3.0, 30.0], vec![w, w, w]).expect("valid"),
         ] {
-            let s = simulate_spin(&p, &spin, &o, &mut || false).expect("runs");
+            let s = simulate_spin(&Model::new(&p), &spin, &o, &mut || false).expect("runs");
             assert!(
                 same_bits(&base, &s),
                 "{method}: {spin} differs from the constant run"
@@ -298,7 +298,7 @@ fn cross_method_two_plane_ramp_through_the_critical_speeds_galpha_equals_dop853(
     let te: Vec<f64> = (0..=40).map(|k| 5.0 * k as f64).collect();
     let mut o = opts(200.0, Method::Dop853, 1e-11, 1e-14);
     o.t_eval = Some(te.clone());
-    let reference = simulate_spin(&p, &spin, &o, &mut || false).expect("dop853");
+    let reference = simulate_spin(&Model::new(&p), &spin, &o, &mut || false).expect("dop853");
     assert!(reference.success);
     for (k, &t) in te.iter().enumerate() {
         assert!(
@@ -308,7 +308,7 @@ fn cross_method_two_plane_ramp_through_the_critical_speeds_galpha_equals_dop853(
     }
     let mut o = opts(200.0, Method::GeneralizedAlpha, 1e-9, 1e-13);
     o.t_eval = Some(te);
-    let ga = simulate_spin(&p, &spin, &o, &mut || false).expect("generalized-alpha");
+    let ga = simulate_spin(&Model::new(&p), &spin, &o, &mut || false).expect("generalized-alpha");
     assert!(ga.success);
     let (mut d_rotor, mut d_ball, mut peak) = (0.0f64, 0.0f64, 0.0f64);
     for k in 0..reference.t.len() {

@@ -10,6 +10,7 @@
 //! The energy balance over a run-up (work of the drive torque = change of energy + dissipated
 //! energy) is checked in `tests/python/test_spin.py` with the energies derived by sympy.
 
+use abbsim::Model;
 use abbsim::eom::{Abb, MechanicalSystem, SpinState};
 use abbsim::integrate::{Method, SimOptions, Solution, simulate, simulate_spin};
 use abbsim::model::RotorKind;
@@ -48,14 +49,14 @@ fn analytic_zero_acceleration_schedules_equal_constant_spin_bit_for_bit() {
     let w = p.omega();
     for method in [Method::GeneralizedAlpha, Method::Dop853] {
         let o = opts(0.2, method, 1e-8, 1e-10);
-        let base = simulate(&p, &o).expect("runs");
+        let base = simulate(&Model::new(&p), &o).expect("runs");
         for spin in [
             Spin::constant(w).unwrap(),
             Spin::ramp(w, w, 0.05, 0.02).unwrap(),
             Spin::table(vec![0.0, 0.03, 0.1, 0.5], vec![w, w, w, w]).unwrap(),
         ] {
             assert!(spin.kinks().is_empty(), "{spin}");
-            let s = simulate_spin(&p, &spin, &o, &mut never()).expect("runs");
+            let s = simulate_spin(&Model::new(&p), &spin, &o, &mut never()).expect("runs");
             assert!(
                 same_bits(&base, &s),
                 "{method}: {spin} differs from the constant run"
@@ -73,7 +74,13 @@ fn analytic_steps_end_exactly_on_the_kinks() {
     let spin = Spin::table(vec![0.01, 0.0301, 0.07], vec![0.5 * w0, 1.5 * w0, 1.2 * w0]).unwrap();
     assert_eq!(spin.kinks(), vec![0.01, 0.0301, 0.07]);
     for method in [Method::GeneralizedAlpha, Method::Dop853] {
-        let s = simulate_spin(&p, &spin, &opts(0.1, method, 1e-7, 1e-9), &mut never()).unwrap();
+        let s = simulate_spin(
+            &Model::new(&p),
+            &spin,
+            &opts(0.1, method, 1e-7, 1e-9),
+            &mut never(),
+        )
+        .unwrap();
         assert!(s.success);
         for k in spin.kinks() {
             let i = s.t.iter().position(|&t| t == k);
@@ -98,7 +105,7 @@ fn analytic_torque_at_rest_is_polar_inertia_times_acceleration() {
     // at the centred state (x = y = α = β = 0) with the balls at rest relative to the rotor
     // and no imbalance, τ = (J_z + n m R²) ω̇ + m R² Σ φ̈_i
     let p = Params::paper().with(Param::EccentricityRatio, 0.0).unwrap();
-    let t = SpinTerms::new(&p);
+    let t = SpinTerms::from_model(&Model::new(&p)).expect("spin terms");
     let d = t.ndof();
     let mut q = vec![0.0; d];
     q[4] = 0.7;
@@ -123,7 +130,7 @@ fn cross_method_model_euler_tangent_matches_differences_of_the_coupling() {
     let sg = Params::paper().with(Param::PolarInertiaRatio, 0.7).unwrap(); // J_z != 2J
     for p in [sg, sg.with_rotor(RotorKind::Jeffcott)] {
         let abb = Abb::new(&p);
-        let terms = SpinTerms::new(&p);
+        let terms = SpinTerms::from_model(&Model::new(&p)).expect("spin terms");
         let d = terms.ndof();
         let q: Vec<f64> = [1e-3, -2e-3, 0.05, -0.03, 0.4, 2.5][6 - d..].to_vec();
         let qd = vec![0.0; d];
@@ -174,7 +181,9 @@ fn cross_method_model_euler_terms_equal_the_derived_coupling() {
         let (mut m1, mut f1) = (vec![0.0; d * d], vec![0.0; d]);
         let (mut m2, mut f2) = (vec![0.0; d * d], vec![0.0; d]);
         let mut g = vec![0.0; d];
-        SpinTerms::new(&p).coupling(&q, &mut g);
+        SpinTerms::from_model(&Model::new(&p))
+            .expect("spin terms")
+            .coupling(&q, &mut g);
         let wd = 300.0;
         let spin = SpinState {
             omega: 250.0,
@@ -193,7 +202,7 @@ fn cross_method_model_euler_terms_equal_the_derived_coupling() {
         }
         // and the scheduled system uses them only during the ramp
         let ramp = Spin::ramp(100.0, 400.0, 1.0, 0.5).unwrap();
-        let sys = Scheduled::new(&abb, &p, &ramp).unwrap();
+        let sys = Scheduled::for_model(&abb, &ramp).unwrap();
         sys.begin_step(1.0);
         sys.mass_force(1.0, &q, &qd, &mut m1, &mut f1);
         abb.mass_force_spin(spin, &q, &qd, &mut m2, &mut f2);
@@ -214,7 +223,7 @@ fn cross_method_galpha_and_dop853_agree_on_a_run_up() {
     let mut o = opts(0.4, Method::Dop853, 1e-12, 1e-14);
     let te: Vec<f64> = (0..=40).map(|k| 0.01 * k as f64).collect();
     o.t_eval = Some(te);
-    let reference = simulate_spin(&p, &spin, &o, &mut never()).expect("dop853");
+    let reference = simulate_spin(&Model::new(&p), &spin, &o, &mut never()).expect("dop853");
     assert!(reference.success);
     let diff = |s: &Solution| -> (f64, f64) {
         let (mut state, mut torque) = (0.0f64, 0.0f64);
@@ -238,7 +247,7 @@ fn cross_method_galpha_and_dop853_agree_on_a_run_up() {
         o.method = method;
         o.rtol = rtol;
         o.atol = rtol * 1e-2;
-        let s = simulate_spin(&p, &spin, &o, &mut never()).expect("runs");
+        let s = simulate_spin(&Model::new(&p), &spin, &o, &mut never()).expect("runs");
         assert!(s.success);
         errs.push(diff(&s));
     }
@@ -253,13 +262,19 @@ fn cross_method_stiff_motor_tends_to_the_prescribed_spin() {
     let p = paper_at(3.0);
     let w = p.omega();
     let o = opts(0.05, Method::GeneralizedAlpha, 1e-8, 1e-10);
-    let fixed = simulate_spin(&p, &Spin::constant(w).unwrap(), &o, &mut never()).unwrap();
+    let fixed = simulate_spin(
+        &Model::new(&p),
+        &Spin::constant(w).unwrap(),
+        &o,
+        &mut never(),
+    )
+    .unwrap();
     let mut errs = Vec::new();
     for stall in [1e2, 1e4, 1e6] {
         // ω_nl just above ω, so that the motor holds ω within load/stiffness
         let wnl = w * (1.0 + 1e-9);
         let motor = Spin::motor(stall, wnl, w, 0.0).unwrap();
-        let s = simulate_spin(&p, &motor, &o, &mut never()).unwrap();
+        let s = simulate_spin(&Model::new(&p), &motor, &o, &mut never()).unwrap();
         assert!(s.success, "{}", s.message);
         let last = s.q.len() - 1;
         let lf = fixed.q.len() - 1;
@@ -358,7 +373,7 @@ fn hostile_spins_are_typed_errors_naming_the_argument() {
     // a run with a valid spin but an invalid option still names the option
     let p = Params::paper();
     let e = simulate_spin(
-        &p,
+        &Model::new(&p),
         &Spin::constant(1.0).unwrap(),
         &SimOptions::new(-1.0),
         &mut never(),
@@ -367,7 +382,7 @@ fn hostile_spins_are_typed_errors_naming_the_argument() {
     let mut o = SimOptions::new(1.0);
     o.y0 = Some(vec![0.0; 3]);
     let e = simulate_spin(
-        &p,
+        &Model::new(&p),
         &Spin::motor(1.0, 100.0, 0.0, 0.0).unwrap(),
         &o,
         &mut never(),
@@ -419,7 +434,7 @@ fn analytic_jeffcott_energy_balance_closes_over_a_run_up() {
     let mut o = opts(t_end, Method::Dop853, 1e-12, 1e-15);
     o.t_eval = Some((0..=n).map(|k| k as f64 * h).collect());
     o.y0 = Some(vec![1e-4, 0.0, 0.5, 2.0, 0.0, 0.0, 0.0, 0.0]);
-    let s = simulate_spin(&p, &spin, &o, &mut never()).expect("runs");
+    let s = simulate_spin(&Model::new(&p), &spin, &o, &mut never()).expect("runs");
     assert!(s.success && s.t.len() == n + 1);
     let mut power_in = Vec::with_capacity(n + 1);
     let mut power_out = Vec::with_capacity(n + 1);
@@ -472,7 +487,7 @@ fn literature_sommerfeld_capture_with_a_weak_motor_not_with_a_strong_one() {
     o.y0 = Some(y0);
     let run = |stall: f64| {
         let motor = Spin::motor(stall, 3.0 * w0, 0.2 * w0, 0.0).unwrap();
-        let s = simulate_spin(&p, &motor, &o, &mut never()).expect("runs");
+        let s = simulate_spin(&Model::new(&p), &motor, &o, &mut never()).expect("runs");
         assert!(s.success, "{}", s.message);
         s
     };
@@ -563,7 +578,7 @@ fn analytic_two_plane_energy_balance_closes_over_a_run_up() {
     y0[..8].copy_from_slice(&[0.01, -0.005, 0.004, 0.006, 0.3, 2.0, -1.0, 2.5]);
     y0[8..].copy_from_slice(&[0.0, 0.01, -0.02, 0.0, 0.5, 0.0, -0.3, 0.0]);
     o.y0 = Some(y0);
-    let s = simulate_spin(&p, &spin, &o, &mut never()).expect("runs");
+    let s = simulate_spin(&Model::new(&p), &spin, &o, &mut never()).expect("runs");
     assert!(s.success && s.t.len() == n + 1);
     let (mut power_in, mut power_out, mut energy) = (vec![], vec![], vec![]);
     for k in 0..=n {
@@ -608,7 +623,7 @@ fn analytic_motor_mass_matrix_is_symmetric_for_lagrangian_rotors() {
     let sg = Params::paper();
     for p in [sg.with_rotor(RotorKind::Jeffcott), two, sg] {
         let abb = Abb::new(&p);
-        let sys = Driven::new(&abb, &p, motor).unwrap();
+        let sys = Driven::new(&abb, motor).unwrap();
         let d = abb.ndof();
         let de = d + 1;
         let q: Vec<f64> = (0..de).map(|i| 0.01 * (i as f64 + 1.0).sin()).collect();
@@ -648,7 +663,7 @@ fn analytic_generic_drive_torque_equals_the_stodola_green_formula() {
         .unwrap()
         .with(Param::NBalls, 3.0)
         .unwrap();
-    let t = SpinTerms::new(&p);
+    let t = SpinTerms::from_model(&Model::new(&p)).expect("spin terms");
     let (mm, m, r, eps, j, jz, ct) = (
         p.mass_rotor(),
         p.mass_ball(),
@@ -709,7 +724,7 @@ fn hostile_matrix_rotor_without_spin_structure_has_no_drive_torque() {
     // the Jeffcott rotor as matrices has the structure, and the same torque
     let m = matrices::jeffcott_model(&p).unwrap();
     let a = SpinTerms::from_model(&m).unwrap();
-    let b = SpinTerms::new(&p);
+    let b = SpinTerms::from_model(&Model::new(&p)).expect("spin terms");
     let q = [1e-3, -2e-3, 0.4, 2.5];
     let qd = [0.1, 0.3, -2.0, 1.0];
     let qdd = [5.0, -3.0, 40.0, 10.0];

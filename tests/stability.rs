@@ -7,11 +7,19 @@ use abbsim::core::eom::mass_and_force;
 use abbsim::core::equilibrium::{balanced, balanced_state};
 use abbsim::core::linearize::linearize;
 use abbsim::core::stability::{
-    Verdict, analyze, eigenvalues_of, natural_frequencies, onset_speeds, onset_speeds_with_cancel,
-    verdict_fast,
+    Verdict, analyze, eigenvalues_of, onset_speeds, onset_speeds_with_cancel, verdict_fast,
 };
-use abbsim::{Param, Params};
+use abbsim::{Model, Param, Params};
 use nalgebra::{Complex, DMatrix};
+
+/// (ω1, ω2), rad/s: the first two undamped natural frequencies per whirl pair of the rotor of
+/// `p` without balls at rest (from its matrices).
+fn natural_frequencies(p: &Params) -> (f64, f64) {
+    let w = Model::new(p)
+        .natural_frequencies_per_pair()
+        .expect("SPD mass");
+    (w[0], w.get(1).copied().unwrap_or(w[0]))
+}
 
 fn at(w: f64) -> Params {
     Params::paper().with(Param::OmegaRatio, w).expect("valid")
@@ -57,8 +65,8 @@ fn analytic_natural_frequencies_baseline() {
 #[test]
 fn analytic_state_matrix_blocks() {
     let p = at(3.0).nondimensional();
-    let q = balanced_state(&p).expect("exists");
-    let lin = linearize(&p, &q).expect("linearizes");
+    let q = balanced_state(&Model::new(&p)).expect("exists");
+    let lin = linearize(&Model::new(&p), &q).expect("linearizes");
     let d = p.ndof();
     let minv = lin.m.clone().try_inverse().expect("invertible");
     let lower_k = -(&minv * &lin.k);
@@ -76,7 +84,11 @@ fn analytic_state_matrix_blocks() {
 /// Number of eigenvalues of the raw (undeflated) state matrix with |λ| < 1e-6 ω0.
 fn near_zero_roots(p: &Params) -> usize {
     let nd = p.nondimensional();
-    let lin = linearize(&nd, &balanced_state(&nd).expect("exists")).expect("linearizes");
+    let lin = linearize(
+        &Model::new(&nd),
+        &balanced_state(&Model::new(&nd)).expect("exists"),
+    )
+    .expect("linearizes");
     let ev = eigenvalues_of(&lin.a).expect("converges");
     ev.iter().filter(|z| z.norm() < 1e-6).count()
 }
@@ -137,7 +149,7 @@ fn analytic_structural_zeros() {
         ),
     ];
     for (name, p, z, v) in cases {
-        let rep = analyze(&p).expect("analyzes");
+        let rep = analyze(&Model::new(&p)).expect("analyzes");
         assert_eq!(rep.structural_zeros, z, "{name}");
         assert_eq!(near_zero_roots(&p), z, "{name}: raw spectrum");
         let exact = rep
@@ -149,7 +161,7 @@ fn analytic_structural_zeros() {
         assert!(rep.char_poly[..z].iter().all(|&c| c == 0.0), "{name}");
         assert!(rep.char_poly[z] != 0.0, "{name}");
         assert_eq!(rep.verdict, v, "{name}");
-        let f = verdict_fast(&p).expect("fast");
+        let f = verdict_fast(&Model::new(&p)).expect("fast");
         assert_eq!(f.verdict, v, "{name}: fast path");
     }
 }
@@ -160,7 +172,7 @@ fn analytic_structural_zeros() {
 #[test]
 fn analytic_drag_free_family_and_drag_roots() {
     let p3 = at(3.0).with(Param::NBalls, 3.0).expect("valid");
-    let rep = analyze(&p3).expect("analyzes");
+    let rep = analyze(&Model::new(&p3)).expect("analyzes");
     let nd = p3.nondimensional();
     let drag_root = -nd.drag() / (nd.mass_ball() * nd.radius().powi(2)) * p3.omega0();
     assert!(
@@ -169,10 +181,13 @@ fn analytic_drag_free_family_and_drag_roots() {
             .any(|z| (z.re - drag_root).abs() < 1e-9 * drag_root.abs() && z.im.abs() < 1e-9)
     );
     let p0 = p3.with(Param::DragRatio, 0.0).expect("valid");
-    let rep0 = analyze(&p0).expect("analyzes");
+    let rep0 = analyze(&Model::new(&p0)).expect("analyzes");
     assert_eq!(rep0.structural_zeros, 2);
     assert_ne!(rep0.verdict, Verdict::Stable);
-    assert_eq!(verdict_fast(&p0).expect("fast").verdict, rep0.verdict);
+    assert_eq!(
+        verdict_fast(&Model::new(&p0)).expect("fast").verdict,
+        rep0.verdict
+    );
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -192,7 +207,7 @@ fn cross_linearization_matches_finite_differences() {
     for (ci, p) in cases.iter().enumerate() {
         let d = p.ndof();
         let mut q = vec![0.0; d];
-        if let Ok(b) = balanced_state(p) {
+        if let Ok(b) = balanced_state(&Model::new(p)) {
             q = b;
         }
         if ci >= 2 {
@@ -205,9 +220,9 @@ fn cross_linearization_matches_finite_differences() {
                 *v = 0.7 + 1.9 * i as f64;
             }
         }
-        let lin = linearize(p, &q).expect("linearizes");
+        let lin = linearize(&Model::new(p), &q).expect("linearizes");
         let zero = vec![0.0; d];
-        let (m0, _) = mass_and_force(p, &q, &zero).expect("ok");
+        let (m0, _) = mass_and_force(&Model::new(p), &q, &zero).expect("ok");
         assert_eq!(lin.m, m0);
         let h = 1e-6;
         for j in 0..d {
@@ -215,14 +230,14 @@ fn cross_linearization_matches_finite_differences() {
             let mut qm = q.clone();
             qp[j] += h;
             qm[j] -= h;
-            let fp = mass_and_force(p, &qp, &zero).expect("ok").1;
-            let fm = mass_and_force(p, &qm, &zero).expect("ok").1;
+            let fp = mass_and_force(&Model::new(p), &qp, &zero).expect("ok").1;
+            let fm = mass_and_force(&Model::new(p), &qm, &zero).expect("ok").1;
             let mut vp = zero.clone();
             let mut vm = zero.clone();
             vp[j] = h;
             vm[j] = -h;
-            let gp = mass_and_force(p, &q, &vp).expect("ok").1;
-            let gm = mass_and_force(p, &q, &vm).expect("ok").1;
+            let gp = mass_and_force(&Model::new(p), &q, &vp).expect("ok").1;
+            let gm = mass_and_force(&Model::new(p), &q, &vm).expect("ok").1;
             for i in 0..d {
                 let fk = (fp[i] - fm[i]) / (2.0 * h);
                 let fc = (gp[i] - gm[i]) / (2.0 * h);
@@ -251,7 +266,7 @@ fn cross_char_poly_vs_determinant_and_eigenvalues() {
     for n in [2, 2, 3, 4] {
         loop {
             let p = common::random_params(&mut rng, n);
-            if balanced(&p).is_ok() {
+            if balanced(&Model::new(&p)).is_ok() {
                 cases.push(p);
                 break;
             }
@@ -259,9 +274,9 @@ fn cross_char_poly_vs_determinant_and_eigenvalues() {
     }
     for p in cases {
         let nd = p.nondimensional();
-        let rep = analyze(&p).expect("analyzes");
-        let q = balanced_state(&nd).expect("exists");
-        let lin = linearize(&nd, &q).expect("ok");
+        let rep = analyze(&Model::new(&p)).expect("analyzes");
+        let q = balanced_state(&Model::new(&nd)).expect("exists");
+        let lin = linearize(&Model::new(&nd), &q).expect("ok");
         let detm = lin.m.determinant();
         let detk = lin.k.determinant();
         let c0 = rep.char_poly[0];
@@ -323,11 +338,11 @@ fn random_agreement(points: usize, seed: u64) -> (usize, usize) {
             _ => 2,
         };
         let p = common::random_params(&mut rng, n);
-        let rep = analyze(&p).expect("analyzes");
+        let rep = analyze(&Model::new(&p)).expect("analyzes");
         if rep.verdict == Verdict::NoEquilibrium {
             noeq += 1;
             assert_eq!(
-                verdict_fast(&p).expect("fast").verdict,
+                verdict_fast(&Model::new(&p)).expect("fast").verdict,
                 Verdict::NoEquilibrium
             );
             continue;
@@ -341,7 +356,7 @@ fn random_agreement(points: usize, seed: u64) -> (usize, usize) {
         };
         assert_eq!(rep.eigen_verdict, eig, "params {p:?}");
         assert_eq!(rep.verdict, eig, "params {p:?}");
-        let f = verdict_fast(&p).expect("fast");
+        let f = verdict_fast(&Model::new(&p)).expect("fast");
         assert_eq!(f.verdict, eig, "params {p:?}");
         if f.fell_back {
             fell += 1;
@@ -374,8 +389,12 @@ fn cross_routh_hurwitz_equals_eigenvalues_random() {
 fn cross_si_vs_nondimensional() {
     for w in [0.5, 3.0] {
         let p = at(w);
-        let rep = analyze(&p).expect("analyzes");
-        let lin = linearize(&p, &balanced_state(&p).expect("exists")).expect("ok");
+        let rep = analyze(&Model::new(&p)).expect("analyzes");
+        let lin = linearize(
+            &Model::new(&p),
+            &balanced_state(&Model::new(&p)).expect("exists"),
+        )
+        .expect("ok");
         let ev = eigenvalues_of(&lin.a).expect("converges");
         for z in &rep.eigenvalues {
             let best = ev
@@ -405,10 +424,10 @@ fn literature_paper_speeds() {
         (1.0, Verdict::Unstable),
         (3.0, Verdict::Stable),
     ] {
-        let rep = analyze(&at(w)).expect("analyzes");
+        let rep = analyze(&Model::new(&at(w))).expect("analyzes");
         assert_eq!(rep.verdict, v, "omega/omega0 = {w}");
         assert_eq!(rep.routh_hurwitz, Some(v), "omega/omega0 = {w}");
-        assert_eq!(verdict_fast(&at(w)).expect("fast").verdict, v);
+        assert_eq!(verdict_fast(&Model::new(&at(w))).expect("fast").verdict, v);
     }
 }
 
@@ -421,11 +440,11 @@ fn literature_no_equilibrium_below_the_straight_boundary() {
                 .with(Param::MassRatio, mr)
                 .and_then(|q| q.with(Param::EccentricityRatio, er))
                 .expect("valid");
-            let rep = analyze(&p).expect("analyzes");
+            let rep = analyze(&Model::new(&p)).expect("analyzes");
             assert_eq!(rep.verdict, Verdict::NoEquilibrium);
             assert!(rep.abscissa.is_nan());
             assert_eq!(
-                verdict_fast(&p).expect("fast").verdict,
+                verdict_fast(&Model::new(&p)).expect("fast").verdict,
                 Verdict::NoEquilibrium
             );
         }
@@ -443,9 +462,12 @@ fn literature_no_drag_or_no_translational_damping_is_unstable() {
     for (param, name) in [(Param::DragRatio, "D"), (Param::ZetaT, "zeta_t")] {
         for w in speeds() {
             let p = at(w).with(param, 0.0).expect("valid");
-            let rep = analyze(&p).expect("analyzes");
+            let rep = analyze(&Model::new(&p)).expect("analyzes");
             assert_eq!(rep.verdict, Verdict::Unstable, "{name} = 0 at {w}");
-            assert_eq!(verdict_fast(&p).expect("fast").verdict, Verdict::Unstable);
+            assert_eq!(
+                verdict_fast(&Model::new(&p)).expect("fast").verdict,
+                Verdict::Unstable
+            );
         }
     }
 }
@@ -455,14 +477,20 @@ fn literature_no_drag_or_no_translational_damping_is_unstable() {
 #[test]
 fn literature_no_rotational_damping_still_stable_at_3() {
     let p = at(3.0).with(Param::ZetaR, 0.0).expect("valid");
-    assert_eq!(analyze(&p).expect("analyzes").verdict, Verdict::Stable);
-    assert_eq!(verdict_fast(&p).expect("fast").verdict, Verdict::Stable);
+    assert_eq!(
+        analyze(&Model::new(&p)).expect("analyzes").verdict,
+        Verdict::Stable
+    );
+    assert_eq!(
+        verdict_fast(&Model::new(&p)).expect("fast").verdict,
+        Verdict::Stable
+    );
 }
 
 /// literature (Fig. 7d, ERRATA 2): for n = 2 the balanced ball angles are ±120°.
 #[test]
 fn literature_balanced_angles_120_degrees() {
-    let phi = balanced(&Params::paper()).expect("exists");
+    let phi = balanced(&Model::new(&Params::paper())).expect("exists");
     assert!((phi[0].to_degrees() - 120.0).abs() < 1e-12);
     assert!((phi[1].to_degrees() + 120.0).abs() < 1e-12);
 }
@@ -477,8 +505,11 @@ fn literature_conclusion_3_is_contradicted() {
     let (w1, w2) = natural_frequencies(&p);
     let w0 = p.omega0();
     assert!(w1 < w0);
-    assert_eq!(analyze(&p).expect("analyzes").verdict, Verdict::Unstable);
-    let onsets = onset_speeds(&p, 0.0, 5.0).expect("scan");
+    assert_eq!(
+        analyze(&Model::new(&p)).expect("analyzes").verdict,
+        Verdict::Unstable
+    );
+    let onsets = onset_speeds(&Model::new(&p), 0.0, 5.0).expect("scan");
     let last = onsets.last().expect("a transition");
     assert_eq!(last.to, Verdict::Stable);
     assert!(last.omega_ratio > w1 / w0 && last.omega_ratio < w2 / w0);
@@ -489,32 +520,32 @@ fn literature_conclusion_3_is_contradicted() {
 #[test]
 fn analytic_onset_speeds_bracket_a_change() {
     let p = Params::paper();
-    let onsets = onset_speeds(&p, 0.0, 5.0).expect("scan");
+    let onsets = onset_speeds(&Model::new(&p), 0.0, 5.0).expect("scan");
     assert!(!onsets.is_empty());
     for o in &onsets {
-        let below = verdict_fast(&at(o.omega_ratio * (1.0 - 2e-9)))
+        let below = verdict_fast(&Model::new(&at(o.omega_ratio * (1.0 - 2e-9))))
             .expect("ok")
             .verdict;
-        let above = verdict_fast(&at(o.omega_ratio * (1.0 + 2e-9)))
+        let above = verdict_fast(&Model::new(&at(o.omega_ratio * (1.0 + 2e-9))))
             .expect("ok")
             .verdict;
         assert_eq!((below, above), (o.from, o.to), "{o:?}");
         assert_eq!(
-            analyze(&at(o.omega_ratio * (1.0 - 2e-9)))
+            analyze(&Model::new(&at(o.omega_ratio * (1.0 - 2e-9))))
                 .expect("ok")
                 .verdict,
             o.from
         );
         assert_eq!(
-            analyze(&at(o.omega_ratio * (1.0 + 2e-9)))
+            analyze(&Model::new(&at(o.omega_ratio * (1.0 + 2e-9))))
                 .expect("ok")
                 .verdict,
             o.to
         );
     }
-    assert!(onset_speeds(&p, 1.0, 1.0).is_err());
-    assert!(onset_speeds(&p, -1.0, 1.0).is_err());
-    assert!(onset_speeds(&p, 0.0, f64::NAN).is_err());
+    assert!(onset_speeds(&Model::new(&p), 1.0, 1.0).is_err());
+    assert!(onset_speeds(&Model::new(&p), -1.0, 1.0).is_err());
+    assert!(onset_speeds(&Model::new(&p), 0.0, f64::NAN).is_err());
 }
 
 /// analytic: degenerate, undamped and strongly structured systems (no damping at all, ε = 0,
@@ -591,10 +622,10 @@ fn analytic_degenerate_systems_converge() {
         cases.push(at(w).with(Param::NBalls, 1.0).expect("valid"));
     }
     for p in cases {
-        let rep = analyze(&p).unwrap_or_else(|e| panic!("{p:?}: {e}"));
+        let rep = analyze(&Model::new(&p)).unwrap_or_else(|e| panic!("{p:?}: {e}"));
         assert!(rep.abscissa.is_finite());
         assert_eq!(
-            verdict_fast(&p).expect("fast").verdict,
+            verdict_fast(&Model::new(&p)).expect("fast").verdict,
             rep.verdict,
             "{p:?}"
         );
@@ -613,13 +644,20 @@ fn analytic_conservative_never_stable() {
             .and_then(|p| p.with(Param::ZetaR, 0.0))
             .expect("valid");
         let nd = p.nondimensional();
-        let lin = linearize(&nd, &balanced_state(&nd).expect("exists")).expect("ok");
+        let lin = linearize(
+            &Model::new(&nd),
+            &balanced_state(&Model::new(&nd)).expect("exists"),
+        )
+        .expect("ok");
         assert!((&lin.m - lin.m.transpose()).amax() == 0.0);
         assert!((&lin.k - lin.k.transpose()).amax() < 1e-15 * lin.k.amax());
         assert!((&lin.c + lin.c.transpose()).amax() < 1e-15 * lin.c.amax());
-        let rep = analyze(&p).expect("analyzes");
+        let rep = analyze(&Model::new(&p)).expect("analyzes");
         assert_ne!(rep.verdict, Verdict::Stable, "{w}");
-        assert_eq!(verdict_fast(&p).expect("fast").verdict, rep.verdict);
+        assert_eq!(
+            verdict_fast(&Model::new(&p)).expect("fast").verdict,
+            rep.verdict
+        );
         // spectrum symmetric about the imaginary axis
         for z in &rep.eigenvalues {
             let mirror = Complex::new(-z.re, z.im);
@@ -655,13 +693,13 @@ fn figure_grid_stats(nx: usize, ny: usize) -> (usize, usize, usize) {
             for i in 0..nx {
                 let w = 5.0 * i as f64 / (nx - 1) as f64;
                 let p = at(w).with(y, yv).expect("valid");
-                let f = verdict_fast(&p).expect("fast");
+                let f = verdict_fast(&Model::new(&p)).expect("fast");
                 if f.verdict == Verdict::NoEquilibrium {
                     continue;
                 }
                 cells += 1;
                 fell += usize::from(f.fell_back);
-                let full = analyze(&p).expect("full");
+                let full = analyze(&Model::new(&p)).expect("full");
                 differ += usize::from(full.verdict != f.verdict);
                 differ += usize::from(full.eigen_verdict != f.verdict);
             }
@@ -705,9 +743,13 @@ fn cross_reduced_pencil_vs_full_state_matrix() {
     for n in [3.0, 4.0, 7.0] {
         for w in [0.5, 3.0] {
             let p = at(w).with(Param::NBalls, n).expect("valid");
-            let rep = analyze(&p).expect("analyzes");
+            let rep = analyze(&Model::new(&p)).expect("analyzes");
             let nd = p.nondimensional();
-            let lin = linearize(&nd, &balanced_state(&nd).expect("exists")).expect("ok");
+            let lin = linearize(
+                &Model::new(&nd),
+                &balanced_state(&Model::new(&nd)).expect("exists"),
+            )
+            .expect("ok");
             let full = eigenvalues_of(&lin.a).expect("converges");
             assert_eq!(full.len(), rep.eigenvalues.len());
             for z in &rep.eigenvalues {
@@ -721,12 +763,15 @@ fn cross_reduced_pencil_vs_full_state_matrix() {
         }
     }
     let big = at(3.0).with(Param::NBalls, 200.0).expect("valid");
-    let rep = analyze(&big).expect("analyzes");
+    let rep = analyze(&Model::new(&big)).expect("analyzes");
     assert_eq!(rep.eigenvalues.len(), 408);
     assert_eq!(rep.char_poly.len(), 409);
     assert!(rep.char_poly.iter().all(|c| c.is_finite()));
     assert_eq!(rep.structural_zeros, 198);
-    assert_eq!(verdict_fast(&big).expect("fast").verdict, rep.verdict);
+    assert_eq!(
+        verdict_fast(&Model::new(&big)).expect("fast").verdict,
+        rep.verdict
+    );
 }
 
 fn ratio_value() -> impl proptest::strategy::Strategy<Value = f64> {
@@ -757,11 +802,11 @@ proptest::proptest! {
             drag_ratio: dr, zeta_t: zt, zeta_r: zr, length_ratio: lr, n_balls: n,
             ..abbsim::Ratios::paper() };
         let p = Params::from_ratios(r).expect("valid ratios");
-        let rep = match analyze(&p) {
+        let rep = match analyze(&Model::new(&p)) {
             Ok(rep) => rep,
             Err(e) => { proptest::prop_assert!(false, "unexpected error {e}"); unreachable!() }
         };
-        let fast = verdict_fast(&p).expect("fast path after a successful analyze");
+        let fast = verdict_fast(&Model::new(&p)).expect("fast path after a successful analyze");
         proptest::prop_assert_eq!(fast.verdict, rep.verdict);
         if rep.verdict == Verdict::NoEquilibrium {
             proptest::prop_assert!(rep.abscissa.is_nan());
@@ -777,13 +822,13 @@ proptest::proptest! {
             return Ok(());
         }
         let nd = p.nondimensional();
-        let q = balanced_state(&nd).expect("exists");
+        let q = balanced_state(&Model::new(&nd)).expect("exists");
         let mut q2 = q.clone();
         for i in 0..n {
             q2[4 + i] = q[4 + (i + shift) % n];
         }
-        let e1 = eigenvalues_of(&linearize(&nd, &q).expect("ok").a).expect("converges");
-        let e2 = eigenvalues_of(&linearize(&nd, &q2).expect("ok").a).expect("converges");
+        let e1 = eigenvalues_of(&linearize(&Model::new(&nd), &q).expect("ok").a).expect("converges");
+        let e2 = eigenvalues_of(&linearize(&Model::new(&nd), &q2).expect("ok").a).expect("converges");
         let a1 = e1.iter().map(|z| z.re).fold(f64::MIN, f64::max);
         let a2 = e2.iter().map(|z| z.re).fold(f64::MIN, f64::max);
         let scale = e1.iter().map(|z| z.norm()).fold(1.0, f64::max);
@@ -796,7 +841,7 @@ proptest::proptest! {
 fn uniform_scan(p: &Params, lo: f64, hi: f64) -> Vec<abbsim::core::stability::Onset> {
     use abbsim::core::stability::Onset;
     let verdict_at = |w: f64| {
-        verdict_fast(&p.with(Param::OmegaRatio, w).expect("valid"))
+        verdict_fast(&Model::new(&p.with(Param::OmegaRatio, w).expect("valid")))
             .expect("ok")
             .verdict
     };
@@ -830,8 +875,10 @@ fn uniform_scan(p: &Params, lo: f64, hi: f64) -> Vec<abbsim::core::stability::On
                     vb = vm;
                 }
             }
+            let r = 0.5 * (a + b);
             out.push(Onset {
-                omega_ratio: 0.5 * (a + b),
+                omega_ratio: r,
+                omega: r * p.omega0(),
                 from: va,
                 to: vb,
             });
@@ -850,21 +897,21 @@ fn cross_onset_scan_matches_the_uniform_scan() {
     let p = Params::paper();
     for (lo, hi) in [(0.0, 5.0), (0.5, 1.5), (1.0, 1.2), (2.0, 5.0)] {
         assert_eq!(
-            onset_speeds(&p, lo, hi).expect("scan"),
+            onset_speeds(&Model::new(&p), lo, hi).expect("scan"),
             uniform_scan(&p, lo, hi),
             "({lo}, {hi})"
         );
     }
-    let base = onset_speeds(&p, 0.0, 5.0).expect("scan");
+    let base = onset_speeds(&Model::new(&p), 0.0, 5.0).expect("scan");
     assert_eq!(base.len(), 1);
     assert!((base[0].omega_ratio - 1.0831543).abs() < 1e-7, "{base:?}");
-    assert_eq!(onset_speeds(&p, 0.0, 1e4).expect("scan"), base);
+    assert_eq!(onset_speeds(&Model::new(&p), 0.0, 1e4).expect("scan"), base);
     let mut rng = common::rng(11);
     let mut compared = 0;
     for i in 0..12 {
         let q = common::random_params(&mut rng, 1 + i % 3);
         let (new, old) = (
-            onset_speeds(&q, 0.0, 20.0).expect("scan"),
+            onset_speeds(&Model::new(&q), 0.0, 20.0).expect("scan"),
             uniform_scan(&q, 0.0, 20.0),
         );
         assert_eq!(new.len(), old.len(), "{q:?}: {new:?} vs {old:?}");
@@ -886,7 +933,7 @@ fn cross_onset_scan_matches_the_uniform_scan() {
 fn analytic_onset_scan_is_cancellable() {
     let p = Params::paper().with(Param::NBalls, 200.0).expect("valid");
     let mut calls = 0;
-    let r = onset_speeds_with_cancel(&p, 0.0, 50.0, &mut || {
+    let r = onset_speeds_with_cancel(&Model::new(&p), 0.0, 50.0, &mut || {
         calls += 1;
         true
     });
@@ -895,7 +942,7 @@ fn analytic_onset_scan_is_cancellable() {
     // a hook that never asks to stop changes nothing
     let q = Params::paper();
     assert_eq!(
-        onset_speeds_with_cancel(&q, 0.0, 5.0, &mut || false),
-        onset_speeds(&q, 0.0, 5.0)
+        onset_speeds_with_cancel(&Model::new(&q), 0.0, 5.0, &mut || false),
+        onset_speeds(&Model::new(&q), 0.0, 5.0)
     );
 }

@@ -6,6 +6,7 @@
 //! abscissa (1 + 20 m/M − ω/ω0)·ω0 rad/s.
 #![allow(missing_docs)]
 
+use abbsim::Model;
 use abbsim::sweep::boundary::{self, Direction};
 use abbsim::sweep::fill::{CellResult, CellVerdict, FillOptions, fill_with};
 use abbsim::sweep::grid::{Axis, Grid};
@@ -287,7 +288,8 @@ fn cross_method_full_map_cells_equal_single_point_analyze() {
     assert_eq!(bits(&m1.abscissa), bits(&m2.abscissa));
     for iy in 0..7 {
         for ix in 0..9 {
-            let r = stability::analyze(&g.cell_params(iy, ix).expect("valid")).expect("analyze");
+            let r = stability::analyze(&Model::new(&g.cell_params(iy, ix).expect("valid")))
+                .expect("analyze");
             assert_eq!(
                 m1.verdict_at(iy, ix),
                 method::cell_verdict(r.verdict),
@@ -369,7 +371,9 @@ fn cross_method_fast_map_rows_do_not_leak() {
             for iy in 0..ys.len() {
                 for ix in 0..nx {
                     let p = g.cell_params(iy, ix).expect("valid");
-                    let want = stability::analyze(&p).expect("analyze").verdict;
+                    let want = stability::analyze(&Model::new(&p))
+                        .expect("analyze")
+                        .verdict;
                     assert_eq!(
                         m.verdict_at(iy, ix),
                         method::cell_verdict(want),

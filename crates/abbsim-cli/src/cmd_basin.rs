@@ -22,7 +22,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use abbsim_core::integrate::{SimOptions, paper_initial_state};
-use abbsim_core::{AbbError, Param};
+use abbsim_core::{AbbError, Model, Param};
 use abbsim_sweep::ensemble::{self, BasinSpec, EnsembleOptions, Outcome, StartCoord};
 use abbsim_sweep::fill::FillOptions;
 use abbsim_sweep::plot::{self, RGBColor};
@@ -152,7 +152,7 @@ pub fn run(a: Args, host: &Host<'_>) -> Result<i32, CliError> {
     }
     let spec = BasinSpec {
         params: p,
-        base: paper_initial_state(&p),
+        base: paper_initial_state(&Model::new(&p)),
         x: (StartCoord::parse(&xn, &p)?, xs.clone()),
         y: (StartCoord::parse(&yn, &p)?, ys.clone()),
     };

@@ -13,8 +13,8 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use abbsim_core::AbbError;
 use abbsim_core::modal;
+use abbsim_core::{AbbError, Model};
 use abbsim_sweep::plot::{self, Panel};
 use abbsim_sweep::write::WriteError;
 
@@ -68,9 +68,10 @@ pub fn run(a: Args, host: &Host<'_>) -> Result<i32, CliError> {
     let omega: Vec<f64> = (0..n)
         .map(|i| w0 * (a.from + (a.to - a.from) * i as f64 / (n - 1) as f64))
         .collect();
-    let c = modal::campbell_with_cancel(&p, &omega, a.balancer, &mut || host.cancelled())
+    let model = Model::new(&p);
+    let c = modal::campbell_with_cancel(&model, &omega, a.balancer, &mut || host.cancelled())
         .map_err(interrupted)?;
-    let crit = modal::critical_speeds(&p, omega[0], omega[n - 1])?;
+    let crit = modal::critical_speeds(&model, omega[0], omega[n - 1])?;
     let m = c.n_modes;
     say!(
         "Campbell diagram of the {} rotor{}: {} speeds, {} modes; omega0 = {:.6} rad/s",

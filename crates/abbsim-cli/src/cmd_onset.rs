@@ -5,7 +5,7 @@
 //! ```
 //! prints one line per transition: ω/ω0, ω in rad/s, and the verdicts below and above it.
 
-use abbsim_core::stability;
+use abbsim_core::{Model, stability};
 
 use crate::{CliError, Host, cmd_params, interrupted};
 
@@ -26,15 +26,18 @@ pub struct Args {
 /// Run `abbsim onset`.
 pub fn run(a: Args, host: &Host<'_>) -> Result<i32, CliError> {
     let p = cmd_params::params_from_assignments(&a.set)?;
-    let (w1, w2) = stability::natural_frequencies(&p);
+    let model = Model::new(&p);
+    let w = model.natural_frequencies_per_pair()?;
+    let (w1, w2) = (w[0], w.get(1).copied().unwrap_or(w[0]));
     let w0 = p.omega0();
     say!(
         "natural frequencies without balls: omega1/omega0 = {:.9}, omega2/omega0 = {:.9}",
         w1 / w0,
         w2 / w0
     );
-    let onsets = stability::onset_speeds_with_cancel(&p, a.from, a.to, &mut || host.cancelled())
-        .map_err(interrupted)?;
+    let onsets =
+        stability::onset_speeds_with_cancel(&model, a.from, a.to, &mut || host.cancelled())
+            .map_err(interrupted)?;
     say!(
         "{} transitions on {} < omega/omega0 <= {}:",
         onsets.len(),

@@ -21,7 +21,7 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use abbsim_core::integrate::{self, SimOptions};
-use abbsim_core::{AbbError, Param, Params, Spin};
+use abbsim_core::{AbbError, Model, Param, Params, Spin};
 use abbsim_sweep::plot::{self, Panel};
 use abbsim_sweep::write::WriteError;
 
@@ -257,8 +257,8 @@ pub fn run(a: Args, host: &Host<'_>) -> Result<i32, CliError> {
     }
     let spin = a.spin.as_deref().map(|s| parse_spin(s, &p)).transpose()?;
     let sol = match &spin {
-        None => integrate::simulate_with_cancel(&p, &o, &mut || host.cancelled()),
-        Some(s) => integrate::simulate_spin(&p, s, &o, &mut || host.cancelled()),
+        None => integrate::simulate_with_cancel(&Model::new(&p), &o, &mut || host.cancelled()),
+        Some(s) => integrate::simulate_spin(&Model::new(&p), s, &o, &mut || host.cancelled()),
     }
     .map_err(interrupted)?;
     let n = sol.n_balls;

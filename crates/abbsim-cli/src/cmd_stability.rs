@@ -7,7 +7,7 @@
 //! verdict and the eigenvalues (rad/s and λ/ω0), sorted by decreasing real part.
 
 use abbsim_core::Param;
-use abbsim_core::stability;
+use abbsim_core::{Model, stability};
 
 use crate::{CliError, cmd_params};
 
@@ -29,7 +29,7 @@ pub fn run(a: Args) -> Result<i32, CliError> {
         p = p.with(Param::OmegaRatio, w)?;
     }
     let w0 = p.omega0();
-    let rep = stability::analyze(&p)?;
+    let rep = stability::analyze(&Model::new(&p))?;
     say!("omega/omega0 = {}", p.ratios().omega_ratio);
     say!("verdict      = {}", rep.verdict.name());
     say!(

@@ -62,7 +62,7 @@ use crate::continuation::{
     self, CurveBounds, CurveKind, CurveStop, Options, SpecialKind, StopReason, System,
     TwoParameterSystem,
 };
-use crate::equilibrium::balanced_state;
+
 use crate::error::{AbbError, Result};
 use crate::linalg::{lu_factor, lu_solve};
 use crate::model::{Model, residual_param_derivative};
@@ -309,7 +309,7 @@ pub const START_TOLERANCE: f64 = 1e-6;
 /// Where a branch starts.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Start<'a> {
-    /// The balanced state ([`balanced_state`]), a point of its family for n ≥ 3.
+    /// The balanced state ([`Model::balanced_state`]), a point of its family for n ≥ 3.
     Balanced,
     /// An equilibrium q (units of `Params`, e.g. an
     /// [`crate::equilibrium::UnbalancedEquilibrium`]'s `q`) of the `Params` given; Newton
@@ -433,7 +433,7 @@ pub fn equilibrium_branch(
         Start::Balanced => {
             let l0 = v.clamp(lo, hi);
             let p0 = if l0 == v { *p } else { p.with(param, l0)? };
-            let q0 = balanced_state(&p0)?;
+            let q0 = Model::new(&p0).balanced_state()?;
             let k = balanced_structural_zeros(&p0, &Model::new(&p0))?;
             if k > 0 && param == Param::OmegaRatio && lo <= 0.0 {
                 return Err(AbbError::option(
@@ -849,7 +849,7 @@ mod curve_tests {
         let mut checked = 0;
         for i in (0..cv.x.len()).step_by(7) {
             let pi = p.with(Param::MassRatio, cv.y[i]).unwrap();
-            let on = onset_speeds(&pi, cv.x[i] * 0.8, cv.x[i] * 1.2).unwrap();
+            let on = onset_speeds(&Model::new(&pi), cv.x[i] * 0.8, cv.x[i] * 1.2).unwrap();
             let near = on
                 .iter()
                 .map(|o| o.omega_ratio)
@@ -880,7 +880,7 @@ mod split_tests {
     #[test]
     fn cross_method_hopf_points_with_large_steps_equal_onset_speeds() {
         let p = Params::paper().with(Param::NBalls, 3.0).unwrap();
-        let onsets: Vec<f64> = onset_speeds(&p, 0.2, 3.0)
+        let onsets: Vec<f64> = onset_speeds(&Model::new(&p), 0.2, 3.0)
             .unwrap()
             .iter()
             .map(|o| o.omega_ratio)

@@ -44,10 +44,13 @@
 //! singular. As the errata note, it is not symmetric (row α carries `mR² β` under every φ̈_i);
 //! that is what the first-order truncation gives, and it is kept.
 //!
+//! The printed polar equations themselves are kept only as a test oracle
+//! (`tests/common/paper_polar.rs`), never used to integrate.
+//!
 //! ```
-//! use abbsim_core::{eom::Abb, Params};
+//! use abbsim_core::{Model, Params};
 //! let p = Params::paper();
-//! let abb = Abb::new(&p);
+//! let abb = Model::new(&p);
 //! let n = abb.ndof();
 //! let a = 2.0 * std::f64::consts::PI / 3.0; // the balanced ball angles ±120° (ERRATA 2)
 //! let q = vec![0.0, 0.0, 0.0, 0.0, a, -a];
@@ -59,22 +62,22 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::error::{AbbError, Result};
-use crate::params::Params;
 
 /// The equations of a model: since issue 12 one generic assembly for every rotor and race
 /// ([`crate::model::Model`]); `Abb` is its previous name, kept for compatibility.
 pub use crate::model::Model as Abb;
+use crate::model::Model;
 pub use crate::model::{MechanicalSystem, SpinState};
 
-fn check_state(p: &Params, name: &str, v: &[f64]) -> Result<()> {
-    if v.len() != p.ndof() {
+fn check_state(model: &Model, name: &str, v: &[f64]) -> Result<()> {
+    if v.len() != model.ndof() {
         return Err(AbbError::option(
             name,
             format!("length {}", v.len()),
             format!(
                 "must have {} entries (the {} rotor coordinates, then phi_1..phi_n)",
-                p.ndof(),
-                p.rotor().rotor_ndof()
+                model.ndof(),
+                model.rotor_ndof()
             ),
         ));
     }
@@ -92,11 +95,15 @@ fn check_state(p: &Params, name: &str, v: &[f64]) -> Result<()> {
 ///
 /// # Errors
 /// [`AbbError::InvalidOption`] if `q` or `qd` has the wrong length or a non-finite entry.
-pub fn mass_and_force(p: &Params, q: &[f64], qd: &[f64]) -> Result<(DMatrix<f64>, DVector<f64>)> {
-    check_state(p, "q", q)?;
-    check_state(p, "qdot", qd)?;
-    let d = p.ndof();
-    let abb = Abb::new(p);
+pub fn mass_and_force(
+    model: &Model,
+    q: &[f64],
+    qd: &[f64],
+) -> Result<(DMatrix<f64>, DVector<f64>)> {
+    check_state(model, "q", q)?;
+    check_state(model, "qdot", qd)?;
+    let d = model.ndof();
+    let abb = model;
     let mut m = vec![0.0; d * d];
     let mut f = vec![0.0; d];
     abb.mass_force(q, qd, &mut m, &mut f);
@@ -108,16 +115,16 @@ pub fn mass_and_force(p: &Params, q: &[f64], qd: &[f64]) -> Result<(DMatrix<f64>
 /// # Errors
 /// [`AbbError::InvalidOption`] if a vector has the wrong length or a non-finite entry.
 pub fn residual_tangents(
-    p: &Params,
+    model: &Model,
     q: &[f64],
     qd: &[f64],
     qdd: &[f64],
 ) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
-    check_state(p, "q", q)?;
-    check_state(p, "qdot", qd)?;
-    check_state(p, "qddot", qdd)?;
-    let d = p.ndof();
-    let abb = Abb::new(p);
+    check_state(model, "q", q)?;
+    check_state(model, "qdot", qd)?;
+    check_state(model, "qddot", qdd)?;
+    let d = model.ndof();
+    let abb = model;
     let mut a = vec![0.0; d * d];
     let mut b = vec![0.0; d * d];
     abb.tangents(q, qd, qdd, &mut a, &mut b);
@@ -217,87 +224,6 @@ impl PolarState {
             phi_dot: qd[4..].to_vec(),
         }
     }
-}
-
-/// The printed polar equations (18)–(22), left side minus right side, at a polar state and its
-/// accelerations `(r̈, ψ̈, α̈, β̈, φ̈_i)`. Singular at r = 0 in the sense of ERRATA 6; kept to
-/// verify the regular form, never used to integrate.
-pub fn polar_residual(p: &Params, s: &PolarState, acc: &[f64]) -> Vec<f64> {
-    let n = p.n_balls();
-    let (mm, m, rr, l, ei) = (
-        p.mass_rotor(),
-        p.mass_ball(),
-        p.radius(),
-        p.length(),
-        p.ei(),
-    );
-    let (j, jz, eps, dd, ct, cr, w) = (
-        p.j(),
-        p.jz(),
-        p.eccentricity(),
-        p.drag(),
-        p.c_t(),
-        p.c_r(),
-        p.omega(),
-    );
-    let mt = mm + n as f64 * m;
-    let (k, kc, kr) = (12.0 * ei / l.powi(3), 6.0 * ei / (l * l), 4.0 * ei / l);
-    let (r, psi, al, be) = (s.r, s.psi, s.alpha, s.beta);
-    let (rd, psd, ald, bed) = (s.r_dot, s.psi_dot, s.alpha_dot, s.beta_dot);
-    let (rdd, psdd, aldd, bedd) = (acc[0], acc[1], acc[2], acc[3]);
-    let (sp, cp) = psi.sin_cos();
-    let th = w - psd;
-    let mut e = vec![0.0; n + 4];
-    let mut b18 = 0.0;
-    let mut b19 = 0.0;
-    let (mut s2, mut c2, mut cs, mut pcs, mut ps2, mut pc2, mut us2, mut uc2, mut ucs) =
-        (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-    for i in 0..n {
-        let (ph, pd, pdd) = (s.phi[i], s.phi_dot[i], acc[4 + i]);
-        let (sa, ca) = (ph + psi).sin_cos();
-        b18 += pdd * sa + (pd + w).powi(2) * ca;
-        b19 += pdd * ca - (pd + w).powi(2) * sa;
-        let (si, ci) = ph.sin_cos();
-        let u = 2.0 * w * pd + w * w;
-        s2 += si * si;
-        c2 += ci * ci;
-        cs += ci * si;
-        pcs += pd * ci * si;
-        ps2 += pd * si * si;
-        pc2 += pd * ci * ci;
-        us2 += u * si * si;
-        uc2 += u * ci * ci;
-        ucs += u * ci * si;
-        // eq. (22)
-        e[4 + i] = m * rr * rr * pdd + dd * pd - m * rr * (rdd - r * th * th) * sa
-            + m * rr * (-r * psdd + 2.0 * rd * th) * ca;
-    }
-    // eq. (18)
-    e[0] = mt * (rdd - r * th * th) + ct * rd + k * r
-        - kc * al * sp
-        - kc * be * cp
-        - m * rr * b18
-        - mm * eps * w * w * cp;
-    // eq. (19)
-    e[1] = mt * (r * psdd - 2.0 * rd * th) - ct * r * th - kc * al * cp + kc * be * sp
-        - m * rr * b19
-        + mm * eps * w * w * sp;
-    // eq. (20)
-    let mr2 = m * rr * rr;
-    let sum_pdd: f64 = acc[4..].iter().sum();
-    e[2] = (j + mr2 * s2) * aldd - mr2 * bedd * cs
-        + (cr + 2.0 * mr2 * pcs) * ald
-        + ((jz - 2.0 * j) * w + 2.0 * mr2 * ps2) * bed
-        - kc * r * sp
-        + (kr + (jz - j) * w * w + mr2 * us2) * al
-        + mr2 * be * (sum_pdd - ucs);
-    // eq. (21)
-    e[3] = -mr2 * aldd * cs + (j + mr2 * c2) * bedd - ((jz - 2.0 * j) * w + 2.0 * mr2 * pc2) * ald
-        + (cr - 2.0 * mr2 * pcs) * bed
-        - kc * r * cp
-        - mr2 * al * ucs
-        + (kr + (jz - j) * w * w + mr2 * uc2) * be;
-    e
 }
 
 /// Accelerations of the polar coordinates from regular ones (for tests and output):

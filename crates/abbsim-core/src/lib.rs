@@ -41,7 +41,7 @@ pub mod stability;
 
 pub use error::{AbbError, Result};
 pub use integrate::{Method, SimOptions, Solution, Stats, paper_initial_state, simulate};
-pub use model::{Model, RotorKind, SpinState};
-pub use params::{Dimensional, MAX_BALLS, Param, ParamSweep, Params, Ratios};
+pub use model::{Model, SpinState};
+pub use params::{Dimensional, MAX_BALLS, Param, ParamSweep, Params, Ratios, RotorKind};
 pub use spin::{Motor, Spin};
 pub use stability::{FastVerdict, Onset, StabilityReport, Verdict};

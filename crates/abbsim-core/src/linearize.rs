@@ -2,31 +2,29 @@
 //!
 //! For a perturbation `δq`, `M(q*) δq̈ + C δq̇ + K δq = 0` with `K = ∂N/∂q (q*, 0)` and
 //! `C = ∂N/∂q̇ (q*, 0)`; the term `(∂M/∂q · q̈*)` vanishes because q̈* = 0. Both come from the
-//! analytic tangents [`crate::eom::Abb::tangents`] with q̈ = 0. The first-order state matrix for
+//! analytic tangents [`Model::tangents`] with q̈ = 0. The first-order state matrix for
 //! the state `(δq, δq̇)` (size 2(n + 4) = 2n + 8) is
 //!
 //! ```text
 //! A = [[0, I], [−M⁻¹K, −M⁻¹C]].
 //! ```
 //!
-//! The matrices are in the units of the `Params` given: pass [`Params::nondimensional`] and a
-//! non-dimensional q* (x, y in units of R) to get the scaled problem on which the stability
-//! analysis works (eigenvalues of A are then λ/ω0).
+//! The matrices are in the units of the model given: pass the scaled model
+//! ([`Model::scaled`]) and a scaled q* (translations in its length unit) to get the problem on
+//! which the stability analysis works (eigenvalues of A are then λ/ω0).
 //!
 //! ```
-//! use abbsim_core::{equilibrium::balanced_state, linearize::linearize, Params};
-//! let p = Params::paper().nondimensional();
-//! let lin = linearize(&p, &balanced_state(&p).unwrap()).unwrap();
+//! use abbsim_core::{linearize::linearize, Model, Params};
+//! let m = Model::new(&Params::paper()).scaled().model;
+//! let lin = linearize(&m, &m.balanced_state().unwrap()).unwrap();
 //! assert_eq!(lin.a.nrows(), 12);
 //! ```
 
 use nalgebra::DMatrix;
 
-use crate::eom::Abb;
 use crate::error::{AbbError, Result};
 use crate::linalg::{lu_factor, lu_solve};
 use crate::model::Model;
-use crate::params::Params;
 
 /// The linearized equations `M δq̈ + C δq̇ + K δq = 0` and their state matrix.
 #[derive(Debug, Clone, PartialEq)]
@@ -41,7 +39,8 @@ pub struct Linearization {
     pub a: DMatrix<f64>,
 }
 
-/// Linearize about the equilibrium `q_eq` = (x, y, α, β, φ_1 … φ_n) with q̇ = 0 (units of `p`).
+/// Linearize `model` about the equilibrium `q_eq` (the rotor coordinates, then the ball angles;
+/// units of the model) with q̇ = 0, at its constant spin `model.omega()`.
 ///
 /// `q_eq` is not checked to be an equilibrium (any q gives the tangent linearization of the
 /// equations at (q, 0) with q̈ = 0).
@@ -49,16 +48,23 @@ pub struct Linearization {
 /// # Errors
 /// [`AbbError::InvalidOption`] if `q_eq` has the wrong length or a non-finite entry, or if the
 /// mass matrix is singular to working precision.
-pub fn linearize(p: &Params, q_eq: &[f64]) -> Result<Linearization> {
-    linearize_model(&Abb::new(p), q_eq)
+pub fn linearize(model: &Model, q_eq: &[f64]) -> Result<Linearization> {
+    linearize_at(model, q_eq, model.omega())
 }
 
-/// [`linearize`] for any [`Model`] (built-in rotor or one given as matrices), at its constant
-/// spin `model.omega()`.
+/// [`linearize`] (the previous name, kept for compatibility).
 ///
 /// # Errors
 /// As [`linearize`].
 pub fn linearize_model(model: &Model, q_eq: &[f64]) -> Result<Linearization> {
+    linearize(model, q_eq)
+}
+
+/// [`linearize`] at the constant spin speed `w` instead of the model's own.
+///
+/// # Errors
+/// As [`linearize`].
+pub fn linearize_at(model: &Model, q_eq: &[f64], w: f64) -> Result<Linearization> {
     let abb = model;
     let d = model.ndof();
     if q_eq.len() != d {
@@ -76,9 +82,9 @@ pub fn linearize_model(model: &Model, q_eq: &[f64]) -> Result<Linearization> {
     }
     let zero = vec![0.0; d];
     let (mut mass, mut force) = (vec![0.0; d * d], vec![0.0; d]);
-    abb.mass_force(q_eq, &zero, &mut mass, &mut force);
+    abb.mass_force_at(w, q_eq, &zero, &mut mass, &mut force);
     let (mut kk, mut cc) = (vec![0.0; d * d], vec![0.0; d * d]);
-    abb.tangents(q_eq, &zero, &zero, &mut kk, &mut cc);
+    abb.tangents_at(w, q_eq, &zero, &zero, &mut kk, &mut cc);
     let mut lu = mass.clone();
     let mut piv = vec![0; d];
     if !lu_factor(&mut lu, d, &mut piv) {

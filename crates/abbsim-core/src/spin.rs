@@ -41,7 +41,6 @@ use std::ops::{Add, Mul, Neg, Sub};
 
 use crate::error::{AbbError, Result};
 use crate::model::{MechanicalSystem, Model, SpinState};
-use crate::params::Params;
 
 /// A motor torque curve and the motor's own inertia: the spin as a degree of freedom.
 #[derive(Debug, Clone, PartialEq)]
@@ -574,15 +573,6 @@ pub fn omega_dot_coefficient(
 const STRUCT_TOL: f64 = 1e-12;
 
 impl SpinTerms {
-    /// The terms of the built-in rotor of `p` (`Model::new(p)`).
-    pub fn new(p: &Params) -> Self {
-        match Self::from_model(&Model::new(p)) {
-            Ok(t) => t,
-            // the built-in rotors have the structure; checked by the unit tests
-            Err(e) => unreachable!("built-in rotor without spin structure: {e}"),
-        }
-    }
-
     /// The terms of any model (see the type docs for the structure they need).
     ///
     /// # Errors
@@ -930,14 +920,6 @@ pub struct Scheduled<'a> {
 }
 
 impl<'a> Scheduled<'a> {
-    /// The ABB `abb` of `p` under the prescribed spin `spin`.
-    ///
-    /// # Errors
-    /// [`AbbError::InvalidOption`] if `spin` is a motor.
-    pub fn new(abb: &'a Model, _p: &Params, spin: &Spin) -> Result<Self> {
-        Self::for_model(abb, spin)
-    }
-
     /// The model `abb` under the prescribed spin `spin` (its spin terms from the model).
     ///
     /// # Errors
@@ -1049,12 +1031,11 @@ struct Scratch {
 }
 
 impl<'a> Driven<'a> {
-    /// The model `abb` driven by `motor` (`_p` is not used: the spin terms come from the
-    /// model).
+    /// The model `abb` driven by `motor` (the spin terms come from the model).
     ///
     /// # Errors
     /// As [`SpinTerms::from_model`].
-    pub fn new(abb: &'a Model, _p: &Params, motor: &Motor) -> Result<Self> {
+    pub fn new(abb: &'a Model, motor: &Motor) -> Result<Self> {
         let terms = SpinTerms::from_model(abb)?;
         let d = terms.ndof();
         let z = |n: usize| vec![0.0; n];

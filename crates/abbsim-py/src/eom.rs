@@ -19,7 +19,8 @@ pub fn eom_py<'py>(
 ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<f64>>)> {
     let q: Vec<f64> = q.as_array().iter().copied().collect();
     let qd: Vec<f64> = qdot.as_array().iter().copied().collect();
-    let (m, f) = abbsim_core::eom::mass_and_force(&p.inner, &q, &qd).py()?;
+    let (m, f) =
+        abbsim_core::eom::mass_and_force(&abbsim_core::Model::new(&p.inner), &q, &qd).py()?;
     let d = m.nrows();
     let rows: Vec<Vec<f64>> = (0..d)
         .map(|i| (0..d).map(|j| m[(i, j)]).collect())

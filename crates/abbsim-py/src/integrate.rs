@@ -6,11 +6,11 @@
 
 use std::time::Duration;
 
-use abbsim_core::AbbError;
 use abbsim_core::eom::PolarState;
 use abbsim_core::integrate::{
     Method, SimOptions, paper_initial_state, simulate_spin, simulate_with_cancel,
 };
+use abbsim_core::{AbbError, Model};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
@@ -77,8 +77,8 @@ pub fn simulate_py<'py>(
     let params = p.inner;
     let spin = spin.map(|s| s.inner.clone());
     let sol = detach_with_signals(py, SIGNAL_PERIOD, |cancel| match &spin {
-        None => simulate_with_cancel(&params, &o, cancel),
-        Some(s) => simulate_spin(&params, s, &o, cancel),
+        None => simulate_with_cancel(&Model::new(&params), &o, cancel),
+        Some(s) => simulate_spin(&Model::new(&params), s, &o, cancel),
     })?;
     let d = params.ndof();
     let out = PyDict::new(py);
@@ -192,5 +192,5 @@ pub fn state_from_paper_py<'py>(
 #[pyfunction]
 #[pyo3(name = "_paper_initial_state")]
 pub fn paper_initial_state_py<'py>(py: Python<'py>, p: &PyParams) -> Bound<'py, PyArray1<f64>> {
-    paper_initial_state(&p.inner).into_pyarray(py)
+    paper_initial_state(&Model::new(&p.inner)).into_pyarray(py)
 }

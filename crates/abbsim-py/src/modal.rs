@@ -3,6 +3,7 @@
 
 use std::time::Duration;
 
+use abbsim_core::Model;
 use abbsim_core::modal::{self, Whirl};
 use numpy::{Complex64, PyArray1, ToPyArray};
 use pyo3::prelude::*;
@@ -47,7 +48,7 @@ pub fn campbell_py<'py>(
     let inner = p.inner;
     // Ctrl-C (KeyboardInterrupt) between speeds, polled every 50 ms
     let c = crate::errors::detach_with_signals(py, Duration::from_millis(50), |hook| {
-        modal::campbell_with_cancel(&inner, &omega, balancer, hook)
+        modal::campbell_with_cancel(&Model::new(&inner), &omega, balancer, hook)
     })?;
     let codes: Vec<u8> = c.whirl.iter().map(|w| code(*w)).collect();
     let line: Vec<i64> = c
@@ -81,7 +82,7 @@ pub fn critical_speeds_py<'py>(
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let inner = p.inner;
     let v = py
-        .detach(move || modal::critical_speeds(&inner, lo, hi))
+        .detach(move || modal::critical_speeds(&Model::new(&inner), lo, hi))
         .py()?;
     Ok(v.to_pyarray(py))
 }

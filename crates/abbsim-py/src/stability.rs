@@ -4,6 +4,7 @@
 
 use std::time::Duration;
 
+use abbsim_core::Model;
 use abbsim_core::equilibrium::{self, UnbalancedEquilibrium};
 use abbsim_core::stability::{self, StabilityReport, Verdict};
 use numpy::{Complex64, PyArray1, ToPyArray};
@@ -364,7 +365,9 @@ impl PyUnbalanced {
 #[pyo3(name = "_stability")]
 pub fn stability_py(py: Python<'_>, p: &PyParams) -> PyResult<PyStabilityResult> {
     let inner = p.inner;
-    let rep = py.detach(move || stability::analyze(&inner)).py()?;
+    let rep = py
+        .detach(move || stability::analyze(&Model::new(&inner)))
+        .py()?;
     Ok(PyStabilityResult { rep })
 }
 
@@ -372,7 +375,7 @@ pub fn stability_py(py: Python<'_>, p: &PyParams) -> PyResult<PyStabilityResult>
 #[pyfunction]
 #[pyo3(name = "_verdict_fast")]
 pub fn verdict_fast_py(p: &PyParams) -> PyResult<(&'static str, Option<f64>, bool)> {
-    let f = stability::verdict_fast(&p.inner).py()?;
+    let f = stability::verdict_fast(&Model::new(&p.inner)).py()?;
     Ok((f.verdict.name(), f.abscissa, f.fell_back))
 }
 
@@ -380,7 +383,7 @@ pub fn verdict_fast_py(p: &PyParams) -> PyResult<(&'static str, Option<f64>, boo
 #[pyfunction]
 #[pyo3(name = "_balanced_equilibrium")]
 pub fn balanced_py<'py>(py: Python<'py>, p: &PyParams) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let phi = equilibrium::balanced(&p.inner).py()?;
+    let phi = equilibrium::balanced(&Model::new(&p.inner)).py()?;
     Ok(phi.to_pyarray(py))
 }
 
@@ -389,15 +392,18 @@ pub fn balanced_py<'py>(py: Python<'py>, p: &PyParams) -> PyResult<Bound<'py, Py
 #[pyo3(name = "_unbalanced_equilibria")]
 pub fn unbalanced_py(py: Python<'_>, p: &PyParams) -> PyResult<Vec<PyUnbalanced>> {
     let inner = p.inner;
-    let v = py.detach(move || equilibrium::unbalanced(&inner)).py()?;
+    let v = py
+        .detach(move || equilibrium::unbalanced(&Model::new(&inner)))
+        .py()?;
     Ok(v.into_iter().map(|e| PyUnbalanced { e }).collect())
 }
 
 /// (omega_1, omega_2) rad/s.
 #[pyfunction]
 #[pyo3(name = "_natural_frequencies")]
-pub fn natural_frequencies_py(p: &PyParams) -> (f64, f64) {
-    stability::natural_frequencies(&p.inner)
+pub fn natural_frequencies_py(p: &PyParams) -> PyResult<(f64, f64)> {
+    let w = Model::new(&p.inner).natural_frequencies_per_pair().py()?;
+    Ok((w[0], w.get(1).copied().unwrap_or(w[0])))
 }
 
 /// Transitions as (omega_ratio, from, to).
@@ -413,7 +419,7 @@ pub fn onset_speeds_py(
     // the scan polls the hook at least every 0.01 s; the hook re-attaches and checks signals,
     // so Ctrl-C (KeyboardInterrupt) stops it
     let v = detach_with_signals(py, Duration::ZERO, |hook| {
-        stability::onset_speeds_with_cancel(&inner, lo, hi, hook)
+        stability::onset_speeds_with_cancel(&Model::new(&inner), lo, hi, hook)
     })?;
     Ok(v.into_iter()
         .map(|o| (o.omega_ratio, o.from.name(), o.to.name()))

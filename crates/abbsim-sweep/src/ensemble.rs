@@ -15,19 +15,23 @@
 //! base start, generated member by member (no array of starts is built).
 //!
 //! # Classification (all thresholds in [`Criteria`])
-//! Write ω_s for the rate scale (ω, or ω0 when ω = 0), ℓ = max(ε, 10⁻³ R) for the length scale,
+//! Everything is asked of the member's model: its first race's node (the paper's centroid (x,
+//! y); r = |(u, v)| of its translation), its scales (M, R, ω0 of a built-in rotor) and its
+//! balanced state's resultants. Write ω_s for the rate scale (ω, or ω0 when ω = 0), ℓ = max(ε,
+//! 10⁻³ R) for the length scale (ε = |static imbalance at that node| / M),
 //! and let the *late window* be the samples with `t ≥ (1 − late_fraction) · t_end`.
 //! A sample is *quiet* when every ball rate |φ̇_i| ≤ `rate_tol` · ω_s, the centroid speed
-//! |(ẋ, ẏ)| ≤ `rate_tol` · ω_s · ℓ, and every other rotor rate (tilts α̇, β̇, in rad/s)
-//! ≤ `rate_tol` · ω_s · ℓ/R. The member has *settled* when every sample of the late window is
+//! |(ẋ, ẏ)| ≤ `rate_tol` · ω_s · ℓ, every other translation rate ≤ `rate_tol` · ω_s · ℓ and every
+//! other rotor rate (tilts α̇, β̇, in rad/s) ≤ `rate_tol` · ω_s · ℓ/R. The member has *settled* when every sample of the late window is
 //! quiet; its settling time is the first sample time from which all later samples are quiet
 //! (NaN if it has not settled).
 //! * `circulating`: some ball's mean rate over the late window,
 //!   (φ_i(t_end) − φ_i(t_late)) / (t_end − t_late), is at least `circulating_tol` · ω_s in
 //!   magnitude (the balls lag the rotor).
-//! * `balanced`: at t_end, r ≤ `r_tol` · ℓ, the residual imbalance
-//!   |Σ m R e^{iφ_i} + M ε| ≤ `imbalance_tol` · n m R, and every ball rate in the late window is
-//!   at most `rate_tol` · ω_s.
+//! * `balanced`: at t_end, r ≤ `r_tol` · ℓ, the balls' misfit to the balanced state's
+//!   resultants Σ_k |m R Σ_i e^{iφ_i} − P_k*| ≤ `imbalance_tol` · Σ n m R
+//!   ([`Model::ball_misfit`]; for one race |Σ m R e^{iφ_i} + M ε e^{iβ}|, whatever the imbalance
+//!   phase β), and every ball rate in the late window is at most `rate_tol` · ω_s.
 //! * `unbalanced`: settled, and not balanced.
 //! * `other`: none of these (still moving at t_end, e.g. t_end too short).
 //! * `failed`: the run did not reach t_end.
@@ -52,7 +56,7 @@
 //! ```
 
 use abbsim_core::integrate::{SimOptions, paper_initial_state, simulate_with_cancel};
-use abbsim_core::{AbbError, Params, Result};
+use abbsim_core::{AbbError, Model, Params, Result};
 
 use crate::fill::{FillOptions, run_chunked};
 
@@ -103,7 +107,8 @@ impl Outcome {
 pub struct Criteria {
     /// Balanced: r(t_end) ≤ r_tol · ℓ (default 0.1).
     pub r_tol: f64,
-    /// Balanced: |Σ m R e^{iφ} + M ε| ≤ imbalance_tol · n m R (default 0.05).
+    /// Balanced: the balls' misfit to the balanced resultants ≤ imbalance_tol · Σ n m R
+    /// (default 0.05; see the module docs).
     pub imbalance_tol: f64,
     /// Quiet sample: rates below rate_tol times their scale (default 1e-3).
     pub rate_tol: f64,
@@ -388,7 +393,22 @@ fn output_times(samples: &[f64], store: &[f64]) -> OutputTimes {
     }
 }
 
-/// Integrate one member and reduce it to its summary (see the module docs).
+/// The translation (u, v) of the node of the model's first race with balls (else its first
+/// node, else the first two coordinates): the paper's centroid (x, y).
+fn centre_coords(model: &Model) -> (usize, usize) {
+    let rotor = model.rotor();
+    let node = model
+        .races()
+        .iter()
+        .find(|r| r.n_balls > 0)
+        .or(model.races().first())
+        .map(|r| &rotor.nodes[r.node])
+        .or(rotor.nodes.first());
+    node.map_or((0, 1), |n| (n.translation[0], n.translation[1]))
+}
+
+/// Integrate one member and reduce it to its summary (see the module docs): the model of `p`
+/// ([`summarize_model`]).
 ///
 /// # Errors
 /// Only [`AbbError::Cancelled`] (from `cancel`); every other failure is a Failed summary.
@@ -398,14 +418,30 @@ pub fn summarize(
     o: &EnsembleOptions,
     cancel: &mut dyn FnMut() -> bool,
 ) -> Result<Summary> {
-    let d = p.ndof();
+    summarize_model(&Model::new(p), y0, o, cancel)
+}
+
+/// Integrate one member, `model` from `y0`, and reduce it to its summary (see the module docs):
+/// the classification asks the model — its balanced state's resultants ([`Model::ball_misfit`]),
+/// its capacity, the node of its first race (the paper's centroid) and its scales — and restates
+/// no rotor's balance condition.
+///
+/// # Errors
+/// Only [`AbbError::Cancelled`] (from `cancel`); every other failure is a Failed summary.
+pub fn summarize_model(
+    model: &Model,
+    y0: &[f64],
+    o: &EnsembleOptions,
+    cancel: &mut dyn FnMut() -> bool,
+) -> Result<Summary> {
+    let d = model.ndof();
     let samples = o.sample_times();
     let ot = output_times(&samples, &o.store_times);
     let store = o.store_times.len();
     let mut sim = o.sim.clone();
     sim.y0 = Some(y0.to_vec());
     sim.t_eval = Some(ot.t_eval);
-    let sol = match simulate_with_cancel(p, &sim, cancel) {
+    let sol = match simulate_with_cancel(model, &sim, cancel) {
         Ok(s) if s.success && s.t.len() == sim.t_eval.as_ref().map_or(0, Vec::len) => s,
         Ok(s) => {
             let e = AbbError::Convergence {
@@ -421,24 +457,35 @@ pub fn summarize(
         Err(e) => return Ok(failed(d, store, &e)),
     };
     let c = &o.criteria;
-    let n = p.n_balls();
+    let n = model.n_balls();
     let b0 = d - n;
-    let omega_s = if p.omega() > 0.0 {
-        p.omega()
+    let scales = model.scales();
+    let omega_s = if model.omega() > 0.0 {
+        model.omega()
     } else {
-        p.omega0()
+        scales.omega0
     };
-    let ell = p.eccentricity().max(1e-3 * p.radius());
+    let (u, v) = centre_coords(model);
+    let f2 = &model.imbalance().omega2;
+    let ell = (f2[u].hypot(f2[v]) / scales.mass).max(1e-3 * scales.length);
+    let translation = model.rotor().translation_coords();
     let t_end = o.sim.t_end;
     let t_late = (1.0 - c.late_fraction) * t_end;
     let quiet = |k: usize| -> bool {
         let qd = &sol.qdot[k];
         let lim = c.rate_tol * omega_s;
         qd[b0..].iter().all(|v| v.abs() <= lim)
-            && qd[0].hypot(qd[1]) <= lim * ell
-            && qd[2..b0].iter().all(|v| v.abs() <= lim * ell / p.radius())
+            && qd[u].hypot(qd[v]) <= lim * ell
+            && (0..b0).filter(|&i| i != u && i != v).all(|i| {
+                let unit = if translation[i] {
+                    ell
+                } else {
+                    ell / scales.length
+                };
+                qd[i].abs() <= lim * unit
+            })
     };
-    let r_at = |k: usize| sol.q[k][0].hypot(sol.q[k][1]);
+    let r_at = |k: usize| sol.q[k][u].hypot(sol.q[k][v]);
     let mut peak_r = 0.0_f64;
     let mut late_peak_r = 0.0_f64;
     let mut first_late = None;
@@ -474,16 +521,11 @@ pub fn summarize(
     let circulating = span > 0.0
         && (b0..d)
             .any(|i| ((sol.q[last][i] - sol.q[kl][i]) / span).abs() >= c.circulating_tol * omega_s);
-    let (mut sx, mut sy) = (0.0, 0.0);
-    for phi in &sol.q[last][b0..] {
-        let (s, co) = phi.sin_cos();
-        sx += co;
-        sy += s;
-    }
-    let mr = p.mass_ball() * p.radius();
-    let residual = (mr * sx + p.mass_rotor() * p.eccentricity()).hypot(mr * sy);
+    // the balls' misfit to the resultants of the balanced state (every race), against the
+    // capacity of all balls; a model whose resultants are not determined is never balanced
+    let residual = model.ball_misfit(&sol.q[last]).unwrap_or(f64::INFINITY);
     let balanced = r_at(last) <= c.r_tol * ell
-        && residual <= c.imbalance_tol * n as f64 * mr
+        && residual <= c.imbalance_tol * model.ball_capacity()
         && late_ball_rate <= c.rate_tol * omega_s;
     let outcome = if circulating {
         Outcome::Circulating
@@ -645,7 +687,7 @@ pub fn run_list(
         };
         let y = match y0 {
             Some(y) => y[i * 2 * ndof..(i + 1) * 2 * ndof].to_vec(),
-            None => paper_initial_state(&p),
+            None => paper_initial_state(&Model::new(&p)),
         };
         Ok((p, y))
     };

@@ -1,13 +1,25 @@
 //! The two per-cell methods of a stability map, on top of [`abbsim_core::stability`].
 //!
-//! * [`Method::Full`]: [`abbsim_core::stability::abscissa_and_verdict`] in every cell: the
-//!   eigenvalue solve of [`abbsim_core::stability::analyze`], its verdict and spectral abscissa
-//!   (rad/s), bit for bit, without the eigenvalue list and characteristic polynomial.
-//! * [`Method::Fast`]: [`abbsim_core::stability::verdict_fast`]: the verdict from Routh–Hurwitz on
-//!   the characteristic polynomial, falling back to eigenvalues near a tie or a structural zero
+//! * [`Method::Full`]: [`Problem::abscissa_and_verdict`] in every cell: the eigenvalue solve of
+//!   [`abbsim_core::stability::analyze`], its verdict and spectral abscissa (rad/s), bit for bit,
+//!   without the eigenvalue list and characteristic polynomial.
+//! * [`Method::Fast`]: [`Problem::verdict_fast`]: the verdict from Routh–Hurwitz on the
+//!   characteristic polynomial, falling back to eigenvalues near a tie or a structural zero
 //!   root; the abscissa is NaN where Routh–Hurwitz decided alone.
 //!
 //! Both give the same verdicts (tested on the figure-3/4 grids).
+//!
+//! # One model per row
+//!
+//! A cell's parameter set is turned into a model here, at the entry of the analysis, and the
+//! stability problem of that model ([`Problem`]: the scaled model, its balanced state, the
+//! structured polynomial's ω-independent part) is kept per thread while the next cell differs
+//! from it in ω only (compared bit for bit in every other field, the rotor and its
+//! rotor-specific slots: [`Params::same_but_omega`]). Along a row of ω/ω0 — the x axis of every
+//! figure of the paper — it is built once per row and thread instead of once per cell. The
+//! results do not depend on it: the problem of a key evaluated at a cell's ω is the problem of
+//! the cell, bit for bit (the problem does not depend on ω, and the cell's scaled speed is its
+//! ω divided by the ω0 that the key and the cell share).
 //!
 //! ```
 //! use abbsim_core::{Param, Params};
@@ -24,8 +36,10 @@
 
 use std::str::FromStr;
 
-use abbsim_core::stability::{self, Verdict};
-use abbsim_core::{AbbError, Params, Result};
+use std::cell::RefCell;
+
+use abbsim_core::stability::{Problem, Verdict};
+use abbsim_core::{AbbError, Model, Params, Result};
 
 use crate::boundary::{self, Boundary, Direction};
 use crate::fill::{CellResult, CellVerdict, FillOptions, StabilityMap, fill_with};
@@ -54,21 +68,43 @@ impl Method {
     /// # Errors
     /// Whatever the core returns; [`fill_with`] turns it into a Failed (or NoEquilibrium) cell.
     pub fn evaluate(self, p: &Params) -> Result<CellResult> {
-        match self {
+        with_problem(p, |problem| match self {
             Method::Full => {
-                let r = stability::abscissa_and_verdict(p)?;
+                let r = problem.abscissa_and_verdict(p.omega())?;
                 Ok(CellResult::new(cell_verdict(r.verdict), r.abscissa))
             }
             Method::Fast => {
-                let f = stability::verdict_fast(p)?;
+                let f = problem.verdict_fast(p.omega())?;
                 Ok(CellResult {
                     verdict: cell_verdict(f.verdict),
                     abscissa: f.abscissa.unwrap_or(f64::NAN),
                     fell_back: f.fell_back,
                 })
             }
-        }
+        })
     }
+}
+
+thread_local! {
+    /// The stability problem of the last cell evaluated on this thread, with the parameters it
+    /// was built from (the key; see the module docs).
+    static ROW: RefCell<Option<(Params, Problem)>> = const { RefCell::new(None) };
+}
+
+/// `f(problem)` with the stability problem of `p`'s model (cached per thread, module docs).
+pub fn with_problem<R>(p: &Params, f: impl FnOnce(&Problem) -> R) -> R {
+    ROW.with(|cell| {
+        let mut slot = cell.borrow_mut();
+        let problem = match &mut *slot {
+            Some((k, pr)) if k.same_but_omega(p) => pr,
+            other => {
+                &mut other
+                    .insert((*p, Problem::from_scaled(Model::scaled_preset(p))))
+                    .1
+            }
+        };
+        f(problem)
+    })
 }
 
 impl FromStr for Method {

@@ -46,7 +46,7 @@ pub(crate) fn spectrum<S: System + ?Sized>(
     let mut eig = match eigenvalues_of(&j) {
         Ok(e) => e,
         Err(_) => {
-            crate::modal::eigenpairs::eigenpairs_real(&j)
+            crate::linalg::eigenpairs::eigenpairs_real(&j)
                 .map_err(ContinuationError::Eigen)?
                 .values
         }

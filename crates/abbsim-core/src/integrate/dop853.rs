@@ -16,8 +16,8 @@
 //! accept if err ≤ 1, and the next step is `h · min(10, max(0.2, 0.9 · err^(−1/8)))`
 //! (no growth right after a rejection).
 
-use crate::eom::MechanicalSystem;
 use crate::error::{AbbError, Result};
+use crate::model::MechanicalSystem;
 
 use super::driver::{Attempt, OneStep, initial_rhs};
 use super::output::Stats;

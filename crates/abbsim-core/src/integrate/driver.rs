@@ -9,8 +9,8 @@
 //! growth `g` and exponent `e` (no growth right after a rejection), and after a rejection
 //! `h · clamp(0.9 · err^(−e), 0.2, 0.9)`.
 
-use crate::eom::MechanicalSystem;
 use crate::error::{AbbError, Result};
+use crate::model::MechanicalSystem;
 
 use super::output::{Recorder, Stats};
 use super::{

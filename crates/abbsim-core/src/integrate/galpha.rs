@@ -59,9 +59,9 @@
 //! # Dense output
 //! Cubic Hermite interpolation between steps: q from (q, q̇) at both ends, q̇ from (q̇, q̈).
 
-use crate::eom::MechanicalSystem;
 use crate::error::{AbbError, Result};
 use crate::linalg::{lu_factor, lu_solve};
+use crate::model::MechanicalSystem;
 
 use super::SimOptions;
 use super::driver::{Attempt, OneStep, initial_rhs};

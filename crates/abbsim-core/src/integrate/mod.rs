@@ -20,18 +20,18 @@
 //! error estimate. The same `atol` applies to every component (m, rad, m/s, rad/s).
 //!
 //! # The seam
-//! [`simulate_system`] integrates any [`MechanicalSystem`], so a time-varying spin speed or a
-//! Jeffcott rotor is another implementation of that trait; [`simulate`] builds the ABB model
-//! [`Abb`] from [`Params`] (constant ω).
+//! [`simulate_system`] integrates any [`MechanicalSystem`], so a time-varying spin speed is
+//! another implementation of that trait; [`simulate`] integrates a [`Model`] at its constant ω
+//! and [`simulate_spin`] under any [`Spin`].
 //!
 //! ```
 //! use abbsim_core::integrate::{simulate, Method, SimOptions};
-//! use abbsim_core::{Param, Params};
+//! use abbsim_core::{Model, Param, Params};
 //! let p = Params::paper().with(Param::OmegaRatio, 3.0).unwrap();
 //! let mut o = SimOptions::new(0.05);
 //! o.method = Method::Dop853;
 //! o.t_eval = Some(vec![0.0, 0.025, 0.05]);
-//! let sol = simulate(&p, &o).unwrap();
+//! let sol = simulate(&Model::new(&p), &o).unwrap();
 //! assert!(sol.success);
 //! assert_eq!(sol.t.len(), 3);
 //! assert!((sol.r()[0] - 1e-3).abs() < 1e-15); // the paper's r(0) = 1 mm
@@ -48,10 +48,8 @@ use std::str::FromStr;
 pub use galpha::{GalphaCoefficients, galpha_coefficients};
 pub use output::{Solution, Stats};
 
-use crate::eom::{Abb, MechanicalSystem};
 use crate::error::{AbbError, Result};
-use crate::model::SpinState;
-use crate::params::Params;
+use crate::model::{MechanicalSystem, Model, SpinState};
 use crate::spin::{Driven, Scheduled, Spin};
 
 /// The integration method.
@@ -176,18 +174,28 @@ pub const MAX_OUTPUT_POINTS: usize = 20_000_000;
 /// for n ≠ 2 the same rule is continued), all rates zero. Returns `(q, q̇)` stacked,
 /// `2 (n + 4)` values: `x = 1e-3 m`, `y = 0`, α = β = 0.314159… rad.
 ///
-/// For a rotor without tilt (Jeffcott) the same without α, β: `2 (n + 2)` values.
-pub fn paper_initial_state(p: &Params) -> Vec<f64> {
-    let n = p.n_balls();
-    let off = p.rotor().rotor_ndof();
+/// For any model the same rule on the node of its first race (the paper's disk; else the
+/// rotor's first node): its translation (u, v) = (1 mm, 0), its tilt, where it tilts, 18° each,
+/// every other rotor coordinate 0; the Jeffcott rotor (no tilt) has `2 (n + 2)` values.
+pub fn paper_initial_state(model: &Model) -> Vec<f64> {
+    let n = model.n_balls();
+    let off = model.rotor_ndof();
     let d = n + off;
     let mut y = vec![0.0; 2 * d];
     let deg = std::f64::consts::PI / 180.0;
-    y[0] = 1e-3; // x = r cos ψ with ψ = 0
-    y[1] = 0.0; // y = −r sin ψ
-    if p.rotor().tilts() {
-        y[2] = 18.0 * deg;
-        y[3] = 18.0 * deg;
+    let rotor = model.rotor();
+    let node = model
+        .races()
+        .first()
+        .map(|r| r.node)
+        .and_then(|k| rotor.nodes.get(k))
+        .or(rotor.nodes.first());
+    if let Some(node) = node {
+        y[node.translation[0]] = 1e-3; // x = r cos ψ with ψ = 0, y = −r sin ψ = 0
+        if let Some([a, b]) = node.tilt {
+            y[a] = 18.0 * deg;
+            y[b] = 18.0 * deg;
+        }
     }
     for i in 0..n {
         y[off + i] = 45.0 * deg * (i + 1) as f64;
@@ -195,15 +203,15 @@ pub fn paper_initial_state(p: &Params) -> Vec<f64> {
     y
 }
 
-/// Integrate the ABB of `p` (constant spin ω) with options `o`.
+/// Integrate `model` at its constant spin ω with options `o`.
 ///
 /// # Errors
 /// [`AbbError::InvalidOption`] for an invalid option (named, with its value);
 /// [`AbbError::Convergence`] when a step fails below the smallest step size (Newton failure,
 /// non-finite state, or a singular mass matrix), or at once when the step size falls below
 /// [`STEP_FLOOR_ULPS`] ulp of max(|t|, t_end) or is NaN.
-pub fn simulate(p: &Params, o: &SimOptions) -> Result<Solution> {
-    simulate_with_cancel(p, o, &mut || false)
+pub fn simulate(model: &Model, o: &SimOptions) -> Result<Solution> {
+    simulate_with_cancel(model, o, &mut || false)
 }
 
 /// [`simulate`] with a cancellation hook, called every few hundred steps; when it returns
@@ -212,24 +220,26 @@ pub fn simulate(p: &Params, o: &SimOptions) -> Result<Solution> {
 /// # Errors
 /// As [`simulate`], plus [`AbbError::Cancelled`].
 pub fn simulate_with_cancel(
-    p: &Params,
+    model: &Model,
     o: &SimOptions,
     cancel: &mut dyn FnMut() -> bool,
 ) -> Result<Solution> {
-    let abb = Abb::new(p);
+    let abb = model;
     let y0 = match &o.y0 {
         Some(y) => y.clone(),
-        None => paper_initial_state(p),
+        None => paper_initial_state(model),
     };
-    let mut sol = simulate_system(&abb, &y0, o, cancel)?;
-    sol.n_balls = p.n_balls();
-    let spin = Spin::Constant { omega: p.omega() };
-    let sys = Scheduled::new(&abb, p, &spin)?;
+    let mut sol = simulate_system(abb, &y0, o, cancel)?;
+    sol.n_balls = model.n_balls();
+    let spin = Spin::Constant {
+        omega: model.omega(),
+    };
+    let sys = Scheduled::for_model(abb, &spin)?;
     fill_spin_outputs(&sys, &mut sol);
     Ok(sol)
 }
 
-/// Integrate the ABB of `p` under the spin `spin` (which replaces `p.omega()`): a prescribed
+/// Integrate `model` under the spin `spin` (which replaces `model.omega()`): a prescribed
 /// ω(t) ([`Spin::Constant`], [`Spin::Ramp`], [`Spin::Table`]) or a motor ([`Spin::Motor`]).
 /// `o.y0` (or the paper's initial state) is the state of the rotor, 2 (n + 4) values; a motor
 /// starts at θ = 0 with its `omega_start`. The solution holds `omega` and `torque` at every
@@ -240,13 +250,13 @@ pub fn simulate_with_cancel(
 ///
 /// ```
 /// use abbsim_core::integrate::{simulate_spin, SimOptions};
-/// use abbsim_core::{Params, Spin};
+/// use abbsim_core::{Model, Params, Spin};
 /// let p = Params::paper();
 /// let w0 = p.omega0();
 /// let spin = Spin::ramp(0.2 * w0, 0.5 * w0, 0.05, 0.0).unwrap();
 /// let mut o = SimOptions::new(0.05);
 /// o.t_eval = Some(vec![0.0, 0.025, 0.05]);
-/// let sol = simulate_spin(&p, &spin, &o, &mut || false).unwrap();
+/// let sol = simulate_spin(&Model::new(&p), &spin, &o, &mut || false).unwrap();
 /// assert!((sol.omega[1] - 0.35 * w0).abs() < 1e-9 * w0);
 /// assert_eq!(sol.torque.len(), 3);
 /// ```
@@ -254,15 +264,15 @@ pub fn simulate_with_cancel(
 /// # Errors
 /// As [`simulate_with_cancel`].
 pub fn simulate_spin(
-    p: &Params,
+    model: &Model,
     spin: &Spin,
     o: &SimOptions,
     cancel: &mut dyn FnMut() -> bool,
 ) -> Result<Solution> {
-    let abb = Abb::new(p);
+    let abb = model;
     let y0 = match &o.y0 {
         Some(y) => y.clone(),
-        None => paper_initial_state(p),
+        None => paper_initial_state(model),
     };
     let d = abb.ndof();
     let mut sol = match spin {
@@ -270,7 +280,7 @@ pub fn simulate_spin(
             if y0.len() != 2 * d {
                 validate(o, &y0, d)?;
             }
-            let sys = Driven::new(&abb, p, motor)?;
+            let sys = Driven::new(abb, motor)?;
             let mut ye = Vec::with_capacity(2 * d + 2);
             ye.extend_from_slice(&y0[..d]);
             ye.push(0.0);
@@ -286,13 +296,13 @@ pub fn simulate_spin(
             sol
         }
         _ => {
-            let sys = Scheduled::new(&abb, p, spin)?;
+            let sys = Scheduled::for_model(abb, spin)?;
             let mut sol = simulate_system(&sys, &y0, o, cancel)?;
             fill_spin_outputs(&sys, &mut sol);
             sol
         }
     };
-    sol.n_balls = p.n_balls();
+    sol.n_balls = model.n_balls();
     Ok(sol)
 }
 

@@ -52,27 +52,25 @@
 //! structural zeros, are not).
 //!
 //! ```
-//! use abbsim_core::{modal::campbell, stability::natural_frequencies, Params};
+//! use abbsim_core::{modal::campbell, Model, Params};
 //! let p = Params::paper().with(abbsim_core::Param::CT, 0.0).unwrap()
 //!     .with(abbsim_core::Param::CR, 0.0).unwrap();
-//! let c = campbell(&p, &[0.0, 100.0], false).unwrap();
-//! let (w1, _) = natural_frequencies(&p);
+//! let m = Model::new(&p);
+//! let c = campbell(&m, &[0.0, 100.0], false).unwrap();
+//! let w1 = m.natural_frequencies().unwrap()[0];
 //! assert!((c.frequency[0] - w1).abs() < 1e-9 * w1);
 //! ```
 
-pub mod eigenpairs;
 pub mod frames;
 pub mod track;
 
 use nalgebra::Complex;
 use serde::{Deserialize, Serialize};
 
-use crate::equilibrium::balanced_state;
 use crate::error::{AbbError, Result};
+use crate::linalg::eigenpairs::{eigenpairs_complex, eigenpairs_real};
 use crate::linearize::linearize_model;
 use crate::model::{Imbalance, LinearRotor, Model};
-use crate::params::Params;
-use eigenpairs::{eigenpairs_complex, eigenpairs_real};
 use track::Tracked;
 
 /// Rotor share below which a balancer mode counts as ball motion only.
@@ -194,24 +192,27 @@ enum Setup {
     },
 }
 
-fn setup(p: &Params, balancer: bool) -> Result<Setup> {
-    let model = Model::new(p);
+fn setup(model: &Model, balancer: bool) -> Result<Setup> {
     let rotor: &LinearRotor = model.rotor();
     let pairs = frames::planar_pairs(rotor)?;
     if !balancer {
         let nr = rotor.ndof();
-        let bare = Model::from_parts(rotor.clone(), vec![], Imbalance::none(nr), p.omega())?;
+        let bare = Model::from_parts(rotor.clone(), vec![], Imbalance::none(nr), model.omega())?;
         return Ok(Setup::Rotor { bare, pairs });
     }
-    if p.n_balls() == 0 {
+    if model.n_balls() == 0 {
         return Err(AbbError::option(
             "balancer",
             true,
             "needs n_balls >= 1 (there is no balancer with n_balls = 0; use balancer=False)",
         ));
     }
-    let q_eq = balanced_state(p)?;
-    Ok(Setup::Balancer { model, q_eq, pairs })
+    let q_eq = model.balanced_state()?;
+    Ok(Setup::Balancer {
+        model: model.clone(),
+        q_eq,
+        pairs,
+    })
 }
 
 fn damping_of(s: Complex<f64>) -> (f64, f64) {
@@ -391,14 +392,14 @@ fn modes_at(setup: &Setup, omega: f64) -> Result<Vec<Mode>> {
     Ok(m)
 }
 
-/// The modes of `p` at one spin speed `omega` (rad/s, ≥ 0), ascending in frequency (see the
+/// The modes of `model` at one spin speed `omega` (rad/s, ≥ 0), ascending in frequency (see the
 /// module docs).
 ///
 /// # Errors
 /// As [`campbell`].
-pub fn modes(p: &Params, omega: f64, balancer: bool) -> Result<Vec<Mode>> {
+pub fn modes(model: &Model, omega: f64, balancer: bool) -> Result<Vec<Mode>> {
     check_speed("omega", omega)?;
-    modes_at(&setup(p, balancer)?, omega)
+    modes_at(&setup(model, balancer)?, omega)
 }
 
 fn check_speed(name: &str, w: f64) -> Result<()> {
@@ -422,7 +423,7 @@ fn tracked(m: &[Mode]) -> Vec<Tracked<'_>> {
         .collect()
 }
 
-/// Campbell diagram of `p` at the spin speeds `speeds` (rad/s, finite, ≥ 0, strictly
+/// Campbell diagram of `model` at the spin speeds `speeds` (rad/s, finite, ≥ 0, strictly
 /// increasing): the rotor alone (`balancer = false`, `n_modes` = the rotor's coordinates) or
 /// the rotor with its balancer about the balanced state (see the module docs for both).
 ///
@@ -431,8 +432,8 @@ fn tracked(m: &[Mode]) -> Vec<Tracked<'_>> {
 /// (more than [`MAX_SPEEDS`]), for `balancer = true` with `n_balls = 0`, or for a rotor that is
 /// not axisymmetric; [`AbbError::NoEquilibrium`] if the balanced state does not exist;
 /// [`AbbError::Eigen`] if an eigen decomposition fails.
-pub fn campbell(p: &Params, speeds: &[f64], balancer: bool) -> Result<Campbell> {
-    campbell_with_cancel(p, speeds, balancer, &mut || false)
+pub fn campbell(model: &Model, speeds: &[f64], balancer: bool) -> Result<Campbell> {
+    campbell_with_cancel(model, speeds, balancer, &mut || false)
 }
 
 /// [`campbell`] with a cancel hook, called before every speed (a call returning `true` ends
@@ -441,7 +442,7 @@ pub fn campbell(p: &Params, speeds: &[f64], balancer: bool) -> Result<Campbell> 
 /// # Errors
 /// Those of [`campbell`], and [`AbbError::Cancelled`].
 pub fn campbell_with_cancel(
-    p: &Params,
+    model: &Model,
     speeds: &[f64],
     balancer: bool,
     cancel: &mut dyn FnMut() -> bool,
@@ -467,7 +468,7 @@ pub fn campbell_with_cancel(
             ));
         }
     }
-    let st = setup(p, balancer)?;
+    let st = setup(model, balancer)?;
     let mut all: Vec<Vec<Mode>> = Vec::with_capacity(speeds.len());
     let mut lines: Vec<Vec<usize>> = Vec::with_capacity(speeds.len());
     let mut next_id = 0;
@@ -613,7 +614,7 @@ fn brent(
 ///
 /// # Errors
 /// [`AbbError::InvalidOption`] unless 0 ≤ lo < hi (finite); errors of [`campbell`].
-pub fn critical_speeds(p: &Params, lo: f64, hi: f64) -> Result<Vec<f64>> {
+pub fn critical_speeds(model: &Model, lo: f64, hi: f64) -> Result<Vec<f64>> {
     check_speed("lo", lo)?;
     if !(hi.is_finite() && hi > lo) {
         return Err(AbbError::option(
@@ -622,7 +623,7 @@ pub fn critical_speeds(p: &Params, lo: f64, hi: f64) -> Result<Vec<f64>> {
             format!("must be finite and greater than lo = {lo}"),
         ));
     }
-    let st = setup(p, false)?;
+    let st = setup(model, false)?;
     let n = CRITICAL_SCAN_POINTS;
     let speeds: Vec<f64> = (0..n)
         .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)

@@ -9,7 +9,8 @@
 //! tape costs about 3× the hand-written arithmetic per call (interpreter dispatch; measured
 //! with perf on the generalized-α run), which is +40 % on a whole time integration.
 
-use super::{Model, SpinState};
+use super::system::SpinState;
+use super::tape::Parts;
 
 /// Coefficients of the fused path, extracted from a model that has the pattern.
 #[derive(Debug, Clone, Copy)]
@@ -44,9 +45,9 @@ pub(crate) struct Fused {
 
 impl Fused {
     /// The fused coefficients if `m` has the pattern (see the module docs), else `None`.
-    pub(crate) fn detect(m: &Model) -> Option<Fused> {
-        let r = &m.rotor;
-        if m.nr != 4 || m.ev.len() != 1 || r.frame_pairs != [[0, 1]] {
+    pub(crate) fn detect(m: &Parts<'_>) -> Option<Fused> {
+        let r = m.rotor;
+        if r.ndof() != 4 || m.ev.len() != 1 || r.frame_pairs != [[0, 1]] {
             return None;
         }
         let e = &m.ev[0];
@@ -59,7 +60,7 @@ impl Fused {
             (0..4).all(|i| (0..4).all(|j| allowed.contains(&(i, j)) || at(v, i, j) == 0.0))
         };
         let diag = [(0, 0), (1, 1), (2, 2), (3, 3)];
-        let ok = only(&m.mass_r, &diag)
+        let ok = only(m.mass_r, &diag)
             && m.mass_r[0] == m.mass_r[5]
             && only(&r.damping_stationary, &[(0, 0), (1, 1)])
             && r.damping_stationary[0] == r.damping_stationary[5]
@@ -125,7 +126,7 @@ impl Fused {
         })
     }
 
-    /// [`Model::mass_force_spin`] for the pattern.
+    /// `Model::mass_force_spin` for the pattern.
     pub(crate) fn mass_force(
         &self,
         spin: SpinState,
@@ -303,7 +304,7 @@ impl Fused {
         force[3] = acc;
     }
 
-    /// [`Model::tangents_spin`] for the pattern.
+    /// `Model::tangents_spin` for the pattern.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn tangents(
         &self,

@@ -9,9 +9,9 @@
 //! rotor-specific slots of [`Params`] ([`Access::Extension`], [`EXTENSION_SLOTS`] of them);
 //! the row says which rotors have it.
 
+use super::RotorKind;
 use super::{Dimensional, Param, Ratios, n_balls_from};
 use crate::error::Result;
-use crate::model::RotorKind;
 
 /// Number of rotor-specific parameter slots in [`super::Params`] (for parameters of rotors
 /// other than the paper's that have no field in [`Dimensional`]).

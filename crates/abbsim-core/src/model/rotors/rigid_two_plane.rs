@@ -39,14 +39,12 @@
 //! torque). docs/spin-euler-terms.md, "Euler-term convention", gives the decision and the size
 //! of the difference.
 
-use std::f64::consts::PI;
-
-use super::Model;
-use super::races::{Imbalance, Race};
-use super::rotor::{LinearRotor, Node, RotorKind};
-use crate::equilibrium::fan_angle;
-use crate::error::{AbbError, Result};
+use crate::error::Result;
+use crate::model::core::Model;
+use crate::model::races::{Imbalance, Race};
+use crate::model::rotor::{LinearRotor, Node};
 use crate::params::Params;
+use crate::params::RotorKind;
 
 /// The rigid rotor alone, SI: mass M (kg), inertias J_t, J_p (kg·m²) about C, bearings at
 /// `+l[0]` and `−l[1]` (m, both > 0 in the usual set-up) with stiffness `k` (N/m) and damping
@@ -277,139 +275,7 @@ pub fn model_with_tilt_terms(p: &Params, tilt_terms: bool) -> Result<Model> {
     let r = rotor(p);
     let imb = imbalance(p, &r)?;
     let [r1, r2] = races(p, tilt_terms);
-    Model::build(
-        r,
-        vec![r1, r2],
-        imb,
-        p.omega(),
-        Some(RotorKind::RigidTwoPlane),
-    )
-}
-
-/// How one race's balls sit in the balanced state.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RaceBalance {
-    /// Number of balls in the race.
-    pub n: usize,
-    /// |P_j| / (m R): the resultant the race must supply, in units of one ball's m R.
-    pub load: f64,
-    /// Direction of the resultant, rad.
-    pub direction: f64,
-}
-
-/// The resultants P_j the two races must supply in the balanced state, as `(Re, Im)` in units
-/// of kg·m: `P_+ + P_− = −M ε e^{iβ}` and `z (P_+ − P_−) = −χ (J_t − J_p)` (2011 eq. (9) split
-/// by race: F_1, F_2 of `models/rigid-two-plane.md`).
-pub fn race_resultants(p: &Params) -> [[f64; 2]; 2] {
-    let z = p.race_ratio() * p.radius();
-    let me = p.mass_rotor() * p.eccentricity();
-    let beta = p.imbalance_phase();
-    let (s, c) = if beta == 0.0 {
-        (0.0, 1.0)
-    } else {
-        beta.sin_cos()
-    };
-    let (f1r, f1i) = (me * c, me * s);
-    let f2 = p.couple() * (p.j() - p.jz()) / z;
-    [
-        [-0.5 * (f1r + f2), -0.5 * f1i],
-        [-0.5 * (f1r - f2), -0.5 * f1i],
-    ]
-}
-
-/// Per race: ball count, load |P_j|/(mR) and direction of the balanced state's resultant.
-pub fn race_balance(p: &Params) -> [RaceBalance; 2] {
-    let mr = p.mass_ball() * p.radius();
-    let n = balls_per_race(p);
-    let pr = race_resultants(p);
-    [0, 1].map(|j| RaceBalance {
-        n: n[j],
-        load: pr[j][0].hypot(pr[j][1]) / mr,
-        direction: if pr[j] == [0.0, 0.0] {
-            0.0
-        } else {
-            pr[j][1].atan2(pr[j][0])
-        },
-    })
-}
-
-/// Relative width within which a race's load counts as its capacity n (all its balls
-/// together), as [`crate::equilibrium::EDGE_ULPS`] for the paper's rotor.
-const EDGE_REL: f64 = 16.0 * f64::EPSILON;
-
-/// The balanced ball angles (rad, both races, the race at +z first), wrapped to (−π, π]: in each
-/// race the symmetric fan about the direction of its resultant, `φ = arg P_j + (k − (n−1)/2)δ`
-/// with `sin(nδ/2)/sin(δ/2) = |P_j|/(mR)` (two balls: `arg P_j ± arccos(|P_j|/(2mR))`, 2008
-/// eq. (16)).
-///
-/// # Errors
-/// [`AbbError::NoEquilibrium`] for the first race whose balls cannot supply its resultant
-/// (`n_balls` = its balls, `capacity` = n m R, `imbalance` = |P_j|), or that has no balls while
-/// the other must balance everything (a race with no balls and no load is fine).
-pub fn balanced(p: &Params) -> Result<Vec<f64>> {
-    let mut out = Vec::with_capacity(p.n_balls());
-    let mr = p.mass_ball() * p.radius();
-    for rb in race_balance(p) {
-        let nf = rb.n as f64;
-        let edge = (rb.load - nf).abs() <= EDGE_REL * nf.max(1.0);
-        let none = AbbError::NoEquilibrium {
-            n_balls: rb.n,
-            capacity: nf * mr,
-            imbalance: rb.load * mr,
-        };
-        if p.n_balls() == 0 || (rb.load > nf && !edge) {
-            return Err(none);
-        }
-        match rb.n {
-            0 => {
-                if rb.load != 0.0 {
-                    return Err(none);
-                }
-            }
-            1 => {
-                if !edge {
-                    return Err(none);
-                }
-                out.push(wrap(rb.direction));
-            }
-            n => {
-                let delta = if edge { 0.0 } else { fan_angle(n, rb.load) };
-                let c = (nf - 1.0) / 2.0;
-                for k in 0..n {
-                    out.push(wrap(rb.direction + (k as f64 - c) * delta));
-                }
-            }
-        }
-    }
-    Ok(out)
-}
-
-/// The full balanced state q* = (0, 0, 0, 0, φ*…) (m, m, rad, rad, rad…), with q̇* = 0.
-///
-/// # Errors
-/// As [`balanced`].
-pub fn balanced_state(p: &Params) -> Result<Vec<f64>> {
-    let mut q = vec![0.0; 4];
-    q.extend(balanced(p)?);
-    Ok(q)
-}
-
-/// Whether the balanced state of `p` is degenerate (non-isolated or at the edge of existence):
-/// a race with other than two balls, a race whose two balls are opposite (no load: the pair
-/// may turn) or together (load = capacity), or no spin.
-pub fn balanced_degenerate(p: &Params) -> bool {
-    p.omega() == 0.0
-        || race_balance(p).iter().any(|rb| {
-            rb.n != 2 || rb.load == 0.0 || (rb.load - rb.n as f64).abs() <= EDGE_REL * rb.n as f64
-        })
-}
-
-fn wrap(a: f64) -> f64 {
-    let mut w = a % (2.0 * PI);
-    if w > PI {
-        w -= 2.0 * PI;
-    } else if w <= -PI {
-        w += 2.0 * PI;
-    }
-    w
+    // only the compact form is the model of `p` that `Model::new` rebuilds in scaled units
+    let preset = (!tilt_terms).then_some(*p);
+    Model::build(r, vec![r1, r2], imb, p.omega(), preset)
 }

@@ -3,7 +3,7 @@
 //! never starts threads inside a rayon sweep).
 //!
 //! This is the eigenvector path of the modal analysis. The stability maps keep their own
-//! eigenvalue-only QR ([`crate::stability::eigenvalues_of`]), which is faster on the 12 × 12
+//! eigenvalue-only QR ([`crate::linalg::eigen::eigenvalues_of`]), which is faster on the 12 × 12
 //! state matrices (see `benches/modal.rs` for both on the same matrices).
 
 use faer::Mat;

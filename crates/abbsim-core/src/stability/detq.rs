@@ -1,4 +1,5 @@
-//! Characteristic polynomials with coefficient error bounds.
+//! The structured characteristic polynomial of a balanced state of the disk-on-shaft structure
+//! ([`DiskOnShaft`]), with coefficient error bounds.
 //!
 //! # The structured polynomial at the balanced state
 //!
@@ -30,20 +31,8 @@
 //! and the sums of ≤ 24 terms with a factor ≥ 2 to spare. Inputs formed by a cancellation
 //! (k − M_tω²) enter the magnitude run as the sum of the magnitudes.
 //!
-//! # The generic polynomial
-//!
-//! For any square matrix (the n = 1 case and cross-checks): Householder reduction to upper
-//! Hessenberg form and the La Budde / Hyman recurrence
-//! `p_k(λ) = (λ − h_kk) p_{k−1}(λ) − Σ_{i<k} h_ik (Π_{j=i+1..k} h_j,j−1) p_{i−1}(λ)`,
-//! with the same magnitude run for the error bound (γ = 64u·N, N the size).
-
-use nalgebra::DMatrix;
-
-use crate::equilibrium::BalancedShape;
-use crate::params::Params;
-
-/// Unit round-off of f64.
-const U: f64 = f64::EPSILON / 2.0;
+use crate::linalg::charpoly::U;
+use crate::model::{DiskOnShaft, RaceBalance};
 
 /// A polynomial value and its magnitude run (ascending coefficients).
 #[derive(Debug, Clone, Copy)]
@@ -109,11 +98,16 @@ fn mul<const A: usize, const B: usize, const O: usize>(
     r
 }
 
-/// `det Q(λ)` for the balanced state of the system `p` (any units; the stability analysis
-/// passes the non-dimensional system) with the ball sums of `shape`: 13 ascending coefficients
-/// and their error bounds. The same as [`DetQRow::new`]`(p, shape).at(p.omega())`.
-pub(crate) fn balanced_det_q(p: &Params, shape: &BalancedShape) -> ([f64; 13], [f64; 13]) {
-    DetQRow::new(p, shape).at(p.omega())
+/// `det Q(λ)` at the spin speed `w` for the balanced state of the structure `disk` (any units;
+/// the stability analysis passes the scaled model's) with the ball sums of `shape`: 13
+/// ascending coefficients and their error bounds. The same as [`DetQRow::new`]`(disk, shape).at(w)`.
+#[cfg(test)]
+pub(crate) fn balanced_det_q(
+    disk: &DiskOnShaft,
+    shape: &RaceBalance,
+    w: f64,
+) -> ([f64; 13], [f64; 13]) {
+    DetQRow::new(disk, shape).at(w)
 }
 
 /// Largest input magnitude of the fast path of [`DetQRow::at`]: the sum of the magnitudes of
@@ -161,9 +155,9 @@ const FAST_INPUT_MAX: f64 = 1e40;
 /// the edge of existence, huge ω), with the row built at one ω and evaluated at others.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct DetQRow {
-    /// The parameters and shape, for the full expansion outside the fast case (ω not read).
-    p: Params,
-    shape: BalancedShape,
+    /// The structure and shape, for the full expansion outside the fast case.
+    disk: DiskOnShaft,
+    shape: RaceBalance,
     /// Whether the fast path applies to this row (Σ sin φ cos φ = 0, row constants bounded).
     fast: bool,
     /// Sum of the magnitudes of the ω-independent input coefficients.
@@ -270,19 +264,11 @@ fn pacc(det: &mut Pi<13>, t: &Pi<13>, plus: bool) {
 impl DetQRow {
     /// The ω-independent parts for the system `p` (its ω is not read) and the ball sums of
     /// `shape`.
-    pub(crate) fn new(p: &Params, shape: &BalancedShape) -> Self {
+    pub(crate) fn new(disk: &DiskOnShaft, shape: &RaceBalance) -> Self {
         let nf = shape.n as f64;
-        let (mm, m, r, l, ei) = (
-            p.mass_rotor(),
-            p.mass_ball(),
-            p.radius(),
-            p.length(),
-            p.ei(),
-        );
-        let (j, jz, dr, ct, cr) = (p.j(), p.jz(), p.drag(), p.c_t(), p.c_r());
-        let mt = mm + nf * m;
-        let (k, kc, kr) = (12.0 * ei / (l * l * l), 6.0 * ei / (l * l), 4.0 * ei / l);
-        let (mu, mr2) = (m * r, m * r * r);
+        let (mt, k, kc, kr) = (disk.mt, disk.k, disk.kc, disk.kr);
+        let (j, dr, ct, cr) = (disk.j, disk.drag, disk.ct, disk.cr);
+        let (mu, mr2) = (disk.m_r, disk.m_r2);
         let (s, c) = (shape.s2, shape.c2);
         type P5 = Pa<5>;
         let kcp = P5::from(&[(kc, kc)]);
@@ -316,7 +302,7 @@ impl DetQRow {
             + s.abs() * mu2.abs()
             + c.abs() * mu2.abs();
         DetQRow {
-            p: *p,
+            disk: *disk,
             shape: *shape,
             fast: shape.cs == 0.0 && row_mag <= FAST_INPUT_MAX,
             row_mag,
@@ -328,9 +314,9 @@ impl DetQRow {
             two_mt: 2.0 * mt,
             neg_two_mt: -2.0 * mt,
             kr,
-            jz_j: jz - j,
-            jz_j_abs: (jz - j).abs(),
-            jz_2j: jz - 2.0 * j,
+            jz_j: disk.jz_j,
+            jz_j_abs: disk.jz_j.abs(),
+            jz_2j: disk.jz_2j,
             mr2,
             mu2,
             s,
@@ -353,7 +339,7 @@ impl DetQRow {
     /// those parameters at `w` (see the type's docs).
     pub(crate) fn at(&self, w: f64) -> ([f64; 13], [f64; 13]) {
         self.at_fast(w)
-            .unwrap_or_else(|| det_q_reference(&self.p, &self.shape, w))
+            .unwrap_or_else(|| det_q_reference(&self.disk, &self.shape, w))
     }
 
     /// [`DetQRow::at`] on its fast path, None outside its fast case.
@@ -546,28 +532,19 @@ impl DetQRow {
     }
 }
 
-/// `det Q(λ)` of the system `p` at the spin speed `w` (in `p`'s units; its own ω is not
-/// read) with the ball sums of `shape`, by the full Laplace expansion: every product of every
+/// `det Q(λ)` of the structure `disk` at the spin speed `w` with the ball sums of `shape`, by the full Laplace expansion: every product of every
 /// term, zero or not. [`DetQRow::at`] is bit for bit equal to it (and falls back to it
 /// outside its fast case).
-fn det_q_reference(p: &Params, shape: &BalancedShape, w: f64) -> ([f64; 13], [f64; 13]) {
+fn det_q_reference(disk: &DiskOnShaft, shape: &RaceBalance, w: f64) -> ([f64; 13], [f64; 13]) {
     let nf = shape.n as f64;
-    let (mm, m, r, l, ei) = (
-        p.mass_rotor(),
-        p.mass_ball(),
-        p.radius(),
-        p.length(),
-        p.ei(),
-    );
-    let (j, jz, dr, ct, cr) = (p.j(), p.jz(), p.drag(), p.c_t(), p.c_r());
-    let mt = mm + nf * m;
-    let (k, kc, kr) = (12.0 * ei / (l * l * l), 6.0 * ei / (l * l), 4.0 * ei / l);
-    let (mu, mr2) = (m * r, m * r * r);
+    let (mt, k, kc, kr) = (disk.mt, disk.k, disk.kc, disk.kr);
+    let (j, dr, ct, cr) = (disk.j, disk.drag, disk.ct, disk.cr);
+    let (mu, mr2) = (disk.m_r, disk.m_r2);
     let w2 = w * w;
     let (s, c, x) = (shape.s2, shape.c2, shape.cs);
-    let g = (jz - 2.0 * j) * w;
-    let ka = kr + (jz - j) * w2;
-    let ka_abs = kr + (jz - j).abs() * w2;
+    let g = disk.jz_2j * w;
+    let ka = kr + disk.jz_j * w2;
+    let ka_abs = kr + disk.jz_j.abs() * w2;
     // A (4 × 4, degree 2), rows/cols x, y, α, β
     type P5 = Pa<5>;
     let a00 = P5::from(&[(k - mt * w2, k + mt * w2), (ct, ct), (mt, mt)]);
@@ -676,58 +653,14 @@ fn det_q_reference(p: &Params, shape: &BalancedShape, w: f64) -> ([f64; 13], [f6
     (det.v, err)
 }
 
-/// Characteristic polynomial det(λI − A) (ascending, monic, length N + 1) of a square matrix,
-/// with error bounds, by Hessenberg reduction and the La Budde recurrence.
-pub(crate) fn generic(a: &DMatrix<f64>) -> (Vec<f64>, Vec<f64>) {
-    let nn = a.nrows();
-    let h = a.clone().hessenberg().h();
-    // p[k] = char poly of the leading k × k block (ascending coefficients), pa = magnitudes
-    let mut p: Vec<Vec<f64>> = vec![vec![1.0]];
-    let mut pa: Vec<Vec<f64>> = vec![vec![1.0]];
-    for k in 1..=nn {
-        let kk = k - 1; // 0-based index of the new row/col
-        let mut v = vec![0.0; k + 1];
-        let mut m = vec![0.0; k + 1];
-        // (λ − h_kk) p_{k−1}
-        for (i, (&c, &ca)) in p[k - 1].iter().zip(&pa[k - 1]).enumerate() {
-            v[i + 1] += c;
-            m[i + 1] += ca;
-            v[i] -= h[(kk, kk)] * c;
-            m[i] += h[(kk, kk)].abs() * ca;
-        }
-        // − Σ_{i<k} h_{i,k} Π_{j=i+1..k} h_{j,j−1} p_{i−1}
-        let mut prod = 1.0;
-        for i in (0..kk).rev() {
-            prod *= h[(i + 1, i)];
-            let coef = h[(i, kk)] * prod;
-            if coef == 0.0 {
-                continue;
-            }
-            for (t, (&c, &ca)) in p[i].iter().zip(&pa[i]).enumerate() {
-                v[t] -= coef * c;
-                m[t] += coef.abs() * ca;
-            }
-        }
-        p.push(v);
-        pa.push(m);
-    }
-    let v = p.pop().unwrap_or_default();
-    let m = pa.pop().unwrap_or_default();
-    let gamma = 64.0 * U * nn as f64;
-    // the Hessenberg reduction itself is backward stable with error ~ N u ‖A‖: add it through
-    // the magnitude run of the reduced matrix (already included in m to first order)
-    let e = m.iter().map(|x| gamma * x).collect();
-    (v, e)
-}
-
 #[cfg(test)]
 mod tests {
     use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
     use super::*;
-    use crate::equilibrium::balanced_each;
-    use crate::params::{Param, Ratios};
+    use crate::model::Model;
+    use crate::params::{Param, Params, Ratios};
 
     fn bits(r: &([f64; 13], [f64; 13])) -> Vec<u64> {
         r.0.iter().chain(&r.1).map(|v| v.to_bits()).collect()
@@ -735,7 +668,7 @@ mod tests {
 
     /// Random non-dimensional systems with a balanced state (n = 2 … 6), with some zero
     /// damping, zero eccentricity and edge cases mixed in.
-    fn systems(count: usize, seed: u64) -> Vec<(Params, BalancedShape)> {
+    fn systems(count: usize, seed: u64) -> Vec<(Params, DiskOnShaft, RaceBalance)> {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut out = Vec::new();
         while out.len() < count {
@@ -772,8 +705,12 @@ mod tests {
                 continue;
             };
             let nd = p.nondimensional();
-            if let Ok(shape) = balanced_each(&nd, |_, _| {}) {
-                out.push((nd, shape));
+            let model = Model::new(&nd);
+            let disk = model
+                .disk_on_shaft()
+                .expect("the paper's rotor has the structure");
+            if let Ok(b) = model.balance() {
+                out.push((nd, disk, b.races[0]));
             }
         }
         out
@@ -785,8 +722,8 @@ mod tests {
     fn row_evaluation_is_the_full_expansion_bit_for_bit() {
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         let (mut fast, mut total) = (0, 0);
-        for (nd, shape) in systems(3000, 5) {
-            let row = DetQRow::new(&nd, &shape);
+        for (nd, disk, shape) in systems(3000, 5) {
+            let row = DetQRow::new(&disk, &shape);
             assert!(row.fast, "{nd:?}");
             let own = nd.omega();
             for w in [
@@ -799,19 +736,22 @@ mod tests {
                 1e80,
                 1e200,
             ] {
-                let want = det_q_reference(&nd, &shape, w);
+                let want = det_q_reference(&disk, &shape, w);
                 assert_eq!(bits(&row.at(w)), bits(&want), "w = {w}, {nd:?}, {shape:?}");
                 total += 1;
                 fast += usize::from(row.at_fast(w).is_some());
             }
             // the public entry point
-            let want = det_q_reference(&nd, &shape, own);
-            assert_eq!(bits(&balanced_det_q(&nd, &shape)), bits(&want));
+            let want = det_q_reference(&disk, &shape, own);
+            assert_eq!(bits(&balanced_det_q(&disk, &shape, own)), bits(&want));
             // a shape off the symmetric family takes the full expansion
-            let skew = BalancedShape { cs: 0.25, ..shape };
-            let row = DetQRow::new(&nd, &skew);
+            let skew = RaceBalance { cs: 0.25, ..shape };
+            let row = DetQRow::new(&disk, &skew);
             assert!(!row.fast);
-            assert_eq!(bits(&row.at(own)), bits(&det_q_reference(&nd, &skew, own)));
+            assert_eq!(
+                bits(&row.at(own)),
+                bits(&det_q_reference(&disk, &skew, own))
+            );
         }
         // the fast path ran for every ω up to 1e8 (and some beyond), the full expansion at 1e80
         // and 1e200
@@ -825,13 +765,20 @@ mod tests {
     /// at that ω (as `Params::with(OmegaRatio, …)` forms it), so nothing ω-dependent is cached.
     #[test]
     fn row_built_at_one_omega_serves_every_omega() {
-        for (nd, shape) in systems(400, 9) {
-            let row = DetQRow::new(&nd, &shape);
+        for (nd, disk, shape) in systems(400, 9) {
+            let row = DetQRow::new(&disk, &shape);
             for wr in [0.0, 0.05, 0.7, 1.0, 2.3, 4.99, 30.0] {
                 let other = nd.with(Param::OmegaRatio, wr).expect("valid");
-                let want = det_q_reference(&other, &shape, other.omega());
+                // the structure of the set at that ω is the same (it does not involve ω)
+                let m = Model::new(&other);
+                assert_eq!(m.disk_on_shaft(), Some(disk));
+                let want = det_q_reference(&disk, &shape, other.omega());
                 assert_eq!(bits(&row.at(other.omega())), bits(&want), "{wr}");
-                assert_eq!(bits(&balanced_det_q(&other, &shape)), bits(&want), "{wr}");
+                assert_eq!(
+                    bits(&balanced_det_q(&disk, &shape, other.omega())),
+                    bits(&want),
+                    "{wr}"
+                );
             }
         }
     }

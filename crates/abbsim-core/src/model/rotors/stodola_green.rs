@@ -10,11 +10,12 @@
 //! Euler terms of the spin derivation). The race: radius R, n balls of mass m, drag D, on the
 //! disk (axial offset 0) with the tilted-plane terms. Static imbalance M·ε at phase 0.
 
-use super::Model;
-use super::races::{Imbalance, Race};
-use super::rotor::{LinearRotor, Node, RotorKind};
 use crate::error::Result;
+use crate::model::core::Model;
+use crate::model::races::{Imbalance, Race};
+use crate::model::rotor::{LinearRotor, Node};
 use crate::params::Params;
+use crate::params::RotorKind;
 
 /// The rotor part of the paper's model.
 pub fn rotor(p: &Params) -> LinearRotor {
@@ -86,5 +87,5 @@ pub fn model(p: &Params) -> Result<Model> {
     let mut imb = Imbalance::none(4);
     imb.add_static(&r, 0, p.mass_rotor() * p.eccentricity(), 0.0)?;
     imb.polar_inertia = p.mass_rotor() * p.eccentricity() * p.eccentricity();
-    Model::build(r, vec![race], imb, p.omega(), Some(RotorKind::StodolaGreen))
+    Model::build(r, vec![race], imb, p.omega(), Some(*p))
 }

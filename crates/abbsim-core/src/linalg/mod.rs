@@ -1,5 +1,11 @@
-//! Small dense kernels on row-major slices, allocation-free, for the inner loops (n + 4 up to a
-//! few hundred unknowns). Public linear algebra in the API is nalgebra; these are the hot-path tools.
+//! Dense linear algebra, in one place: small kernels on row-major slices for the inner loops
+//! (an LU here; the eigenvalue-only QR of [`eigen`]), characteristic polynomials with error
+//! bounds ([`charpoly`]) and eigenpairs of larger or complex matrices by faer ([`eigenpairs`]).
+//! Public linear algebra in the API is nalgebra.
+
+pub mod charpoly;
+pub mod eigen;
+pub mod eigenpairs;
 
 /// In-place LU factorization with partial pivoting of the row-major `n × n` matrix `a`.
 /// `piv[k]` receives the row swapped with row `k`. Returns `false` if a pivot is exactly zero

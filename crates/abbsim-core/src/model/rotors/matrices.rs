@@ -4,10 +4,11 @@
 //! circulatory and Euler term explicit (no frame pairs), so the model evaluates them by the
 //! generic matrix path instead of the built-in frame kinematics.
 
-use super::races::Imbalance;
-use super::rotor::{LinearRotor, Node};
-use super::{Model, jeffcott};
+use super::jeffcott;
 use crate::error::Result;
+use crate::model::core::Model;
+use crate::model::races::Imbalance;
+use crate::model::rotor::{LinearRotor, Node};
 use crate::params::Params;
 
 /// The Jeffcott rotor of `p` as spinning-frame matrices:

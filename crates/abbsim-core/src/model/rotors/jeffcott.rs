@@ -7,11 +7,12 @@
 //! terms. These are exactly the paper's x, y, φ rows at α = β = 0 (and untruncated: the
 //! Lagrangian restricted to α = β = 0 is quadratic, docs/spin-euler-terms.md).
 
-use super::Model;
-use super::races::{Imbalance, Race};
-use super::rotor::{LinearRotor, Node, RotorKind};
 use crate::error::Result;
+use crate::model::core::Model;
+use crate::model::races::{Imbalance, Race};
+use crate::model::rotor::{LinearRotor, Node};
 use crate::params::Params;
+use crate::params::RotorKind;
 
 /// The Jeffcott rotor of `p`.
 pub fn rotor(p: &Params) -> LinearRotor {
@@ -62,5 +63,5 @@ pub fn model(p: &Params) -> Result<Model> {
     let mut imb = Imbalance::none(2);
     imb.add_static(&r, 0, p.mass_rotor() * p.eccentricity(), 0.0)?;
     imb.polar_inertia = p.mass_rotor() * p.eccentricity() * p.eccentricity();
-    Model::build(r, vec![race(p)], imb, p.omega(), Some(RotorKind::Jeffcott))
+    Model::build(r, vec![race(p)], imb, p.omega(), Some(*p))
 }

@@ -31,8 +31,9 @@
 //! sweep, i.e. hand-vectorised kernels (the workspace forbids `unsafe`, so no runtime-dispatched
 //! SIMD intrinsics) or a different algorithm, not a tuning of this one.
 
-#[cfg(test)]
-use nalgebra::Complex;
+use nalgebra::{Complex, DMatrix};
+
+use crate::error::{AbbError, Result};
 
 /// Largest dimension whose work arrays live on the stack.
 pub(crate) const SMALL: usize = 12;
@@ -467,6 +468,67 @@ pub(crate) fn sweeps(a: &[f64], n: usize) -> Option<usize> {
     }
     let (mut wr, mut wi) = (vec![0.0; n], vec![0.0; n]);
     hqr(&mut w, n, &mut wr, &mut wi)
+}
+
+/// Eigenvalues of a real square matrix (balancing, Hessenberg reduction, Francis double-shift
+/// QR with exceptional shifts; at most 60 sweeps per eigenvalue), in no particular order.
+///
+/// # Errors
+/// [`AbbError::Eigen`] if an eigenvalue needs more than 60 sweeps (`max_iterations` = 60·N), or
+/// if the matrix has a non-finite entry; [`AbbError::InvalidOption`] if it is not square.
+pub fn eigenvalues_of(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>> {
+    let dim = a.nrows();
+    if a.ncols() != dim {
+        return Err(AbbError::option(
+            "matrix",
+            format!("shape {}x{}", dim, a.ncols()),
+            "must be square",
+        ));
+    }
+    let mut work: Vec<f64> = Vec::with_capacity(dim * dim);
+    for i in 0..dim {
+        for j in 0..dim {
+            work.push(a[(i, j)]);
+        }
+    }
+    let (mut wr, mut wi) = (vec![0.0; dim], vec![0.0; dim]);
+    eigen_checked(&mut work, dim, &mut wr, &mut wi)?;
+    Ok(wr
+        .iter()
+        .zip(&wi)
+        .map(|(&r, &i)| Complex::new(r, i))
+        .collect())
+}
+
+/// [`eigenvalues_into`] with the finiteness checks and the typed error: the eigenvalues of the
+/// row-major `dim × dim` matrix `a` (overwritten) into `wr`, `wi` (length ≥ dim).
+///
+/// # Errors
+/// As [`eigenvalues_of`].
+pub(crate) fn eigen_checked(
+    a: &mut [f64],
+    dim: usize,
+    wr: &mut [f64],
+    wi: &mut [f64],
+) -> Result<()> {
+    let max_iterations = SWEEPS_PER_EIGENVALUE * dim.max(1);
+    if a[..dim * dim].iter().any(|v| !v.is_finite()) {
+        return Err(AbbError::Eigen {
+            dim,
+            max_iterations: 0,
+        });
+    }
+    eigenvalues_into(a, dim, wr, wi).ok_or(AbbError::Eigen {
+        dim,
+        max_iterations,
+    })?;
+    if wr[..dim].iter().chain(&wi[..dim]).any(|v| !v.is_finite()) {
+        return Err(AbbError::Eigen {
+            dim,
+            max_iterations,
+        });
+    }
+    Ok(())
 }
 
 #[cfg(test)]

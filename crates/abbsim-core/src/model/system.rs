@@ -1,0 +1,49 @@
+//! The seam between a model and the integrators, linearization and analyses: the spin state
+//! at one instant ([`SpinState`]) and the second-order system [`MechanicalSystem`].
+
+/// The spin state at one instant: ω (rad/s) and ω̇ (rad/s²).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpinState {
+    /// Spin speed ω, rad/s.
+    pub omega: f64,
+    /// Spin acceleration ω̇, rad/s².
+    pub omega_dot: f64,
+}
+
+impl SpinState {
+    /// Constant spin ω (ω̇ = 0).
+    pub fn constant(omega: f64) -> Self {
+        SpinState {
+            omega,
+            omega_dot: 0.0,
+        }
+    }
+}
+
+/// A second-order mechanical system `M(t, q) q̈ + N(t, q, q̇) = 0`: the seam between a model and
+/// the integrators and linearization. Time enters only through the spin schedule.
+///
+/// All matrices are row-major `ndof × ndof` slices; nothing allocates.
+pub trait MechanicalSystem {
+    /// Number of generalized coordinates.
+    fn ndof(&self) -> usize;
+    /// Fill the mass matrix `mass` and the force vector `force` at (t, q, q̇).
+    fn mass_force(&self, t: f64, q: &[f64], qd: &[f64], mass: &mut [f64], force: &mut [f64]);
+    /// Fill the tangents of the residual `M(q) q̈ + N(q, q̇)`: `dq` = ∂/∂q (at the given q̈)
+    /// and `dqd` = ∂/∂q̇.
+    fn tangents(&self, t: f64, q: &[f64], qd: &[f64], qdd: &[f64], dq: &mut [f64], dqd: &mut [f64]);
+    /// Times (s, increasing) where the time dependence is not smooth, e.g. the kinks of a spin
+    /// schedule: the integrators end a step exactly on each and restart there. None by default.
+    fn breakpoints(&self) -> &[f64] {
+        &[]
+    }
+    /// The integrator is about to take steps from `t` up to at most the next breakpoint:
+    /// a piecewise time dependence selects the piece that starts at `t` (so the end of a step
+    /// that lands on a breakpoint still sees the piece of the step). Nothing by default.
+    fn begin_step(&self, _t: f64) {}
+    /// Number of ball angles at the end of q (for the output helpers); by default the paper's
+    /// layout, ndof − 4.
+    fn n_balls(&self) -> usize {
+        self.ndof().saturating_sub(4)
+    }
+}
