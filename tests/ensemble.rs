@@ -166,3 +166,46 @@ fn analytic_polar_start_coordinates() {
         StartCoord::Qdot(5)
     );
 }
+
+/// Issue 25 item 5: the outcome classifier asks the model. The rigid two-plane rotor started
+/// at its stable balanced state with a static imbalance at a phase β ≠ 0 (and a couple
+/// imbalance) stays there and is "balanced" — the old classifier restated the paper's balance
+/// condition |Σ m R e^{iφ} + M ε| (phase 0, one race) and called it "unbalanced" (final r
+/// 5e-13 m). The misfit the classifier uses is zero at the balanced state and large with the
+/// balls away from it.
+#[test]
+fn cross_method_classifier_asks_the_model_two_plane_with_imbalance_phase() {
+    use abbsim::stability::analyze;
+    for beta in [0.0, 0.7, 2.0, -1.3] {
+        let p = Params::rodrigues_2011(0.01, 0.005, 0.004, beta, 0.05, 4.5).expect("valid");
+        let model = Model::new(&p);
+        assert_eq!(
+            analyze(&model).expect("analyze").verdict,
+            abbsim::Verdict::Stable,
+            "β = {beta}"
+        );
+        let q = model.balanced_state().expect("exists");
+        assert!(model.ball_misfit(&q).expect("misfit") <= 1e-12 * model.ball_capacity());
+        let mut y0 = q.clone();
+        y0.extend(vec![0.0; q.len()]);
+        let mut sim = SimOptions::new(60.0);
+        sim.method = Method::Dop853;
+        let mut o = EnsembleOptions::new(sim);
+        o.samples = 61;
+        let e = ensemble::run_list(&[p], Some(&y0), 1, &o, &mut |_, _| false).expect("runs");
+        assert_eq!(
+            e.outcome[0],
+            Outcome::Balanced,
+            "β = {beta}: {:?}",
+            e.errors
+        );
+        // all balls together at φ = 0 are far from the resultants the model needs (beyond the
+        // classifier's threshold, 0.05 of the capacity)
+        let mut together = q.clone();
+        for v in &mut together[4..] {
+            *v = 0.0;
+        }
+        let tol = o.criteria.imbalance_tol * model.ball_capacity();
+        assert!(model.ball_misfit(&together).expect("misfit") > 10.0 * tol);
+    }
+}

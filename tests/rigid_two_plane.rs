@@ -500,10 +500,11 @@ fn hostile_constructor_input_is_a_typed_error_naming_the_argument() {
             other => panic!("expected a Parameter error, got {other:?}"),
         }
     }
-    // the unbalanced-equilibrium search is one-race: a typed error, not a wrong answer
-    match equilibrium::unbalanced(&Model::new(&p)) {
-        Err(AbbError::InvalidOption { name, .. }) => assert_eq!(name, "rotor"),
-        other => panic!("expected InvalidOption, got {other:?}"),
+    // more balls than the unbalanced-equilibrium search supports: a typed error
+    let many = p.with(Param::NBalls, 60.0).expect("valid");
+    match equilibrium::unbalanced(&Model::new(&many)) {
+        Err(AbbError::Parameter { name, .. }) => assert_eq!(name, "n_balls"),
+        other => panic!("expected a Parameter error, got {other:?}"),
     }
     // no balls: no balanced state to analyse
     let p0 = p.with(Param::NBalls, 0.0).expect("valid");
@@ -511,4 +512,95 @@ fn hostile_constructor_input_is_a_typed_error_naming_the_argument() {
         analyze(&Model::new(&p0)).expect("ok").verdict,
         Verdict::NoEquilibrium
     );
+}
+
+/// Cross-method (issue 21): the rigid two-plane rotor's unbalanced equilibria, found by the one
+/// Newton search of any model (the search refused this rotor before), are fixed points of its
+/// simulation (DOP853 from q* at rest stays at q* to the integration tolerance), and their
+/// stability is that of the eigenvalues of a central finite-difference linearization of the
+/// first-order equations (abscissa to 1e-6 of the spectral radius). Speeds below, between and
+/// above the two critical speeds (1 and 1.81), with a static and a couple imbalance at a phase.
+#[test]
+fn cross_method_two_plane_unbalanced_equilibria_are_fixed_points_with_fd_stability() {
+    use abbsim::integrate::{Method, SimOptions, simulate};
+    let (mut found, mut stable) = (0, 0);
+    for w in [0.6, 1.3, 2.5] {
+        let p = rod(0.01, 0.005, 0.004, 0.7, w);
+        let model = Model::new(&p);
+        let eqs = equilibrium::unbalanced(&model).expect("search");
+        assert!(!eqs.is_empty(), "no unbalanced equilibrium at ω/ω0 = {w}");
+        let d = model.ndof();
+        for e in &eqs {
+            found += 1;
+            // a fixed point: the accelerations vanish, and a run from it stays there
+            let zero = vec![0.0; d];
+            let (mut m, mut f) = (vec![0.0; d * d], vec![0.0; d]);
+            model.mass_force(&e.q, &zero, &mut m, &mut f);
+            let fscale = model.ball_capacity() * w * w;
+            assert!(
+                f.iter().all(|v| v.abs() <= 1e-9 * fscale),
+                "ω/ω0 = {w}: residual {f:?}"
+            );
+            // (a stable one over many periods, an unstable one over a few e-foldings of rounding)
+            let t_end = if e.stable { 60.0 } else { 2.0 };
+            let mut o = SimOptions::new(t_end);
+            o.method = Method::Dop853;
+            o.rtol = 1e-11;
+            o.atol = 1e-14;
+            let mut y0 = e.q.clone();
+            y0.extend(vec![0.0; d]);
+            o.y0 = Some(y0);
+            o.t_eval = Some(vec![0.0, 0.5 * t_end, t_end]);
+            let sol = simulate(&model, &o).expect("runs");
+            let drift = sol.q[2]
+                .iter()
+                .zip(&e.q)
+                .fold(0.0f64, |a, (x, y)| a.max((x - y).abs()));
+            assert!(
+                drift <= 1e-6 * e.r.max(1e-3),
+                "ω/ω0 = {w}: drift {drift:e} from r* = {}",
+                e.r
+            );
+            // stability from a finite-difference Jacobian of y' = (q̇, −M⁻¹N)
+            let accel = |y: &[f64]| -> Vec<f64> {
+                let (q, qd) = y.split_at(d);
+                let (mut m, mut f) = (vec![0.0; d * d], vec![0.0; d]);
+                model.mass_force(q, qd, &mut m, &mut f);
+                let mm = nalgebra::DMatrix::from_row_slice(d, d, &m);
+                let a = mm
+                    .lu()
+                    .solve(&nalgebra::DVector::from_vec(f))
+                    .expect("regular M");
+                let mut out = qd.to_vec();
+                out.extend(a.iter().map(|v| -v));
+                out
+            };
+            let mut y = e.q.clone();
+            y.extend(vec![0.0; d]);
+            let n2 = 2 * d;
+            let mut jac = nalgebra::DMatrix::<f64>::zeros(n2, n2);
+            for j in 0..n2 {
+                let h = 1e-7 * y[j].abs().max(1e-3);
+                let (mut yp, mut ym) = (y.clone(), y.clone());
+                yp[j] += h;
+                ym[j] -= h;
+                let (fp, fm) = (accel(&yp), accel(&ym));
+                for i in 0..n2 {
+                    jac[(i, j)] = (fp[i] - fm[i]) / (2.0 * h);
+                }
+            }
+            let ev = eigenvalues_of(&jac).expect("converges");
+            let radius = ev.iter().fold(0.0f64, |a, z| a.max(z.norm()));
+            let fd = ev.iter().fold(f64::NEG_INFINITY, |a, z| a.max(z.re));
+            assert!(
+                (fd - e.abscissa).abs() <= 1e-6 * radius,
+                "ω/ω0 = {w}: abscissa {} vs finite differences {fd}",
+                e.abscissa
+            );
+            assert_eq!(e.stable, fd < 0.0);
+            stable += usize::from(e.stable);
+        }
+    }
+    eprintln!("{found} unbalanced equilibria checked, {stable} stable");
+    assert!(found >= 3, "{found} equilibria");
 }

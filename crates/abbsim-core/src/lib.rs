@@ -3,22 +3,30 @@
 //! Physics and numerics of an automatic ball balancer (ABB) with `n` balls on a flexible
 //! Stodola–Green rotor (Chung & Jang; corrected by the project's ERRATA).
 //!
+//! The layers, bottom up (each uses only the ones above it in this list; checked by
+//! `scripts/check_structure.py`):
+//!
+//! * [`error`]: the one error type. [`linalg`]: dense linear algebra (LU, the small QR
+//!   eigen-solver, characteristic polynomials with error bounds, faer eigenpairs).
 //! * [`params`]: validated SI parameters and the paper's ratios, one parameter table
-//!   ([`params::TABLE`]), and the built-in rotor a parameter set describes ([`RotorKind`]).
+//!   ([`params::TABLE`]), and the built-in rotor a parameter set names ([`RotorKind`]). Data only:
+//!   it knows nothing of the model.
 //! * [`model`]: one model description for every analysis — a rotor given by its spinning-frame
 //!   matrices with the ω-dependence explicit ([`model::LinearRotor`]), ball races on its nodes,
 //!   imbalance and the spin state (ω, ω̇) — and its equations M(q) q̈ + N(q, q̇; ω, ω̇) = 0 with
-//!   analytic tangents, written once for any rotor, races and balls. Built in: `stodola-green`
-//!   (the paper's, default) and `jeffcott`; any other rotor by its matrices.
-//! * [`eom`]: the paper's regular coordinates, the polar form and the compatibility name
-//!   `eom::Abb` (= [`Model`]).
-//! * [`equilibrium`], [`linearize`], [`stability`]: balanced and unbalanced equilibria, the
-//!   linearized equations and the stability verdict (eigenvalues and Routh–Hurwitz).
-//! * [`continuation`], [`bifurcation`]: a generic pseudo-arclength continuation engine (folds,
-//!   Hopf points with ℓ1, branch points) and the balancer's equilibrium branches in any table
-//!   parameter, with stability from the full first-order state matrix.
-//! * [`spin`]: spin schedules (constant, ramp, table) and the motor-driven spin, with the Euler
-//!   terms and the drive torque.
+//!   analytic tangents, written once for any rotor, races and balls; and what analyses ask of a
+//!   rotor, as its capabilities: the balanced state from the races' resultants
+//!   ([`Model::balance`]), natural frequencies from its matrices, the structure a fast path can
+//!   exploit ([`model::DiskOnShaft`]), its scaled form. [`Model::new`] is the door from a
+//!   parameter set; the built-in rotors (`stodola-green`, `jeffcott`, `rigid-two-plane`) are
+//!   constructors of that description, any other rotor is its matrices.
+//! * The analyses, each taking a [`Model`] and never asking which rotor it is: [`equilibrium`]
+//!   (balanced and unbalanced equilibria), [`linearize`], [`stability`] (one engine,
+//!   [`stability::Problem`]: eigenvalues, Routh–Hurwitz, verdicts, onset speeds), [`modal`]
+//!   (Campbell diagrams, critical speeds), [`spin`] and [`integrate`] (spin schedules, the motor,
+//!   generalized-α and DOP853), [`continuation`] and [`bifurcation`] (pseudo-arclength
+//!   continuation, special points, cycles, two-parameter curves). [`eom`] keeps the paper's
+//!   regular coordinates and their polar form (output conversion).
 //!
 //! Units are SI everywhere (kg, m, s, rad, N·m²). The generalized coordinates of the paper's
 //! rotor are `q = (x, y, α, β, φ_1 … φ_n)`, where `x = r cos ψ`, `y = −r sin ψ` locate the shaft

@@ -47,7 +47,7 @@
 //! let mut sim = SimOptions::new(0.01);
 //! sim.method = Method::Dop853;
 //! let o = EnsembleOptions::new(sim);
-//! let starts = vec![abbsim_core::paper_initial_state(&p); 3].concat();
+//! let starts = vec![abbsim_core::paper_initial_state(&abbsim_core::Model::new(&p)); 3].concat();
 //! let e = ensemble::run_list(&[p], Some(&starts), 3, &o, &mut |_, _| false).unwrap();
 //! assert_eq!(e.len(), 3);
 //! // 10 ms is too short: the balls still sweep round the race in the late window

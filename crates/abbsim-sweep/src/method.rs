@@ -180,3 +180,135 @@ pub fn trace_both(
         })
         .transpose()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use abbsim_core::{Param, RotorKind};
+
+    /// What a cell gives without the cache: its own problem, built cold.
+    fn cold(method: Method, p: &Params) -> CellResult {
+        let problem = Problem::new(&Model::new(p));
+        match method {
+            Method::Full => {
+                let r = problem.abscissa_and_verdict(p.omega()).expect("full");
+                CellResult::new(cell_verdict(r.verdict), r.abscissa)
+            }
+            Method::Fast => {
+                let f = problem.verdict_fast(p.omega()).expect("fast");
+                CellResult {
+                    verdict: cell_verdict(f.verdict),
+                    abscissa: f.abscissa.unwrap_or(f64::NAN),
+                    fell_back: f.fell_back,
+                }
+            }
+        }
+    }
+
+    fn same(a: &CellResult, b: &CellResult) -> bool {
+        a.verdict == b.verdict
+            && a.fell_back == b.fell_back
+            && a.abscissa.to_bits() == b.abscissa.to_bits()
+    }
+
+    /// The per-thread row cache is never stale: rows that differ from a base row in exactly one
+    /// field each (every dimensional field but ω, the ball count, the rotor, a rotor-specific
+    /// slot, the sign of a zero), evaluated interleaved with the base row at equal ω — so that
+    /// every call follows a call at the same ω for parameters that differ in that one field — on
+    /// this thread and on two others in other orders, give what a cold evaluation gives
+    /// (verdict, abscissa, fallback, bit for bit), with both methods. The rows do differ: the
+    /// verdicts of some rows differ from the base row's at some ω, so a stale row would show.
+    #[test]
+    fn row_cache_is_never_stale() {
+        let base = Params::paper()
+            .with(Param::MassRatio, 0.02)
+            .and_then(|p| p.with(Param::EccentricityRatio, 0.0))
+            .expect("valid");
+        let mut rows = vec![base];
+        let d0 = base.dimensional();
+        type Field = fn(&mut abbsim_core::Dimensional) -> &mut f64;
+        let fields: [Field; 11] = [
+            |d| &mut d.mass_rotor,
+            |d| &mut d.mass_ball,
+            |d| &mut d.radius,
+            |d| &mut d.length,
+            |d| &mut d.ei,
+            |d| &mut d.j,
+            |d| &mut d.jz,
+            |d| &mut d.eccentricity,
+            |d| &mut d.drag,
+            |d| &mut d.c_t,
+            |d| &mut d.c_r,
+        ];
+        for f in fields {
+            let mut d = d0;
+            let v = f(&mut d);
+            *v = if *v == 0.0 { 5e-5 } else { *v * 1.75 };
+            rows.push(base.with_dimensional(d).expect("valid"));
+        }
+        let mut d = d0;
+        d.n_balls = 3;
+        rows.push(base.with_dimensional(d).expect("valid"));
+        rows.push(base.with_rotor(RotorKind::Jeffcott));
+        rows.push(
+            base.with_rotor(RotorKind::RigidTwoPlane)
+                .with(Param::ImbalancePhase, 0.5)
+                .expect("valid"),
+        );
+        rows.push(base.with_extension_slots(&[0.5]).expect("valid"));
+        let mut d = d0;
+        d.eccentricity = -0.0;
+        rows.push(base.with_dimensional(d).expect("valid"));
+        let ws = [0.0, 0.3, 0.9, 1.1, 1.7, 3.0, 4.6];
+        let cells: Vec<Vec<Params>> = rows
+            .iter()
+            .map(|r| {
+                ws.iter()
+                    .map(|&w| r.with(Param::OmegaRatio, w).expect("valid"))
+                    .collect()
+            })
+            .collect();
+        for method in [Method::Fast, Method::Full] {
+            let want: Vec<Vec<CellResult>> = cells
+                .iter()
+                .map(|c| c.iter().map(|p| cold(method, p)).collect())
+                .collect();
+            let verdict_sets: std::collections::HashSet<Vec<CellVerdict>> = (0..ws.len())
+                .map(|iw| want.iter().map(|r| r[iw].verdict).collect())
+                .collect();
+            assert!(verdict_sets.len() > 1);
+            let run = |order: Vec<(usize, usize)>| {
+                for (iw, r) in order {
+                    let got = method.evaluate(&cells[r][iw]).expect("cell");
+                    assert!(
+                        same(&got, &want[r][iw]),
+                        "{method:?} row {r}, ω/ω0 = {}",
+                        ws[iw]
+                    );
+                }
+            };
+            let mut order: Vec<(usize, usize)> = Vec::new();
+            for iw in 0..ws.len() {
+                for r in 1..rows.len() {
+                    order.push((iw, 0));
+                    order.push((iw, r));
+                }
+            }
+            run(order.clone());
+            let backwards: Vec<(usize, usize)> = order.iter().rev().copied().collect();
+            let strided: Vec<(usize, usize)> = (0..order.len())
+                .map(|i| order[(i * 7) % order.len()])
+                .collect();
+            std::thread::scope(|sc| {
+                sc.spawn(|| run(backwards));
+                sc.spawn(|| run(strided));
+            });
+            // row by row as in a map: the cache hits, same results
+            for (r, row) in cells.iter().enumerate() {
+                for (iw, c) in row.iter().enumerate() {
+                    assert!(same(&method.evaluate(c).expect("cell"), &want[r][iw]));
+                }
+            }
+        }
+    }
+}

@@ -67,8 +67,8 @@ pub struct UnbalancedEquilibrium {
     pub alpha: f64,
     /// β*: its second tilt, rad (0 where it does not tilt).
     pub beta: f64,
-    /// Ball angles φ*_i, rad, wrapped to (−π, π] and sorted in decreasing order (any relabelling
-    /// of the balls is the same physical equilibrium).
+    /// Ball angles φ*_i, rad, wrapped to (−π, π] and sorted in decreasing order within each race
+    /// (any relabelling of the balls of one race is the same physical equilibrium).
     pub phi: Vec<f64>,
     /// Whether the linearization about it is asymptotically stable (abscissa < 0).
     pub stable: bool,
@@ -105,7 +105,8 @@ pub const NEWTON_REL_TOL: f64 = 1e-12;
 /// units), every other rotor coordinate 0, with the balls either all together at φ = 0 or at
 /// φ = π, or in the balanced configuration turned by ±π/2 (spread evenly if there is none).
 /// Solutions whose rotor coordinates are all below 1e-9 (scaled: the balanced state) are
-/// discarded; the converged others are deduplicated on (rotor coordinates, sorted wrapped φ): the
+/// discarded; the converged others are deduplicated on (rotor coordinates, wrapped φ sorted per
+/// race): the
 /// translation to 1e-7 of the larger radius, the other rotor coordinates to 1e-7 of the larger
 /// of them, the angles to 1e-7 rad; they are returned ordered by r*.
 ///
@@ -183,7 +184,12 @@ pub fn unbalanced(model: &Model) -> Result<Vec<UnbalancedEquilibrium>> {
         for v in &mut q[off..] {
             *v = wrap(*v);
         }
-        q[off..].sort_by(|a, b| b.total_cmp(a));
+        // the balls of one race are interchangeable (not those of different races)
+        let mut first = off;
+        for race in abb.races() {
+            q[first..first + race.n_balls].sort_by(|a, b| b.total_cmp(a));
+            first += race.n_balls;
+        }
         if !found.iter().any(|o| same_state(o, &q, off)) {
             found.push(q);
         }

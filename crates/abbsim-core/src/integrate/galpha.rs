@@ -471,11 +471,11 @@ impl OneStep for Galpha {
 /// user-facing entry point.
 ///
 /// ```
-/// use abbsim_core::eom::Abb;
 /// use abbsim_core::integrate::{galpha::Stepper, paper_initial_state, SimOptions};
-/// use abbsim_core::Params;
-/// let p = Params::paper();
-/// let mut s = Stepper::new(Abb::new(&p), &paper_initial_state(&p), &SimOptions::new(1.0)).unwrap();
+/// use abbsim_core::{Model, Params};
+/// let m = Model::new(&Params::paper());
+/// let y0 = paper_initial_state(&m);
+/// let mut s = Stepper::new(m, &y0, &SimOptions::new(1.0)).unwrap();
 /// s.step(1e-5).unwrap();
 /// assert!((s.t() - 1e-5).abs() < 1e-18);
 /// ```

@@ -35,7 +35,7 @@ impl Model {
         mass: &mut [f64],
         force: &mut [f64],
     ) {
-        if let Some(f) = &self.fused {
+        if let Some(f) = &self.compiled().fused {
             return f.mass_force(spin, q, qd, mass, force);
         }
         let (d, nr) = (self.d, self.nr);
@@ -133,7 +133,7 @@ impl Model {
         let accel = wd != 0.0;
         let mut acc = 0.0;
         let mut coef = 0.0;
-        for op in &self.ops {
+        for op in &self.compiled().ops {
             match *op {
                 Op::Row(_) => acc = 0.0,
                 Op::End(i) => force[i] = acc,
@@ -237,7 +237,7 @@ impl Model {
         let accel = wd != 0.0;
         let mut r = 0;
         let mut coef = 0.0;
-        for op in &self.ops {
+        for op in &self.compiled().ops {
             match *op {
                 Op::Row(i) => r = i * d,
                 Op::End(_) | Op::RaceForce { .. } | Op::Imb2(_) | Op::Imb1(_) => {}
@@ -353,7 +353,7 @@ impl Model {
         dq: &mut [f64],
         dqd: &mut [f64],
     ) {
-        if let Some(f) = &self.fused {
+        if let Some(f) = &self.compiled().fused {
             return f.tangents(spin, q, qd, qdd, dq, dqd);
         }
         let d = self.d;

@@ -5,9 +5,18 @@ use super::fused;
 use super::races::{Imbalance, Race};
 use super::rotor::LinearRotor;
 use super::structure::DiskOnShaft;
-use super::tape::{Coef, Op, Parts, RaceEval, RowPlan, compile};
+use std::sync::OnceLock;
+
+use super::tape::{Op, Parts, RaceEval, compile, plan};
 use crate::error::{AbbError, Result};
 use crate::params::{MAX_BALLS, Params, RotorKind};
+
+/// The compiled evaluation of a model: its tape and, where it has the pattern, the fused path.
+#[derive(Debug, Clone)]
+pub(crate) struct Compiled {
+    pub(crate) ops: Vec<Op>,
+    pub(crate) fused: Option<fused::Fused>,
+}
 
 /// Largest number of races in one model (the assembly keeps per-race sums on the stack).
 pub const MAX_RACES: usize = 8;
@@ -27,8 +36,8 @@ pub struct Model {
     pub(super) n_balls: usize,
     /// The rotor's mass matrix with the balls' translational mass (nr × nr).
     pub(super) mass_r: Vec<f64>,
-    pub(super) ops: Vec<Op>,
-    pub(super) fused: Option<fused::Fused>,
+    /// The tape and the fused path, compiled on the first evaluation ([`Model::compiled`]).
+    pub(super) compiled: OnceLock<Compiled>,
     pub(super) disk: Option<DiskOnShaft>,
     pub(super) ev: Vec<RaceEval>,
 }
@@ -133,113 +142,6 @@ impl Model {
             });
             first += r.n_balls;
         }
-        let frame_of = |j: usize| -> Option<(usize, bool)> {
-            rotor.frame_pairs.iter().find_map(|p| {
-                if p[0] == j {
-                    Some((p[1], true))
-                } else if p[1] == j {
-                    Some((p[0], false))
-                } else {
-                    None
-                }
-            })
-        };
-        let mut rows = Vec::with_capacity(nr);
-        for i in 0..nr {
-            let mut plan = RowPlan::default();
-            for j in 0..nr {
-                let mij = mass_r[i * nr + j];
-                if let (Some((partner, is_u)), true) = (frame_of(j), mij != 0.0) {
-                    plan.mk.push((j, mij, partner, is_u));
-                }
-                let c = rotor.damping_stationary[i * nr + j];
-                if c != 0.0 {
-                    let (partner, is_u, in_pair) = match frame_of(j) {
-                        Some((p, u)) => (p, u, true),
-                        None => (j, true, false),
-                    };
-                    plan.cs.push((j, c, partner, is_u, in_pair));
-                }
-            }
-            for j in 0..nr {
-                let (c0, c1) = (rotor.damping[i * nr + j], rotor.gyroscopic[i * nr + j]);
-                let (k0, k1, k2) = (
-                    rotor.stiffness[i * nr + j],
-                    rotor.stiffness_omega[i * nr + j],
-                    rotor.stiffness_omega2[i * nr + j],
-                );
-                let mut rr_ = Vec::new();
-                for (k, e) in ev.iter().enumerate() {
-                    if let (true, Some([a, b])) = (e.tilt_terms && e.n > 0, e.tilt) {
-                        let slot = match (i == a, i == b, j == a, j == b) {
-                            (true, _, true, _) => Some(0u8),
-                            (true, _, _, true) => Some(1),
-                            (_, true, true, _) => Some(2),
-                            (_, true, _, true) => Some(3),
-                            _ => None,
-                        };
-                        if let Some(s) = slot {
-                            rr_.push((k, s));
-                        }
-                    }
-                }
-                let rotor_c = c0 != 0.0 || c1 != 0.0;
-                if rotor_c || !rr_.is_empty() {
-                    plan.rates.push(Coef {
-                        col: j,
-                        rotor: rotor_c,
-                        c0,
-                        c1,
-                        c2: 0.0,
-                        races: rr_.clone(),
-                    });
-                }
-                let rotor_k = k0 != 0.0 || k1 != 0.0 || k2 != 0.0;
-                if rotor_k || !rr_.is_empty() {
-                    plan.disp.push(Coef {
-                        col: j,
-                        rotor: rotor_k,
-                        c0: k0,
-                        c1: k1,
-                        c2: k2,
-                        races: rr_,
-                    });
-                }
-                let e = rotor.euler[i * nr + j];
-                if e != 0.0 {
-                    plan.euler.push((j, e));
-                }
-            }
-            for (k, e) in ev.iter().enumerate() {
-                if e.n == 0 {
-                    continue;
-                }
-                if let (true, Some([a, b])) = (e.tilt_terms, e.tilt) {
-                    if i == a {
-                        plan.race_euler.push((k, 0));
-                    } else if i == b {
-                        plan.race_euler.push((k, 1));
-                    }
-                }
-                if i == e.u {
-                    plan.race_force.push((k, 0));
-                }
-                if i == e.v {
-                    plan.race_force.push((k, 1));
-                }
-                if let (true, Some([a, b])) = (e.z != 0.0, e.tilt) {
-                    if i == b {
-                        plan.race_force.push((k, 2));
-                    }
-                    if i == a {
-                        plan.race_force.push((k, 3));
-                    }
-                }
-            }
-            plan.f2 = imbalance.omega2[i];
-            plan.f1 = imbalance.omega_dot[i];
-            rows.push(plan);
-        }
         Ok(Model {
             rotor,
             races,
@@ -250,21 +152,38 @@ impl Model {
             d,
             n_balls,
             mass_r,
-            ops: compile(&rows),
             ev,
-            fused: None,
+            compiled: OnceLock::new(),
             disk: None,
         })
         .map(|mut m| {
-            let parts = Parts {
-                rotor: &m.rotor,
-                races: &m.races,
-                imbalance: &m.imbalance,
-                mass_r: &m.mass_r,
-                ev: &m.ev,
-            };
-            (m.fused, m.disk) = (fused::Fused::detect(&parts), DiskOnShaft::detect(&parts));
+            m.disk = DiskOnShaft::detect(&m.parts());
             m
+        })
+    }
+
+    /// The parts the structure detectors and the tape compiler read.
+    fn parts(&self) -> Parts<'_> {
+        Parts {
+            rotor: &self.rotor,
+            races: &self.races,
+            imbalance: &self.imbalance,
+            mass_r: &self.mass_r,
+            ev: &self.ev,
+        }
+    }
+
+    /// The compiled evaluation: the rotor rows' tape and the fused path where the model has its
+    /// pattern, built on the first evaluation (a model that is only described — e.g. the
+    /// balanced state and structure of a map row's stability problem — never pays for it).
+    #[inline]
+    pub(super) fn compiled(&self) -> &Compiled {
+        self.compiled.get_or_init(|| {
+            let parts = self.parts();
+            Compiled {
+                ops: compile(&plan(&parts, self.nr)),
+                fused: fused::Fused::detect(&parts),
+            }
         })
     }
 
@@ -323,13 +242,14 @@ impl Model {
     /// Whether evaluations take the fused path for the paper's structure (see `model/fused.rs`;
     /// bit-identical to the generic tape).
     pub fn is_fused(&self) -> bool {
-        self.fused.is_some()
+        self.compiled().fused.is_some()
     }
 
     /// The same model evaluated by the generic tape only (for verification and benchmarks).
     pub fn generic(&self) -> Model {
+        let ops = self.compiled().ops.clone();
         Model {
-            fused: None,
+            compiled: OnceLock::from(Compiled { ops, fused: None }),
             ..self.clone()
         }
     }

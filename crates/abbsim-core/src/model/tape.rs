@@ -233,3 +233,116 @@ pub(crate) struct Parts<'a> {
     pub(crate) mass_r: &'a [f64],
     pub(crate) ev: &'a [RaceEval],
 }
+
+/// The row plans of the rotor rows of a model (its parts, `nr` rotor coordinates), in the fixed
+/// order of [`RowPlan`].
+pub(crate) fn plan(p: &Parts<'_>, nr: usize) -> Vec<RowPlan> {
+    let frame_of = |j: usize| -> Option<(usize, bool)> {
+        p.rotor.frame_pairs.iter().find_map(|p| {
+            if p[0] == j {
+                Some((p[1], true))
+            } else if p[1] == j {
+                Some((p[0], false))
+            } else {
+                None
+            }
+        })
+    };
+    let mut rows = Vec::with_capacity(nr);
+    for i in 0..nr {
+        let mut plan = RowPlan::default();
+        for j in 0..nr {
+            let mij = p.mass_r[i * nr + j];
+            if let (Some((partner, is_u)), true) = (frame_of(j), mij != 0.0) {
+                plan.mk.push((j, mij, partner, is_u));
+            }
+            let c = p.rotor.damping_stationary[i * nr + j];
+            if c != 0.0 {
+                let (partner, is_u, in_pair) = match frame_of(j) {
+                    Some((p, u)) => (p, u, true),
+                    None => (j, true, false),
+                };
+                plan.cs.push((j, c, partner, is_u, in_pair));
+            }
+        }
+        for j in 0..nr {
+            let (c0, c1) = (p.rotor.damping[i * nr + j], p.rotor.gyroscopic[i * nr + j]);
+            let (k0, k1, k2) = (
+                p.rotor.stiffness[i * nr + j],
+                p.rotor.stiffness_omega[i * nr + j],
+                p.rotor.stiffness_omega2[i * nr + j],
+            );
+            let mut rr_ = Vec::new();
+            for (k, e) in p.ev.iter().enumerate() {
+                if let (true, Some([a, b])) = (e.tilt_terms && e.n > 0, e.tilt) {
+                    let slot = match (i == a, i == b, j == a, j == b) {
+                        (true, _, true, _) => Some(0u8),
+                        (true, _, _, true) => Some(1),
+                        (_, true, true, _) => Some(2),
+                        (_, true, _, true) => Some(3),
+                        _ => None,
+                    };
+                    if let Some(s) = slot {
+                        rr_.push((k, s));
+                    }
+                }
+            }
+            let rotor_c = c0 != 0.0 || c1 != 0.0;
+            if rotor_c || !rr_.is_empty() {
+                plan.rates.push(Coef {
+                    col: j,
+                    rotor: rotor_c,
+                    c0,
+                    c1,
+                    c2: 0.0,
+                    races: rr_.clone(),
+                });
+            }
+            let rotor_k = k0 != 0.0 || k1 != 0.0 || k2 != 0.0;
+            if rotor_k || !rr_.is_empty() {
+                plan.disp.push(Coef {
+                    col: j,
+                    rotor: rotor_k,
+                    c0: k0,
+                    c1: k1,
+                    c2: k2,
+                    races: rr_,
+                });
+            }
+            let e = p.rotor.euler[i * nr + j];
+            if e != 0.0 {
+                plan.euler.push((j, e));
+            }
+        }
+        for (k, e) in p.ev.iter().enumerate() {
+            if e.n == 0 {
+                continue;
+            }
+            if let (true, Some([a, b])) = (e.tilt_terms, e.tilt) {
+                if i == a {
+                    plan.race_euler.push((k, 0));
+                } else if i == b {
+                    plan.race_euler.push((k, 1));
+                }
+            }
+            if i == e.u {
+                plan.race_force.push((k, 0));
+            }
+            if i == e.v {
+                plan.race_force.push((k, 1));
+            }
+            if let (true, Some([a, b])) = (e.z != 0.0, e.tilt) {
+                if i == b {
+                    plan.race_force.push((k, 2));
+                }
+                if i == a {
+                    plan.race_force.push((k, 3));
+                }
+            }
+        }
+        plan.f2 = p.imbalance.omega2[i];
+        plan.f1 = p.imbalance.omega_dot[i];
+        rows.push(plan);
+    }
+    rows
+}
