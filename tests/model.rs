@@ -576,7 +576,8 @@ fn cross_method_jeffcott_from_matrices_equals_the_built_in_one() {
     }
 }
 
-/// ω̇ g(q) of the spin derivation (docs/spin-euler-terms.md, "Stodola–Green"), written out.
+/// ω̇ g(q) of the spin derivation (docs/spin-euler-terms.md, "Stodola–Green"; the spin angle
+/// in its rotation-invariant form (B)), written out.
 fn euler_terms_of_the_derivation(p: &Params, q: &[f64]) -> Vec<f64> {
     let n = p.n_balls();
     let (mm, m, r) = (p.mass_rotor(), p.mass_ball(), p.radius());
@@ -588,14 +589,14 @@ fn euler_terms_of_the_derivation(p: &Params, q: &[f64]) -> Vec<f64> {
         let (s, c) = q[4 + i].sin_cos();
         ss += s;
         sc += c;
-        sa += c * (be * c - al * s);
-        sb += c * (al * c + be * s);
+        sa += c * (be * c - al * s) - 0.5 * be;
+        sb += c * (al * c + be * s) - 0.5 * al;
         g[4 + i] = m * r * r + m * r * (x * c + y * s);
     }
     g[0] = -(mt * y + m * r * ss);
     g[1] = mt * x + mm * p.eccentricity() + m * r * sc;
-    g[2] = (p.jz() - p.j()) * be + m * r * r * sa;
-    g[3] = p.j() * al + m * r * r * sb;
+    g[2] = (0.5 * p.jz() - p.j()) * be + m * r * r * sa;
+    g[3] = (p.j() - 0.5 * p.jz()) * al + m * r * r * sb;
     g
 }
 

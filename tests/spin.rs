@@ -622,6 +622,12 @@ fn analytic_motor_mass_matrix_is_symmetric_for_lagrangian_rotors() {
             0.0
         };
         let mr2 = p.mass_ball() * p.radius().powi(2);
+        // relative to the column's largest entry: an entry is a sum of inertia × coordinate
+        // terms that may cancel (the paper's β entry (J − J_z/2) α + mR² Σ[c(αc + βs) − α/2],
+        // J_z = 2J, is 1e-7 of its terms)
+        let scale = (0..d)
+            .map(|k| mass[k * de + d].abs().max(mass[d * de + k].abs()))
+            .fold(1e-300, f64::max);
         for k in 0..d {
             let (col, row) = (mass[k * de + d], mass[d * de + k]);
             let defect = if k >= abb.rotor_ndof() {
@@ -629,7 +635,6 @@ fn analytic_motor_mass_matrix_is_symmetric_for_lagrangian_rotors() {
             } else {
                 0.0
             };
-            let scale = col.abs().max(row.abs()).max(1e-300);
             assert!(
                 (col - row - defect).abs() <= 1e-13 * scale,
                 "{}: k = {k}: column {col}, row {row}",
@@ -674,16 +679,18 @@ fn analytic_generic_drive_torque_equals_the_stodola_green_formula() {
         let xe = x + eps;
         let tilt2 = al * al + be * be;
         let (ox, oy) = (ald - w * be, bed + w * al);
+        // form (B): the polar term ½J_z ω(α̇β − β̇α), and likewise the balls' m R² ω α̇β
+        let polar = 0.5 * (ald * be - bed * al);
         let mut pt = mm * (xe * (yd + w * xe) - y * (xd - w * y))
             + j * (al * oy - be * ox)
-            + jz * (w * (1.0 - tilt2) + ald * be);
+            + jz * (w * (1.0 - tilt2) + polar);
         for i in 4..7 {
             let (s, c) = q[i].sin_cos();
             let pd = v[i];
             let (bx, by) = (x + r * c, y + r * s);
             pt += m * (bx * (yd + w * bx + r * pd * c) - by * (xd - w * by - r * pd * s));
             pt -= m * r * r * (be * s + al * c) * (ox * s - oy * c);
-            pt += m * r * r * (ald * be - 0.5 * w * tilt2) - 0.5 * m * r * r * (w + pd) * tilt2;
+            pt += m * r * r * (polar - 0.5 * w * tilt2) - 0.5 * m * r * r * (w + pd) * tilt2;
         }
         pt
     };
@@ -755,12 +762,13 @@ fn hostile_matrix_rotor_without_spin_structure_has_no_drive_torque() {
 
 #[test]
 fn cross_method_euler_conventions_of_stodola_green_differ_by_the_symmetric_polar_term() {
-    // Both built-in tilting rotors have skew(E) = C1/2 (the Lagrangian with a prescribed spin
-    // angle); Stodola–Green's E has in addition the symmetric part (J_z/2)[[0,1],[1,0]] of its
-    // Euler-angle sequence (α about x, then β about the tilted y''), the two-plane rotor none
-    // (the rotation-invariant form). Size of the difference on the paper's run-up: the same
-    // ramp with the Stodola–Green rotor rebuilt with E = C1/2, without balls (their motion
-    // through the critical speed is sensitive to anything, so it would measure that instead).
+    // Both built-in tilting rotors have E = C1/2 (the Lagrangian with the spin angle prescribed
+    // in its rotation-invariant form (B), docs/spin-euler-terms.md): skew(E) = C1/2, no symmetric
+    // part. The literal Euler-angle form (A) that Stodola–Green had before (E(α, β) = J_z − J,
+    // E(β, α) = J) has the symmetric part (J_z/2)[[0, 1], [1, 0]] in addition. Size of the
+    // difference on the paper's run-up: the rotor rebuilt with form (A)'s E, without balls
+    // (the balls' own (A) term mR² ω α̇β would add (n mR²/2)[[0, 1], [1, 0]]; with them the
+    // passage through the critical speed is sensitive to anything, so it would measure that).
     use abbsim::integrate::simulate_system;
     use abbsim::model::{Model, stodola_green};
     let p = Params::paper()
@@ -772,10 +780,11 @@ fn cross_method_euler_conventions_of_stodola_green_differ_by_the_symmetric_polar
     let mut r = stodola_green::rotor(&p);
     let (a, b) = (2, 3);
     let (j, jz) = (p.j(), p.jz());
-    assert_eq!(r.euler[a * 4 + b], jz - j);
-    assert_eq!(r.euler[b * 4 + a], j);
+    assert_eq!(r.euler[a * 4 + b], 0.5 * jz - j);
+    assert_eq!(r.euler[b * 4 + a], j - 0.5 * jz);
     let two = Params::rodrigues_2011(0.01, 0.02, 0.0, 0.0, 0.01, 3.0).unwrap();
     let r2 = Abb::new(&two).rotor().clone();
+    let sym = |rr: &abbsim::model::LinearRotor| 0.5 * (rr.euler[a * 4 + b] + rr.euler[b * 4 + a]);
     for rr in [&r, &r2] {
         for (i, k) in [(a, b), (b, a)] {
             let skew = 0.5 * (rr.euler[i * 4 + k] - rr.euler[k * 4 + i]);
@@ -784,13 +793,13 @@ fn cross_method_euler_conventions_of_stodola_green_differ_by_the_symmetric_polar
                     <= 1e-15 * rr.gyroscopic[i * 4 + k].abs()
             );
         }
+        assert_eq!(sym(rr), 0.0);
     }
-    let sym = |rr: &abbsim::model::LinearRotor| 0.5 * (rr.euler[a * 4 + b] + rr.euler[b * 4 + a]);
-    assert_eq!(sym(&r2), 0.0);
+    // form (A)
+    r.euler[a * 4 + b] = jz - j;
+    r.euler[b * 4 + a] = j;
     assert!((sym(&r) - 0.5 * jz).abs() <= 1e-15 * jz);
-    r.euler[a * 4 + b] = 0.5 * r.gyroscopic[a * 4 + b];
-    r.euler[b * 4 + a] = 0.5 * r.gyroscopic[b * 4 + a];
-    let inv = Model::from_parts(
+    let euler_form = Model::from_parts(
         r,
         built.races().to_vec(),
         built.imbalance().clone(),
@@ -809,27 +818,29 @@ fn cross_method_euler_conventions_of_stodola_green_differ_by_the_symmetric_polar
         let sys = Scheduled::for_model(m, &spin).unwrap();
         simulate_system(&sys, &y0, &o, &mut never()).unwrap()
     };
-    let (sa, sb) = (run(&built), run(&inv));
+    let (sb, sa) = (run(&built), run(&euler_form));
     let r_of = |q: &[f64]| q[0].hypot(q[1]);
-    let peak = sa.q.iter().map(|q| r_of(q)).fold(0.0f64, f64::max);
+    let peak = sb.q.iter().map(|q| r_of(q)).fold(0.0f64, f64::max);
+    let peak_a = sa.q.iter().map(|q| r_of(q)).fold(0.0f64, f64::max);
     let dr =
         sa.q.iter()
             .zip(&sb.q)
             .map(|(qa, qb)| (r_of(qa) - r_of(qb)).abs())
             .fold(0.0f64, f64::max);
-    let tilt = sa.q.iter().map(|q| q[2].hypot(q[3])).fold(0.0f64, f64::max);
+    let tilt = sb.q.iter().map(|q| q[2].hypot(q[3])).fold(0.0f64, f64::max);
     let dtilt =
         sa.q.iter()
             .zip(&sb.q)
             .map(|(qa, qb)| (qa[2] - qb[2]).hypot(qa[3] - qb[3]))
             .fold(0.0f64, f64::max);
     eprintln!(
-        "SG run-up 0.2 -> 2.5 w0 in 2 s: peak r {peak:.4e} m, max |dr| {dr:.3e} m ({:.2e}); \
-         peak tilt {tilt:.3e}, max |dtilt| {dtilt:.3e} ({:.2e})",
+        "SG run-up 0.2 -> 2.5 w0 in 2 s: peak r (B) {peak:.4e} m, (A) {peak_a:.4e} m, max |dr| \
+         {dr:.3e} m ({:.2e}); peak tilt {tilt:.3e}, max |dtilt| {dtilt:.3e} ({:.2e})",
         dr / peak,
         dtilt / tilt
     );
-    // measured: peak r 1.77e-2 m, max |Δr| 1.69e-4 m (0.95 %); tilt 0.132 rad, Δ 1.25e-3 (0.95 %)
+    // measured: peak r (B) 1.7823e-2 m, (A) 1.7686e-2 m; max |Δr| 1.69e-4 m (0.95 %); tilt
+    // 0.1327 rad, Δ 1.25e-3 (0.94 %)
     assert!(dr > 5e-3 * peak && dr < 2e-2 * peak, "{dr} of {peak}");
     assert!(
         dtilt > 5e-3 * tilt && dtilt < 2e-2 * tilt,

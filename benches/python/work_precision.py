@@ -103,8 +103,9 @@ def numpy_rhs(p: abbsim.Params, spin: abbsim.Spin | None = None):  # type: ignor
         if wd != 0.0:
             nf[0] -= wd * (mt * yy + mr * np.sum(s))
             nf[1] += wd * (mt * x + meps + mr * np.sum(c))
-            nf[2] += wd * ((jz - j) * be + mr2 * np.sum(c * (be * c - al * s)))
-            nf[3] += wd * (j * al + mr2 * np.sum(c * (al * c + be * s)))
+            # form (B) of docs/spin-euler-terms.md (rotation-invariant spin angle)
+            nf[2] += wd * ((0.5 * jz - j) * be + mr2 * np.sum(c * (be * c - al * s) - 0.5 * be))
+            nf[3] += wd * ((j - 0.5 * jz) * al + mr2 * np.sum(c * (al * c + be * s) - 0.5 * al))
             nf[4:] += wd * (mr2 + mr * (x * c + yy * s))
         return np.concatenate([qd, np.linalg.solve(m, -nf)])
 

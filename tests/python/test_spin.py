@@ -120,11 +120,12 @@ def _energy_terms(p: abbsim.Params, sol: abbsim.Solution, spin: abbsim.Spin) -> 
 
 def test_analytic_stodola_green_energy_balance_over_a_run_up_with_the_truncation_defect() -> None:
     """∫ τ ω dt = ΔE + ∫ P dt − ∫ Σ φ̇ c₂_φ dt along the truncated equations (exact identity,
-    test_sympy_spin), through both natural frequencies, with J_z ≠ 2J. Measured (DOP853, rtol
-    1e-12, 16000 Simpson intervals): work 1329.81 J, ΔE 1308.53 J, dissipated 21.496 J, defect
-    0.2188 J, residual 1.0e-9 J (quadrature-limited: 2.6e-7 J with 4000 intervals, as h⁴). The
-    three-term balance alone misses by the defect: 1.6e-4 of the work, 1 % of the dissipated
-    energy, 0.3 % of the largest vibration energy (69 J)."""
+    test_sympy_spin), through both natural frequencies, with J_z ≠ 2J (form (B) of the Euler
+    terms). Measured (DOP853, rtol 1e-12, 16000 Simpson intervals): work 1331.47 J, ΔE 1310.20 J,
+    dissipated 21.472 J, defect 0.2114 J, residual −1.4e-10 J (quadrature-limited: −3.5e-8 J with
+    4000 intervals, as h⁴); the torque equals the sympy torque to 2.5e-15. The three-term balance
+    alone misses by the defect: 1.6e-4 of the work, 1 % of the dissipated energy. (Form (A),
+    before issue 21: work 1329.81 J, ΔE 1308.53 J, dissipated 21.496 J, defect 0.2188 J.)"""
     p = abbsim.Params.paper().replace(polar_inertia_ratio=0.35)
     w0, t_end, n = p.omega0, 0.2, 16000
     spin = abbsim.Spin.ramp(0.2 * w0, 2.5 * w0, t_end)

@@ -12,6 +12,16 @@ q = (x, y, α, β, φ_1 … φ_n)). What changes:
   reproduces the ∂/∂t of today's derivation, the second gives the Euler terms: in row k,
   ``ω̇ ∂²T/∂q̇_k∂ω`` (T is quadratic in (q̇, ω), so these are the mass couplings between q_k and
   θ). They are truncated and normalised exactly like the rest.
+* Which spin angle is prescribed (form (B) of docs/spin-euler-terms.md): the literal
+  substitution makes θ the Euler angle about Z of the paper's sequence (form (A),
+  :func:`spin_energies_euler`), whose frame has the spin-axis rate ω(1 − (α² + β²)/2) + α̇β; its
+  α̇β does not turn with the configuration. The prescribed angle is the rotation-invariant
+  θ_B = θ + ½αβ: T gains ``−½ ω (αβ)˙ ∂²T₀/∂ω²`` (:func:`polar_correction`: J_z ω α̇β →
+  ½J_z ω(α̇β − β̇α), each ball's mR² ω α̇β → ½mR² ω(α̇β − β̇α)), the balls' relative mR² φ̇ α̇β
+  stays as printed. At constant ω that is a total derivative: every row at ω̇ = 0 is today's
+  (checked), and (B) − (A) is −½(J_z, mR²) ω̇ (β, α) in the tilt rows (checked). The (B)
+  Lagrangian is invariant under turning the configuration about the spin axis except for the
+  printed mR² φ̇ α̇β (checked).
 * θ is a coordinate of its own: its Lagrange equation, ``d/dt ∂T/∂ω − ∂(T − V)/∂θ + ∂F/∂ω = τ``,
   is the drive torque τ (about the spin axis, N·m) needed to impose θ(t). V does not depend on θ
   (checked), so τ = d/dt p_θ + ∂F/∂ω with p_θ = ∂T/∂ω, the angular momentum about the axis.
@@ -81,12 +91,46 @@ Array = np.ndarray
 TH, WD = sp.symbols("theta omega_dot", real=True)
 
 
-def spin_energies(order: int | None) -> dict[str, sp.Expr]:
-    """The energies of ``energies("regular", order)`` with the rotor angle θ in place of ωt."""
+def spin_energies_euler(order: int | None) -> dict[str, sp.Expr]:
+    """The energies of ``energies("regular", order)`` with the rotor angle θ in place of ωt: the
+    literal substitution, θ the Euler angle about Z of the paper's sequence (form (A))."""
     e = D.energies("regular", order)
     out = {k: v.subs(T_SYM, TH / W) for k, v in e.items()}
     assert all(T_SYM not in v.free_symbols for v in out.values())
     return cast(dict[str, sp.Expr], out)
+
+
+def polar_correction(t: sp.Expr, order: int | None) -> sp.Expr:
+    """What form (B) adds to a kinetic energy ``t`` of form (A): ``−½ ω (αβ)˙ ∂²T₀/∂ω²``.
+
+    The Euler sequence (θ about Z, α about x', β about y'') gives the frame the spin-axis
+    angular velocity Ω_z = ω(1 − (α² + β²)/2) + α̇β: its second-order term α̇β is not invariant
+    under turning the configuration about the spin axis (α̇β → (α̇β)' ≠ α̇β when (α, β) is
+    rotated), because the Euler angle θ is not. The rotation-invariant spin angle is
+    θ_B = θ + ½αβ (Ω_z = ω_B(1 − (α² + β²)/2) + ½(α̇β − β̇α) with ω_B = θ̇_B). Prescribing θ_B
+    instead of θ changes the spin rate in T₀ (the O(δ⁰) part of T: ½J_z ω² of the disk,
+    ½mR²(ω + φ̇)² of a ball) by −½(αβ)˙; kept to O(δ²), T gains ``−½(αβ)˙ ∂T₀/∂ω``. Of it,
+    form (B) takes the part of the spin, ``−½ ω (αβ)˙ ∂²T₀/∂ω²`` (J_z ω α̇β → ½J_z ω(α̇β − β̇α);
+    a ball's m R² ω α̇β → ½mR² ω(α̇β − β̇α)), and leaves the balls' relative term
+    m R² φ̇ α̇β as printed (the paper's constant-spin equations, ERRATA 5: its part
+    ``−½ mR² φ̇ (αβ)˙`` would change the mR² β Σφ̈ of eq. (20)). At constant ω the correction is
+    the total derivative ``−d/dt(½ ω αβ ∂²T₀/∂ω²)``: no constant-spin equation changes (checked
+    below for every row)."""
+    q, qd, _ = D._coordinates("regular")
+    al, be, ald, bed = q[2], q[3], qd[2], qd[3]
+    small = {v: 0 for v in (*q[:4], *qd[:4], EPS)}  # the δ-scaled quantities
+    t0 = t.subs(DELTA, 0) if order is not None else t.subs(small)
+    scale = DELTA**2 if order is not None else sp.Integer(1)
+    return -sp.Rational(1, 2) * scale * (ald * be + al * bed) * W * sp.diff(t0, W, 2)
+
+
+def spin_energies(order: int | None) -> dict[str, sp.Expr]:
+    """The energies with the prescribed spin angle in its rotation-invariant form (B): those of
+    :func:`spin_energies_euler` with :func:`polar_correction` added to T_rot and T_ball."""
+    out = dict(spin_energies_euler(order))
+    for k in ("T_rot", "T_ball"):
+        out[k] = out[k] + polar_correction(out[k], order)
+    return out
 
 
 def ddt(e: sp.Expr, q: list[sp.Symbol], qd: list[sp.Symbol], qdd: list[sp.Symbol]) -> sp.Expr:
@@ -253,9 +297,15 @@ def euler_terms() -> dict[str, list[sp.Expr]]:
     mr2 = m * R**2
     ball_xy = [-m * (y + R * s), m * (x + R * c)]
     ball_phi = mr2 + m * R * (x * c + y * s)
+    half = sp.Rational(1, 2)
     return {
-        "rotor": [-M * y, M * (x + EPS), (Jz - J) * be, J * al],
-        "ball": [*ball_xy, mr2 * c * (be * c - al * s), mr2 * c * (al * c + be * s), ball_phi],
+        "rotor": [-M * y, M * (x + EPS), (half * Jz - J) * be, (J - half * Jz) * al],
+        "ball": [
+            *ball_xy,
+            mr2 * (c * (be * c - al * s) - half * be),
+            mr2 * (c * (al * c + be * s) - half * al),
+            ball_phi,
+        ],
         "jeffcott_rotor": [-M * y, M * (x + EPS)],
         "jeffcott_ball": [*ball_xy, ball_phi],
     }
@@ -268,9 +318,10 @@ def compact_forms() -> dict[str, sp.Expr]:
     half = sp.Rational(1, 2)
     vg = (xd - W * y, yd + W * (x + EPS))
     ox, oy = ald - W * be, bed + W * al  # tilt rates in the body frame, to first order
-    oz = W * (1 - (al**2 + be**2) / 2) + ald * be  # spin rate of the disk, to second order
+    oz = W * (1 - (al**2 + be**2) / 2) + ald * be  # Ω_z of the Euler frame, to second order
+    polar = ald * be - bed * al  # the rotation-invariant polar product (form (B))
     t_rot = half * M * (vg[0] ** 2 + vg[1] ** 2) + half * J * (ox**2 + oy**2) + half * Jz * (
-        W**2 * (1 - al**2 - be**2) + 2 * W * ald * be
+        W**2 * (1 - al**2 - be**2) + W * polar
     )
     vb = (xd - W * (y + R * s) - R * phd * s, yd + W * (x + R * c) + R * phd * c)
     wz = R * (ox * s - oy * c)  # the ball's out-of-plane velocity
@@ -278,6 +329,7 @@ def compact_forms() -> dict[str, sp.Expr]:
         half * m * (vb[0] ** 2 + vb[1] ** 2)
         + half * m * wz**2
         + m * R**2 * (W + phd) * (oz - W)
+        - half * m * R**2 * W * (ald * be + al * bed)  # its spin part made invariant, form (B)
     )
     defect = m * R**2 * (
         aldd * be + ald * bed - half * WD * (al**2 + be**2) - W * (al * ald + be * bed)
@@ -321,6 +373,92 @@ def test_cross_method_euler_terms_are_the_documented_ones() -> None:
     for rows, expected in pairs:
         for k, (row, e) in enumerate(zip(rows, expected, strict=True)):
             assert _zero(sp.diff(row, WD) - e), (k, sp.factor(sp.expand(sp.diff(row, WD))))
+
+
+@functools.cache
+def stodola_green_euler_rows() -> tuple[list[sp.Expr], list[sp.Expr]]:
+    """The rotor rows and one ball's rows of form (A): the literal θ(t) substitution in the
+    paper's Lagrangian (:func:`spin_energies_euler`), truncated and normalised the same way."""
+    q, qd, qdd = D._coordinates("regular")
+    e = spin_energies_euler(2)
+    raw_rot = lagrange_spin(e["T_rot"] - e["V"], e["F_rot"], q[:4], qd[:4], qdd[:4])
+    raw_ball = lagrange_spin(e["T_ball"], e["F_ball"], q, qd, qdd)
+    rot = D.normalise("regular", q, raw_rot[:4])[0]
+    ball = D.normalise("regular", q, raw_ball[:5])[0]
+    one = {DELTA: 1}
+    return [r.subs(one) for r in rot], [b.subs(one) for b in ball]
+
+
+def test_cross_method_forms_a_and_b_differ_by_the_symmetric_polar_term_only() -> None:
+    """Form (B) minus form (A), row by row: ``−½ ω̇ (J_z β, J_z α)`` in the rotor's (α, β) rows
+    and ``−½ ω̇ mR² (β, α)`` in each ball's, nothing in any other row and nothing at ω̇ = 0:
+    (A) − (B) is the symmetric (J_z/2)[[0, 1], [1, 0]] ω̇ of docs/spin-euler-terms.md (with
+    J_z + n mR² when the balls are counted)."""
+    sg = stodola_green()
+    rot_a, ball_a = stodola_green_euler_rows()
+    x, y, al, be, _ = sg.q
+    half = sp.Rational(1, 2)
+    want_rot = [0, 0, -half * Jz * WD * be, -half * Jz * WD * al]
+    want_ball = [0, 0, -half * m * R**2 * WD * be, -half * m * R**2 * WD * al, 0]
+    for rows_b, rows_a, want in ((sg.rotor, rot_a, want_rot), (sg.ball, ball_a, want_ball)):
+        for k, (b, a, w) in enumerate(zip(rows_b, rows_a, want, strict=True)):
+            assert _zero(b - a - w), (k, sp.factor(sp.expand(b - a)))
+            assert _zero((b - a).subs(WD, 0)), k
+
+
+def _rotation(gamma: sp.Symbol) -> dict[sp.Symbol, sp.Expr]:
+    """Turning the configuration about the spin axis by γ: (x, y), (α, β) and their rates
+    rotated, φ → φ + γ (its rates unchanged)."""
+    (x, y, al, be, ph), (xd, yd, ald, bed, _), _ = D._coordinates("regular")
+    c, s = sp.cos(gamma), sp.sin(gamma)
+    out: dict[sp.Symbol, sp.Expr] = {ph: ph + gamma}
+    for u, v in ((x, y), (al, be), (xd, yd), (ald, bed)):
+        out[u] = c * u - s * v
+        out[v] = s * u + c * v
+    return out
+
+
+def test_analytic_form_b_is_rotation_invariant_but_for_the_printed_ball_term() -> None:
+    """The Lagrangian of form (B), turned by γ about the spin axis (ε = 0: the imbalance turns
+    with the configuration by its phase): the rotor's T₂ and V₂, F and every ω-dependent term
+    are invariant, so are p_θ = ∂T₂/∂ω and the Euler terms; the only term that is not is the
+    balls' relative m R² φ̇ α̇β of the paper's Euler sequence, whose symmetric part
+    ½mR²φ̇ d(αβ)/dt changes (it is what gives eq. (20)'s mR² β Σφ̈ without a β-row partner, a
+    constant-spin term that stays as printed). Form (A) is not invariant in its spin terms
+    either: ½J_z ω d(αβ)/dt (rotor) and ½mR² ω d(αβ)/dt (ball) on top."""
+    cf = compact_forms()
+    g = sp.Symbol("gamma", real=True)
+    rot = _rotation(g)
+    (x, y, al, be, ph), (xd, yd, ald, bed, phd), _ = D._coordinates("regular")
+    no_eps = {EPS: 0}
+    half = sp.Rational(1, 2)
+    sym = ald * be + al * bed  # d(αβ)/dt
+
+    def change(e: sp.Expr) -> sp.Expr:
+        e = e.subs(no_eps)
+        return sp.expand_trig(e.subs(rot, simultaneous=True)) - e
+
+    ball_rel = half * m * R**2 * phd * sym  # the non-invariant part of the printed term
+    assert _zero(change(cf["T_rot"]))
+    assert _zero(change(cf["T_ball"] - ball_rel))
+    assert not _zero(change(cf["T_ball"]))
+    for e in (cf["p_rot"], cf["p_ball"]):
+        assert _zero(change(e))
+    k, kc, kr = 12 * EI / L**3, 6 * EI / L**2, 4 * EI / L
+    v2 = k * (x**2 + y**2) / 2 + kc * (al * y - be * x) + kr * (al**2 + be**2) / 2
+    assert _zero(change(v2))
+    e = {kk: vv.subs(DELTA, 1) for kk, vv in spin_energies(2).items()}
+    for f in (e["F_rot"], e["F_ball"]):
+        assert _zero(change(f))
+    # form (A): the rotor's and the balls' spin terms are not invariant, by J_z ω α̇β's and
+    # mR² ω α̇β's symmetric parts
+    t_rot_a = cf["T_rot"] + half * Jz * W * sym
+    t_ball_a = cf["T_ball"] + half * m * R**2 * W * sym
+    assert not _zero(change(t_rot_a))
+    assert not _zero(change(t_ball_a - ball_rel))
+    ea = {kk: vv.subs(DELTA, 1) for kk, vv in spin_energies_euler(2).items()}
+    assert _zero(ea["T_rot"] - t_rot_a)
+    assert _zero(ea["T_ball"] - t_ball_a)
 
 
 def test_cross_method_energies_torque_and_defect_are_the_documented_ones() -> None:

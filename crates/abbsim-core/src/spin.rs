@@ -17,8 +17,8 @@
 //!
 //! ```text
 //! g_x = −(M_t y + mR Σ s_i)          g_y = M_t x + Mε + mR Σ c_i
-//! g_α = (J_z − J) β + mR² Σ c_i (β c_i − α s_i)
-//! g_β = J α + mR² Σ c_i (α c_i + β s_i)
+//! g_α = (J_z/2 − J) β + mR² Σ [c_i (β c_i − α s_i) − β/2]
+//! g_β = (J − J_z/2) α + mR² Σ [c_i (α c_i + β s_i) − α/2]
 //! g_φi = mR² + mR (x c_i + y s_i)
 //! ```
 //!
@@ -848,8 +848,9 @@ impl SpinTerms {
             let mr2 = m * r * r;
             let tilt = rc.tilt.filter(|_| rc.tilt_terms).map(|[a, b]| {
                 let (al, be, ald, bed) = (q(a), q(b), qd(a), qd(b));
-                // body-frame tilt rates to first order
-                (al, be, ald, ald - w * be, bed + w * al, al * al + be * be)
+                // body-frame tilt rates to first order; the rotation-invariant polar product
+                let polar = 0.5 * (ald * be - bed * al);
+                (al, be, polar, ald - w * be, bed + w * al, al * al + be * be)
             });
             for i in 0..rc.n {
                 let (s, c) = q(rc.first + i).sin_cos();
@@ -857,9 +858,11 @@ impl SpinTerms {
                 let bx = x + r * c;
                 let by = y + r * s;
                 p = p + m * (bx * (yd + w * bx + r * (pd * c)) - by * (xd - w * by - r * (pd * s)));
-                if let Some((al, be, ald, ox, oy, tilt2)) = tilt {
+                if let Some((al, be, polar, ox, oy, tilt2)) = tilt {
                     p = p - mr2 * ((be * s + al * c) * (ox * s - oy * c));
-                    p = p + mr2 * (ald * be - 0.5 * (w * tilt2)) - 0.5 * mr2 * ((w + pd) * tilt2);
+                    // ∂/∂ω of mR²[½ω(α̇β − β̇α) + φ̇α̇β − (ω + φ̇)ω(α² + β²)/2]: the ball's
+                    // mR²(ω + φ̇)(Ω_z − ω) with its spin part in the rotation-invariant form (B)
+                    p = p + mr2 * (polar - 0.5 * (w * tilt2)) - 0.5 * mr2 * ((w + pd) * tilt2);
                 }
             }
         }

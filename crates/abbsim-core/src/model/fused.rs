@@ -261,7 +261,8 @@ impl Fused {
                 acc += wd * self.e_ab * be;
             }
             if has {
-                acc += wd * mr2 * (c2 * be - cs * al);
+                let c2h = c2 - 0.5 * self.n as f64;
+                acc += wd * mr2 * (c2h * be - cs * al);
             }
         }
         force[2] = acc;
@@ -297,7 +298,8 @@ impl Fused {
                 acc += wd * self.e_ba * al;
             }
             if has {
-                acc += wd * mr2 * (c2 * al + cs * be);
+                let c2h = c2 - 0.5 * self.n as f64;
+                acc += wd * mr2 * (c2h * al + cs * be);
             }
         }
         force[3] = acc;
@@ -443,7 +445,8 @@ impl Fused {
             }
             if has {
                 let f = wd * mr2;
-                dq[r + 3] += f * c2;
+                let c2h = c2 - 0.5 * self.n as f64;
+                dq[r + 3] += f * c2h;
                 dq[r + 2] -= f * cs;
             }
         }
@@ -480,7 +483,8 @@ impl Fused {
             }
             if has {
                 let f = wd * mr2;
-                dq[r + 2] += f * c2;
+                let c2h = c2 - 0.5 * self.n as f64;
+                dq[r + 2] += f * c2h;
                 dq[r + 3] += f * cs;
             }
         }

@@ -23,7 +23,8 @@
 //! a, b rows (tilt_terms): the m R² terms of eqs. (20)–(21) and their ω̇ terms (docs/spin-euler-terms.md
 //!             of the spin derivation): mass mR²[[Σs², −Σcs], [−Σcs, Σc²]] and mR² b under each φ̈_i
 //!             in row a; rates 2mR²[Σφ̇cs, Σφ̇s²; −Σφ̇c², −Σφ̇cs]; displacements
-//!             mR²[Σus², −Σucs; −Σucs, Σuc²] with u = 2ωφ̇ + ω²; ω̇ mR²(b Σc² − a Σcs, a Σc² + b Σcs)
+//!             mR²[Σus², −Σucs; −Σucs, Σuc²] with u = 2ωφ̇ + ω²; ω̇ mR²(b Σ(c² − ½) − a Σcs,
+//!             a Σ(c² − ½) + b Σcs) (the balls' spin term in the rotation-invariant form (B))
 //! ```
 //!
 //! where the X, Y forces reach the rows through `(u, v, b, a) ← (X, Y, zX, −zY)`, and the imbalance
@@ -829,10 +830,12 @@ impl Model {
                     let e = &self.ev[k];
                     if let (true, Some([a, b])) = (accel, e.tilt) {
                         let sm = &sums[k];
+                        // Σ(c² − ½): form (B), mR² ω ½(α̇β − β̇α) per ball (docs/spin-euler-terms.md)
+                        let c2h = sm.c2 - 0.5 * e.n as f64;
                         let t = if which == 0 {
-                            sm.c2 * q[b] - sm.cs * q[a]
+                            c2h * q[b] - sm.cs * q[a]
                         } else {
-                            sm.c2 * q[a] + sm.cs * q[b]
+                            c2h * q[a] + sm.cs * q[b]
                         };
                         acc += wd * e.m_r2 * t;
                     }
@@ -945,11 +948,12 @@ impl Model {
                     if let (true, Some([a, b])) = (accel, e.tilt) {
                         let sm = &sums[k];
                         let f = wd * e.m_r2;
+                        let c2h = sm.c2 - 0.5 * e.n as f64;
                         if which == 0 {
-                            dq[r + b] += f * sm.c2;
+                            dq[r + b] += f * c2h;
                             dq[r + a] -= f * sm.cs;
                         } else {
-                            dq[r + a] += f * sm.c2;
+                            dq[r + a] += f * c2h;
                             dq[r + b] += f * sm.cs;
                         }
                     }

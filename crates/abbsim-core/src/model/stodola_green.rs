@@ -6,9 +6,12 @@
 //! (x, y), `C_s = diag(c_t, c_t, 0, 0)`, `C0 = diag(0, 0, c_r, c_r)`,
 //! `C1 = (J_z − 2J)·[[0, 1], [−1, 0]]` on (α, β), `K0 = [[k, 0, 0, −k_c], [0, k, k_c, 0],
 //! [0, k_c, k_r, 0], [−k_c, 0, 0, k_r]]` with k = 12EI/L³, k_c = 6EI/L², k_r = 4EI/L,
-//! `K2 = diag(0, 0, J_z − J, J_z − J)`, `E` = (J_z − J) at (α, β) and J at (β, α) (the disk's
-//! Euler terms of the spin derivation). The race: radius R, n balls of mass m, drag D, on the
-//! disk (axial offset 0) with the tilted-plane terms. Static imbalance M·ε at phase 0.
+//! `K2 = diag(0, 0, J_z − J, J_z − J)`, `E = C1/2`: J_z/2 − J at (α, β) and J − J_z/2 at (β, α)
+//! (the disk's Euler terms of the spin derivation with the spin angle prescribed in its
+//! rotation-invariant form (B), docs/spin-euler-terms.md: T ⊃ ½J_z ω(α̇β − β̇α); the literal
+//! Euler-angle form (A), T ⊃ J_z ω α̇β, would add (J_z/2)[[0, 1], [1, 0]] and depend on where
+//! the spinning x axis points). The race: radius R, n balls of mass m, drag D, on the disk
+//! (axial offset 0) with the tilted-plane terms. Static imbalance M·ε at phase 0.
 
 use super::Model;
 use super::races::{Imbalance, Race};
@@ -44,9 +47,10 @@ pub fn rotor(p: &Params) -> LinearRotor {
     let mut k2 = z.clone();
     k2[10] = jz - j;
     k2[15] = jz - j;
+    // Euler terms of the prescribed spin angle in its rotation-invariant form (B): E = C1/2
     let mut e = z.clone();
-    e[11] = jz - j;
-    e[14] = j;
+    e[11] = 0.5 * jz - j;
+    e[14] = j - 0.5 * jz;
     LinearRotor {
         name: RotorKind::StodolaGreen.name().into(),
         coords: ["x", "y", "alpha", "beta"].map(String::from).to_vec(),
