@@ -195,10 +195,12 @@ impl Model {
                     let e = &self.ev[k];
                     if let (true, Some([a, b])) = (accel, e.tilt) {
                         let sm = &sums[k];
+                        // Σ(c² − ½): form (B), mR² ω ½(α̇β − β̇α) per ball (docs/spin-euler-terms.md)
+                        let c2h = sm.c2 - 0.5 * e.n as f64;
                         let t = if which == 0 {
-                            sm.c2 * q[b] - sm.cs * q[a]
+                            c2h * q[b] - sm.cs * q[a]
                         } else {
-                            sm.c2 * q[a] + sm.cs * q[b]
+                            c2h * q[a] + sm.cs * q[b]
                         };
                         acc += wd * e.m_r2 * t;
                     }
@@ -311,11 +313,12 @@ impl Model {
                     if let (true, Some([a, b])) = (accel, e.tilt) {
                         let sm = &sums[k];
                         let f = wd * e.m_r2;
+                        let c2h = sm.c2 - 0.5 * e.n as f64;
                         if which == 0 {
-                            dq[r + b] += f * sm.c2;
+                            dq[r + b] += f * c2h;
                             dq[r + a] -= f * sm.cs;
                         } else {
-                            dq[r + a] += f * sm.c2;
+                            dq[r + a] += f * c2h;
                             dq[r + b] += f * sm.cs;
                         }
                     }

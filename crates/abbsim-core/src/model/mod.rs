@@ -23,7 +23,8 @@
 //! a, b rows (tilt_terms): the m R² terms of eqs. (20)–(21) and their ω̇ terms (docs/spin-euler-terms.md
 //!             of the spin derivation): mass mR²[[Σs², −Σcs], [−Σcs, Σc²]] and mR² b under each φ̈_i
 //!             in row a; rates 2mR²[Σφ̇cs, Σφ̇s²; −Σφ̇c², −Σφ̇cs]; displacements
-//!             mR²[Σus², −Σucs; −Σucs, Σuc²] with u = 2ωφ̇ + ω²; ω̇ mR²(b Σc² − a Σcs, a Σc² + b Σcs)
+//!             mR²[Σus², −Σucs; −Σucs, Σuc²] with u = 2ωφ̇ + ω²; ω̇ mR²(b Σ(c² − ½) − a Σcs,
+//!             a Σ(c² − ½) + b Σcs) (the balls' spin term in the rotation-invariant form (B))
 //! ```
 //!
 //! where the X, Y forces reach the rows through `(u, v, b, a) ← (X, Y, zX, −zY)`, and the imbalance
