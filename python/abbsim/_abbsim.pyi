@@ -141,6 +141,15 @@ def _stability_map(
     rel_tol: float = 1e-6,
     progress: Any = None,
 ) -> dict[str, Any]: ...
+def _map_check(
+    p: Params,
+    x_name: str,
+    x_values: npt.NDArray[np.float64],
+    y_name: str,
+    y_values: npt.NDArray[np.float64],
+    method: str = "fast",
+    n_threads: int | None = None,
+) -> None: ...
 
 @final
 class StabilityResult:
@@ -357,6 +366,43 @@ def _basin(
     chunk: int | None = None,
     progress: Any = None,
 ) -> dict[str, Any]: ...
+def _ensemble_check(
+    ndof: int,
+    k: int,
+    t_end: float,
+    method: str,
+    rtol: float,
+    atol: float,
+    rho_inf: float,
+    first_step: float | None,
+    max_step: float | None,
+    max_steps: int,
+    samples: int,
+    store_times: npt.NDArray[np.float64] | None,
+    criteria: tuple[float, float, float, float, float],
+    n_threads: int | None = None,
+    chunk: int | None = None,
+) -> None: ...
+def _basin_check(
+    p: Params,
+    y0: npt.NDArray[np.float64],
+    x_name: str,
+    x_values: npt.NDArray[np.float64],
+    y_name: str,
+    y_values: npt.NDArray[np.float64],
+    t_end: float,
+    method: str,
+    rtol: float,
+    atol: float,
+    rho_inf: float,
+    first_step: float | None,
+    max_step: float | None,
+    max_steps: int,
+    samples: int,
+    criteria: tuple[float, float, float, float, float],
+    n_threads: int | None = None,
+    chunk: int | None = None,
+) -> None: ...
 def _basin_starts(
     p: Params,
     y0: npt.NDArray[np.float64],

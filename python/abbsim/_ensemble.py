@@ -425,6 +425,53 @@ def ensemble(
     return _from_raw(r, _dof_names(plist[0].ndof, plist[0].n_balls))
 
 
+def _checked_options(fn: Callable[..., Any], *args: Any, **kwargs: Any) -> dict[str, Any]:
+    """The arguments of a call ``fn(*args, **kwargs)`` of ``ensemble`` or ``basin_map`` with
+    the defaults filled in and the run options checked by the one rule of ``_run_options``
+    (``TypeError`` for an unknown keyword, as the call itself would raise), without running
+    anything: the client side of ``abbsim.dask`` and ``monte_carlo`` use it to refuse a
+    request before any parameter set is drawn or any task is submitted."""
+    import inspect
+
+    bound = inspect.signature(fn).bind(*args, **kwargs)
+    bound.apply_defaults()
+    a = dict(bound.arguments)
+    a["options"] = _run_options(
+        a["t_end"], a["method"], a["rtol"], a["atol"], a["rho_inf"], a["first_step"], a["max_step"],
+        a["max_steps"], a["samples"],
+        {k: a[k] for k in ("r_tol", "imbalance_tol", "rate_tol", "circulating_tol", "late_fraction")},
+        a["n_threads"], a["chunk"],
+    )  # fmt: skip
+    _progress(a.get("progress"), "check")
+    st = a.get("store_times")
+    a["store"] = None if st is None else _checks.vector("store_times", st)
+    return a
+
+
+def _check_members(ndof: int, k: int, o: dict[str, Any], store: Optional[_np.ndarray]) -> None:
+    """Refuse ``k`` members of ``ndof`` degrees of freedom with the options ``o`` exactly as
+    the run would (the options of ``simulate``, the thresholds, the memory cap), before any runs."""
+    _abbsim._ensemble_check(
+        ndof, k, o["t_end"], o["method"], o["rtol"], o["atol"], o["rho_inf"], o["first_step"], o["max_step"],
+        o["max_steps"], o["samples"], store, o["criteria"], o["n_threads"], o["chunk"],
+    )  # fmt: skip
+
+
+def _check_basin(p: Params, a: dict[str, Any]) -> tuple[str, _np.ndarray, str, _np.ndarray, _np.ndarray]:
+    """The checked axes and base start of a ``basin_map`` call bound by ``_checked_options``, the
+    whole grid refused as the run would refuse it (spec, options, memory cap)."""
+    xn, xs = _basin_axis("x", a["x"])
+    yn, ys = _basin_axis("y", a["y"])
+    y0 = a.get("y0")
+    base = _np.asarray(_abbsim._paper_initial_state(p)) if y0 is None else _checks.vector("y0", y0)
+    o = a["options"]
+    _abbsim._basin_check(
+        p, base, xn, xs, yn, ys, o["t_end"], o["method"], o["rtol"], o["atol"], o["rho_inf"], o["first_step"],
+        o["max_step"], o["max_steps"], o["samples"], o["criteria"], o["n_threads"], o["chunk"],
+    )  # fmt: skip
+    return xn, xs, yn, ys, base
+
+
 @dataclass(frozen=True, repr=False)
 class BasinMap(_value.Saved):
     """Outcomes over a grid of two initial coordinates. ``outcome[iy, ix]`` is the outcome of
@@ -762,6 +809,16 @@ def monte_carlo(
     -------
     MonteCarlo
 
+    Raises
+    ------
+    ParameterError
+        Before any parameter set is drawn: a name of ``distributions`` that is not a
+        ``Params`` field or ratio (or ``n_balls``, ``rotor``), an invalid option (the rules of
+        ``abbsim.ensemble`` and ``simulate``), or ``n`` members larger than the 1 GiB cap of
+        the summaries (the size is in the message).
+    TypeError
+        An unknown keyword in ``**options``.
+
     Examples
     --------
     >>> import abbsim
@@ -784,8 +841,28 @@ def monte_carlo(
         raise ParameterError("invalid option `distributions`: must be a non-empty mapping {name: distribution}")
     if "n_balls" in distributions:
         raise ParameterError("invalid option `distributions`: `n_balls` changes ndof and cannot be drawn")
+    if "rotor" in distributions:
+        raise ParameterError("invalid option `distributions`: `rotor` is a name, not a number that can be drawn")
+    names = tuple(distributions)
+    for nm in names:
+        if not isinstance(nm, str):
+            raise ParameterError(
+                f"invalid option `distributions`: key {nm!r} must be a parameter name (str), e.g. \"mass_ratio\""
+            )
+        try:  # an unknown name is the user's typo, not a failed member (the current value is valid)
+            p.replace(**{nm: getattr(p, nm)})
+        except (AttributeError, TypeError, ParameterError):
+            raise ParameterError(
+                f"invalid option `distributions`: unknown parameter {nm!r} (a Params field or ratio name, e.g. "
+                "\"mass_ratio\", \"eccentricity_ratio\", \"omega_ratio\")"
+            ) from None
+    start = None if y0 is None else _checks.vector("y0", y0).reshape(1, -1)
+    if start is not None and start.shape[1] != 2 * p.ndof:
+        raise ParameterError(f"invalid option `y0` of length {start.shape[1]}: must have 2 ndof = {2 * p.ndof} entries")
+    # every option and the memory of all k members refused before any parameter set is drawn
+    a = _checked_options(ensemble, None, start, params=[p], t_end=t_end, **options)
+    _check_members(p.ndof, k, a["options"], a["store"])
     rng = _np.random.default_rng(s)
-    names = tuple(str(nm) for nm in distributions)
     draws = _np.column_stack([_draw(distributions[nm], rng, k, nm) for nm in names])
     plist: list[Params] = []
     bad: dict[int, str] = {}
@@ -798,7 +875,6 @@ def monte_carlo(
             bad[i] = str(exc)
             q = p
         plist.append(q)
-    start = None if y0 is None else _checks.vector("y0", y0).reshape(1, -1)
     good = [i for i in range(k) if i not in bad]
     if good:
         e = ensemble(params=[plist[i] for i in good], y0=start, t_end=t_end, **options)

@@ -51,11 +51,24 @@ from ._abbsim import ParameterError, Params
 __all__ = ["stability_map", "ensemble", "basin_map"]
 
 
+def _client_type(client: Any) -> None:
+    """TypeError unless ``client`` is None or a Dask client (anything with ``submit`` and
+    ``gather``, as ``distributed.Client``), before any other check."""
+    if client is None:
+        return
+    if not (callable(getattr(client, "submit", None)) and callable(getattr(client, "gather", None))):
+        raise TypeError(
+            f"invalid option `client` = {client!r}: must be a distributed.Client (or None for the "
+            "session's default client)"
+        )
+
+
 def _client(client: Any) -> Any:
     try:
         import distributed
     except ImportError as exc:  # pragma: no cover - the extra is missing
         raise ImportError("abbsim.dask needs the optional extra: pip install 'abbsim[dask]'") from exc
+    _client_type(client)
     if client is not None:
         return client
     try:
@@ -105,10 +118,23 @@ def ensemble(
     Returns
     -------
     Ensemble
+
+    Raises
+    ------
+    TypeError
+        ``client`` not a Dask client (``client`` is named), or an unknown keyword option.
+    ParameterError
+        Whatever the local call refuses (options, shapes, the memory cap of 1 GiB for all members), refused here on the client before any task is
+        submitted.
     """
-    c = _client(client)
+    _client_type(client)
     size = _size("chunk", chunk)
     plist, arr, k = _ens._members(p, y0, params)
+    # every option and the memory of the whole ensemble checked here, on the client, as the
+    # local call checks them: a bad request fails before any task is submitted
+    checked = _ens._checked_options(_ens.ensemble, p, y0, params=params, t_end=t_end, n_threads=n_threads, **options)
+    _ens._check_members(plist[0].ndof, k, checked["options"], checked["store"])
+    c = _client(client)
     futures = []
     for a in range(0, k, size):
         b = min(a + size, k)
@@ -148,11 +174,21 @@ def basin_map(
     Returns
     -------
     BasinMap
+
+    Raises
+    ------
+    TypeError
+        ``client`` not a Dask client (``client`` is named), or an unknown keyword option.
+    ParameterError
+        Whatever the local call refuses (axes, options, the memory cap of 1 GiB for the whole grid), refused here on the client before any task is
+        submitted.
     """
-    c = _client(client)
+    _client_type(client)
     size = _size("chunk", chunk)
-    xn, xs = _ens._basin_axis("x", x)
-    yn, ys = _ens._basin_axis("y", y)
+    # the grid, every option and the memory of the whole map checked on the client first
+    a = _ens._checked_options(_ens.basin_map, p, x, y, t_end=t_end, n_threads=n_threads, **options)
+    xn, xs, yn, ys, _base = _ens._check_basin(_checks.params(p), a)
+    c = _client(client)
     k = len(xs) * len(ys)
     futures = [
         c.submit(
@@ -205,14 +241,31 @@ def stability_map(
     Returns
     -------
     StabilityMap
+
+    Raises
+    ------
+    TypeError
+        ``client`` not a Dask client (``client`` is named), or an unknown keyword option.
+    ParameterError
+        Whatever the local call refuses (names, non-monotonic or coupled axes, more than 50 million cells, method, threads), refused here on the client before any task is
+        submitted.
     """
-    c = _client(client)
+    _client_type(client)
     if not isinstance(chunks, (tuple, list)) or len(chunks) != 2:
         raise ParameterError(f"invalid option `chunks` = {chunks!r}: must be a pair (rows, columns)")
     cy, cx = _size("chunks[0]", chunks[0]), _size("chunks[1]", chunks[1])
+    if not isinstance(p, Params):
+        raise ParameterError(f"invalid option `p` of type {type(p).__name__}: must be abbsim.Params")
     xn, xs = _maps._axis("x", x)
     yn, ys = _maps._axis("y", y)
+    if not isinstance(method, str):
+        raise ParameterError(f"invalid option `method` = {method!r}: must be `fast` or `full`")
     threads = _size("n_threads", n_threads)
+    tol = _checks.real("rel_tol", rel_tol)
+    # the whole grid checked on the client as the local map checks it (names, monotonic axes,
+    # coupled axes, the cell cap, method, threads) before any tile is submitted
+    _abbsim._map_check(p, xn, xs, yn, ys, method, threads)
+    c = _client(client)
     tiles = []
     for a in range(0, len(ys), cy):
         for b in range(0, len(xs), cx):
@@ -239,7 +292,6 @@ def stability_map(
     curves: tuple[_maps.BoundaryCurve, ...] = ()
     evaluations = 0
     if boundary:
-        tol = _checks.real("rel_tol", rel_tol)
         r = _abbsim._trace_map(p, xn, xs, yn, ys, codes.reshape(-1), absc.reshape(-1), method, threads, tol)
         curves = tuple(
             _maps.BoundaryCurve(

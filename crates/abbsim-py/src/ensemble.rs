@@ -223,8 +223,111 @@ pub fn basin_py<'py>(
         t_end, method, rtol, atol, rho_inf, first_step, max_step, max_steps, samples, None,
         criteria, n_threads, chunk,
     )?;
+    let spec = basin_spec(p, y0, x_name, x_values, y_name, y_values)?;
+    let e = detached(py, progress, |hook| {
+        ensemble::basin(&spec, start..end, &o, hook)
+    })?;
+    to_dict(py, e, &o)
+}
+
+/// Refuse, without running anything, what ``_ensemble`` would refuse for ``k`` members of
+/// ``ndof`` degrees of freedom with these options: the integration options (the rule of
+/// ``simulate``), samples, stored times, thresholds, threads, and the memory cap. The client
+/// side of ``abbsim.dask`` and ``monte_carlo`` call it before any task or draw.
+#[pyfunction]
+#[pyo3(
+    name = "_ensemble_check",
+    signature = (ndof, k, t_end, method, rtol, atol, rho_inf, first_step, max_step, max_steps,
+                 samples, store_times, criteria, n_threads = None, chunk = None)
+)]
+#[allow(clippy::too_many_arguments)]
+pub fn ensemble_check_py(
+    ndof: usize,
+    k: usize,
+    t_end: f64,
+    method: &str,
+    rtol: f64,
+    atol: f64,
+    rho_inf: f64,
+    first_step: Option<f64>,
+    max_step: Option<f64>,
+    max_steps: usize,
+    samples: usize,
+    store_times: Option<PyReadonlyArray1<'_, f64>>,
+    criteria: (f64, f64, f64, f64, f64),
+    n_threads: Option<usize>,
+    chunk: Option<usize>,
+) -> PyResult<()> {
+    let o = options(
+        t_end,
+        method,
+        rtol,
+        atol,
+        rho_inf,
+        first_step,
+        max_step,
+        max_steps,
+        samples,
+        store_times,
+        criteria,
+        n_threads,
+        chunk,
+    )?;
+    o.validate().py()?;
+    ensemble::check_size(k, ndof, o.store_times.len()).py()
+}
+
+/// Refuse, without running anything, what ``_basin`` would refuse for the whole grid: the
+/// spec (coordinates, axes, base start), the options and the memory cap of all its members.
+#[pyfunction]
+#[pyo3(
+    name = "_basin_check",
+    signature = (p, y0, x_name, x_values, y_name, y_values, t_end, method, rtol, atol, rho_inf,
+                 first_step, max_step, max_steps, samples, criteria, n_threads = None,
+                 chunk = None)
+)]
+#[allow(clippy::too_many_arguments)]
+pub fn basin_check_py(
+    p: &PyParams,
+    y0: PyReadonlyArray1<'_, f64>,
+    x_name: &str,
+    x_values: PyReadonlyArray1<'_, f64>,
+    y_name: &str,
+    y_values: PyReadonlyArray1<'_, f64>,
+    t_end: f64,
+    method: &str,
+    rtol: f64,
+    atol: f64,
+    rho_inf: f64,
+    first_step: Option<f64>,
+    max_step: Option<f64>,
+    max_steps: usize,
+    samples: usize,
+    criteria: (f64, f64, f64, f64, f64),
+    n_threads: Option<usize>,
+    chunk: Option<usize>,
+) -> PyResult<()> {
+    let o = options(
+        t_end, method, rtol, atol, rho_inf, first_step, max_step, max_steps, samples, None,
+        criteria, n_threads, chunk,
+    )?;
+    let spec = basin_spec(p, y0, x_name, x_values, y_name, y_values)?;
+    spec.validate().py()?;
+    o.validate().py()?;
+    ensemble::check_size(spec.len(), p.inner.ndof(), 0).py()
+}
+
+/// The basin spec of the bindings' arguments (coordinate names parsed, values copied).
+fn basin_spec(
+    p: &PyParams,
+    y0: PyReadonlyArray1<'_, f64>,
+    x_name: &str,
+    x_values: PyReadonlyArray1<'_, f64>,
+    y_name: &str,
+    y_values: PyReadonlyArray1<'_, f64>,
+) -> PyResult<BasinSpec> {
     let params = p.inner;
-    let spec = BasinSpec {
+    Ok(BasinSpec {
         params,
         base: y0.as_array().iter().copied().collect(),
         x: (
@@ -235,11 +338,7 @@ pub fn basin_py<'py>(
             StartCoord::parse(y_name, &params).py()?,
             y_values.as_array().iter().copied().collect(),
         ),
-    };
-    let e = detached(py, progress, |hook| {
-        ensemble::basin(&spec, start..end, &o, hook)
-    })?;
-    to_dict(py, e, &o)
+    })
 }
 
 /// The starts of members ``start .. end`` of a basin grid, float64 (end - start, 2 ndof).
@@ -258,18 +357,7 @@ pub fn basin_starts_py<'py>(
     end: usize,
 ) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
     let params = p.inner;
-    let spec = BasinSpec {
-        params,
-        base: y0.as_array().iter().copied().collect(),
-        x: (
-            StartCoord::parse(x_name, &params).py()?,
-            x_values.as_array().iter().copied().collect(),
-        ),
-        y: (
-            StartCoord::parse(y_name, &params).py()?,
-            y_values.as_array().iter().copied().collect(),
-        ),
-    };
+    let spec = basin_spec(p, y0, x_name, x_values, y_name, y_values)?;
     spec.validate().py()?;
     if start > end || end > spec.len() {
         return Err(to_py(AbbError::option(

@@ -43,6 +43,9 @@ fn _abbsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(ensemble::ensemble_py, m)?)?;
     m.add_function(wrap_pyfunction!(ensemble::basin_py, m)?)?;
     m.add_function(wrap_pyfunction!(ensemble::basin_starts_py, m)?)?;
+    m.add_function(wrap_pyfunction!(ensemble::ensemble_check_py, m)?)?;
+    m.add_function(wrap_pyfunction!(ensemble::basin_check_py, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::map_check_py, m)?)?;
     m.add_function(wrap_pyfunction!(modal::campbell_py, m)?)?;
     m.add_function(wrap_pyfunction!(modal::critical_speeds_py, m)?)?;
     m.add_function(wrap_pyfunction!(cli::cli_main_py, m)?)?;

@@ -79,6 +79,25 @@ pub fn stability_map_py<'py>(
     rel_tol: f64,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let (grid, method, opts) =
+        checked_grid(p, x_name, x_values, y_name, y_values, method, n_threads)?;
+    let rel_tol = boundary.then_some(rel_tol);
+    let (map, boundary) = compute(py, &grid, method, &opts, rel_tol, progress)?;
+
+    map_dict(py, &grid, &map, boundary.as_ref(), method)
+}
+
+/// The grid, method and fill options of a map, checked in the order of ``_stability_map``
+/// (names, axes, method, grid and its cell cap, threads).
+fn checked_grid(
+    p: &PyParams,
+    x_name: &str,
+    x_values: PyReadonlyArray1<'_, f64>,
+    y_name: &str,
+    y_values: PyReadonlyArray1<'_, f64>,
+    method: &str,
+    n_threads: Option<usize>,
+) -> PyResult<(Grid, Method, FillOptions)> {
     let xp: Param = x_name.parse().py()?;
     let yp: Param = y_name.parse().py()?;
     let x = Axis::from_values(xp, x_values.as_array().iter().copied().collect()).py()?;
@@ -87,10 +106,27 @@ pub fn stability_map_py<'py>(
     let grid = Grid::new(p.inner, x, y).py()?;
     let opts = FillOptions::default().threads(n_threads);
     opts.resolved_threads().py()?;
-    let rel_tol = boundary.then_some(rel_tol);
-    let (map, boundary) = compute(py, &grid, method, &opts, rel_tol, progress)?;
+    Ok((grid, method, opts))
+}
 
-    map_dict(py, &grid, &map, boundary.as_ref(), method)
+/// Refuse, without filling anything, what ``_stability_map`` would refuse for this grid
+/// (unknown or coupled names, non-monotonic axes, more than ``MAX_CELLS`` cells, method,
+/// threads): the client side of ``abbsim.dask.stability_map`` before any tile is submitted.
+#[pyfunction]
+#[pyo3(
+    name = "_map_check",
+    signature = (p, x_name, x_values, y_name, y_values, method = "fast", n_threads = None)
+)]
+pub fn map_check_py(
+    p: &PyParams,
+    x_name: &str,
+    x_values: PyReadonlyArray1<'_, f64>,
+    y_name: &str,
+    y_values: PyReadonlyArray1<'_, f64>,
+    method: &str,
+    n_threads: Option<usize>,
+) -> PyResult<()> {
+    checked_grid(p, x_name, x_values, y_name, y_values, method, n_threads).map(|_| ())
 }
 
 /// The result dict of a map and its boundary (see `stability_map_py`).

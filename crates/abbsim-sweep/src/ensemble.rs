@@ -181,11 +181,23 @@ impl EnsembleOptions {
             .collect()
     }
 
-    fn validate(&self) -> Result<()> {
+    /// Check the options as [`run`] does before any member runs: the integration options by
+    /// the one rule of `abbsim_core::integrate::simulate` ([`SimOptions::validate`]; a bad
+    /// `rtol`, `atol`, `rho_inf`, `first_step` or `max_step` is refused here, not turned into k
+    /// failed members), the samples, the stored times, the thresholds and the threads.
+    ///
+    /// # Errors
+    /// [`AbbError::InvalidOption`] naming the option.
+    pub fn validate(&self) -> Result<()> {
         let t_end = self.sim.t_end;
         if !(t_end.is_finite() && t_end > 0.0) {
             return Err(AbbError::option("t_end", t_end, "must be finite and > 0"));
         }
+        // the members' y0 and t_eval are set per member: check the rest as simulate does
+        let mut sim = self.sim.clone();
+        sim.y0 = None;
+        sim.t_eval = None;
+        sim.validate()?;
         if !(2..=MAX_SAMPLES).contains(&self.samples) {
             return Err(AbbError::option(
                 "samples",
@@ -713,6 +725,30 @@ impl StartCoord {
         }
     }
 
+    /// The name of this coordinate for parameters `p`, as [`StartCoord::parse`] reads it
+    /// (`phi_1`, `x_dot`, `r0`, ...): what error messages call it.
+    pub fn name(self, p: &Params) -> String {
+        let b0 = p.ndof() - p.n_balls();
+        let q = |i: usize| -> String {
+            match i {
+                0 => "x".into(),
+                1 => "y".into(),
+                2 if b0 >= 4 => "alpha".into(),
+                3 if b0 >= 4 => "beta".into(),
+                _ if i >= b0 => format!("phi_{}", i - b0 + 1),
+                _ => format!("q{i}"),
+            }
+        };
+        match self {
+            StartCoord::Q(i) => q(i),
+            StartCoord::Qdot(i) => format!("{}_dot", q(i)),
+            StartCoord::R => "r0".into(),
+            StartCoord::Psi => "psi0".into(),
+            StartCoord::RDot => "r_dot".into(),
+            StartCoord::PsiDot => "psi_dot".into(),
+        }
+    }
+
     fn is_polar(self) -> bool {
         matches!(
             self,
@@ -770,11 +806,12 @@ pub struct BasinSpec {
 }
 
 impl BasinSpec {
-    /// Check the spec: base length, finite values, two different coordinates (a polar one may
-    /// not be paired with `x` or `y` or their rates).
+    /// Check the spec: base length, finite values, axes strictly monotonic (increasing or
+    /// decreasing, as the axes of a stability map), a radius `r0` ≥ 0, two different
+    /// coordinates (a polar one may not be paired with `x` or `y` or their rates).
     ///
     /// # Errors
-    /// [`AbbError::InvalidOption`] naming `y0`, `x` or `y`.
+    /// [`AbbError::InvalidOption`] naming `y0`, `x` or `y` (and the coordinates by their names).
     pub fn validate(&self) -> Result<()> {
         let d = self.params.ndof();
         if self.base.len() != 2 * d || self.base.iter().any(|v| !v.is_finite()) {
@@ -784,23 +821,56 @@ impl BasinSpec {
                 format!("must be 2 ndof = {} finite values", 2 * d),
             ));
         }
-        for (name, (_, vals)) in [("x", &self.x), ("y", &self.y)] {
+        for (name, (coord, vals)) in [("x", &self.x), ("y", &self.y)] {
+            let cname = coord.name(&self.params);
             if vals.is_empty() || vals.iter().any(|v| !v.is_finite()) {
                 return Err(AbbError::option(
                     name,
-                    format!("{} values", vals.len()),
+                    format!("{cname:?} with {} values", vals.len()),
                     "must be a non-empty list of finite values",
+                ));
+            }
+            let up = vals.windows(2).all(|w| w[1] > w[0]);
+            let down = vals.windows(2).all(|w| w[1] < w[0]);
+            if !(up || down) {
+                let i = vals
+                    .windows(2)
+                    .position(|w| (w[1] - w[0]) * (vals[1] - vals[0]) <= 0.0)
+                    .map_or(1, |i| i + 1);
+                return Err(AbbError::option(
+                    name,
+                    format!(
+                        "{cname:?} with values[{i}] = {} after {}",
+                        vals[i],
+                        vals[i - 1]
+                    ),
+                    "the values must be strictly monotonic (all increasing or all decreasing)",
+                ));
+            }
+            if *coord == StartCoord::R
+                && let Some(v) = vals.iter().find(|v| **v < 0.0)
+            {
+                return Err(AbbError::option(
+                    name,
+                    format!("\"r0\" with a value {v}"),
+                    "the radius r0 must be >= 0 m (turn the start with psi0 instead)",
                 ));
             }
         }
         let (a, b) = (self.x.0, self.y.0);
         let cartesian = |c: StartCoord| matches!(c, StartCoord::Q(0 | 1) | StartCoord::Qdot(0 | 1));
         if a == b || (a.is_polar() && cartesian(b)) || (b.is_polar() && cartesian(a)) {
+            let (an, bn) = (a.name(&self.params), b.name(&self.params));
+            let why = if a == b {
+                "the two coordinates must differ (both axes set the same one)"
+            } else {
+                "the polar coordinates (r0, psi0, r_dot, psi_dot) cannot be paired with x, y or \
+                 their rates (both set the centroid)"
+            };
             return Err(AbbError::option(
                 "y",
-                format!("{b:?} with x {a:?}"),
-                "the two coordinates must differ and not mix polar (r0, psi0, r_dot, psi_dot) \
-                 with x, y or their rates",
+                format!("{bn:?} with x = {an:?}"),
+                why,
             ));
         }
         Ok(())

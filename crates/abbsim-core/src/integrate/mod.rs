@@ -381,6 +381,24 @@ fn validate(o: &SimOptions, y0: &[f64], d: usize) -> Result<()> {
     if let Some((i, v)) = y0.iter().enumerate().find(|(_, v)| !v.is_finite()) {
         return Err(AbbError::option(format!("y0[{i}]"), v, "must be finite"));
     }
+    validate_options(o)
+}
+
+impl SimOptions {
+    /// Check every option: the one rule of [`simulate`], which the ensembles, basins and Monte
+    /// Carlo studies of `abbsim-sweep` also apply up front, before any member runs (`t_end`, the
+    /// tolerances, `rho_inf`, the step sizes and caps, `dt`, `t_eval`; the start `y0` is checked
+    /// with the model, whose size it must have).
+    ///
+    /// # Errors
+    /// [`AbbError::InvalidOption`] naming the first option out of its domain, with its value.
+    pub fn validate(&self) -> Result<()> {
+        validate_options(self)
+    }
+}
+
+fn validate_options(o: &SimOptions) -> Result<()> {
+    finite_pos("t_end", o.t_end)?;
     if !(o.rtol.is_finite() && (1e-14..1.0).contains(&o.rtol)) {
         return Err(AbbError::option("rtol", o.rtol, "must be in [1e-14, 1)"));
     }
