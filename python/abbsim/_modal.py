@@ -15,7 +15,9 @@ Saved results (:meth:`Campbell.save`) use the abbsim result format, one ``.npz``
 * one entry ``"__abbsim__"``: a 0-d unicode array holding JSON with ``"class"`` (the result class
   name, e.g. ``"Campbell"``), ``"format"`` (the format version, an integer, now 1), ``"abbsim"``
   (the version that wrote it), ``"fields"`` (the scalar fields: numbers, strings, booleans) and
-  ``"params"`` (the ``Params`` as its dimensional values, ``{"M": ..., "n_balls": ...}``), and
+  ``"params"`` (the ``Params`` as its dimensional values, ``{"M": ..., "n_balls": ...}``, its
+  ``"rotor"`` and the rotor's own parameters, e.g. ``"couple"``, ``"imbalance_phase"``,
+  ``"race_ratio"`` of the rigid two-plane rotor, all bit for bit), and
   where needed ``"tuples"`` (names of fields in ``"fields"`` that are tuples, stored as JSON
   lists) and ``"objects"`` (fields holding a nested result, e.g. ``BasinMap.ensemble``, or a
   tuple of them, e.g. ``StabilityMap.boundary``: the same description, recursively, without
@@ -52,6 +54,9 @@ FORMAT_VERSION = 1
 
 _DIMENSIONAL = ("M", "m", "R", "L", "EI", "J", "Jz", "eps", "D", "c_t", "c_r", "omega", "n_balls")
 
+#: The keys of ``Params.to_dict`` that every rotor has (the rest are a rotor's own parameters).
+_COMMON_KEYS = frozenset(Params.paper().to_dict())
+
 
 def _frozen(a: _np.ndarray) -> _np.ndarray:
     a = _np.ascontiguousarray(a)
@@ -60,20 +65,29 @@ def _frozen(a: _np.ndarray) -> _np.ndarray:
 
 
 def _params_json(p: Params) -> dict[str, Any]:
+    """The parameters as JSON: the dimensional fields, the rotor, and the rotor's own
+    parameters (e.g. ``couple``, ``imbalance_phase``, ``race_ratio`` of the rigid two-plane
+    rotor), each by its ``Params`` name. Floats are written with ``repr`` by ``json``, so the
+    values come back bit for bit."""
     d = p.to_dict()
     out: dict[str, Any] = {k: d[k] for k in _DIMENSIONAL}
     rotor = getattr(p, "rotor", None)
     if rotor is not None:
         out["rotor"] = str(rotor)
+    for k in d.keys() - _COMMON_KEYS:  # the rotor-specific parameters, only where the rotor has them
+        out[k] = d[k]
     return out
 
 
 def _params_from_json(d: dict[str, Any]) -> Params:
     d = dict(d)
     rotor = d.pop("rotor", None)
-    p = Params(**d)
+    dims = {k: d.pop(k) for k in _DIMENSIONAL if k in d}
+    p = Params(**dims)
     if rotor is not None and getattr(p, "rotor", rotor) != rotor:
         p = p.replace(rotor=rotor)
+    if d:  # the rotor's own parameters, after the rotor is set
+        p = p.replace(**d)
     return p
 
 
@@ -154,19 +168,55 @@ def save_result(path: Union[str, PathLike[str]], obj: Any) -> None:
 
 
 def load_result(path: Union[str, PathLike[str]], cls: type) -> Any:
-    """Read a result of class ``cls`` written by :func:`save_result`; ParameterError if the file
-    holds another class or a newer format."""
-    with _np.load(path, allow_pickle=False) as z:
-        meta = json.loads(str(z["__abbsim__"][()]))
+    """Read a result of class ``cls`` written by :func:`save_result`.
+
+    Raises
+    ------
+    ParameterError
+        ``"not an abbsim result file: PATH"`` for a file that is not in the abbsim result
+        format (not an ``.npz``, no ``__abbsim__`` entry, unreadable metadata or missing
+        fields); a file of another result class or of a newer format is named as such.
+    OSError
+        If the file cannot be opened (e.g. ``FileNotFoundError``).
+    """
+    from numpy.lib.npyio import NpzFile
+
+    def not_ours() -> ParameterError:
+        return ParameterError(f"not an abbsim result file: {path}")
+
+    try:
+        z = _np.load(path, allow_pickle=False)
+    except OSError:
+        raise
+    except Exception as exc:  # numpy's ValueError/UnpicklingError/EOFError for foreign bytes
+        raise not_ours() from exc
+    if not isinstance(z, NpzFile):  # a plain .npy array
+        raise not_ours()
+    with z:
+        try:
+            meta = json.loads(str(z["__abbsim__"][()]))
+        except (KeyError, ValueError, IndexError, TypeError) as exc:
+            raise not_ours() from exc
+        if not isinstance(meta, dict) or not isinstance(meta.get("class"), str):
+            raise not_ours()
         if meta.get("class") != cls.__name__:
             raise ParameterError(
                 f"invalid option `path` = {str(path)!r}: holds a {meta.get('class')!r}, not a {cls.__name__!r}"
             )
-        if int(meta.get("format", 0)) > FORMAT_VERSION:
+        try:
+            version = int(meta.get("format", 0))
+        except (TypeError, ValueError) as exc:
+            raise not_ours() from exc
+        if version > FORMAT_VERSION:
             raise ParameterError(
                 f"invalid option `path` = {str(path)!r}: format {meta.get('format')} is newer than {FORMAT_VERSION}"
             )
-        return _decode(meta, "", z, str(path), cls)
+        try:
+            return _decode(meta, "", z, str(path), cls)
+        except ParameterError:
+            raise
+        except (KeyError, TypeError, ValueError, AttributeError) as exc:  # fields missing or of the wrong kind
+            raise not_ours() from exc
 
 
 @dataclass(frozen=True, eq=False)
@@ -245,7 +295,10 @@ class Campbell:
                 return False
         return True
 
-    __hash__ = None  # type: ignore[assignment]
+    def __hash__(self) -> int:
+        """Consistent with ``==``: the parameters, the balancer flag and the shape (equal
+        diagrams have equal ones; the arrays themselves are compared by ``==`` only)."""
+        return hash(("Campbell", self.params, self.balancer, self.frequency.shape))
 
     def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
         state = {f.name: getattr(self, f.name) for f in fields(self)}
@@ -319,63 +372,111 @@ class Campbell:
         }
         return xr.Dataset(data, coords=coords, attrs={"balancer": int(self.balancer)})
 
-    def plot(self, ax: Any = None, *, damping_panel: bool = False) -> Any:
-        """Draw the diagram: one line per tracked mode (forward solid, backward dashed, mixed
-        dotted), coloured by damping ratio, the 1x line and the critical speeds marked.
+    def plot(self, ax: Any = None, *, damping_panel: bool = False, legend: bool = True) -> Any:
+        """Draw the diagram as users of ROSS know it: whirl frequency (rad/s, stationary frame)
+        against spin speed (rad/s), one curve per tracked line, the whirl direction in colour,
+        line style and marker (forward: blue, solid, upward triangles; backward: red, dashed,
+        downward triangles; mixed or ball-only modes: grey, dotted, circles), the synchronous
+        line 1x (whirl frequency = spin speed) dash-dotted, and the forward critical speeds
+        (rotor alone) as stars where a forward line crosses 1x, labelled in rad/s and omega0.
+        Unstable stretches (Re s > 0, damping ratio < 0) are underlaid in translucent red; with
+        the balancer, modes that are mostly ball motion (``ball_share > 0.5``) are thin, and a
+        line is not joined across a jump of its stationary frequency (a ball mode whose larger
+        whirl component changes, see the module docs).
 
         matplotlib is imported only here. With ``damping_panel=True`` a second panel below
-        shows the damping ratio per line; then ``ax`` must be None and a pair of axes is
-        returned, else the one axes.
+        shows the damping ratio of every line in the same styles; then ``ax`` must be None and
+        a pair of axes is returned, else the one axes.
         """
         import matplotlib.pyplot as plt
-        from matplotlib import colors as mcolors
+        from matplotlib.lines import Line2D
 
         if damping_panel:
             if ax is not None:
                 raise ParameterError("invalid option `ax`: must be None with damping_panel=True")
-            _, (ax, ax2) = plt.subplots(2, 1, sharex=True, figsize=(6.4, 6.4))
+            _, (ax, ax2) = plt.subplots(2, 1, sharex=True, figsize=(6.4, 6.4), height_ratios=(2.2, 1.0))
         elif ax is None:
             _, ax = plt.subplots()
         w = self.omega
-        styles = {0: "-", 1: "--", 2: ":"}
-        finite = self.damping_ratio[_np.isfinite(self.damping_ratio)]
-        vmax = max(float(_np.abs(finite).max()) if finite.size else 0.0, 1e-12)
-        norm = mcolors.Normalize(vmin=-vmax, vmax=vmax)
-        cmap = plt.get_cmap("coolwarm_r")
+        k = len(w)
+        mark_every = max(1, k // 10)
+        shown: set[int] = set()
+        unstable_shown = ball_shown = False
         for j in _np.unique(self.line[self.line >= 0]):
             sel = self.line == j
             rows = _np.nonzero(sel.any(axis=1))[0]
             f = _np.where(sel, self.frequency, 0.0).sum(axis=1)[rows]
             z = _np.where(sel, self.damping_ratio, 0.0).sum(axis=1)[rows]
             code = _np.where(sel, self.whirl_code, 0).max(axis=1)[rows]
-            for i in range(len(rows) - 1):
+            balls = _np.where(sel, self.ball_share, 0.0).sum(axis=1)[rows]
+            # runs of one whirl direction and one kind (rotor or ball motion), each drawn in its
+            # style and joined to the next point; a line is not joined across a jump of its
+            # stationary frequency (slope above 8, e.g. a ball mode whose dominant whirl
+            # component changes), which no whirl line has
+            ball_mode = balls > 0.5
+            jump = _np.abs(_np.diff(f)) > 8.0 * _np.abs(_np.diff(w[rows]))
+            kind_change = (_np.diff(code) != 0) | (_np.diff(ball_mode) != 0)
+            cuts = [0, *(_np.nonzero(kind_change | jump)[0] + 1).tolist(), len(rows)]
+            for a, b in zip(cuts[:-1], cuts[1:]):
+                c = int(code[a]) if int(code[a]) in _WHIRL_STYLE else 2
+                colour, dash, marker = _WHIRL_STYLE[c]
+                end = b if (b == len(rows) or jump[b - 1]) else b + 1
+                thin = bool(ball_mode[a])
                 ax.plot(
-                    w[rows[i : i + 2]],
-                    f[i : i + 2],
-                    styles.get(int(code[i]), "-"),
-                    color=cmap(norm(z[i])),
-                    lw=1.6,
-                )
-            if damping_panel:
-                ax2.plot(w[rows], z, styles.get(int(code[0]), "-"), lw=1.2)
-        ax.plot(w, w, color="k", lw=0.8, label="1x")
+                    w[rows[a:end]], f[a:end], dash, color=colour, lw=0.9 if thin else 1.6,
+                    alpha=0.55 if thin else 1.0, marker=marker, ms=3.0 if thin else 4.5,
+                    markevery=slice((mark_every - rows[a] % mark_every) % mark_every, None, mark_every),
+                )  # fmt: skip
+                if damping_panel:
+                    ax2.plot(w[rows[a:end]], z[a:end], dash, color=colour, lw=0.9 if thin else 1.3)
+                shown.add(c)
+                ball_shown = ball_shown or thin
+            bad = z < -1e-9  # Re s > 0: a growing mode
+            if bad.any():
+                ax.plot(w[rows], _np.where(bad, f, _np.nan), "-", color="red", lw=7, alpha=0.22, solid_capstyle="butt")
+                unstable_shown = True
+        ax.plot(w, w, "-.", color="k", lw=1.0)
+        w0 = self.params.omega0
+        for c in self.critical:
+            ax.axvline(c, color="0.35", lw=0.8, ls=":")
+            ax.annotate(
+                f"{c:.4g} rad/s\n= {c / w0:.3g} $\\omega_0$", (c, c), xytext=(8, -26), textcoords="offset points",
+                fontsize="x-small", bbox={"fc": "white", "ec": "0.6", "lw": 0.5, "alpha": 0.9},
+            )  # fmt: skip
         if len(self.critical):
-            ax.plot(self.critical, self.critical, "o", mfc="none", mec="k", ms=8, label="critical speed")
-        ax.plot([], [], "k-", label="forward")
-        ax.plot([], [], "k--", label="backward")
+            ax.plot(self.critical, self.critical, "*", color="gold", mec="k", ms=13, zorder=5)
         ax.set_xlabel("spin speed omega (rad/s)")
         ax.set_ylabel("whirl frequency (rad/s)")
-        top = _np.nanmax(self.frequency) if _np.isfinite(self.frequency).any() else 1.0
-        ax.set_ylim(0, 1.05 * top)
-        ax.legend(loc="upper left", fontsize="small")
-        sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
-        ax.figure.colorbar(sm, ax=ax, label="damping ratio")
-        ax.set_title("Campbell diagram" + (" (with balancer)" if self.balancer else ""))
+        top = float(_np.nanmax(self.frequency)) if _np.isfinite(self.frequency).any() else 1.0
+        ax.set_ylim(0, 1.08 * max(top, 1e-300))
+        if k > 1:
+            ax.set_xlim(float(w[0]), float(w[-1]))
+        if legend:
+            names = {0: "forward whirl", 1: "backward whirl", 2: "mixed / ball modes"}
+            handles = [
+                Line2D([], [], color=_WHIRL_STYLE[c][0], ls=_WHIRL_STYLE[c][1], marker=_WHIRL_STYLE[c][2], ms=4.5, label=names[c])
+                for c in (0, 1, 2)
+                if c in shown
+            ]
+            handles.append(Line2D([], [], color="k", ls="-.", lw=1.0, label="1x (synchronous)"))
+            if len(self.critical):
+                handles.append(Line2D([], [], color="gold", mec="k", marker="*", ls="none", ms=11, label="critical speed"))
+            if ball_shown:
+                handles.append(Line2D([], [], color="0.3", lw=0.9, alpha=0.55, label="thin: mostly ball motion"))
+            if unstable_shown:
+                handles.append(Line2D([], [], color="red", lw=7, alpha=0.22, label="unstable (Re s > 0)"))
+            ax.legend(handles=handles, loc="upper left", fontsize="small", framealpha=0.9)
+        ax.set_title("Campbell diagram, " + ("rotor with balancer" if self.balancer else "rotor alone"))
         if damping_panel:
+            ax2.axhline(0.0, color="k", lw=0.8)
             ax2.set_ylabel("damping ratio")
             ax2.set_xlabel("spin speed omega (rad/s)")
             return ax, ax2
         return ax
+
+
+#: Colour, line style and marker per whirl code (forward, backward, mixed), as in ROSS's plots.
+_WHIRL_STYLE = {0: ("tab:blue", "-", "^"), 1: ("tab:red", "--", "v"), 2: ("0.5", ":", "o")}
 
 
 def _campbell_from_state(state: dict[str, Any]) -> Campbell:
@@ -403,6 +504,31 @@ def _speeds(omega_ratio: object) -> _np.ndarray:
             f"{float(r[i - 1])!r} (strictly increasing)"
         )
     return r
+
+
+def _as_ratio(exc: ParameterError, r: _np.ndarray) -> ParameterError:
+    """A core error about ``speeds[i]`` (rad/s) as the user gave it: ``omega_ratio[i]``."""
+    import re
+
+    m = re.match(r"invalid option `speeds\[(\d+)\]` = [^:]*: (.*)", str(exc), re.S)
+    if m is None:
+        return exc
+    i = int(m.group(1))
+    return ParameterError(f"invalid option `omega_ratio[{i}]` = {float(r[i])!r}: {m.group(2)}")
+
+
+def _critical(p: Params, lo: float, hi: float, ratio: tuple[float, float]) -> Any:
+    """``_abbsim._critical_speeds`` with the range errors named as the user gave them
+    (``omega_ratio``, a ratio of omega0, not the core's ``lo``/``hi`` in rad/s)."""
+    try:
+        return _abbsim._critical_speeds(p, lo, hi)
+    except ParameterError as exc:
+        text = str(exc)
+        for end, name, value in (("lo", "start", ratio[0]), ("hi", "end", ratio[1])):
+            if text.startswith(f"invalid option `{end}` ="):
+                rule = text.split(": ", 1)[1] if ": " in text else text
+                raise ParameterError(f"invalid option `omega_ratio` range {name} = {value!r}: {rule}") from None
+        raise
 
 
 def campbell(p: Params, omega_ratio: object = None, balancer: bool = False) -> Campbell:
@@ -453,12 +579,21 @@ def campbell(p: Params, omega_ratio: object = None, balancer: bool = False) -> C
     if not isinstance(balancer, (bool, _np.bool_)):
         raise ParameterError(f"invalid option `balancer` = {balancer!r}: must be True or False")
     w0 = p.omega0
-    omega = r * w0
-    n, ev, evr, f, code, ld, zeta, rs, bs, st, line = _abbsim._campbell(p, omega.tolist(), bool(balancer))
+    with _np.errstate(over="ignore"):
+        omega = r * w0
+    if not _np.isfinite(omega).all():
+        i = int(_np.argmax(~_np.isfinite(omega)))
+        raise ParameterError(
+            f"invalid option `omega_ratio[{i}]` = {float(r[i])!r}: omega = omega_ratio * omega0 overflows"
+        )
+    try:
+        n, ev, evr, f, code, ld, zeta, rs, bs, st, line = _abbsim._campbell(p, omega.tolist(), bool(balancer))
+    except ParameterError as exc:
+        raise _as_ratio(exc, r) from None
     k = len(omega)
     shape = (k, n)
     crit = (
-        _abbsim._critical_speeds(p, float(omega[0]), float(omega[-1]))
+        _critical(p, float(omega[0]), float(omega[-1]), (float(r[0]), float(r[-1])))
         if k > 1
         else _np.zeros(0)
     )
@@ -490,8 +625,11 @@ def critical_speeds(p: Params, omega_ratio: Sequence[float] = (0.0, 5.0)) -> _np
     p : Params
         The system (its rotor).
     omega_ratio : (float, float), optional
-        The range ``(lo, hi)`` of omega/omega0, ``0 <= lo < hi``. Default (0, 5). It is scanned
-        at 401 speeds; crossings closer together than that spacing can be missed.
+        The range ``(lo, hi)`` of omega/omega0, ``0 <= lo < hi``. Default (0, 5). A range of
+        up to 5 omega0 is scanned at 401 equally spaced speeds; a wider one as finely up to
+        about 1.25 omega0 and then in steps of 1 % of the speed (about 1,500 speeds for
+        (0, 1e6)); a range that would need more than 20,000 speeds is refused. Crossings closer
+        together than the scan spacing can be missed.
 
     Returns
     -------
@@ -522,4 +660,4 @@ def critical_speeds(p: Params, omega_ratio: Sequence[float] = (0.0, 5.0)) -> _np
             f"invalid option `omega_ratio` range end = {hi!r}: must be finite and greater than the start {lo!r}"
         )
     w0 = p.omega0
-    return _np.asarray(_abbsim._critical_speeds(p, lo * w0, hi * w0), dtype=_np.float64)
+    return _np.asarray(_critical(p, lo * w0, hi * w0, (lo, hi)), dtype=_np.float64)

@@ -84,8 +84,58 @@ pub const STABLE_REL: f64 = 1e-9;
 /// Most speeds one call accepts.
 pub const MAX_SPEEDS: usize = 1_000_000;
 
-/// Points of the scan that brackets critical speeds in [`critical_speeds`].
+/// Points of the scan that brackets critical speeds in [`critical_speeds`] (equally spaced on
+/// a range of up to [`CRITICAL_SCAN_SPAN`]; see there for wider ranges).
 pub const CRITICAL_SCAN_POINTS: usize = 401;
+
+/// Width of a range, in ω0, up to which [`critical_speeds`] scans [`CRITICAL_SCAN_POINTS`]
+/// equally spaced speeds (the default range 0 … 5 ω0). A wider range is scanned at steps of
+/// `min(span / (CRITICAL_SCAN_POINTS − 1), max(CRITICAL_SCAN_SPAN · ω0 / (CRITICAL_SCAN_POINTS
+/// − 1), CRITICAL_SCAN_REL · ω))`: as fine near the natural frequencies as the default range,
+/// geometric (1 % per step) above, so that a crossing near ω0 is not stepped over on a range
+/// of 10⁶ ω0.
+pub const CRITICAL_SCAN_SPAN: f64 = 5.0;
+
+/// Relative step of the geometric part of a wide scan of [`critical_speeds`].
+pub const CRITICAL_SCAN_REL: f64 = 0.01;
+
+/// Most speeds one scan of [`critical_speeds`] takes; a range that needs more (above about
+/// 10⁸⁶ ω0) is refused.
+pub const CRITICAL_SCAN_MAX: usize = 20_000;
+
+/// Largest memory, in bytes, that one Campbell diagram may take while it is computed and
+/// handed over (1 GiB, as an ensemble): larger requests are refused before the first speed.
+pub const MAX_CAMPBELL_BYTES: usize = 1 << 30;
+
+/// Bytes of one (speed, mode) entry of a [`Campbell`]: two complex eigenvalues, five floats,
+/// the whirl, the stability flag and the line id.
+pub const CAMPBELL_ENTRY_BYTES: usize = 2 * 16 + 5 * 8 + 1 + 1 + 8;
+
+/// Bytes one (speed, mode) entry takes at the peak of [`campbell`]: the result's entry, the
+/// mode kept for tracking (its shape is dropped once the next speed is tracked) and its id.
+fn entry_peak_bytes() -> usize {
+    CAMPBELL_ENTRY_BYTES + std::mem::size_of::<Mode>() + std::mem::size_of::<usize>()
+}
+
+/// Refuse a diagram of `speeds` speeds with (at least) `modes` modes each whose memory would
+/// exceed [`MAX_CAMPBELL_BYTES`].
+fn check_campbell_size(speeds: usize, modes: usize) -> Result<()> {
+    let need = speeds as u128 * modes as u128 * entry_peak_bytes() as u128;
+    if need > MAX_CAMPBELL_BYTES as u128 {
+        return Err(AbbError::option(
+            "speeds",
+            format!("{speeds} speeds x {modes} modes"),
+            format!(
+                "the diagram would take {:.3} GB, more than the cap of {:.3} GB; use fewer \
+                 speeds (the modes are the rotor's coordinates, and with the balancer every \
+                 ball's too)",
+                need as f64 / 1e9,
+                MAX_CAMPBELL_BYTES as f64 / 1e9
+            ),
+        ));
+    }
+    Ok(())
+}
 
 /// Relative tolerance to which [`critical_speeds`] locates a crossing.
 pub const CRITICAL_RTOL: f64 = 1e-10;
@@ -412,6 +462,20 @@ fn check_speed(name: &str, w: f64) -> Result<()> {
     Ok(())
 }
 
+/// A failure at speed `i` (`w` rad/s) named by the speed when it is one of the model's
+/// matrices that is out of range there (e.g. ω² overflowing at ω = 1e300 rad/s), instead of
+/// an anonymous `matrix`.
+fn at_speed(i: usize, w: f64, e: AbbError) -> AbbError {
+    match e {
+        AbbError::InvalidOption { ref name, .. } if name == "matrix" => AbbError::option(
+            format!("speeds[{i}]"),
+            w,
+            format!("the model's matrices are not finite at this spin speed ({e})"),
+        ),
+        other => other,
+    }
+}
+
 fn tracked(m: &[Mode]) -> Vec<Tracked<'_>> {
     m.iter()
         .map(|m| Tracked {
@@ -428,7 +492,8 @@ fn tracked(m: &[Mode]) -> Vec<Tracked<'_>> {
 ///
 /// # Errors
 /// [`AbbError::InvalidOption`] for an empty, non-finite, negative or non-increasing `speeds`
-/// (more than [`MAX_SPEEDS`]), for `balancer = true` with `n_balls = 0`, or for a rotor that is
+/// (more than [`MAX_SPEEDS`], or more memory than [`MAX_CAMPBELL_BYTES`] for its modes), for
+/// `balancer = true` with `n_balls = 0`, or for a rotor that is
 /// not axisymmetric; [`AbbError::NoEquilibrium`] if the balanced state does not exist;
 /// [`AbbError::Eigen`] if an eigen decomposition fails.
 pub fn campbell(p: &Params, speeds: &[f64], balancer: bool) -> Result<Campbell> {
@@ -468,14 +533,25 @@ pub fn campbell_with_cancel(
         }
     }
     let st = setup(p, balancer)?;
+    // at least one mode per coordinate (the rotor's; with the balancer the balls' too: a
+    // complex pair is one mode, each real eigenvalue one more)
+    let min_modes = match &st {
+        Setup::Rotor { bare, .. } => bare.ndof(),
+        Setup::Balancer { model, .. } => model.ndof(),
+    };
+    check_campbell_size(speeds.len(), min_modes)?;
     let mut all: Vec<Vec<Mode>> = Vec::with_capacity(speeds.len());
     let mut lines: Vec<Vec<usize>> = Vec::with_capacity(speeds.len());
     let mut next_id = 0;
-    for &w in speeds {
+    let mut entries = 0usize;
+    for (i, &w) in speeds.iter().enumerate() {
         if cancel() {
             return Err(AbbError::Cancelled);
         }
-        let m = modes_at(&st, w)?;
+        let m = modes_at(&st, w).map_err(|e| at_speed(i, w, e))?;
+        entries += m.len();
+        // more real eigenvalues than the bound counted: still within the cap, or refused now
+        check_campbell_size(entries, 1)?;
         let ids = match (all.last(), lines.last()) {
             (Some(prev), Some(prev_ids)) => {
                 track::assign(&tracked(prev), prev_ids, &tracked(&m), &mut next_id)
@@ -485,6 +561,12 @@ pub fn campbell_with_cancel(
                 (0..m.len()).collect()
             }
         };
+        if let Some(prev) = all.last_mut() {
+            // tracked: the previous speed's shapes are not needed any more
+            for mode in prev.iter_mut() {
+                mode.shape = Vec::new();
+            }
+        }
         all.push(m);
         lines.push(ids);
     }
@@ -602,17 +684,51 @@ fn brent(
     })
 }
 
+/// The speeds at which [`critical_speeds`] scans `[lo, hi]` (rad/s) for `omega0` (rad/s): see
+/// [`CRITICAL_SCAN_SPAN`].
+fn critical_scan(lo: f64, hi: f64, omega0: f64) -> Result<Vec<f64>> {
+    let n = CRITICAL_SCAN_POINTS;
+    let h_lin = (hi - lo) / (n - 1) as f64;
+    let h_floor = CRITICAL_SCAN_SPAN * omega0 / (n - 1) as f64;
+    if h_lin.is_nan() || h_floor.is_nan() || h_lin <= h_floor {
+        // a range of up to 5 omega0 (or a degenerate omega0): the equally spaced scan
+        return Ok((0..n)
+            .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
+            .collect());
+    }
+    let mut speeds = vec![lo];
+    let mut w = lo;
+    while w < hi {
+        let h = h_lin.min(h_floor.max(CRITICAL_SCAN_REL * w));
+        w = (w + h).min(hi);
+        speeds.push(w);
+        if speeds.len() > CRITICAL_SCAN_MAX {
+            return Err(AbbError::option(
+                "hi",
+                hi,
+                format!(
+                    "a scan from {lo} to {hi} rad/s (omega0 = {omega0} rad/s) would take more \
+                     than {CRITICAL_SCAN_MAX} speeds at 1 % steps; give a narrower range"
+                ),
+            ));
+        }
+    }
+    Ok(speeds)
+}
+
 /// Forward synchronous critical speeds of the rotor alone in `[lo, hi]` (rad/s), ascending: the
 /// speeds where a forward whirl line crosses the 1× line, `frequency(ω) = ω`.
 ///
-/// The range is scanned at [`CRITICAL_SCAN_POINTS`] equally spaced speeds with mode tracking;
+/// The range is scanned at [`CRITICAL_SCAN_POINTS`] equally spaced speeds with mode tracking
+/// (a range wider than [`CRITICAL_SCAN_SPAN`] ω0 at steps that grow geometrically above it);
 /// every sign change of `g(ω) = frequency − ω` along a forward line is solved by Brent's method
 /// on `g`, the line followed by MAC against the bracket's left end, to a bracket of
 /// [`CRITICAL_RTOL`] · ω. Crossings closer together than the scan spacing can be missed; a
 /// tangency (touching the 1× line without crossing) is not reported.
 ///
 /// # Errors
-/// [`AbbError::InvalidOption`] unless 0 ≤ lo < hi (finite); errors of [`campbell`].
+/// [`AbbError::InvalidOption`] unless 0 ≤ lo < hi (finite), or for a range that would take
+/// more than [`CRITICAL_SCAN_MAX`] speeds to scan; errors of [`campbell`].
 pub fn critical_speeds(p: &Params, lo: f64, hi: f64) -> Result<Vec<f64>> {
     check_speed("lo", lo)?;
     if !(hi.is_finite() && hi > lo) {
@@ -623,10 +739,7 @@ pub fn critical_speeds(p: &Params, lo: f64, hi: f64) -> Result<Vec<f64>> {
         ));
     }
     let st = setup(p, false)?;
-    let n = CRITICAL_SCAN_POINTS;
-    let speeds: Vec<f64> = (0..n)
-        .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
-        .collect();
+    let speeds = critical_scan(lo, hi, p.omega0())?;
     let mut roots: Vec<f64> = Vec::new();
     let mut prev = modes_at(&st, speeds[0])?;
     let mut prev_ids: Vec<usize> = (0..prev.len()).collect();
