@@ -134,6 +134,7 @@ fn outcome_colour(o: Outcome) -> RGBColor {
 
 /// Run `abbsim basin`.
 pub fn run(a: Args, host: &Host<'_>) -> Result<i32, CliError> {
+    crate::check_output_dir("out", &a.out)?;
     let mut p = cmd_params::params_from_assignments(&a.set)?;
     if let Some(w) = a.omega_ratio {
         p = p.with(Param::OmegaRatio, w)?;

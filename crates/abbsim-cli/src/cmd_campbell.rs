@@ -48,6 +48,12 @@ pub struct Args {
 
 /// Run `abbsim campbell`.
 pub fn run(a: Args, host: &Host<'_>) -> Result<i32, CliError> {
+    if let Some(out) = &a.out {
+        crate::check_output_file("out", out)?;
+    }
+    if let Some(png) = &a.png {
+        crate::check_output_file("png", png)?;
+    }
     let p = cmd_params::params_from_assignments(&a.set)?;
     if !(2..=100_000).contains(&a.points) {
         return Err(AbbError::option("points", a.points, "must be 2 to 100000").into());

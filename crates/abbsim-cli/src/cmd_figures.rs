@@ -48,6 +48,7 @@ pub struct Args {
 
 /// Run `abbsim figures`.
 pub fn run(a: Args, host: &Host<'_>) -> Result<i32, CliError> {
+    crate::check_output_dir("out", &a.out)?;
     let method: Method = a.method.parse()?;
     let size = parse_size(&a.size)?;
     let grids = MAPS

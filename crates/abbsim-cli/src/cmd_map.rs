@@ -65,14 +65,28 @@ pub struct Produced {
     pub fill_seconds: f64,
 }
 
-/// Parse `WIDTHxHEIGHT`.
+/// Parse `WIDTHxHEIGHT`, a size the PNG can be drawn at (checked here, before any work, so that
+/// a bad `--size` writes nothing).
 pub fn parse_size(s: &str) -> Result<(u32, u32), CliError> {
     let bad = || abbsim_core::AbbError::option("size", s, "must be WIDTHxHEIGHT, e.g. 900x650");
     let (w, h) = s.split_once('x').ok_or_else(bad)?;
-    Ok((
+    let size = (
         w.trim().parse().map_err(|_| bad())?,
         h.trim().parse().map_err(|_| bad())?,
-    ))
+    );
+    if !plot::png_size_ok(size) {
+        let (lo, hi) = (plot::MIN_PNG_SIZE, plot::MAX_PNG_SIZE);
+        return Err(abbsim_core::AbbError::option(
+            "size",
+            s,
+            format!(
+                "must be within {}x{} .. {}x{} pixels",
+                lo.0, lo.1, hi.0, hi.1
+            ),
+        )
+        .into());
+    }
+    Ok(size)
 }
 
 /// Fill, trace, write and draw one map.
@@ -140,6 +154,7 @@ pub fn summary(p: &Produced) -> String {
 
 /// Run `abbsim map`.
 pub fn run(a: Args, host: &Host<'_>) -> Result<i32, CliError> {
+    crate::check_output_dir("out", &a.out)?;
     let base = cmd_params::params_from_assignments(&a.set)?;
     let x = Axis::parse(&a.x)?;
     let y = Axis::parse(&a.y)?;

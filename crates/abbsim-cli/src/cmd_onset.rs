@@ -26,6 +26,9 @@ pub struct Args {
 /// Run `abbsim onset`.
 pub fn run(a: Args, host: &Host<'_>) -> Result<i32, CliError> {
     let p = cmd_params::params_from_assignments(&a.set)?;
+    // the transitions first: a bad range is an error before anything is printed
+    let onsets = stability::onset_speeds_with_cancel(&p, a.from, a.to, &mut || host.cancelled())
+        .map_err(interrupted)?;
     let (w1, w2) = stability::natural_frequencies(&p);
     let w0 = p.omega0();
     say!(
@@ -33,8 +36,6 @@ pub fn run(a: Args, host: &Host<'_>) -> Result<i32, CliError> {
         w1 / w0,
         w2 / w0
     );
-    let onsets = stability::onset_speeds_with_cancel(&p, a.from, a.to, &mut || host.cancelled())
-        .map_err(interrupted)?;
     say!(
         "{} transitions on {} < omega/omega0 <= {}:",
         onsets.len(),

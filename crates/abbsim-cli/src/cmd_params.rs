@@ -6,7 +6,9 @@ use abbsim_core::{AbbError, Param, Params, RotorKind};
 #[derive(clap::Args)]
 pub struct Args {
     /// Changes as NAME=VALUE (dimensional names or ratios), applied in order; `rotor=NAME`
-    /// picks the rotor model (`stodola-green`, the default, or `jeffcott`).
+    /// picks the rotor model: `stodola-green` (the default, the paper's), `jeffcott` or
+    /// `rigid-two-plane` (the rotor of Rodrigues et al. 2011, with `couple`,
+    /// `imbalance_phase` and `race_ratio`).
     #[arg(value_name = "NAME=VALUE")]
     set: Vec<String>,
     /// Spin speed ω/ω0 (applied after the changes).

@@ -8,7 +8,9 @@
 //!                 [--spin SPEC]
 //! ```
 //! CSV columns: `t` (s), `x`, `y`, `r` (m), `psi`, `alpha`, `beta`, `phi_1..phi_n` (rad, as
-//! integrated, never wrapped), then the rates `xdot ... phidot_n` (SI); with `--spin`, two more:
+//! integrated, never wrapped), then the rates `x_dot, y_dot, alpha_dot, beta_dot,
+//! phi_1_dot .. phi_n_dot` (SI; the names of `Solution.to_dataframe` and of the basin
+//! coordinates; before abbsim 0.2 they were `xdot ... phidot_n`); with `--spin`, two more:
 //! `omega` (rad/s) and `torque` (N m, the drive torque; for a motor its torque τ(ω)).
 //!
 //! `--spin SPEC` replaces the constant spin (see [`parse_spin`]):
@@ -213,6 +215,10 @@ pub fn parse_spin(spec: &str, p: &Params) -> Result<Spin, AbbError> {
 
 /// Run `abbsim simulate`.
 pub fn run(a: Args, host: &Host<'_>) -> Result<i32, CliError> {
+    crate::check_output_file("out", &a.out)?;
+    if let Some(png) = &a.png {
+        crate::check_output_file("png", png)?;
+    }
     let mut p = cmd_params::params_from_assignments(&a.set)?;
     if let Some(w) = a.omega_ratio {
         p = p.with(Param::OmegaRatio, w)?;
@@ -266,9 +272,9 @@ pub fn run(a: Args, host: &Host<'_>) -> Result<i32, CliError> {
     for i in 1..=n {
         let _ = write!(head, ",phi_{i}");
     }
-    head.push_str(",xdot,ydot,alphadot,betadot");
+    head.push_str(",x_dot,y_dot,alpha_dot,beta_dot");
     for i in 1..=n {
-        let _ = write!(head, ",phidot_{i}");
+        let _ = write!(head, ",phi_{i}_dot");
     }
     if spin.is_some() {
         head.push_str(",omega,torque");

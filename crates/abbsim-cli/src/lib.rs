@@ -18,7 +18,8 @@
 //!
 //! Each subcommand lives in its own file (`cmd_*.rs`) with its `Args` and `run`. Errors are
 //! printed as `error: ...` on stderr with exit code 2; output files are written only where
-//! asked (`--out`). clap and indicatif are used only here, never by the analyses.
+//! asked (`--out`), and never on a bad option: sizes and output paths are checked before any
+//! work. clap and indicatif are used only here, never by the analyses.
 
 /// `println!` that ignores a closed stdout (e.g. `abbsim stability | head`) instead of panicking.
 macro_rules! say {
@@ -139,6 +140,54 @@ impl Host<'_> {
     fn cancelled(&self) -> bool {
         (self.cancel)()
     }
+}
+
+/// Refuse an output folder `--<option> DIR` that cannot be created: DIR or the nearest of its
+/// ancestors that exists must be a folder. Checked before any work, so that a bad option
+/// writes nothing.
+fn check_output_dir(option: &str, dir: &std::path::Path) -> Result<(), CliError> {
+    let mut up = Some(dir);
+    while let Some(d) = up {
+        if d.as_os_str().is_empty() {
+            break; // a relative path: its base is the working folder
+        }
+        if d.exists() {
+            if !d.is_dir() {
+                return Err(AbbError::option(
+                    option,
+                    dir.display(),
+                    format!("`{}` exists and is not a folder", d.display()),
+                )
+                .into());
+            }
+            break;
+        }
+        up = d.parent();
+    }
+    Ok(())
+}
+
+/// Refuse an output file `--<option> FILE` that cannot be written: its folder must exist and
+/// FILE must not be a folder. Checked before any work, so that a bad option writes nothing.
+fn check_output_file(option: &str, file: &std::path::Path) -> Result<(), CliError> {
+    if file.as_os_str().is_empty() || file.is_dir() {
+        return Err(
+            AbbError::option(option, file.display(), "must name a file, not a folder").into(),
+        );
+    }
+    let folder = match file.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => return Ok(()), // in the working folder
+    };
+    if !folder.is_dir() {
+        return Err(AbbError::option(
+            option,
+            file.display(),
+            format!("the folder `{}` does not exist", folder.display()),
+        )
+        .into());
+    }
+    Ok(())
 }
 
 /// Map [`AbbError::Cancelled`] (raised by a kernel when [`Host::cancel`] said stop) to

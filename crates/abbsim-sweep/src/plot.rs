@@ -36,6 +36,19 @@ fn font_ready() -> bool {
     })
 }
 
+/// Smallest size, pixels (width, height), of a map or category PNG.
+pub const MIN_PNG_SIZE: (u32, u32) = (200, 150);
+
+/// Largest size, pixels (width, height), of a map or category PNG.
+pub const MAX_PNG_SIZE: (u32, u32) = (8000, 8000);
+
+/// `true` if a map or category PNG of `(width, height)` pixels can be drawn: within
+/// [`MIN_PNG_SIZE`] .. [`MAX_PNG_SIZE`] (callers check it before any work or any file).
+pub fn png_size_ok((width, height): (u32, u32)) -> bool {
+    (MIN_PNG_SIZE.0..=MAX_PNG_SIZE.0).contains(&width)
+        && (MIN_PNG_SIZE.1..=MAX_PNG_SIZE.1).contains(&height)
+}
+
 /// Colour of each verdict on the maps.
 pub fn verdict_colour(v: CellVerdict) -> RGBColor {
     match v {
@@ -146,7 +159,7 @@ pub fn map_png_labelled(
     path: &Path,
     (width, height): (u32, u32),
 ) -> Result<(), WriteError> {
-    if !(200..=8000).contains(&width) || !(150..=8000).contains(&height) {
+    if !png_size_ok((width, height)) {
         return Err(WriteError::Plot {
             path: path.to_path_buf(),
             message: format!("image size {width}x{height} must be within 200x150 .. 8000x8000"),
@@ -420,7 +433,7 @@ pub fn category_png(
     path: &Path,
     (width, height): (u32, u32),
 ) -> Result<(), WriteError> {
-    if !(200..=8000).contains(&width) || !(150..=8000).contains(&height) {
+    if !png_size_ok((width, height)) {
         return Err(pe(
             path,
             format!("image size {width}x{height} must be within 200x150 .. 8000x8000"),
