@@ -272,8 +272,10 @@ def state_from_paper(
     Returns
     -------
     ndarray, shape (2 (n_balls + 4),)
-        ``(x, y, alpha, beta, phi_1..phi_n, xdot, ydot, alphadot, betadot, phidot_1..)`` with
-        ``x = r cos psi``, ``y = -r sin psi``.
+        ``(x, y, alpha, beta, phi_1..phi_n, x_dot, y_dot, alpha_dot, beta_dot, phi_1_dot..)`` with
+        ``x = r cos psi``, ``y = -r sin psi``. With ``n_balls = 0`` (the rotor without its
+        balancer, the baseline of a comparison) the rotor's state alone, 8 values (4 for the
+        Jeffcott rotor).
 
     Raises
     ------

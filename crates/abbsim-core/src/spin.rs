@@ -123,7 +123,8 @@ impl Spin {
     }
 
     /// A linear ramp from `omega_from` to `omega_to` (rad/s, finite, ≥ 0) over `duration`
-    /// (s, finite, > 0) starting at `start` (s, finite, ≥ 0).
+    /// (s, finite, > 0) starting at `start` (s, finite, ≥ 0), with a finite spin acceleration
+    /// and `start + duration > start` in floating point (else the ramp would be lost).
     ///
     /// ```
     /// use abbsim_core::spin::Spin;
@@ -158,6 +159,27 @@ impl Spin {
                 "duration",
                 duration,
                 format!("start + duration overflows (start = {start})"),
+            ));
+        }
+        if start + duration <= start {
+            return Err(AbbError::option(
+                "start",
+                start,
+                format!(
+                    "the ramp is lost to rounding: start + duration = start for duration = \
+                     {duration} s (a start this late cannot resolve the ramp; shift the times)"
+                ),
+            ));
+        }
+        let slope = (omega_to - omega_from) / duration;
+        if !slope.is_finite() {
+            return Err(AbbError::option(
+                "duration",
+                duration,
+                format!(
+                    "too short for the speed change {omega_from} -> {omega_to} rad/s: the spin \
+                     acceleration overflows"
+                ),
             ));
         }
         Ok(Spin::Ramp {

@@ -165,6 +165,15 @@ pub fn state_from_paper_py<'py>(
     if r < 0.0 {
         return Err(to_py(AbbError::option("r", r, "must be >= 0")));
     }
+    // n_balls = 0 (the rotor without its balancer): the same polar -> regular map with one
+    // placeholder ball, whose entries are then dropped, so that the rotor's state comes from
+    // the one formula of `PolarState::to_regular`
+    let placeholder = n == 0;
+    let (phi, phi_dot) = if placeholder {
+        (vec![0.0], vec![0.0])
+    } else {
+        (phi, phi_dot)
+    };
     let s = PolarState {
         r,
         psi,
@@ -178,6 +187,10 @@ pub fn state_from_paper_py<'py>(
         phi_dot,
     };
     let (mut q, mut qd) = s.to_regular().py()?;
+    if placeholder {
+        q.truncate(4);
+        qd.truncate(4);
+    }
     if !p.inner.rotor().tilts() {
         // a rotor without tilt (jeffcott): q = (x, y, phi_1..phi_n); alpha, beta are ignored
         q.drain(2..4);

@@ -7,6 +7,16 @@ use pyo3::types::PyTuple;
 
 use crate::errors::{IntoPy, ParameterError};
 
+/// A real argument by the one scalar rule of ``abbsim._checks.real`` (numpy scalars and 0-d
+/// arrays accepted; bools, strings, arrays refused with a ParameterError naming it).
+fn real(name: &str, v: &Bound<'_, PyAny>) -> PyResult<f64> {
+    v.py()
+        .import("abbsim._checks")?
+        .getattr("real")?
+        .call1((name, v))?
+        .extract()
+}
+
 /// The spin of the rotor: a prescribed spin speed omega(t) (rad/s) or a motor.
 ///
 /// Build with ``Spin.constant(omega)``, ``Spin.ramp(omega_from, omega_to, duration,
@@ -53,19 +63,36 @@ impl PySpin {
 
     /// A constant spin speed ``omega``, rad/s (finite, >= 0).
     #[staticmethod]
-    fn constant(omega: f64) -> PyResult<Self> {
+    fn constant(omega: &Bound<'_, PyAny>) -> PyResult<Self> {
         Ok(PySpin {
-            inner: Spin::constant(omega).py()?,
+            inner: Spin::constant(real("omega", omega)?).py()?,
         })
     }
 
     /// A linear ramp from ``omega_from`` to ``omega_to`` (rad/s) over ``duration`` (s, > 0)
-    /// starting at ``start`` (s, >= 0); constant before and after.
+    /// starting at ``start`` (s, >= 0); constant before and after. Refused: a spin
+    /// acceleration that overflows (a duration too short for the speed change) and a ramp
+    /// lost to rounding (``start + duration == start``).
     #[staticmethod]
-    #[pyo3(signature = (omega_from, omega_to, duration, start = 0.0))]
-    fn ramp(omega_from: f64, omega_to: f64, duration: f64, start: f64) -> PyResult<Self> {
+    #[pyo3(
+        signature = (omega_from, omega_to, duration, start = None),
+        text_signature = "(omega_from, omega_to, duration, start=0.0)"
+    )]
+    fn ramp(
+        omega_from: &Bound<'_, PyAny>,
+        omega_to: &Bound<'_, PyAny>,
+        duration: &Bound<'_, PyAny>,
+        start: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let start = start.map(|s| real("start", s)).transpose()?.unwrap_or(0.0);
         Ok(PySpin {
-            inner: Spin::ramp(omega_from, omega_to, duration, start).py()?,
+            inner: Spin::ramp(
+                real("omega_from", omega_from)?,
+                real("omega_to", omega_to)?,
+                real("duration", duration)?,
+                start,
+            )
+            .py()?,
         })
     }
 
@@ -82,15 +109,32 @@ impl PySpin {
     /// starting at ``omega_start`` rad/s (below the no-load speed), armature inertia
     /// ``inertia`` kg m^2 added to the rotor's polar inertia.
     #[staticmethod]
-    #[pyo3(signature = (stall_torque, omega_no_load, omega_start = 0.0, inertia = 0.0))]
+    #[pyo3(
+        signature = (stall_torque, omega_no_load, omega_start = None, inertia = None),
+        text_signature = "(stall_torque, omega_no_load, omega_start=0.0, inertia=0.0)"
+    )]
     fn motor(
-        stall_torque: f64,
-        omega_no_load: f64,
-        omega_start: f64,
-        inertia: f64,
+        stall_torque: &Bound<'_, PyAny>,
+        omega_no_load: &Bound<'_, PyAny>,
+        omega_start: Option<&Bound<'_, PyAny>>,
+        inertia: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        let start = omega_start
+            .map(|s| real("omega_start", s))
+            .transpose()?
+            .unwrap_or(0.0);
+        let inertia = inertia
+            .map(|s| real("inertia", s))
+            .transpose()?
+            .unwrap_or(0.0);
         Ok(PySpin {
-            inner: Spin::motor(stall_torque, omega_no_load, omega_start, inertia).py()?,
+            inner: Spin::motor(
+                real("stall_torque", stall_torque)?,
+                real("omega_no_load", omega_no_load)?,
+                start,
+                inertia,
+            )
+            .py()?,
         })
     }
 
@@ -112,15 +156,25 @@ impl PySpin {
         self.inner.kinks()
     }
 
-    /// Spin speed at time ``t`` (s), rad/s (a motor: its start speed).
-    fn omega(&self, t: f64) -> f64 {
-        self.inner.omega(t)
+    /// Spin speed at time ``t`` (s), rad/s (a motor: its start speed); nan at t = nan.
+    fn omega(&self, t: &Bound<'_, PyAny>) -> PyResult<f64> {
+        let t = real("t", t)?;
+        Ok(if t.is_nan() {
+            f64::NAN
+        } else {
+            self.inner.omega(t)
+        })
     }
 
     /// Spin acceleration at time ``t`` (s), rad/s^2: the slope of the piece containing t
-    /// (right limit at a kink); nan for a motor.
-    fn omega_dot(&self, t: f64) -> f64 {
-        self.inner.omega_dot(t)
+    /// (right limit at a kink); nan for a motor and at t = nan.
+    fn omega_dot(&self, t: &Bound<'_, PyAny>) -> PyResult<f64> {
+        let t = real("t", t)?;
+        Ok(if t.is_nan() {
+            f64::NAN
+        } else {
+            self.inner.omega_dot(t)
+        })
     }
 
     fn __getnewargs__(&self) -> (&'static str, Vec<f64>, Option<Vec<f64>>, Option<Vec<f64>>) {

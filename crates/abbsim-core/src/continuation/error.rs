@@ -33,10 +33,7 @@ pub enum ContinuationError {
     },
     /// Newton at fixed parameter from the given start did not converge: it is not (near) a
     /// solution, or there is none.
-    #[error(
-        "the start is not a solution: Newton at parameter = {lambda} left residual {residual:e} \
-         after {iterations} iterations"
-    )]
+    #[error("{}", start_not_solution(*.lambda, *.residual, *.iterations))]
     StartNotSolution {
         /// Parameter of the start.
         lambda: f64,
@@ -162,6 +159,30 @@ pub enum ContinuationError {
     /// The caller's cancel hook returned `true`.
     #[error("cancelled")]
     Cancelled,
+}
+
+/// Residual (max-norm of the scaled equations) below which a start that Newton rejects does
+/// satisfy the equations: its failure is a singular Jacobian, not a wrong start.
+const SOLVED_RESIDUAL: f64 = 1e-10;
+
+/// The text of [`ContinuationError::StartNotSolution`]: a start that satisfies the equations but
+/// cannot be corrected is named as such (a singular Jacobian: the equilibrium is not isolated)
+/// instead of "not a solution ... residual 0".
+fn start_not_solution(lambda: f64, residual: f64, iterations: usize) -> String {
+    if residual <= SOLVED_RESIDUAL {
+        format!(
+            "the start satisfies the equations at parameter = {lambda} (residual {residual:e}) \
+             but Newton cannot correct it (after {iterations} iterations): the Jacobian there is \
+             singular, so the equilibrium is not isolated (e.g. at zero spin speed or without \
+             imbalance the balls' angles are not determined); start at a parameter value where \
+             it is"
+        )
+    } else {
+        format!(
+            "the start is not a solution: Newton at parameter = {lambda} left residual \
+             {residual:e} after {iterations} iterations"
+        )
+    }
 }
 
 impl ContinuationError {
