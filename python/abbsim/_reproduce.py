@@ -9,16 +9,21 @@ Writes, into the output folder:
   zero rates);
 * ``runup.png``: a run-up of the paper's rotor from 0.2 to 2.5 omega0 (a 10-s linear ramp,
   then 4 s at 2.5 omega0) with and without the balls, from r = 1 mm, psi = alpha = beta = 0,
-  phi = 45 deg, 90 deg: spin, r/R, the balls' lag phidot_i (their rate in the rotor frame,
+  phi = 45 deg, 90 deg: spin, r/R, the balls' lag phi_i_dot (their rate in the rotor frame,
   against the estimate -m R^2 omegadot / D of the drag-limited lag) and the drive torque;
 * ``bifurcation.png``: the bifurcation diagram of the paper's rotor in omega/omega0 (the
   balanced branch with its Hopf points, the unbalanced branches through
   ``unbalanced_equilibria`` at 0.5 omega0 with their folds, and the family of periodic orbits
   born at the first Hopf point with its Floquet special points; Hopf points, folds and the
   cycle family's range also in the summary; ``run(bifurcation=False)`` leaves it out);
-* ``campbell.png``: the Campbell diagram of the paper's rotor without balls over
-  0 ... 3 omega0 (forward / backward whirl, the 1x line, the forward critical speeds marked;
-  the critical speeds also in the summary);
+* ``campbell.png``: the Campbell diagram of the paper's rotor over 0 ... 3 omega0, without
+  balls (a) and with its two balls about the balanced state (b): forward whirl blue with
+  upward triangles, backward red dashed with downward triangles, ball modes grey, the 1x line,
+  the forward critical speeds starred, unstable stretches underlaid in red (the critical
+  speeds and the balancer's unstable range also in the summary);
+* ``fig_basin.png``: the basin of attraction over the two initial ball angles at
+  omega/omega0 = 1.2, just above the onset of stability (1.083): which starts balance and
+  which end with the balls circulating;
 * ``summary.json`` and ``summary.md``: natural frequencies, onset speeds, settled values,
   the run-up's numbers, the paper's claims as checked on the computed results, and the errata
   applied.
@@ -249,9 +254,14 @@ T_END_RANGE = (1e-3, 1e3)
 #: Range of the basin resolution (ball angles per axis; the upper end is 10^6 runs).
 BASIN_RANGE = (2, 1000)
 
-#: Length of each run of the basin map, s (the paper's rotor settles in about 4 s at
-#: omega/omega0 = 3).
-BASIN_T_END = 6.0
+#: Spin speed of the basin map, omega/omega0: just above the onset of the balanced state's
+#: stability (1.083), where balancing and circulating balls coexist (at 3 omega0 every start
+#: balances, a true result that says nothing about the starts).
+BASIN_OMEGA_RATIO = 1.2
+
+#: Length of each run of the basin map, s (long enough for the balls to settle or to show
+#: that they keep lagging the rotor at 1.2 omega0).
+BASIN_T_END = 20.0
 
 
 def check_options(out: str | Path, nx: object, ny: object, t_end: object, basin: object = 24) -> None:
@@ -505,19 +515,19 @@ def run(
     if campbell:
         summary["campbell"] = _campbell(base, out / "campbell.png")
         summary["files"].append("campbell.png")
-        progress(f"Campbell diagram 0 ... {CAMPBELL_RANGE[1]:g} omega0, rotor without balls")
+        progress(f"Campbell diagram 0 ... {CAMPBELL_RANGE[1]:g} omega0, without and with the balls")
 
     if bifurcation:
         summary["bifurcation"] = _bifurcation(base, out / "bifurcation.png")
         summary["files"].append("bifurcation.png")
         progress(f"bifurcation diagram in omega/omega0 on {BIFURCATION_RANGE}")
 
-    # -- basin of attraction at omega/omega0 = 3 over the two initial ball angles
+    # -- basin of attraction just above the onset speed over the two initial ball angles
     if basin is not None:
         nb = int(basin)
-        summary["basin_3"] = _basin(base.replace(omega_ratio=3.0), nb, out / "fig_basin.png")
+        summary["basin"] = _basin(base.replace(omega_ratio=BASIN_OMEGA_RATIO), nb, out / "fig_basin.png")
         summary["files"].append("fig_basin.png")
-        progress(f"basin map at omega/omega0 = 3: {nb}x{nb} starts, {BASIN_T_END:g} s each")
+        progress(f"basin map at omega/omega0 = {BASIN_OMEGA_RATIO:g}: {nb}x{nb} starts, {BASIN_T_END:g} s each")
 
     summary["claims"] = claims
     summary["elapsed_s"] = time.perf_counter() - t0
@@ -649,32 +659,46 @@ CAMPBELL_SPEEDS = 301
 
 
 def _campbell(p: abbsim.Params, path: Path) -> dict[str, Any]:
-    """The Campbell diagram of the rotor without balls, its figure, and its critical speeds."""
+    """The Campbell diagram of the rotor alone and of the rotor with its balls (about the
+    balanced state), side by side, and the critical speeds."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    cb = abbsim.campbell(p, omega_ratio=np.linspace(*CAMPBELL_RANGE, CAMPBELL_SPEEDS))
+    speeds = np.linspace(*CAMPBELL_RANGE, CAMPBELL_SPEEDS)
+    cb = abbsim.campbell(p, omega_ratio=speeds)
+    # omega = 0 is left out with the balls: without spin their angles are not determined
+    cbb = abbsim.campbell(p, omega_ratio=speeds[speeds > 0], balancer=True)
     crit = abbsim.critical_speeds(p, omega_ratio=CAMPBELL_RANGE)
-    ax = cb.plot()
-    ax.set_title("Campbell diagram of the paper's rotor (no balls)")
-    fig = ax.figure
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 5), sharey=True)
+    cb.plot(ax=ax1)
+    cbb.plot(ax=ax2)
+    ax1.set_title("(a) rotor alone (no balls)")
+    ax2.set_title(f"(b) with its {p.n_balls} balls, about the balanced state")
+    ax2.set_ylabel("")
+    fig.suptitle("Campbell diagram of the paper's rotor")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
     w0 = p.omega0
+    unstable = ~cbb.stable & (cbb.damping_ratio < 0)
+    grow = cbb.omega[unstable.any(axis=1)] / w0
     return {
         "range_omega_ratio": list(CAMPBELL_RANGE),
         "speeds": CAMPBELL_SPEEDS,
         "critical_speeds_rad_s": [float(w) for w in crit],
         "critical_speeds_omega_ratio": [float(w / w0) for w in crit],
         "whirl_at_rest_rad_s": sorted({round(float(f), 9) for f in cb.frequency[0]}),
+        "balancer_modes": int(cbb.n_modes),
+        "balancer_unstable_omega_ratio": [float(grow.min()), float(grow.max())] if grow.size else None,
     }
 
 
 def _basin(p: abbsim.Params, n: int, path: Path) -> dict[str, Any]:
-    """The basin map over (phi_1, phi_2) in [0, 360) deg, its figure, and its summary."""
+    """The basin map over (phi_1, phi_2) in [0, 360) deg at ``p``'s speed, its figure, and its
+    summary. The question it answers: from which starting ball positions do the balls reach
+    the balanced state, just above the speed where it becomes stable?"""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -682,17 +706,41 @@ def _basin(p: abbsim.Params, n: int, path: Path) -> dict[str, Any]:
 
     angles = np.radians(np.arange(n) * (360.0 / n))
     b = abbsim.basin_map(p, x=("phi_1", angles), y=("phi_2", angles), t_end=BASIN_T_END)
-    fig, ax = plt.subplots(figsize=(5.5, 5))
-    b.plot(ax=ax)
-    ax.set_title(f"Basin at omega/omega0 = 3: {b.fraction('balanced'):.1%} of the starts balance")
+    w = p.omega_ratio
+    onset = abbsim.onset_speeds(p.replace(omega_ratio=1.0))
+    from matplotlib.patches import Patch
+
+    from ._ensemble import _COLOURS
+
+    fig, ax = plt.subplots(figsize=(5.8, 6.0))
+    b.plot(ax=ax, legend=False)
+    ax.set_aspect("equal")
+    labels = {"balanced": "balanced", "circulating": "balls circulating", "other": "still moving at t_end"}
+    present = [o for o, c in b.ensemble.counts().items() if c]
+    ax.legend(
+        handles=[Patch(color=_COLOURS[o], label=labels.get(o, o)) for o in present],
+        loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=len(present), fontsize="small",
+    )  # fmt: skip
+    ax.set_title(
+        f"Which starts balance at omega/omega0 = {w:g}?\n"
+        f"(the balanced state is stable above {onset[0]:.4g}): {b.fraction('balanced'):.0%} balance, "
+        f"{b.fraction('circulating'):.0%} circulate",
+        fontsize=10,
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return {
+        "question": (
+            f"Just above the onset speed of stability ({onset[0]:.6g} omega0), from which starting "
+            f"ball positions do the balls reach the balanced state at omega/omega0 = {w:g}?"
+        ),
+        "omega_ratio": w,
         "grid": f"{n}x{n} ball angles phi_1, phi_2 in [0, 360) deg; r0 = 1 mm, alpha = beta = 18 deg",
         "t_end_s": BASIN_T_END,
         "method": "dop853 (rtol 1e-8, atol 1e-10)",
         "fraction_balanced": b.fraction("balanced"),
+        "fraction_circulating": b.fraction("circulating"),
         "counts": b.ensemble.counts(),
     }
 
@@ -771,18 +819,26 @@ def _markdown(s: dict[str, Any]) -> str:
         )
         lines += [
             "",
-            f"## Campbell diagram of the rotor without balls, {lo:g} ... {hi:g} omega0 (campbell.png)",
+            f"## Campbell diagram, {lo:g} ... {hi:g} omega0 (campbell.png)",
             "",
-            f"Forward synchronous critical speeds: {crit or 'none'}.",
+            f"Forward synchronous critical speeds of the rotor without balls: {crit or 'none'}.",
         ]
-    bs = s.get("basin_3")
+        un = cb.get("balancer_unstable_omega_ratio")
+        lines.append(
+            f"With the balls ({cb['balancer_modes']} modes about the balanced state): "
+            + (f"a growing mode from {un[0]:.4g} to {un[1]:.4g} omega0." if un else "no growing mode.")
+        )
+    bs = s.get("basin")
     if bs:
         counts = ", ".join(f"{k} {v}" for k, v in bs["counts"].items() if v)
         lines += [
             "",
-            "## Basin of attraction at omega/omega0 = 3 (fig_basin.png)",
+            f"## Basin of attraction at omega/omega0 = {bs['omega_ratio']:g} (fig_basin.png)",
             "",
-            f"{bs['grid']}, {bs['t_end_s']:g} s each: **{bs['fraction_balanced']:.1%} balance** ({counts}).",
+            f"{bs['question']}",
+            "",
+            f"{bs['grid']}, {bs['t_end_s']:g} s each: **{bs['fraction_balanced']:.1%} balance**, "
+            f"{bs['fraction_circulating']:.1%} end with the balls circulating ({counts}).",
         ]
     ru = s.get("run_up")
     if ru:
@@ -796,7 +852,7 @@ def _markdown(s: dict[str, Any]) -> str:
             f"| with balls | {wb['peak_r_over_R']:.5g} | {wb['omega_ratio_at_peak']:.4g} | {wb['r_over_R_end']:.3e} | {wb['peak_torque_N_m']:.4g} |",
             f"| without balls | {nb['peak_r_over_R']:.5g} | {nb['omega_ratio_at_peak']:.4g} | {nb['r_over_R_end']:.3e} | {nb['peak_torque_N_m']:.4g} |",
             "",
-            "Mean ball lag during the ramp (phidot, rad/s): "
+            "Mean ball lag during the ramp (phi_i_dot, rad/s): "
             + ", ".join(f"{v:.4g}" for v in wb["mean_lag_during_ramp_rad_s"])
             + f" (drag-limited estimate -m R^2 omegadot / D = {wb['lag_estimate_rad_s']:.4g}); ball angles at the end "
             + ", ".join(f"{a:.3f}" for a in wb["phi_end_deg_mod360"])

@@ -44,9 +44,12 @@ def test_reproduce_writes_everything(tmp_path: Path) -> None:
     assert all(0.5 < v / ru["with_balls"]["lag_estimate_rad_s"] < 2.0 for v in lag), lag
     md = (out / "summary.md").read_text()
     assert "DOES NOT HOLD" in md and "Errata applied" in md
-    # the basin at omega/omega0 = 3 (4 x 4 ball angles): most starts balance
-    assert s["basin_3"]["fraction_balanced"] >= 0.75 and sum(s["basin_3"]["counts"].values()) == 16
-    assert "balance**" in md
+    # the basin just above the onset speed (4 x 4 ball angles): the figure answers "which
+    # starts balance?" because both outcomes are there (at 3 omega0 every start balanced)
+    bs = s["basin"]
+    assert bs["omega_ratio"] == 1.2 and sum(bs["counts"].values()) == 16
+    assert bs["counts"]["balanced"] > 0 and bs["counts"]["circulating"] > 0, bs["counts"]
+    assert "balance**" in md and "from which starting ball positions" in md
     # the Campbell diagram 0 ... 3 omega0 of the rotor without balls: its critical speeds are
     # those of abbsim.critical_speeds, the first one between omega_1 and omega0 (paper sec. 4)
     cb = s["campbell"]
