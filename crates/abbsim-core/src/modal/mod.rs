@@ -707,8 +707,10 @@ fn critical_scan(lo: f64, hi: f64, omega0: f64) -> Result<Vec<f64>> {
                 "hi",
                 hi,
                 format!(
-                    "a scan from {lo} to {hi} rad/s (omega0 = {omega0} rad/s) would take more \
-                     than {CRITICAL_SCAN_MAX} speeds at 1 % steps; give a narrower range"
+                    "a scan from {:e} to {:e} omega0 (omega0 = {omega0} rad/s) would take more \
+                     than {CRITICAL_SCAN_MAX} speeds at 1 % steps; give a narrower range",
+                    lo / omega0,
+                    hi / omega0
                 ),
             ));
         }
