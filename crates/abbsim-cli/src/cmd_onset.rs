@@ -27,6 +27,10 @@ pub struct Args {
 pub fn run(a: Args, host: &Host<'_>) -> Result<i32, CliError> {
     let p = cmd_params::params_from_assignments(&a.set)?;
     let model = Model::new(&p);
+    // the transitions first: a bad range is an error before anything is printed
+    let onsets =
+        stability::onset_speeds_with_cancel(&model, a.from, a.to, &mut || host.cancelled())
+            .map_err(interrupted)?;
     let w = model.natural_frequencies_per_pair()?;
     let (w1, w2) = (w[0], w.get(1).copied().unwrap_or(w[0]));
     let w0 = p.omega0();
@@ -35,9 +39,6 @@ pub fn run(a: Args, host: &Host<'_>) -> Result<i32, CliError> {
         w1 / w0,
         w2 / w0
     );
-    let onsets =
-        stability::onset_speeds_with_cancel(&model, a.from, a.to, &mut || host.cancelled())
-            .map_err(interrupted)?;
     say!(
         "{} transitions on {} < omega/omega0 <= {}:",
         onsets.len(),
