@@ -23,6 +23,7 @@ use std::f64::consts::PI;
 
 use crate::error::{AbbError, Result};
 use crate::model::Model;
+use crate::model::races::CentreMap;
 use newton::{ForceScale, newton, same_state, wrap};
 
 pub use crate::model::EDGE_ULPS;
@@ -104,11 +105,11 @@ pub const NEWTON_REL_TOL: f64 = 1e-12;
 /// the stiffness and the mass with balls of that coordinate; clamped to [1e-4, 0.5] scaled
 /// units), every other rotor coordinate 0, with the balls either all together at φ = 0 or at
 /// φ = π, or in the balanced configuration turned by ±π/2 (spread evenly if there is none).
-/// Solutions whose rotor coordinates are all below 1e-9 (scaled: the balanced state) are
-/// discarded; the converged others are deduplicated on (rotor coordinates, wrapped φ sorted per
-/// race): the
-/// translation to 1e-7 of the larger radius, the other rotor coordinates to 1e-7 of the larger
-/// of them, the angles to 1e-7 rad; they are returned ordered by r*.
+/// Solutions whose race centres are all within 1e-9 (scaled) of the axis — the balanced state;
+/// for the paper's rotor r* < 1e-9 R — are discarded; the converged others are deduplicated on
+/// (rotor coordinates, wrapped φ sorted per race): the translation to 1e-7 of the larger
+/// radius, the other rotor coordinates to 1e-7 of the larger of them, the angles to 1e-7 rad;
+/// they are returned ordered by r*.
 ///
 /// At most [`MAX_BALLS_UNBALANCED`] = 50 balls.
 /// The stability of each is that of [`crate::linearize::linearize_model`] about it (no
@@ -168,6 +169,12 @@ pub fn unbalanced(model: &Model) -> Result<Vec<UnbalancedEquilibrium>> {
         // spread the balls a little so that they are not all together
         configs.push((0..n).map(|i| 2.0 * PI * i as f64 / nf).collect());
     }
+    let centres: Vec<CentreMap> = abb
+        .races()
+        .iter()
+        .filter(|r| r.n_balls > 0)
+        .map(|r| CentreMap::of(&abb.rotor().nodes[r.node], r.axial))
+        .collect();
     let mut found: Vec<Vec<f64>> = Vec::new();
     let try_start = |psi0: f64, r0: f64, phis: &[f64], found: &mut Vec<Vec<f64>>| {
         let mut q = vec![0.0; d];
@@ -177,7 +184,14 @@ pub fn unbalanced(model: &Model) -> Result<Vec<UnbalancedEquilibrium>> {
         if newton(abb, &sc, &mut q).is_none() {
             return;
         }
-        let size = q[..off].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        // the balanced state (every race centre on the axis) is not an unbalanced equilibrium
+        let size = centres
+            .iter()
+            .map(|c| {
+                let (x, y) = c.centre(|i| q[i]);
+                x.hypot(y)
+            })
+            .fold(0.0f64, f64::max);
         if size.is_nan() || size < 1e-9 || q.iter().any(|v| !v.is_finite()) {
             return;
         }

@@ -6,6 +6,7 @@ use std::f64::consts::PI;
 
 use crate::linalg::{lu_factor, lu_solve};
 use crate::model::Model;
+use crate::model::races::CentreMap;
 
 /// `a` reduced into (−π, π].
 pub(super) fn wrap(a: f64) -> f64 {
@@ -74,12 +75,12 @@ impl ForceScale {
             }
             first += race.n_balls;
             let f = race.ball_mass * race.radius * w2;
-            let [u, v] = node.translation;
-            out[u] += f * ca;
-            out[v] += f * sa;
-            if let (true, Some([a, b])) = (race.axial != 0.0, node.tilt) {
-                out[b] += race.axial.abs() * f * ca;
-                out[a] += race.axial.abs() * f * sa;
+            let (tx, ty) = CentreMap::of(node, race.axial).terms();
+            for (row, c) in tx {
+                out[row] += c.abs() * f * ca;
+            }
+            for (row, c) in ty {
+                out[row] += c.abs() * f * sa;
             }
         }
         for v in out.iter_mut() {

@@ -3,6 +3,7 @@
 //! where the model has its pattern).
 
 use super::core::{MAX_RACES, Model};
+use super::races::CentreMap;
 use super::system::{MechanicalSystem, SpinState};
 use super::tape::{Op, RaceEval, Sums};
 
@@ -96,8 +97,7 @@ impl Model {
                 if let (Some(be), Some([a, _])) = (tb, e.tilt) {
                     mass[a * d + row] = mr2 * be;
                 }
-                if let (true, Some([a, b])) = (e.z != 0.0, e.tilt) {
-                    let z = e.z;
+                if let Some(([a, b], z)) = e.map.offset {
                     mass[row * d + b] += z * (-mr * s);
                     mass[row * d + a] -= z * (mr * c);
                     mass[b * d + row] += z * (-mr * s);
@@ -373,9 +373,9 @@ impl Model {
             let (mr, mr2) = (e.m_r, e.m_r2);
             let (x, y, xd, yd) = centre(e, q, qd);
             let (mut xdd, mut ydd) = (qdd[u], qdd[v]);
-            if let (true, Some([a, b])) = (e.z != 0.0, e.tilt) {
-                xdd += e.z * qdd[b];
-                ydd -= e.z * qdd[a];
+            if let Some(([a, b], z)) = e.map.offset {
+                xdd += z * qdd[b];
+                ydd -= z * qdd[a];
             }
             let (a0x, a0y) = if wd != 0.0 {
                 (
@@ -413,11 +413,11 @@ impl Model {
                 dqd[u * d + col] = gxd;
                 dq[v * d + col] = gy;
                 dqd[v * d + col] = gyd;
-                if let (true, Some([a, b])) = (e.z != 0.0, e.tilt) {
-                    dq[b * d + col] += e.z * gx;
-                    dqd[b * d + col] += e.z * gxd;
-                    dq[a * d + col] -= e.z * gy;
-                    dqd[a * d + col] -= e.z * gyd;
+                if let Some(([a, b], z)) = e.map.offset {
+                    dq[b * d + col] += z * gx;
+                    dqd[b * d + col] += z * gxd;
+                    dq[a * d + col] -= z * gy;
+                    dqd[a * d + col] -= z * gyd;
                 }
                 if let Some([a, b]) = tilt {
                     let (al, be) = (q[a], q[b]);
@@ -455,11 +455,11 @@ impl Model {
                 dqd[row + u] = cx;
                 dqd[row + v] = cy;
                 dqd[row + col] = e.drag;
-                if let (true, Some([a, b])) = (e.z != 0.0, e.tilt) {
-                    dq[row + b] += e.z * kx;
-                    dq[row + a] -= e.z * ky;
-                    dqd[row + b] += e.z * cx;
-                    dqd[row + a] -= e.z * cy;
+                if let Some(([a, b], z)) = e.map.offset {
+                    dq[row + b] += z * kx;
+                    dq[row + a] -= z * ky;
+                    dqd[row + b] += z * cx;
+                    dqd[row + a] -= z * cy;
                 }
             }
             if e.kin > 0 && e.n > 0 {
@@ -583,13 +583,8 @@ impl Model {
 
 /// Race centre (X, Y) and its rates.
 fn centre(e: &RaceEval, q: &[f64], qd: &[f64]) -> (f64, f64, f64, f64) {
-    let (mut x, mut y, mut xd, mut yd) = (q[e.u], q[e.v], qd[e.u], qd[e.v]);
-    if let (true, Some([a, b])) = (e.z != 0.0, e.tilt) {
-        x += e.z * q[b];
-        y -= e.z * q[a];
-        xd += e.z * qd[b];
-        yd -= e.z * qd[a];
-    }
+    let (x, y) = e.map.centre(|i| q[i]);
+    let (xd, yd) = e.map.centre(|i| qd[i]);
     (x, y, xd, yd)
 }
 
@@ -637,16 +632,15 @@ fn race_kin_tangents(
     let w2 = w * w;
     let nm = sign * e.nm;
     // rows: Jᵀ with the offset; columns: X = Σ jx_k q_k, Y = Σ jy_k q_k
-    let mut rx: [(usize, f64); 2] = [(e.u, 1.0), (e.u, 0.0)];
-    let mut ry: [(usize, f64); 2] = [(e.v, 1.0), (e.v, 0.0)];
-    if let (true, Some([a, b])) = (e.z != 0.0, e.tilt) {
-        rx[1] = (b, e.z);
-        ry[1] = (a, -e.z);
-    }
+    let (rx, ry) = e.map.terms();
     let (jx, jy) = if full {
         (rx, ry)
     } else {
-        ([(e.u, 1.0), (e.u, 0.0)], [(e.v, 1.0), (e.v, 0.0)])
+        CentreMap {
+            offset: None,
+            ..e.map
+        }
+        .terms()
     };
     // ∂(a0X)/∂(X, Y, Ẋ, Ẏ) = (−ω², −ω̇, 0, −2ω); ∂(a0Y)/∂(...) = (ω̇, −ω², 2ω, 0)
     for &(ri, fi) in &rx {

@@ -36,7 +36,8 @@
 
 use std::f64::consts::PI;
 
-use super::Model;
+use super::core::Model;
+use super::races::CentreMap;
 use crate::error::{AbbError, Result};
 
 /// Relative width, in units of `f64::EPSILON`, within which `n m R = |P|` counts as the edge of
@@ -154,7 +155,9 @@ fn race_loads(model: &Model) -> Result<Vec<[f64; 2]>> {
     // each race alone on its node's translation at z = 0: the resultants are read off f2
     let direct = races.iter().enumerate().all(|(k, r)| {
         let t = rotor.nodes[r.node].translation;
-        r.axial == 0.0
+        CentreMap::of(&rotor.nodes[r.node], r.axial)
+            .offset
+            .is_none()
             && races[..k]
                 .iter()
                 .all(|o| rotor.nodes[o.node].translation != t)
@@ -176,13 +179,12 @@ fn race_loads(model: &Model) -> Result<Vec<[f64; 2]>> {
     let k = races.len();
     let mut a = nalgebra::DMatrix::<f64>::zeros(nr, 2 * k);
     for (j, race) in races.iter().enumerate() {
-        let node = &rotor.nodes[race.node];
-        let [u, v] = node.translation;
-        a[(u, 2 * j)] += 1.0;
-        a[(v, 2 * j + 1)] += 1.0;
-        if let (true, Some([ta, tb])) = (race.axial != 0.0, node.tilt) {
-            a[(tb, 2 * j)] += race.axial;
-            a[(ta, 2 * j + 1)] -= race.axial;
+        let (tx, ty) = CentreMap::of(&rotor.nodes[race.node], race.axial).terms();
+        for (row, c) in tx {
+            a[(row, 2 * j)] += c;
+        }
+        for (row, c) in ty {
+            a[(row, 2 * j + 1)] += c;
         }
     }
     let rhs = nalgebra::DVector::from_iterator(nr, f2.iter().copied());

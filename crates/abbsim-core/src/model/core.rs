@@ -2,7 +2,7 @@
 //! evaluation (see the module docs of `crate::model` for the equations).
 
 use super::fused;
-use super::races::{Imbalance, Race};
+use super::races::{CentreMap, Imbalance, Race};
 use super::rotor::LinearRotor;
 use super::structure::DiskOnShaft;
 use std::sync::OnceLock;
@@ -122,6 +122,7 @@ impl Model {
             let rr = r.radius;
             ev.push(RaceEval {
                 first,
+                map: CentreMap::of(node, z),
                 n: r.n_balls,
                 u,
                 v,

@@ -2,7 +2,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::rotor::LinearRotor;
+use std::ops::{Add, Mul, Sub};
+
+use super::rotor::{LinearRotor, Node};
 use crate::error::{AbbError, Result};
 
 /// A ball race on a node of the rotor: `n_balls` balls of mass `ball_mass` rolling at radius
@@ -91,6 +93,61 @@ impl Race {
             ));
         }
         Ok(())
+    }
+}
+
+/// Where a race's centre is in the rotor coordinates: `X = u + z·b`, `Y = v − z·a` for a race at
+/// axial offset z from its node (translation (u, v), small tilts a about x and b about y); the
+/// terms in z only where the race is off the node's plane and the node tilts. The one statement
+/// of the race kinematics: the assembly, its tangents, the balanced state's resultants, the
+/// force scales of the equilibrium solver and the drive torque all read it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CentreMap {
+    /// The node's translation coordinates (u, v).
+    pub u: usize,
+    /// See `u`.
+    pub v: usize,
+    /// The node's tilt coordinates (a, b) and the offset z, where z ≠ 0 and the node tilts.
+    pub offset: Option<([usize; 2], f64)>,
+}
+
+impl CentreMap {
+    /// The map of a race at axial offset `z` on `node`.
+    pub fn of(node: &Node, z: f64) -> CentreMap {
+        let [u, v] = node.translation;
+        CentreMap {
+            u,
+            v,
+            offset: node.tilt.filter(|_| z != 0.0).map(|t| (t, z)),
+        }
+    }
+
+    /// The centre (X, Y) of the coordinates `q` (any number type: values, rates, duals).
+    #[inline]
+    pub fn centre<T>(&self, q: impl Fn(usize) -> T) -> (T, T)
+    where
+        T: Copy + Add<Output = T> + Sub<Output = T>,
+        f64: Mul<T, Output = T>,
+    {
+        let (mut x, mut y) = (q(self.u), q(self.v));
+        if let Some(([a, b], z)) = self.offset {
+            x = x + z * q(b);
+            y = y - z * q(a);
+        }
+        (x, y)
+    }
+
+    /// X and Y as `[(coordinate, coefficient); 2]` each (the second term has coefficient 0 on
+    /// the race plane): the rows of Jᵀ through which the centre's forces reach the rotor rows
+    /// (u, v, b, a) ← (X, Y, z X, −z Y).
+    pub fn terms(&self) -> ([(usize, f64); 2], [(usize, f64); 2]) {
+        match self.offset {
+            Some(([a, b], z)) => ([(self.u, 1.0), (b, z)], [(self.v, 1.0), (a, -z)]),
+            None => (
+                [(self.u, 1.0), (self.u, 0.0)],
+                [(self.v, 1.0), (self.v, 0.0)],
+            ),
+        }
     }
 }
 

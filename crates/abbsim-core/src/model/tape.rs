@@ -191,6 +191,8 @@ pub(crate) fn compile(rows: &[RowPlan]) -> Vec<Op> {
 #[derive(Debug, Clone)]
 pub(crate) struct RaceEval {
     pub(crate) first: usize,
+    /// Where the race centre is in the rotor coordinates.
+    pub(crate) map: super::races::CentreMap,
     pub(crate) n: usize,
     pub(crate) u: usize,
     pub(crate) v: usize,
@@ -331,7 +333,7 @@ pub(crate) fn plan(p: &Parts<'_>, nr: usize) -> Vec<RowPlan> {
             if i == e.v {
                 plan.race_force.push((k, 1));
             }
-            if let (true, Some([a, b])) = (e.z != 0.0, e.tilt) {
+            if let Some(([a, b], _)) = e.map.offset {
                 if i == b {
                     plan.race_force.push((k, 2));
                 }

@@ -315,6 +315,23 @@ impl FromStr for Param {
     }
 }
 
+/// The error of [`Params::with`] for a parameter that the rotor `rotor` does not have (its
+/// equations do not use it: a map over it would be flat, a change silently ignored).
+#[cold]
+#[inline(never)]
+fn not_of_rotor(spec: &ParamSpec, rotor: RotorKind, value: f64) -> AbbError {
+    let names: Vec<&str> = spec.rotors.iter().map(|r| r.name()).collect();
+    AbbError::parameter(
+        spec.name,
+        value,
+        format!(
+            "is not a parameter of the {} rotor (its equations do not use it); rotors that have it: {}",
+            rotor.name(),
+            names.join(", ")
+        ),
+    )
+}
+
 /// Validated physical parameters (SI units). See the module docs for the fields and rules.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Params {
@@ -377,9 +394,15 @@ impl Params {
     ///
     /// # Errors
     /// [`AbbError::Parameter`] if the new value (or a value derived from it) is out of domain;
-    /// for `n_balls` the value must also be a whole number.
+    /// for `n_balls` the value must also be a whole number; and naming the parameter if the
+    /// rotor of `self` does not have it ([`ParamSpec::rotors`]: e.g. `couple` on
+    /// `stodola-green`, `zeta_r` on `jeffcott`), whatever the value.
     pub fn with(&self, p: Param, value: f64) -> Result<Params> {
-        if let Access::Ratio { get, set, copy } = p.spec().access {
+        let spec = p.spec();
+        if !spec.rotors.contains(&self.rotor) {
+            return Err(not_of_rotor(spec, self.rotor, value));
+        }
+        if let Access::Ratio { get, set, copy } = spec.access {
             // the ratio view is computed once (it is what `self.get(p)` reads)
             let mut r = self.ratios();
             if get(&r) == value {

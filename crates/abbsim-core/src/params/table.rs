@@ -208,7 +208,8 @@ pub static TABLE: [ParamSpec; 25] = [
         scale
     ),
     dim!(J, "J", "kg m^2", "J [kg m^2]", Positive, j, TILTING),
-    dim!(Jz, "Jz", "kg m^2", "Jz [kg m^2]", Positive, jz, TILTING),
+    // every rotor spins its disk: J_z is the Jeffcott rotor's polar inertia too (drive torque)
+    dim!(Jz, "Jz", "kg m^2", "Jz [kg m^2]", Positive, jz, ALL_ROTORS),
     dim!(
         Eccentricity,
         "eps",
@@ -352,7 +353,7 @@ pub static TABLE: [ParamSpec; 25] = [
         "Jz/(M R^2)",
         Positive,
         polar_inertia_ratio,
-        TILTING,
+        ALL_ROTORS,
         [jz]
     ),
     ParamSpec {

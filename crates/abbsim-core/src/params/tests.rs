@@ -296,11 +296,34 @@ fn with_keeps_the_right_things() {
     assert!((q.ratios().drag_ratio - 0.005).abs() < 1e-15);
     assert!(p.with(Param::NBalls, 2.5).is_err());
     assert_eq!(p.with(Param::NBalls, 3.0).expect("valid").n_balls(), 3);
-    for param in Param::ALL {
-        let v = p.get(param);
-        let back = p.with(param, v).expect("same value is valid");
-        assert!((back.get(param) - v).abs() <= 1e-14 * v.abs(), "{param}");
-        assert_eq!(param.name().parse::<Param>().expect("round trip"), param);
+    for rotor in RotorKind::ALL {
+        let p = p.with_rotor(rotor);
+        for param in Param::ALL {
+            let v = p.get(param);
+            if param.rotors().contains(&rotor) {
+                let back = p.with(param, v).expect("same value is valid");
+                assert!((back.get(param) - v).abs() <= 1e-14 * v.abs(), "{param}");
+            } else {
+                // a parameter the rotor does not have is refused, naming it and the rotors
+                // that have it, whatever the value (issue 25 item 15)
+                match p.with(param, v) {
+                    Err(AbbError::Parameter { name, rule, .. }) => {
+                        assert_eq!(name, param.name());
+                        assert!(rule.contains(rotor.name()), "{rule}");
+                    }
+                    other => panic!("{rotor} {param}: expected a Parameter error, got {other:?}"),
+                }
+            }
+            assert_eq!(param.name().parse::<Param>().expect("round trip"), param);
+        }
     }
     assert!("nonsense".parse::<Param>().is_err());
+    // the paper's rotor has neither a couple imbalance nor an imbalance phase
+    assert!(p.with(Param::Couple, 0.3).is_err());
+    assert!(p.with(Param::ImbalancePhase, 1.0).is_err());
+    assert!(
+        p.with_rotor(RotorKind::Jeffcott)
+            .with(Param::ZetaR, 0.02)
+            .is_err()
+    );
 }
