@@ -19,10 +19,13 @@ use nalgebra::Complex;
 type C = Complex<f64>;
 
 fn undamped(p: &Params) -> Params {
-    p.with(Param::CT, 0.0)
-        .unwrap()
-        .with(Param::CR, 0.0)
-        .unwrap()
+    let p = p.with(Param::CT, 0.0).unwrap();
+    // c_r only where the rotor has it (the rigid two-plane rotor's tilt damping is its bearings')
+    if Param::CR.rotors().contains(&p.rotor()) {
+        p.with(Param::CR, 0.0).unwrap()
+    } else {
+        p
+    }
 }
 
 /// Roots of the complex polynomial `Σ a_i s^i` (ascending coefficients) by Durand–Kerner,

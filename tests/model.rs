@@ -843,7 +843,10 @@ fn analytic_parameter_derivative() {
             );
         }
         // every continuous parameter: finite, and consistent with a coarser difference
-        for param in Param::ALL.into_iter().filter(|x| *x != Param::NBalls) {
+        for param in Param::ALL
+            .into_iter()
+            .filter(|x| *x != Param::NBalls && x.rotors().contains(&p.rotor()))
+        {
             let d1 = residual_param_derivative(&p, param, &q, &qd, &qdd).expect("ok");
             assert!(d1.iter().all(|v| v.is_finite()), "{param}");
         }

@@ -8,11 +8,14 @@ where does it end?
 
 Both runs start from r = 1 mm (balls at 45 and 90 deg) and follow the same ramp from 0.2 to
 2.5 omega0 in 10 s, then 4 s at 2.5 omega0 (``abbsim.Spin.ramp``; the equations carry the
-Euler terms of the spin acceleration). The printed numbers answer the question: below the
-onset speed of balancing the balls lag the rotor and cannot cancel the imbalance, so the rotor
-still passes a resonance peak; above it they settle at their balancing angles and the whirl
-decays by orders of magnitude, while the rotor without balls keeps whirling at about its
-eccentricity.
+Euler terms of the spin acceleration). The printed numbers answer the question in two parts.
+Through the critical speed the balls lower the resonance peak (below the onset speed of
+balancing they lag the rotor and cannot cancel the imbalance, so there is still a peak).
+Whether they then lock at their balancing angles depends on the history, not only on the end
+speed, where the balanced state is stable: the script repeats the run-up from starts with the
+balls turned by -4 ... 4 deg and counts how many end balanced. Most leave the balls circulating
+(lagging the rotor), and the rotor then whirls more than without them — a reason to check a
+design's run-up, not only its stability map.
 """
 
 import matplotlib.pyplot as plt
@@ -35,6 +38,14 @@ for n in (2, 0):
         f"{n} balls: peak r/R = {s.r[k] / p.R:.4f} at omega/omega0 = {s.omega[k] / w0:.3f}, "
         f"r/R at the end = {s.r[-1] / p.R:.2e}"
     )
+
+# the end state from neighbouring starts: balanced if r/R < 1e-4 at the end
+ends = []
+for shift in np.radians(np.linspace(-4.0, 4.0, 9)):
+    y0 = abbsim.state_from_paper(base, r=1e-3, alpha=0.0, beta=0.0, phi=np.radians([45.0, 90.0]) + shift)
+    end = abbsim.simulate(base, 14.0, y0, spin=spin, method="dop853", t_eval=[0.0, 14.0])
+    ends.append(end.r[-1] / base.R < 1e-4)
+print(f"{sum(ends)} of {len(ends)} neighbouring starts end balanced")
 
 crit = abbsim.critical_speeds(base, omega_ratio=(0.2, 2.5)) / w0
 onset = abbsim.onset_speeds(base)[0]

@@ -10,7 +10,9 @@ Writes, into the output folder:
 * ``runup.png``: a run-up of the paper's rotor from 0.2 to 2.5 omega0 (a 10-s linear ramp,
   then 4 s at 2.5 omega0) with and without the balls, from r = 1 mm, psi = alpha = beta = 0,
   phi = 45 deg, 90 deg: spin, r/R, the balls' lag phi_i_dot (their rate in the rotor frame,
-  against the estimate -m R^2 omegadot / D of the drag-limited lag) and the drive torque;
+  against the estimate -m R^2 omegadot / D of the drag-limited lag) and the drive torque; the
+  summary counts how many of 9 neighbouring starts end balanced (the end state after the
+  passage through the critical speeds is not robust);
 * ``bifurcation.png``: the bifurcation diagram of the paper's rotor in omega/omega0 (the
   balanced branch with its Hopf points, the unbalanced branches through
   ``unbalanced_equilibria`` at 0.5 omega0 with their folds, and the family of periodic orbits
@@ -68,6 +70,11 @@ RESPONSES: list[tuple[str, float]] = [("fig5", 0.5), ("fig6", 1.0), ("fig7", 3.0
 
 #: The run-up: omega/omega0 from, to, ramp duration (s), hold after the ramp (s).
 RUNUP = (0.2, 2.5, 10.0, 4.0)
+
+#: Starts around the run-up's (ball angles shifted by -4 ... 4 deg) whose end states the summary
+#: counts: the end state after the passage through the critical speeds is not robust (most
+#: histories leave the balls circulating although the balanced state is stable at 2.5 omega0).
+RUNUP_NEIGHBOURS = 9
 
 ERRATA_APPLIED = [
     "1. Ball mass m = 0.01 kg (m/M = 0.01), not the printed 0.001 kg.",
@@ -220,6 +227,21 @@ def _run_up(base: abbsim.Params, path: Path) -> dict[str, Any]:
     fig.savefig(path)
     plt.close(fig)
 
+    # how robust the end state is: the same run-up from neighbouring starts (the ball angles
+    # shifted by -4 ... 4 deg), each balanced if r/R < 1e-4 and the balls at rest at the end
+    shifts = np.radians(np.linspace(-4.0, 4.0, RUNUP_NEIGHBOURS))
+    balanced = 0
+    for dphi in shifts:
+        y0 = np.zeros(2 * p2.ndof)
+        y0[0] = 1e-3
+        y0[4 : 4 + p2.n_balls] = np.radians(45.0) * np.arange(1, p2.n_balls + 1) + dphi
+        sn = abbsim.simulate(p2, t_end, y0, spin=spin, method="dop853", rtol=1e-8, atol=1e-11, t_eval=[0.0, t_end])
+        if not sn.success:
+            raise abbsim.ConvergenceError(f"run-up from a neighbouring start failed: {sn.message}")
+        rest = np.all(np.abs(sn.qdot[-1, 4:]) < 1e-3 * hi * w0)
+        balanced += int(sn.r[-1] / p2.R < 1e-4 and rest)
+    early = (ts > 0.1 * duration) & (ts < 0.3 * duration)
+
     def peak(sol: Any, p: abbsim.Params) -> dict[str, float]:
         r = np.asarray(sol.r) / p.R
         k = int(np.argmax(r))
@@ -231,6 +253,10 @@ def _run_up(base: abbsim.Params, path: Path) -> dict[str, Any]:
         "with_balls": {
             **peak(s2, p2),
             "mean_lag_during_ramp_rad_s": [float(np.mean(s2.qdot[ramp, 4 + i])) for i in range(p2.n_balls)],
+            "mean_lag_early_ramp_rad_s": [float(np.mean(s2.qdot[early, 4 + i])) for i in range(p2.n_balls)],
+            "balanced_at_end": bool(s2.r[-1] / p2.R < 1e-4 and np.all(np.abs(s2.qdot[-1, 4:]) < 1e-3 * hi * w0)),
+            "neighbouring_starts": int(len(shifts)),
+            "neighbouring_starts_balanced": int(balanced),
             "lag_estimate_rad_s": float(lag_estimate),
             "phi_end_deg_mod360": [_deg_mod(a) for a in s2.q[-1, 4:]],
             "peak_torque_N_m": float(np.abs(s2.torque).max()),
@@ -857,6 +883,11 @@ def _markdown(s: dict[str, Any]) -> str:
             + f" (drag-limited estimate -m R^2 omegadot / D = {wb['lag_estimate_rad_s']:.4g}); ball angles at the end "
             + ", ".join(f"{a:.3f}" for a in wb["phi_end_deg_mod360"])
             + " deg.",
+            "",
+            f"End state: {'balanced' if wb['balanced_at_end'] else 'not balanced (the balls still circulate)'}; "
+            f"from {wb['neighbouring_starts']} neighbouring starts (ball angles shifted by -4 ... 4 deg) "
+            f"{wb['neighbouring_starts_balanced']} end balanced: the outcome of the passage through the "
+            "critical speeds depends on the start, although the balanced state is stable at the end speed.",
         ]
     lines += ["", "## The paper's claims, checked on the computed results", ""]
     for c in s["claims"]:

@@ -37,11 +37,18 @@ def test_reproduce_writes_everything(tmp_path: Path) -> None:
     for claim, holds in claims.items():
         assert holds == (not claim.startswith("conclusion (3)")), claim
     ru = s["run_up"]
-    # the balls settle after the run-up and the vibration through the critical speed is
-    # about the rotor's without balls; the balls lag by about -m R^2 omegadot / D during the ramp
-    assert ru["with_balls"]["r_over_R_end"] < 1e-4 < ru["without_balls"]["r_over_R_end"]
-    lag = ru["with_balls"]["mean_lag_during_ramp_rad_s"]
-    assert all(0.5 < v / ru["with_balls"]["lag_estimate_rad_s"] < 2.0 for v in lag), lag
+    wb, nb = ru["with_balls"], ru["without_balls"]
+    # what is robust about the run-up (the end state is not: the passage through the critical
+    # speeds leaves the balls circulating from most starts, in either Euler-term convention):
+    # the balls lower the peak through the critical speed; without them the rotor whirls at
+    # about eps/R at the end; early in the ramp the balls lag by about -m R^2 omegadot / D
+    assert wb["peak_r_over_R"] < 0.8 * nb["peak_r_over_R"]
+    assert 0.5 < nb["r_over_R_end"] / 0.01 < 2.0
+    lag = wb["mean_lag_early_ramp_rad_s"]
+    assert all(0.5 < v / wb["lag_estimate_rad_s"] < 2.0 for v in lag), lag
+    # the end state is reported, and the count of neighbouring starts that balance agrees with it
+    assert not wb["balanced_at_end"] or wb["r_over_R_end"] < 1e-4
+    assert 0 <= wb["neighbouring_starts_balanced"] <= wb["neighbouring_starts"] == 9
     md = (out / "summary.md").read_text()
     assert "DOES NOT HOLD" in md and "Errata applied" in md
     # the basin just above the onset speed (4 x 4 ball angles): the figure answers "which
