@@ -22,7 +22,7 @@ import abbsim
 
 
 def _undamped(p: abbsim.Params) -> abbsim.Params:
-    return p.replace(c_t=0.0, c_r=0.0)
+    return p.replace(c_t=0.0)
 
 
 def _matched(a: np.ndarray, b: np.ndarray, tol: float) -> bool:
@@ -82,11 +82,15 @@ def test_literature_rodrigues_2011_critical_speeds() -> None:
     p = abbsim.Params.rodrigues_2011(mass_ratio=0.01, eccentricity_ratio=0.005, couple=0.005)
     got = abbsim.critical_speeds(p, omega_ratio=(0.0, 3.0))
     assert [f"{w:.2f}" for w in got] == ["1.00", "1.81"]
-    got = abbsim.critical_speeds(p.replace(c_t=0.0, c_r=0.0), omega_ratio=(0.0, 3.0))
+    # undamped: the bearings' damping is c_t's (c_r is not a parameter of this rotor, and
+    # replace(c_r=...) is refused)
+    with pytest.raises(abbsim.ParameterError, match="c_r.*not a parameter of the rigid-two-plane"):
+        p.replace(c_r=0.0)
+    got = abbsim.critical_speeds(p.replace(c_t=0.0), omega_ratio=(0.0, 3.0))
     want = np.array([np.sqrt(2 * 0.5 / 1.0), np.sqrt(2 * 0.5 * 3.0**2 / (3.25 - 0.5))])
     np.testing.assert_allclose(got, want, rtol=1e-10, atol=0)
     # and the Campbell diagram of that rotor: the forward lines cross 1x there
-    cb = abbsim.campbell(p.replace(c_t=0.0, c_r=0.0), omega_ratio=np.linspace(0.0, 3.0, 31))
+    cb = abbsim.campbell(p.replace(c_t=0.0), omega_ratio=np.linspace(0.0, 3.0, 31))
     np.testing.assert_allclose(cb.critical, want, rtol=1e-10, atol=0)
 
 

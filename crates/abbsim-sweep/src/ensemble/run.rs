@@ -1,0 +1,194 @@
+//! The ensemble run: members in parallel chunks ([`run`], [`run_list`]) into an [`Ensemble`].
+
+use abbsim_core::integrate::paper_initial_state;
+use abbsim_core::{AbbError, Model, Params, Result};
+
+use super::classify::{Summary, failed, summarize};
+use super::options::{EnsembleOptions, Outcome, check_size};
+use crate::fill::run_chunked;
+
+/// The result of an ensemble of `k` members with `ndof` degrees of freedom each.
+/// Arrays are member-major: `final_q[i * ndof + j]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Ensemble {
+    /// Degrees of freedom of every member.
+    pub ndof: usize,
+    /// Outcome per member.
+    pub outcome: Vec<Outcome>,
+    /// Final coordinates, `k × ndof` (NaN rows for failed members).
+    pub final_q: Vec<f64>,
+    /// Final rates, `k × ndof`.
+    pub final_qdot: Vec<f64>,
+    /// Peak r over the samples, m.
+    pub peak_r: Vec<f64>,
+    /// Peak r over the late window, m.
+    pub late_peak_r: Vec<f64>,
+    /// Settling time, s (NaN if not settled).
+    pub settle_time: Vec<f64>,
+    /// The failed members: (index, error text).
+    pub errors: Vec<(usize, String)>,
+    /// The stored times, s.
+    pub store_times: Vec<f64>,
+    /// States at the stored times, `k × store × 2 ndof`.
+    pub stored: Vec<f64>,
+}
+
+impl Ensemble {
+    /// Number of members.
+    pub fn len(&self) -> usize {
+        self.outcome.len()
+    }
+    /// `true` for no member.
+    pub fn is_empty(&self) -> bool {
+        self.outcome.is_empty()
+    }
+    /// Number of members with each outcome, in code order.
+    pub fn counts(&self) -> [usize; 5] {
+        let mut c = [0; 5];
+        for o in &self.outcome {
+            c[o.code() as usize] += 1;
+        }
+        c
+    }
+}
+
+/// Run `k` members: `member(i)` gives the parameters and initial state `(q, q̇)` of member `i`
+/// (an `Err` makes it Failed). Every member must have `ndof` degrees of freedom (one that
+/// does not is Failed). `hook(done, k)` runs between chunks; `true` cancels.
+///
+/// # Errors
+/// [`AbbError::InvalidOption`] for invalid options or a request larger than
+/// [`MAX_ENSEMBLE_BYTES`]; [`AbbError::Cancelled`] when the hook cancels.
+pub fn run<F>(
+    k: usize,
+    ndof: usize,
+    member: F,
+    o: &EnsembleOptions,
+    hook: &mut dyn FnMut(usize, usize) -> bool,
+) -> Result<Ensemble>
+where
+    F: Fn(usize) -> Result<(Params, Vec<f64>)> + Sync,
+{
+    o.validate()?;
+    let store = o.store_times.len();
+    check_size(k, ndof, store)?;
+    let mut e = Ensemble {
+        ndof,
+        outcome: Vec::with_capacity(k),
+        final_q: Vec::with_capacity(k * ndof),
+        final_qdot: Vec::with_capacity(k * ndof),
+        peak_r: Vec::with_capacity(k),
+        late_peak_r: Vec::with_capacity(k),
+        settle_time: Vec::with_capacity(k),
+        errors: Vec::new(),
+        store_times: o.store_times.clone(),
+        stored: Vec::with_capacity(k * store * 2 * ndof),
+    };
+    let eval = |_: &(), i: usize| -> Result<Summary> {
+        let (p, y0) = match member(i) {
+            Ok(m) => m,
+            Err(err) => return Ok(failed(ndof, store, &err)),
+        };
+        if p.ndof() != ndof || y0.len() != 2 * ndof {
+            let err = AbbError::option(
+                "y0",
+                format!("length {}", y0.len()),
+                format!(
+                    "every member must have 2 ndof = {} values (this member's parameters \
+                     have ndof = {})",
+                    2 * ndof,
+                    p.ndof()
+                ),
+            );
+            return Ok(failed(ndof, store, &err));
+        }
+        summarize(&p, &y0, o, &mut || false)
+    };
+    let mut cancelled = false;
+    let mut sink = |start: usize, buf: &mut Vec<Result<Summary>>| {
+        for (j, s) in buf.drain(..).enumerate() {
+            let s = match s {
+                Ok(s) => s,
+                Err(_) => {
+                    cancelled = true;
+                    continue;
+                }
+            };
+            e.outcome.push(s.outcome);
+            e.final_q.extend_from_slice(&s.final_q);
+            e.final_qdot.extend_from_slice(&s.final_qdot);
+            e.peak_r.push(s.peak_r);
+            e.late_peak_r.push(s.late_peak_r);
+            e.settle_time.push(s.settle_time);
+            e.stored.extend_from_slice(&s.stored);
+            if let Some(text) = s.error {
+                e.errors.push((start + j, text));
+            }
+        }
+    };
+    run_chunked(k, &o.fill, |_, _| (), eval, &mut sink, hook)?;
+    if cancelled {
+        return Err(AbbError::Cancelled);
+    }
+    Ok(e)
+}
+
+/// Members from lists: parameters `params` (1 entry shared by all, or `k`) and starts `y0`
+/// (`k × 2 ndof` values, member-major; `None`: each member's [`paper_initial_state`]).
+///
+/// # Errors
+/// As [`run`], plus [`AbbError::InvalidOption`] naming `params` (empty, wrong count, mixed
+/// ndof) or `y0` (wrong length).
+pub fn run_list(
+    params: &[Params],
+    y0: Option<&[f64]>,
+    k: usize,
+    o: &EnsembleOptions,
+    hook: &mut dyn FnMut(usize, usize) -> bool,
+) -> Result<Ensemble> {
+    let Some(first) = params.first() else {
+        return Err(AbbError::option(
+            "params",
+            "an empty list",
+            "needs at least one parameter set",
+        ));
+    };
+    if params.len() != 1 && params.len() != k {
+        return Err(AbbError::option(
+            "params",
+            format!("{} entries", params.len()),
+            format!("must have 1 or k = {k} entries"),
+        ));
+    }
+    let ndof = first.ndof();
+    if let Some(p) = params.iter().find(|p| p.ndof() != ndof) {
+        return Err(AbbError::option(
+            "params",
+            format!("ndof {}", p.ndof()),
+            format!("every parameter set must have the same ndof as the first ({ndof})"),
+        ));
+    }
+    if let Some(y) = y0
+        && y.len() != k * 2 * ndof
+    {
+        return Err(AbbError::option(
+            "y0",
+            format!("{} values", y.len()),
+            format!("must hold k x 2 ndof = {k} x {} values", 2 * ndof),
+        ));
+    }
+    check_size(k, ndof, o.store_times.len())?;
+    let member = |i: usize| -> Result<(Params, Vec<f64>)> {
+        let p = if params.len() == 1 {
+            params[0]
+        } else {
+            params[i]
+        };
+        let y = match y0 {
+            Some(y) => y[i * 2 * ndof..(i + 1) * 2 * ndof].to_vec(),
+            None => paper_initial_state(&Model::new(&p)),
+        };
+        Ok((p, y))
+    };
+    run(k, ndof, member, o, hook)
+}
