@@ -88,9 +88,6 @@ fn assert_same_set(a: &[C], b: &[C], tol: f64, what: &str) {
     }
 }
 
-/// Analytic: at ω = 0 the rotor alone (no damping) whirls at the natural frequencies, each once
-/// forward and once backward.
-
 /// (ω1, ω2), rad/s: the first two undamped natural frequencies per whirl pair of the rotor of
 /// `p` without balls at rest (from its matrices).
 fn natural_frequencies(p: &Params) -> (f64, f64) {
@@ -100,6 +97,8 @@ fn natural_frequencies(p: &Params) -> (f64, f64) {
     (w[0], w.get(1).copied().unwrap_or(w[0]))
 }
 
+/// Analytic: at ω = 0 the rotor alone (no damping) whirls at the natural frequencies, each once
+/// forward and once backward.
 #[test]
 fn analytic_at_rest_frequencies_equal_natural_frequencies() {
     let p = undamped(&Params::paper());

@@ -4,7 +4,7 @@
 //!
 //! The physics comes from the model layer only: every matrix here is the linearization
 //! [`crate::linearize::linearize_model`] of a [`Model`] (the rotor alone: its [`LinearRotor`]
-//! without races; with the balancer: the full model about [`balanced_state`]).
+//! without races; with the balancer: the full model about [`Model::balanced_state`]).
 //!
 //! # Rotor alone (`balancer = false`)
 //!

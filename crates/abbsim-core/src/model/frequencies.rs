@@ -59,7 +59,7 @@ impl Model {
     /// As [`Model::natural_frequencies`].
     pub fn natural_frequencies_per_pair(&self) -> Result<Vec<f64>> {
         let w = self.natural_frequencies()?;
-        let paired = self.rotor().ndof() % 2 == 0 && !self.rotor().nodes.is_empty();
+        let paired = self.rotor().ndof().is_multiple_of(2) && !self.rotor().nodes.is_empty();
         Ok(if paired {
             w.iter().step_by(2).copied().collect()
         } else {

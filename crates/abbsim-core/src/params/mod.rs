@@ -196,6 +196,10 @@ impl Ratios {
     }
 }
 
+/// Every parameter that can be set by name: the dimensional fields and the ratios.
+///
+/// Names (for [`FromStr`], the CLI and Python) are the symbols `M m R L EI J Jz eps D c_t c_r
+/// omega n_balls` and the ratio names `omega_ratio mass_ratio eccentricity_ratio drag_ratio
 /// zeta_t zeta_r length_ratio inertia_ratio polar_inertia_ratio`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[allow(missing_docs)]

@@ -35,7 +35,7 @@ impl Params {
     /// ```
     ///
     /// # Errors
-    /// [`AbbError::Parameter`] naming the argument out of its domain (`mass_ratio` > 0; the
+    /// [`crate::AbbError::Parameter`] naming the argument out of its domain (`mass_ratio` > 0; the
     /// others finite, `eccentricity_ratio`, `drag_ratio`, `omega_ratio` ≥ 0).
     pub fn rodrigues_2011(
         mass_ratio: f64,

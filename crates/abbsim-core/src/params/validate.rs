@@ -19,11 +19,6 @@ pub(super) fn n_balls_from(value: f64) -> Result<usize> {
     }
 }
 
-/// Every parameter that can be set by name: the dimensional fields and the ratios.
-///
-/// Names (for [`FromStr`], the CLI and Python) are the symbols `M m R L EI J Jz eps D c_t c_r
-/// omega n_balls` and the ratio names `omega_ratio mass_ratio eccentricity_ratio drag_ratio
-
 #[inline]
 pub(super) fn passes(value: f64, positive: bool) -> bool {
     value.is_finite() && if positive { value > 0.0 } else { value >= 0.0 }

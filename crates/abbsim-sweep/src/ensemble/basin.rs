@@ -243,7 +243,7 @@ impl BasinSpec {
 /// `0 .. spec.len()`; a sub-range is one chunk of a distributed map).
 ///
 /// # Errors
-/// As [`run`], plus [`BasinSpec::validate`]'s errors and an out-of-bounds `range`.
+/// As [`super::run`], plus [`BasinSpec::validate`]'s errors and an out-of-bounds `range`.
 pub fn basin(
     spec: &BasinSpec,
     range: std::ops::Range<usize>,

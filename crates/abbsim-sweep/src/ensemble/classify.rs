@@ -112,7 +112,7 @@ pub fn summarize(
 }
 
 /// Integrate one member, `model` from `y0`, and reduce it to its summary (see the module docs):
-/// the classification asks the model — its balanced state's resultants ([`Model::ball_misfit`]),
+/// the classification asks the model — its balanced state's resultants ([`abbsim_core::Model::ball_misfit`]),
 /// its capacity, the node of its first race (the paper's centroid) and its scales — and restates
 /// no rotor's balance condition.
 ///

@@ -30,7 +30,7 @@
 //!   magnitude (the balls lag the rotor).
 //! * `balanced`: at t_end, r ≤ `r_tol` · ℓ, the balls' misfit to the balanced state's
 //!   resultants Σ_k |m R Σ_i e^{iφ_i} − P_k*| ≤ `imbalance_tol` · Σ n m R
-//!   ([`Model::ball_misfit`]; for one race |Σ m R e^{iφ_i} + M ε e^{iβ}|, whatever the imbalance
+//!   ([`abbsim_core::Model::ball_misfit`]; for one race |Σ m R e^{iφ_i} + M ε e^{iβ}|, whatever the imbalance
 //!   phase β), and every ball rate in the late window is at most `rate_tol` · ω_s.
 //! * `unbalanced`: settled, and not balanced.
 //! * `other`: none of these (still moving at t_end, e.g. t_end too short).
@@ -62,5 +62,8 @@ mod run;
 
 pub use basin::{BasinSpec, StartCoord, basin};
 pub use classify::{Summary, summarize, summarize_model};
-pub use options::{Criteria, EnsembleOptions, MAX_ENSEMBLE_BYTES, MAX_ERROR_BYTES, MAX_SAMPLES, Outcome, bytes_per_member, check_size};
+pub use options::{
+    Criteria, EnsembleOptions, MAX_ENSEMBLE_BYTES, MAX_ERROR_BYTES, MAX_SAMPLES, Outcome,
+    bytes_per_member, check_size,
+};
 pub use run::{Ensemble, run, run_list};

@@ -132,7 +132,7 @@ impl EnsembleOptions {
             .collect()
     }
 
-    /// Check the options as [`run`] does before any member runs: the integration options by
+    /// Check the options as [`super::run`] does before any member runs: the integration options by
     /// the one rule of `abbsim_core::integrate::simulate` ([`SimOptions::validate`]; a bad
     /// `rtol`, `atol`, `rho_inf`, `first_step` or `max_step` is refused here, not turned into k
     /// failed members), the samples, the stored times, the thresholds and the threads.
@@ -196,7 +196,7 @@ impl EnsembleOptions {
     }
 }
 
-/// Bytes one member takes in an [`Ensemble`]: final q and q̇, three floats, the outcome code,
+/// Bytes one member takes in an [`super::Ensemble`]: final q and q̇, three floats, the outcome code,
 /// and `store` stored states of 2·ndof values.
 pub fn bytes_per_member(ndof: usize, store: usize) -> usize {
     8 * (2 * ndof + 3) + 1 + 8 * 2 * ndof * store

@@ -58,7 +58,7 @@ impl Ensemble {
 ///
 /// # Errors
 /// [`AbbError::InvalidOption`] for invalid options or a request larger than
-/// [`MAX_ENSEMBLE_BYTES`]; [`AbbError::Cancelled`] when the hook cancels.
+/// [`super::MAX_ENSEMBLE_BYTES`]; [`AbbError::Cancelled`] when the hook cancels.
 pub fn run<F>(
     k: usize,
     ndof: usize,

@@ -7,7 +7,7 @@
 //! the tilts a = φ_x (about the spinning x axis) and b = φ_y; the papers' complex coordinates
 //! are r = [x + i y, b − i a]. The bearings sit at +l_1 and −l_2 from C with stiffness k_j and
 //! damping c_j; K = [[k_1 + k_2, k_1 l_1 − k_2 l_2], [·, k_1 l_1² + k_2 l_2²]] and likewise C.
-//! Written as rotor matrices (see [`super::rotor`]; κ = k_12, γ = c_12, g = 2J_t − J_p):
+//! Written as rotor matrices (see [`crate::model::rotor`]; κ = k_12, γ = c_12, g = 2J_t − J_p):
 //!
 //! ```text
 //! M  = diag(M, M, J_t, J_t),   frame pair (x, y)

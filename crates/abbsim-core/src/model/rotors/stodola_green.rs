@@ -2,7 +2,7 @@
 //! and bending stiffness EI with a rigid disk (mass M, inertias J, J_z) that translates (x, y)
 //! and tilts (α, β), one ball race on the disk. Rotor coordinates (x, y, α, β).
 //!
-//! As rotor matrices (spinning frame, see [`super::rotor`]): `M = diag(M, M, J, J)`, frame pair
+//! As rotor matrices (spinning frame, see [`crate::model::rotor`]): `M = diag(M, M, J, J)`, frame pair
 //! (x, y), `C_s = diag(c_t, c_t, 0, 0)`, `C0 = diag(0, 0, c_r, c_r)`,
 //! `C1 = (J_z − 2J)·[[0, 1], [−1, 0]]` on (α, β), `K0 = [[k, 0, 0, −k_c], [0, k, k_c, 0],
 //! [0, k_c, k_r, 0], [−k_c, 0, 0, k_r]]` with k = 12EI/L³, k_c = 6EI/L², k_r = 4EI/L,
