@@ -7,6 +7,7 @@
 //! terms. These are exactly the paper's x, y, φ rows at α = β = 0 (and untruncated: the
 //! Lagrangian restricted to α = β = 0 is quadratic, docs/spin-euler-terms.md).
 
+use super::stationary::StationaryRotor;
 use crate::error::Result;
 use crate::model::core::Model;
 use crate::model::races::{Imbalance, Race};
@@ -14,24 +15,19 @@ use crate::model::rotor::{LinearRotor, Node};
 use crate::params::Params;
 use crate::params::RotorKind;
 
-/// The Jeffcott rotor of `p`.
-pub fn rotor(p: &Params) -> LinearRotor {
+/// The Jeffcott rotor as stationary-frame matrices: `M = diag(M, M)`, `K = k I`, `C = c_t I`
+/// (absolute velocities), one node without tilt; its polar inertia J_z (the disk spins).
+pub fn stationary(p: &Params) -> StationaryRotor {
     let l = p.length();
     let k = 12.0 * p.ei() / (l * l * l);
     let mm = p.mass_rotor();
-    let z = vec![0.0; 4];
-    LinearRotor {
-        name: RotorKind::Jeffcott.name().into(),
+    StationaryRotor {
         coords: ["x", "y"].map(String::from).to_vec(),
         mass: vec![mm, 0.0, 0.0, mm],
-        frame_pairs: vec![[0, 1]],
-        damping_stationary: vec![p.c_t(), 0.0, 0.0, p.c_t()],
-        damping: z.clone(),
-        gyroscopic: z.clone(),
         stiffness: vec![k, 0.0, 0.0, k],
-        stiffness_omega: z.clone(),
-        stiffness_omega2: z.clone(),
-        euler: z,
+        damping: vec![p.c_t(), 0.0, 0.0, p.c_t()],
+        damping_rotating: vec![0.0; 4],
+        gyroscopic: vec![0.0; 4],
         nodes: vec![Node {
             name: "disk".into(),
             translation: [0, 1],
@@ -39,6 +35,11 @@ pub fn rotor(p: &Params) -> LinearRotor {
         }],
         polar_inertia: Some(p.jz()),
     }
+}
+
+/// The Jeffcott rotor of `p`: [`stationary`] in the spinning frame.
+pub fn rotor(p: &Params) -> LinearRotor {
+    super::stodola_green::spinning(stationary(p), RotorKind::Jeffcott)
 }
 
 /// The race of `p` on the Jeffcott disk (no tilted-plane terms).
@@ -64,4 +65,33 @@ pub fn model(p: &Params) -> Result<Model> {
     imb.add_static(&r, 0, p.mass_rotor() * p.eccentricity(), 0.0)?;
     imb.polar_inertia = p.mass_rotor() * p.eccentricity() * p.eccentricity();
     Model::build(r, vec![race(p)], imb, p.omega(), Some(*p))
+}
+
+/// The Jeffcott rotor of `p` (hand-written spinning-frame matrices; kept to check
+/// [`stationary`]'s conversion bit for bit).
+#[cfg(test)]
+pub(crate) fn rotor_reference(p: &Params) -> LinearRotor {
+    let l = p.length();
+    let k = 12.0 * p.ei() / (l * l * l);
+    let mm = p.mass_rotor();
+    let z = vec![0.0; 4];
+    LinearRotor {
+        name: RotorKind::Jeffcott.name().into(),
+        coords: ["x", "y"].map(String::from).to_vec(),
+        mass: vec![mm, 0.0, 0.0, mm],
+        frame_pairs: vec![[0, 1]],
+        damping_stationary: vec![p.c_t(), 0.0, 0.0, p.c_t()],
+        damping: z.clone(),
+        gyroscopic: z.clone(),
+        stiffness: vec![k, 0.0, 0.0, k],
+        stiffness_omega: z.clone(),
+        stiffness_omega2: z.clone(),
+        euler: z,
+        nodes: vec![Node {
+            name: "disk".into(),
+            translation: [0, 1],
+            tilt: None,
+        }],
+        polar_inertia: Some(p.jz()),
+    }
 }

@@ -5,6 +5,7 @@
 pub mod jeffcott;
 pub mod matrices;
 pub mod rigid_two_plane;
+pub mod stationary;
 pub mod stodola_green;
 
 use crate::model::core::Model;

@@ -39,6 +39,7 @@
 //! torque). docs/spin-euler-terms.md, "Euler-term convention", gives the decision and the size
 //! of the difference.
 
+use super::stationary::StationaryRotor;
 use crate::error::Result;
 use crate::model::core::Model;
 use crate::model::races::{Imbalance, Race};
@@ -132,8 +133,10 @@ fn bearing_matrix(v: [f64; 2], l: [f64; 2]) -> [f64; 3] {
     ]
 }
 
-/// The rotor matrices of `r` (see the module docs), coordinates (x, y, a, b).
-pub fn linear_rotor(r: &TwoPlaneRotor) -> LinearRotor {
+/// The rotor of `r` as stationary-frame matrices: `M = diag(M, M, J_t, J_t)`, the bearings'
+/// `K = [[k_11, 0, 0, κ], [0, k_11, −κ, 0], [0, −κ, k_22, 0], [κ, 0, 0, k_22]]` and `C` likewise
+/// (absolute velocities), the gyroscopic `G = J_p [[0, 1], [−1, 0]]` on (a, b), one node.
+pub fn stationary(r: &TwoPlaneRotor) -> StationaryRotor {
     let [k11, k12, k22] = r.stiffness();
     let [c11, c12, c22] = r.damping();
     let (x, y, a, b) = (0, 1, 2, 3);
@@ -144,52 +147,28 @@ pub fn linear_rotor(r: &TwoPlaneRotor) -> LinearRotor {
     mass[at(y, y)] = r.mass;
     mass[at(a, a)] = r.jt;
     mass[at(b, b)] = r.jt;
-    let mut cs = z.clone();
-    cs[at(x, x)] = c11;
-    cs[at(y, y)] = c11;
-    cs[at(a, a)] = c22;
-    cs[at(b, b)] = c22;
-    cs[at(x, b)] = c12;
-    cs[at(b, x)] = c12;
-    cs[at(y, a)] = -c12;
-    cs[at(a, y)] = -c12;
-    let g = 2.0 * r.jt - r.jp;
-    let mut c1 = z.clone();
-    c1[at(b, a)] = g;
-    c1[at(a, b)] = -g;
-    let mut k0 = z.clone();
-    k0[at(x, x)] = k11;
-    k0[at(y, y)] = k11;
-    k0[at(a, a)] = k22;
-    k0[at(b, b)] = k22;
-    k0[at(x, b)] = k12;
-    k0[at(b, x)] = k12;
-    k0[at(y, a)] = -k12;
-    k0[at(a, y)] = -k12;
-    let mut k1 = z.clone();
-    k1[at(x, a)] = c12;
-    k1[at(y, b)] = c12;
-    k1[at(b, a)] = c22;
-    k1[at(a, b)] = -c22;
-    let mut k2 = z.clone();
-    k2[at(a, a)] = -(r.jt - r.jp);
-    k2[at(b, b)] = -(r.jt - r.jp);
-    let mut e = z.clone();
-    let ej = r.jt - 0.5 * r.jp;
-    e[at(b, a)] = ej;
-    e[at(a, b)] = -ej;
-    LinearRotor {
-        name: RotorKind::RigidTwoPlane.name().into(),
+    let bearing = |v11: f64, v12: f64, v22: f64| {
+        let mut m = vec![0.0; 16];
+        m[at(x, x)] = v11;
+        m[at(y, y)] = v11;
+        m[at(a, a)] = v22;
+        m[at(b, b)] = v22;
+        m[at(x, b)] = v12;
+        m[at(b, x)] = v12;
+        m[at(y, a)] = -v12;
+        m[at(a, y)] = -v12;
+        m
+    };
+    let mut g = z.clone();
+    g[at(a, b)] = r.jp;
+    g[at(b, a)] = -r.jp;
+    StationaryRotor {
         coords: ["x", "y", "phi_x", "phi_y"].map(String::from).to_vec(),
         mass,
-        frame_pairs: vec![[x, y]],
-        damping_stationary: cs,
-        damping: z.clone(),
-        gyroscopic: c1,
-        stiffness: k0,
-        stiffness_omega: k1,
-        stiffness_omega2: k2,
-        euler: e,
+        stiffness: bearing(k11, k12, k22),
+        damping: bearing(c11, c12, c22),
+        damping_rotating: z,
+        gyroscopic: g,
         nodes: vec![Node {
             name: "rotor".into(),
             translation: [x, y],
@@ -197,6 +176,12 @@ pub fn linear_rotor(r: &TwoPlaneRotor) -> LinearRotor {
         }],
         polar_inertia: Some(r.jp),
     }
+}
+
+/// The rotor matrices of `r` (see the module docs), coordinates (x, y, a, b): [`stationary`]
+/// in the spinning frame.
+pub fn linear_rotor(r: &TwoPlaneRotor) -> LinearRotor {
+    super::stodola_green::spinning(stationary(r), RotorKind::RigidTwoPlane)
 }
 
 /// The rotor matrices of `r` with the Euler terms of the published run-up form (VIRM9 eq. (4):
@@ -278,4 +263,73 @@ pub fn model_with_tilt_terms(p: &Params, tilt_terms: bool) -> Result<Model> {
     // only the compact form is the model of `p` that `Model::new` rebuilds in scaled units
     let preset = (!tilt_terms).then_some(*p);
     Model::build(r, vec![r1, r2], imb, p.omega(), preset)
+}
+
+/// The rotor matrices of `r` (hand-written spinning-frame matrices; kept to check
+/// [`stationary`]'s conversion bit for bit).
+#[cfg(test)]
+pub(crate) fn linear_rotor_reference(r: &TwoPlaneRotor) -> LinearRotor {
+    let [k11, k12, k22] = r.stiffness();
+    let [c11, c12, c22] = r.damping();
+    let (x, y, a, b) = (0, 1, 2, 3);
+    let at = |i: usize, j: usize| i * 4 + j;
+    let z = vec![0.0; 16];
+    let mut mass = z.clone();
+    mass[at(x, x)] = r.mass;
+    mass[at(y, y)] = r.mass;
+    mass[at(a, a)] = r.jt;
+    mass[at(b, b)] = r.jt;
+    let mut cs = z.clone();
+    cs[at(x, x)] = c11;
+    cs[at(y, y)] = c11;
+    cs[at(a, a)] = c22;
+    cs[at(b, b)] = c22;
+    cs[at(x, b)] = c12;
+    cs[at(b, x)] = c12;
+    cs[at(y, a)] = -c12;
+    cs[at(a, y)] = -c12;
+    let g = 2.0 * r.jt - r.jp;
+    let mut c1 = z.clone();
+    c1[at(b, a)] = g;
+    c1[at(a, b)] = -g;
+    let mut k0 = z.clone();
+    k0[at(x, x)] = k11;
+    k0[at(y, y)] = k11;
+    k0[at(a, a)] = k22;
+    k0[at(b, b)] = k22;
+    k0[at(x, b)] = k12;
+    k0[at(b, x)] = k12;
+    k0[at(y, a)] = -k12;
+    k0[at(a, y)] = -k12;
+    let mut k1 = z.clone();
+    k1[at(x, a)] = c12;
+    k1[at(y, b)] = c12;
+    k1[at(b, a)] = c22;
+    k1[at(a, b)] = -c22;
+    let mut k2 = z.clone();
+    k2[at(a, a)] = -(r.jt - r.jp);
+    k2[at(b, b)] = -(r.jt - r.jp);
+    let mut e = z.clone();
+    let ej = r.jt - 0.5 * r.jp;
+    e[at(b, a)] = ej;
+    e[at(a, b)] = -ej;
+    LinearRotor {
+        name: RotorKind::RigidTwoPlane.name().into(),
+        coords: ["x", "y", "phi_x", "phi_y"].map(String::from).to_vec(),
+        mass,
+        frame_pairs: vec![[x, y]],
+        damping_stationary: cs,
+        damping: z.clone(),
+        gyroscopic: c1,
+        stiffness: k0,
+        stiffness_omega: k1,
+        stiffness_omega2: k2,
+        euler: e,
+        nodes: vec![Node {
+            name: "rotor".into(),
+            translation: [x, y],
+            tilt: Some([a, b]),
+        }],
+        polar_inertia: Some(r.jp),
+    }
 }

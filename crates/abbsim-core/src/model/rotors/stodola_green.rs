@@ -13,6 +13,7 @@
 //! the spinning x axis points). The race: radius R, n balls of mass m, drag D, on the disk
 //! (axial offset 0) with the tilted-plane terms. Static imbalance M·ε at phase 0.
 
+use super::stationary::StationaryRotor;
 use crate::error::Result;
 use crate::model::core::Model;
 use crate::model::races::{Imbalance, Race};
@@ -20,8 +21,93 @@ use crate::model::rotor::{LinearRotor, Node};
 use crate::params::Params;
 use crate::params::RotorKind;
 
-/// The rotor part of the paper's model.
+/// The paper's rotor as stationary-frame matrices (the form a finite-element code gives): the
+/// disk's `M = diag(M, M, J, J)`, the shaft's `K = [[k, 0, 0, −k_c], [0, k, k_c, 0],
+/// [0, k_c, k_r, 0], [−k_c, 0, 0, k_r]]`, the translational damping `C = diag(c_t, c_t, 0, 0)` on
+/// absolute velocities, the rotational damping `C_rot = diag(0, 0, c_r, c_r)` rotating with the
+/// shaft, the disk's gyroscopic `G = J_z [[0, 1], [−1, 0]]` on (α, β), one node (the disk).
+pub fn stationary(p: &Params) -> StationaryRotor {
+    let (l, ei) = (p.length(), p.ei());
+    let k = 12.0 * ei / (l * l * l);
+    let kc = 6.0 * ei / (l * l);
+    let kr = 4.0 * ei / l;
+    let (j, jz, mm) = (p.j(), p.jz(), p.mass_rotor());
+    let z = vec![0.0; 16];
+    let mut mass = z.clone();
+    mass[0] = mm;
+    mass[5] = mm;
+    mass[10] = j;
+    mass[15] = j;
+    let mut c = z.clone();
+    c[0] = p.c_t();
+    c[5] = p.c_t();
+    let mut c_rot = z.clone();
+    c_rot[10] = p.c_r();
+    c_rot[15] = p.c_r();
+    let mut g = z;
+    g[11] = jz;
+    g[14] = -jz;
+    let k0 = vec![
+        k, 0.0, 0.0, -kc, 0.0, k, kc, 0.0, 0.0, kc, kr, 0.0, -kc, 0.0, 0.0, kr,
+    ];
+    StationaryRotor {
+        coords: ["x", "y", "alpha", "beta"].map(String::from).to_vec(),
+        mass,
+        stiffness: k0,
+        damping: c,
+        damping_rotating: c_rot,
+        gyroscopic: g,
+        nodes: vec![Node {
+            name: "disk".into(),
+            translation: [0, 1],
+            tilt: Some([2, 3]),
+        }],
+        polar_inertia: Some(jz),
+    }
+}
+
+/// The paper's model of `p`.
+///
+/// # Errors
+/// Never for valid `p` (the parts are checked anyway).
+pub fn model(p: &Params) -> Result<Model> {
+    let r = rotor(p);
+    let race = Race {
+        node: 0,
+        axial: 0.0,
+        radius: p.radius(),
+        ball_mass: p.mass_ball(),
+        n_balls: p.n_balls(),
+        drag: p.drag(),
+        tilt_terms: true,
+    };
+    let mut imb = Imbalance::none(4);
+    imb.add_static(&r, 0, p.mass_rotor() * p.eccentricity(), 0.0)?;
+    imb.polar_inertia = p.mass_rotor() * p.eccentricity() * p.eccentricity();
+    Model::build(r, vec![race], imb, p.omega(), Some(*p))
+}
+
+/// The rotor part of the paper's model: [`stationary`] in the spinning frame.
 pub fn rotor(p: &Params) -> LinearRotor {
+    spinning(stationary(p), RotorKind::StodolaGreen)
+}
+
+/// `r` in the spinning frame with the built-in rotor's name.
+pub(super) fn spinning(r: StationaryRotor, kind: RotorKind) -> LinearRotor {
+    match r.to_spinning() {
+        Ok(mut lr) => {
+            lr.name = kind.name().into();
+            lr
+        }
+        // the built-in rotors are valid by construction; checked by the unit tests
+        Err(e) => unreachable!("built-in rotor in the spinning frame: {e}"),
+    }
+}
+
+/// The rotor part of the paper's model (hand-written spinning-frame matrices; kept to check
+/// [`stationary`]'s conversion bit for bit).
+#[cfg(test)]
+pub(crate) fn rotor_reference(p: &Params) -> LinearRotor {
     let (l, ei) = (p.length(), p.ei());
     let k = 12.0 * ei / (l * l * l);
     let kc = 6.0 * ei / (l * l);
@@ -71,25 +157,4 @@ pub fn rotor(p: &Params) -> LinearRotor {
         }],
         polar_inertia: Some(jz),
     }
-}
-
-/// The paper's model of `p`.
-///
-/// # Errors
-/// Never for valid `p` (the parts are checked anyway).
-pub fn model(p: &Params) -> Result<Model> {
-    let r = rotor(p);
-    let race = Race {
-        node: 0,
-        axial: 0.0,
-        radius: p.radius(),
-        ball_mass: p.mass_ball(),
-        n_balls: p.n_balls(),
-        drag: p.drag(),
-        tilt_terms: true,
-    };
-    let mut imb = Imbalance::none(4);
-    imb.add_static(&r, 0, p.mass_rotor() * p.eccentricity(), 0.0)?;
-    imb.polar_inertia = p.mass_rotor() * p.eccentricity() * p.eccentricity();
-    Model::build(r, vec![race], imb, p.omega(), Some(*p))
 }
