@@ -46,6 +46,7 @@ pub mod model;
 pub mod params;
 pub mod spin;
 pub mod stability;
+pub mod system;
 
 pub use error::{AbbError, Result};
 pub use integrate::{Method, SimOptions, Solution, Stats, paper_initial_state, simulate};
@@ -53,3 +54,4 @@ pub use model::{Model, SpinState};
 pub use params::{Dimensional, MAX_BALLS, Param, ParamSweep, Params, Ratios, RotorKind};
 pub use spin::{Motor, Spin};
 pub use stability::{FastVerdict, Onset, StabilityReport, Verdict};
+pub use system::System;

@@ -1,0 +1,624 @@
+//! A machine of one's own: a rotor given by its stationary-frame matrices, ball balancers on any
+//! of its nodes and imbalances at any nodes, at a spin speed — the user-facing description that
+//! [`System::model`] turns into the [`Model`] every analysis takes (the door, as [`Model::new`]
+//! is for a parameter set). The built-in rotors are presets of the same description
+//! ([`System::from_params`]).
+//!
+//! Units SI: kg, m, s, rad; imbalances in kg·m (static, `me` = mass × eccentricity) and kg·m²
+//! (couple, the product of inertia (J_t − J_p)·χ of a principal axis tilted by χ).
+//!
+//! # Named quantities
+//!
+//! [`System::get`] and [`System::with`] read and change one number by name — the axes of maps,
+//! the parameters of continuation:
+//!
+//! | name | unit | what |
+//! |---|---|---|
+//! | `omega` | rad/s | the spin speed (≥ 0) |
+//! | `balancers[k].ball_mass` | kg | mass of one ball (> 0) |
+//! | `balancers[k].radius` | m | pitch radius of the race (> 0) |
+//! | `balancers[k].drag` | N·m·s | viscous drag of one ball (≥ 0) |
+//! | `balancers[k].n_balls` | – | number of balls (whole, 0 … 200) |
+//! | `balancers[k].offset` | m | axial offset of the race plane from its node (finite; a node that tilts) |
+//! | `imbalances[k].me` | kg·m | static imbalance (≥ 0) |
+//! | `imbalances[k].phase` | rad | its phase from the spinning x axis (finite) |
+//! | `imbalances[k].couple` | kg·m² | couple imbalance (≥ 0; a node that tilts) |
+//! | `imbalances[k].couple_phase` | rad | the direction the principal axis tilts toward (finite) |
+//! | `rotor.M`, `rotor.K`, `rotor.C`, `rotor.C_rot`, `rotor.G` | – | a scale factor on that matrix (> 0, or ≥ 0 for C, C_rot, G; 1 as given) |
+
+use std::f64::consts::FRAC_PI_2;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{AbbError, Result};
+use crate::model::rotors::stationary::StationaryRotor;
+use crate::model::rotors::{jeffcott, rigid_two_plane, stodola_green};
+use crate::model::{Imbalance as Forcing, Model, Race};
+use crate::params::{MAX_BALLS, Params, RotorKind};
+
+/// A ball balancer: `n_balls` balls of mass `ball_mass` in a race of pitch radius `radius` on
+/// node `node` of the rotor, in the plane at axial distance `offset` from the node (using the
+/// node's tilt), each ball with viscous drag `drag` on its motion relative to the race.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Balancer {
+    /// Index of the node in the rotor's node list.
+    pub node: usize,
+    /// Number of balls (0 … 200).
+    pub n_balls: usize,
+    /// Mass of one ball, kg.
+    pub ball_mass: f64,
+    /// Pitch radius, m.
+    pub radius: f64,
+    /// Viscous drag of one ball, N·m·s.
+    pub drag: f64,
+    /// Axial offset of the race plane from the node, m (0 unless the node tilts).
+    pub offset: f64,
+    /// Whether the first-order terms of balls in the tilted race plane are kept (`None`: where
+    /// the node tilts; the rigid two-plane preset leaves them out, as the papers do).
+    #[serde(default)]
+    pub tilt_terms: Option<bool>,
+}
+
+/// An imbalance at node `node`: static `me` (kg·m) at `phase` (rad, from the spinning x axis
+/// towards y) and, where the node tilts, couple `couple` (kg·m², (J_t − J_p)·χ for a principal
+/// axis tilted by χ; signed: a negative couple tilts it toward `couple_phase` + π) with the axis
+/// tilted toward `couple_phase`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Imbalance {
+    /// Index of the node.
+    pub node: usize,
+    /// Static imbalance m·e, kg·m.
+    pub me: f64,
+    /// Its phase, rad.
+    pub phase: f64,
+    /// Couple imbalance, kg·m².
+    #[serde(default)]
+    pub couple: f64,
+    /// The direction the principal axis tilts toward, rad.
+    #[serde(default)]
+    pub couple_phase: f64,
+    /// The polar moment of inertia the imbalance adds about the spin axis, kg·m² (m e² for a
+    /// mass m at radius e, (J_t − J_p) sin²χ for a tilted axis; ≥ 0): it enters only the drive
+    /// torque (a constant inertia), not the equations of motion. 0 unless given.
+    #[serde(default)]
+    pub polar_inertia: f64,
+}
+
+/// A rotor with its balancers and imbalances at a spin speed (module docs).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct System {
+    /// The rotor (stationary-frame matrices, checked).
+    pub rotor: StationaryRotor,
+    /// The balancers.
+    pub balancers: Vec<Balancer>,
+    /// The imbalances.
+    pub imbalances: Vec<Imbalance>,
+    /// Spin speed ω, rad/s.
+    pub omega: f64,
+    /// The scale factors of the named matrices (`rotor.M`, … of the module docs), 1 unless set.
+    #[serde(default)]
+    pub scales: MatrixScales,
+}
+
+/// Scale factors on the rotor's matrices (1 as given).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MatrixScales {
+    /// On M.
+    pub mass: f64,
+    /// On K.
+    pub stiffness: f64,
+    /// On C.
+    pub damping: f64,
+    /// On C_rot.
+    pub damping_rotating: f64,
+    /// On G.
+    pub gyroscopic: f64,
+}
+
+impl Default for MatrixScales {
+    fn default() -> Self {
+        MatrixScales {
+            mass: 1.0,
+            stiffness: 1.0,
+            damping: 1.0,
+            damping_rotating: 1.0,
+            gyroscopic: 1.0,
+        }
+    }
+}
+
+fn check(name: &str, v: f64, positive: bool) -> Result<()> {
+    let ok = v.is_finite() && if positive { v > 0.0 } else { v >= 0.0 };
+    if ok {
+        Ok(())
+    } else {
+        Err(AbbError::parameter(
+            name,
+            v,
+            if positive {
+                "must be finite and > 0"
+            } else {
+                "must be finite and >= 0"
+            },
+        ))
+    }
+}
+
+fn finite(name: &str, v: f64) -> Result<()> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(AbbError::parameter(name, v, "must be finite"))
+    }
+}
+
+impl System {
+    /// A checked system.
+    ///
+    /// # Errors
+    /// [`AbbError::Parameter`] naming the field (`balancers[k].radius`, `imbalances[k].me`,
+    /// `omega`, …) out of its domain; [`AbbError::InvalidOption`] for a node that does not exist
+    /// or cannot carry what is asked of it (an offset or a couple on a node that does not tilt).
+    pub fn new(
+        rotor: StationaryRotor,
+        balancers: Vec<Balancer>,
+        imbalances: Vec<Imbalance>,
+        omega: f64,
+    ) -> Result<System> {
+        let s = System {
+            rotor,
+            balancers,
+            imbalances,
+            omega,
+            scales: MatrixScales::default(),
+        };
+        s.check()?;
+        Ok(s)
+    }
+
+    fn check(&self) -> Result<()> {
+        check("omega", self.omega, false)?;
+        let nodes = &self.rotor.nodes;
+        let node = |what: String, k: usize| -> Result<&crate::model::Node> {
+            nodes.get(k).ok_or_else(|| {
+                AbbError::option(
+                    what,
+                    k,
+                    format!(
+                        "the rotor has {} nodes (0 … {})",
+                        nodes.len(),
+                        nodes.len().saturating_sub(1)
+                    ),
+                )
+            })
+        };
+        for (k, b) in self.balancers.iter().enumerate() {
+            let nd = node(format!("balancers[{k}].node"), b.node)?;
+            let f = |s: &str| format!("balancers[{k}].{s}");
+            check(&f("ball_mass"), b.ball_mass, true)?;
+            check(&f("radius"), b.radius, true)?;
+            check(&f("drag"), b.drag, false)?;
+            finite(&f("offset"), b.offset)?;
+            if b.n_balls > MAX_BALLS {
+                return Err(AbbError::parameter(
+                    f("n_balls"),
+                    b.n_balls as f64,
+                    format!("must be an integer from 0 to {MAX_BALLS}"),
+                ));
+            }
+            if nd.tilt.is_none() && (b.offset != 0.0 || b.tilt_terms == Some(true)) {
+                return Err(AbbError::option(
+                    f("offset"),
+                    b.offset,
+                    format!(
+                        "node {} ({}) does not tilt: a race there must sit in its plane",
+                        b.node, nd.name
+                    ),
+                ));
+            }
+        }
+        let total: usize = self.balancers.iter().map(|b| b.n_balls).sum();
+        if total > MAX_BALLS {
+            return Err(AbbError::parameter(
+                "n_balls",
+                total as f64,
+                format!("at most {MAX_BALLS} balls in all balancers"),
+            ));
+        }
+        for (k, m) in self.imbalances.iter().enumerate() {
+            let nd = node(format!("imbalances[{k}].node"), m.node)?;
+            let f = |s: &str| format!("imbalances[{k}].{s}");
+            check(&f("me"), m.me, false)?;
+            finite(&f("phase"), m.phase)?;
+            finite(&f("couple"), m.couple)?;
+            finite(&f("couple_phase"), m.couple_phase)?;
+            check(&f("polar_inertia"), m.polar_inertia, false)?;
+            if nd.tilt.is_none() && m.couple != 0.0 {
+                return Err(AbbError::option(
+                    f("couple"),
+                    m.couple,
+                    format!(
+                        "node {} ({}) does not tilt: it has no couple imbalance",
+                        m.node, nd.name
+                    ),
+                ));
+            }
+        }
+        let s = &self.scales;
+        check("rotor.M", s.mass, true)?;
+        check("rotor.K", s.stiffness, true)?;
+        check("rotor.C", s.damping, false)?;
+        check("rotor.C_rot", s.damping_rotating, false)?;
+        check("rotor.G", s.gyroscopic, false)?;
+        Ok(())
+    }
+
+    /// The built-in rotor of `p` as a system: its stationary-frame matrices, its balancer(s)
+    /// and imbalance, at its spin speed (the paper's rotor: one balancer on the disk; the rigid
+    /// two-plane rotor: two at ±z without the tilted-plane terms, as the papers).
+    ///
+    /// # Errors
+    /// Never for valid `p` (checked anyway).
+    pub fn from_params(p: &Params) -> Result<System> {
+        let me = p.mass_rotor() * p.eccentricity();
+        let ball = |node: usize, n: usize, offset: f64, tilt_terms: Option<bool>| Balancer {
+            node,
+            n_balls: n,
+            ball_mass: p.mass_ball(),
+            radius: p.radius(),
+            drag: p.drag(),
+            offset,
+            tilt_terms,
+        };
+        let (rotor, balancers, imbalances) = match p.rotor() {
+            RotorKind::StodolaGreen => (
+                stodola_green::stationary(p),
+                vec![ball(0, p.n_balls(), 0.0, None)],
+                vec![Imbalance {
+                    node: 0,
+                    me,
+                    phase: 0.0,
+                    couple: 0.0,
+                    couple_phase: 0.0,
+                    polar_inertia: me * p.eccentricity(),
+                }],
+            ),
+            RotorKind::Jeffcott => (
+                jeffcott::stationary(p),
+                vec![ball(0, p.n_balls(), 0.0, None)],
+                vec![Imbalance {
+                    node: 0,
+                    me,
+                    phase: 0.0,
+                    couple: 0.0,
+                    couple_phase: 0.0,
+                    polar_inertia: me * p.eccentricity(),
+                }],
+            ),
+            RotorKind::RigidTwoPlane => {
+                let r = rigid_two_plane::TwoPlaneRotor::of(p);
+                let z = p.race_ratio() * p.radius();
+                let [n1, n2] = rigid_two_plane::balls_per_race(p);
+                (
+                    rigid_two_plane::stationary(&r),
+                    vec![ball(0, n1, z, Some(false)), ball(0, n2, -z, Some(false))],
+                    vec![Imbalance {
+                        node: 0,
+                        me,
+                        phase: p.imbalance_phase(),
+                        couple: p.couple() * (p.j() - p.jz()),
+                        couple_phase: 0.0,
+                        polar_inertia: rigid_two_plane::imbalance(p, &rigid_two_plane::rotor(p))?
+                            .polar_inertia,
+                    }],
+                )
+            }
+        };
+        System::new(rotor, balancers, imbalances, p.omega())
+    }
+
+    /// The model of this system (the door to every analysis): the rotor in the spinning frame
+    /// (with its matrix scales), a race per balancer, the imbalance forcing.
+    ///
+    /// # Errors
+    /// Never for a checked system (the parts are validated anyway).
+    pub fn model(&self) -> Result<Model> {
+        let mut rotor = self.rotor.clone();
+        let sc = &self.scales;
+        for (v, f) in [
+            (&mut rotor.mass, sc.mass),
+            (&mut rotor.stiffness, sc.stiffness),
+            (&mut rotor.damping, sc.damping),
+            (&mut rotor.damping_rotating, sc.damping_rotating),
+            (&mut rotor.gyroscopic, sc.gyroscopic),
+        ] {
+            if f != 1.0 {
+                v.iter_mut().for_each(|x| *x *= f);
+            }
+        }
+        let lr = rotor.to_spinning()?;
+        let mut forcing = Forcing::none(lr.ndof());
+        for m in &self.imbalances {
+            if m.me != 0.0 {
+                forcing.add_static(&lr, m.node, m.me, m.phase)?;
+            }
+            if m.couple != 0.0 {
+                // the principal axis tilted toward γ: a rotation about the axis γ + π/2
+                add_couple_toward(&mut forcing, &lr, m.node, m.couple, m.couple_phase)?;
+            }
+            forcing.polar_inertia += m.polar_inertia;
+        }
+        let races = self
+            .balancers
+            .iter()
+            .map(|b| Race {
+                node: b.node,
+                axial: b.offset,
+                radius: b.radius,
+                ball_mass: b.ball_mass,
+                n_balls: b.n_balls,
+                drag: b.drag,
+                tilt_terms: b.tilt_terms.unwrap_or(lr.nodes[b.node].tilt.is_some()),
+            })
+            .collect();
+        Model::from_parts(lr, races, forcing, self.omega)
+    }
+}
+
+/// A couple imbalance `u` (kg·m²) whose principal axis tilts toward `gamma` (rad): the residual
+/// gains −ω² u (−sin γ, cos γ) in the node's tilt rows (a, b) (a tilt toward x is a rotation
+/// about y, row b) and the matching ω̇ terms — [`Forcing::add_couple`] at the phase γ + π/2,
+/// with the phase 0 exact.
+fn add_couple_toward(
+    f: &mut Forcing,
+    lr: &crate::model::LinearRotor,
+    node: usize,
+    u: f64,
+    gamma: f64,
+) -> Result<()> {
+    if gamma == 0.0 {
+        let [a, b] = lr.nodes[node]
+            .tilt
+            .ok_or_else(|| AbbError::option("imbalance.node", node, "does not tilt"))?;
+        f.omega2[b] += u;
+        f.omega_dot[a] += u;
+        return Ok(());
+    }
+    f.add_couple(lr, node, u, gamma + FRAC_PI_2)
+}
+
+/// A named quantity of a system (module docs), parsed from its name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Quantity {
+    /// `omega`.
+    Omega,
+    /// `balancers[k].<field>`.
+    Balancer(usize, BalancerField),
+    /// `imbalances[k].<field>`.
+    Imbalance(usize, ImbalanceField),
+    /// `rotor.<matrix>`: its scale factor.
+    Matrix(MatrixName),
+}
+
+/// A field of a balancer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[allow(missing_docs)]
+pub enum BalancerField {
+    BallMass,
+    Radius,
+    Drag,
+    NBalls,
+    Offset,
+}
+
+/// A field of an imbalance.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[allow(missing_docs)]
+pub enum ImbalanceField {
+    Me,
+    Phase,
+    Couple,
+    CouplePhase,
+}
+
+/// A matrix of the rotor.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[allow(missing_docs)]
+pub enum MatrixName {
+    M,
+    K,
+    C,
+    CRot,
+    G,
+}
+
+impl Quantity {
+    /// Every name the table of the module docs accepts, for a system with `nb` balancers and
+    /// `ni` imbalances.
+    pub fn names(nb: usize, ni: usize) -> Vec<String> {
+        let mut v = vec!["omega".to_string()];
+        for k in 0..nb {
+            for f in ["ball_mass", "radius", "drag", "n_balls", "offset"] {
+                v.push(format!("balancers[{k}].{f}"));
+            }
+        }
+        for k in 0..ni {
+            for f in ["me", "phase", "couple", "couple_phase"] {
+                v.push(format!("imbalances[{k}].{f}"));
+            }
+        }
+        for m in ["M", "K", "C", "C_rot", "G"] {
+            v.push(format!("rotor.{m}"));
+        }
+        v
+    }
+
+    /// The unit of the quantity, SI (`"1"` for a scale factor or a count).
+    pub fn unit(self) -> &'static str {
+        match self {
+            Quantity::Omega => "rad/s",
+            Quantity::Balancer(_, f) => match f {
+                BalancerField::BallMass => "kg",
+                BalancerField::Radius | BalancerField::Offset => "m",
+                BalancerField::Drag => "N m s",
+                BalancerField::NBalls => "1",
+            },
+            Quantity::Imbalance(_, f) => match f {
+                ImbalanceField::Me => "kg m",
+                ImbalanceField::Couple => "kg m^2",
+                ImbalanceField::Phase | ImbalanceField::CouplePhase => "rad",
+            },
+            Quantity::Matrix(_) => "1",
+        }
+    }
+}
+
+fn unknown(name: &str, sys: &System) -> AbbError {
+    AbbError::option(
+        "quantity",
+        name,
+        format!(
+            "unknown quantity of this system; known: {}",
+            Quantity::names(sys.balancers.len(), sys.imbalances.len()).join(", ")
+        ),
+    )
+}
+
+impl System {
+    /// The quantity named `name` (module docs).
+    ///
+    /// # Errors
+    /// [`AbbError::InvalidOption`] naming `quantity` for an unknown name or an index beyond the
+    /// system's balancers or imbalances (the message lists the known names).
+    pub fn quantity(&self, name: &str) -> Result<Quantity> {
+        let indexed = |prefix: &str| -> Option<(usize, &str)> {
+            let rest = name.strip_prefix(prefix)?.strip_prefix('[')?;
+            let (k, field) = rest.split_once("].")?;
+            Some((k.parse().ok()?, field))
+        };
+        let q = if name == "omega" {
+            Some(Quantity::Omega)
+        } else if let Some((k, f)) = indexed("balancers") {
+            let field = match f {
+                "ball_mass" => Some(BalancerField::BallMass),
+                "radius" => Some(BalancerField::Radius),
+                "drag" => Some(BalancerField::Drag),
+                "n_balls" => Some(BalancerField::NBalls),
+                "offset" => Some(BalancerField::Offset),
+                _ => None,
+            };
+            field
+                .filter(|_| k < self.balancers.len())
+                .map(|f| Quantity::Balancer(k, f))
+        } else if let Some((k, f)) = indexed("imbalances") {
+            let field = match f {
+                "me" => Some(ImbalanceField::Me),
+                "phase" => Some(ImbalanceField::Phase),
+                "couple" => Some(ImbalanceField::Couple),
+                "couple_phase" => Some(ImbalanceField::CouplePhase),
+                _ => None,
+            };
+            field
+                .filter(|_| k < self.imbalances.len())
+                .map(|f| Quantity::Imbalance(k, f))
+        } else {
+            match name {
+                "rotor.M" => Some(Quantity::Matrix(MatrixName::M)),
+                "rotor.K" => Some(Quantity::Matrix(MatrixName::K)),
+                "rotor.C" => Some(Quantity::Matrix(MatrixName::C)),
+                "rotor.C_rot" => Some(Quantity::Matrix(MatrixName::CRot)),
+                "rotor.G" => Some(Quantity::Matrix(MatrixName::G)),
+                _ => None,
+            }
+        };
+        q.ok_or_else(|| unknown(name, self))
+    }
+
+    /// The value of the quantity `q`.
+    pub fn get(&self, q: Quantity) -> f64 {
+        match q {
+            Quantity::Omega => self.omega,
+            Quantity::Balancer(k, f) => {
+                let b = &self.balancers[k];
+                match f {
+                    BalancerField::BallMass => b.ball_mass,
+                    BalancerField::Radius => b.radius,
+                    BalancerField::Drag => b.drag,
+                    BalancerField::NBalls => b.n_balls as f64,
+                    BalancerField::Offset => b.offset,
+                }
+            }
+            Quantity::Imbalance(k, f) => {
+                let m = &self.imbalances[k];
+                match f {
+                    ImbalanceField::Me => m.me,
+                    ImbalanceField::Phase => m.phase,
+                    ImbalanceField::Couple => m.couple,
+                    ImbalanceField::CouplePhase => m.couple_phase,
+                }
+            }
+            Quantity::Matrix(m) => {
+                let s = &self.scales;
+                match m {
+                    MatrixName::M => s.mass,
+                    MatrixName::K => s.stiffness,
+                    MatrixName::C => s.damping,
+                    MatrixName::CRot => s.damping_rotating,
+                    MatrixName::G => s.gyroscopic,
+                }
+            }
+        }
+    }
+
+    /// A copy with the quantity `q` set to `value`, checked.
+    ///
+    /// # Errors
+    /// [`AbbError::Parameter`] naming the quantity if `value` is out of its domain (a ball count
+    /// must be a whole number).
+    pub fn with(&self, q: Quantity, value: f64) -> Result<System> {
+        let mut s = self.clone();
+        match q {
+            Quantity::Omega => s.omega = value,
+            Quantity::Balancer(k, f) => {
+                let b = &mut s.balancers[k];
+                match f {
+                    BalancerField::BallMass => b.ball_mass = value,
+                    BalancerField::Radius => b.radius = value,
+                    BalancerField::Drag => b.drag = value,
+                    BalancerField::NBalls => {
+                        if !(value.is_finite() && value >= 0.0 && value.fract() == 0.0) {
+                            return Err(AbbError::parameter(
+                                format!("balancers[{k}].n_balls"),
+                                value,
+                                format!("must be an integer from 0 to {MAX_BALLS}"),
+                            ));
+                        }
+                        b.n_balls = value.min(usize::MAX as f64) as usize;
+                    }
+                    BalancerField::Offset => b.offset = value,
+                }
+            }
+            Quantity::Imbalance(k, f) => {
+                let m = &mut s.imbalances[k];
+                match f {
+                    ImbalanceField::Me => m.me = value,
+                    ImbalanceField::Phase => m.phase = value,
+                    ImbalanceField::Couple => m.couple = value,
+                    ImbalanceField::CouplePhase => m.couple_phase = value,
+                }
+            }
+            Quantity::Matrix(m) => {
+                let sc = &mut s.scales;
+                match m {
+                    MatrixName::M => sc.mass = value,
+                    MatrixName::K => sc.stiffness = value,
+                    MatrixName::C => sc.damping = value,
+                    MatrixName::CRot => sc.damping_rotating = value,
+                    MatrixName::G => sc.gyroscopic = value,
+                }
+            }
+        }
+        s.check()?;
+        Ok(s)
+    }
+}
