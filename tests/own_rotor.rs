@@ -216,3 +216,124 @@ fn hostile_systems_are_refused_naming_the_field() {
     let w = sys.quantity("omega").expect("known");
     assert_eq!(sys.with(w, 42.0).expect("valid").omega, 42.0);
 }
+
+/// Two masses on springs (nodes 0 and 1, translation only): the balancer at node 0, the
+/// imbalance at node 1 — the balls cannot cancel it everywhere, so the balanced state keeps a
+/// residual whirl: node 0 on the axis, node 1 whirling.
+fn two_mass_system(omega: f64, imbalance_at: usize) -> System {
+    use abbsim::core::model::Node;
+    use abbsim::core::model::rotors::stationary::StationaryRotor;
+    let (m1, m2, k1, k2, k12, c) = (1.0, 0.7, 2.0e4, 1.5e4, 8.0e3, 2.0);
+    let mut mass = vec![0.0; 16];
+    let mut stiff = vec![0.0; 16];
+    let mut damp = vec![0.0; 16];
+    for (i, (m, k)) in [
+        (m1, k1 + k12),
+        (m1, k1 + k12),
+        (m2, k2 + k12),
+        (m2, k2 + k12),
+    ]
+    .iter()
+    .enumerate()
+    {
+        mass[i * 4 + i] = *m;
+        stiff[i * 4 + i] = *k;
+        damp[i * 4 + i] = c;
+    }
+    for (i, j) in [(0, 2), (2, 0), (1, 3), (3, 1)] {
+        stiff[i * 4 + j] = -k12;
+    }
+    let node = |k: usize| Node {
+        name: format!("node {k}"),
+        translation: [2 * k, 2 * k + 1],
+        tilt: None,
+    };
+    let rotor = StationaryRotor::new(
+        ["x0", "y0", "x1", "y1"].map(String::from).to_vec(),
+        mass,
+        stiff,
+        damp,
+        vec![],
+        vec![],
+        vec![node(0), node(1)],
+        Some(0.01),
+    )
+    .expect("rotor");
+    let b = Balancer {
+        node: 0,
+        n_balls: 2,
+        ball_mass: 0.02,
+        radius: 0.05,
+        drag: 1e-4,
+        offset: 0.0,
+        tilt_terms: None,
+    };
+    let imb = Imbalance {
+        node: imbalance_at,
+        me: 5e-4,
+        phase: 0.4,
+        couple: 0.0,
+        couple_phase: 0.0,
+        polar_inertia: 0.0,
+    };
+    System::new(rotor, vec![b], vec![imb], omega).expect("system")
+}
+
+/// Analytic / cross-method: the balanced state with a residual whirl is an equilibrium of the
+/// model (the residual vanishes), its race centre sits on the axis, the other node whirls, a
+/// simulation from it stays there, and with the imbalance in the balancer's plane there is no
+/// whirl at all.
+#[test]
+fn analytic_residual_whirl_balanced_state_is_an_equilibrium() {
+    use abbsim::core::integrate::{Method, SimOptions, simulate};
+    for w in [60.0, 150.0, 400.0] {
+        let model = two_mass_system(w, 1).model().expect("model");
+        let b = model.balance().expect("balanced state");
+        assert!(
+            b.rotor[0].hypot(b.rotor[1]) <= 1e-15,
+            "ω = {w}: {:?}",
+            b.rotor
+        );
+        assert!(
+            b.rotor[2].hypot(b.rotor[3]) > 1e-7,
+            "ω = {w}: node 1 whirls: {:?}",
+            b.rotor
+        );
+        let q = model.balanced_state().expect("q");
+        let d = model.ndof();
+        let (mut work, mut res) = (vec![0.0; d * d], vec![0.0; d]);
+        model.residual(&q, &vec![0.0; d], &vec![0.0; d], &mut work, &mut res);
+        let scale = 5e-4 * w * w;
+        assert!(
+            res.iter().all(|r| r.abs() <= 1e-9 * scale),
+            "ω = {w}: residual {res:?}"
+        );
+        let mut o = SimOptions::new(0.5);
+        o.method = Method::Dop853;
+        o.rtol = 1e-11;
+        o.atol = 1e-15;
+        let mut y0 = q.clone();
+        y0.extend(vec![0.0; d]);
+        o.y0 = Some(y0);
+        o.t_eval = Some(vec![0.0, 0.5]);
+        let sol = simulate(&model, &o).expect("runs");
+        let verdict = analyze(&model).expect("analyze").verdict;
+        eprintln!("ω = {w}: residual whirl {:?}, {verdict}", &b.rotor[2..]);
+        let stable = verdict == abbsim::Verdict::Stable;
+        if stable {
+            for (x, y) in sol.q[1].iter().zip(&q) {
+                assert!(
+                    (x - y).abs() <= 1e-8 * y.abs().max(1e-6),
+                    "ω = {w}: {x} vs {y}"
+                );
+            }
+        }
+        // the imbalance in the balancer's plane: no whirl
+        let plain = two_mass_system(w, 0)
+            .model()
+            .expect("model")
+            .balance()
+            .expect("b");
+        assert!(plain.rotor.iter().all(|v| *v == 0.0));
+    }
+}

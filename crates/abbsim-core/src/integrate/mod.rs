@@ -315,6 +315,9 @@ fn fill_spin_outputs(sys: &Scheduled<'_>, sol: &mut Solution) {
     let mut piv = vec![0usize; d];
     sol.omega = Vec::with_capacity(sol.t.len());
     sol.torque = Vec::with_capacity(sol.t.len());
+    // a model without spin terms (e.g. a rotor from matrices without its polar inertia) has no
+    // drive torque: NaN at every output time
+    let terms = sys.terms().ok();
     for k in 0..sol.t.len() {
         let (w, wd) = sys.spin_output(sol.t[k]);
         let (q, qd) = (&sol.q[k], &sol.qdot[k]);
@@ -327,11 +330,12 @@ fn fill_spin_outputs(sys: &Scheduled<'_>, sol: &mut Solution) {
         for f in force.iter_mut() {
             *f = -*f;
         }
-        let tau = if crate::linalg::lu_factor(&mut mass, d, &mut piv) {
-            crate::linalg::lu_solve(&mass, d, &piv, &mut force);
-            sys.terms().drive_torque(w, wd, q, qd, &force)
-        } else {
-            f64::NAN
+        let tau = match terms {
+            Some(t) if crate::linalg::lu_factor(&mut mass, d, &mut piv) => {
+                crate::linalg::lu_solve(&mass, d, &piv, &mut force);
+                t.drive_torque(w, wd, q, qd, &force)
+            }
+            _ => f64::NAN,
         };
         sol.omega.push(w);
         sol.torque.push(tau);

@@ -51,7 +51,9 @@ pub struct Solution {
     /// Drive torque about the spin axis at each output time, N·m: the torque that imposes a
     /// prescribed spin (the θ equation of `crate::spin`), or the motor's torque τ(ω) for a
     /// motor-driven spin (empty for [`super::simulate_system`]). At a kink of the schedule it
-    /// is the left limit (right limit at t = 0).
+    /// is the left limit (right limit at t = 0). NaN for a prescribed spin of a model without
+    /// spin terms (a rotor from matrices without its polar inertia,
+    /// [`crate::spin::SpinTerms::from_model`] says what it lacks).
     pub torque: Vec<f64>,
 }
 

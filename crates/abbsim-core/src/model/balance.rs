@@ -29,6 +29,16 @@
 //! * n ≥ 3: the **symmetric fan** of eq. (24)'s (n − 2)-parameter family, the balls evenly spaced
 //!   by δ ∈ [0, 2π/n] with `sin(nδ/2)/sin(δ/2) = b`, `φ_k = θ + π + (k − (n−1)/2)·δ`.
 //!
+//! # Residual whirl
+//!
+//! When the races cannot cancel the imbalance in every rotor row — a balancer off the plane of
+//! the imbalance, or a flexible rotor with imbalance at several nodes — a state with no
+//! vibration anywhere does not exist: the balls can only bring their own race centres to the
+//! axis. The balanced state is then the spinning-frame equilibrium with the balls at rest
+//! relative to the rotor and every race centre on the axis, the rest of the rotor whirling
+//! ([`Balance::rotor`]): a linear saddle-point solve for the whirl and the loads, iterated on
+//! the ball angles where the tilted-plane terms depend on them (`residual_whirl`).
+//!
 //! Angles are in [−π, π] (reduced by 2π only when outside). The ball sums
 //! `Σ sin² φ, Σ cos² φ, Σ sin φ cos φ` ([`RaceBalance`]) are set analytically in the frame of θ
 //! (symmetric members: `Σ sin φ cos φ = 0` exactly there) and turned by θ, so that the structural
@@ -73,6 +83,12 @@ pub struct Balance {
     pub races: Vec<RaceBalance>,
     /// The ball angles φ*, rad, in the order of q (rotor coordinates excluded).
     pub phi: Vec<f64>,
+    /// The rotor coordinates of the balanced state: 0 where the balls cancel the imbalance in
+    /// every rotor row; else the residual whirl (spinning frame) with every race centre on the
+    /// axis (module docs, "Residual whirl").
+    pub rotor: Vec<f64>,
+    /// The load L_k = −P_k each race cancels (kg·m in SI), per race.
+    pub loads: Vec<[f64; 2]>,
 }
 
 /// The fan angle δ ∈ [0, 2π/n] with sin(nδ/2)/sin(δ/2) = b, for n ≥ 3 and 0 ≤ b ≤ n.
@@ -137,21 +153,14 @@ fn reduce(a: f64) -> f64 {
     w
 }
 
-/// The resultant load L_k = −P_k (kg·m, the imbalance each race cancels) of every race, and
-/// whether the races can cancel the imbalance in every rotor row (module docs).
-fn race_loads(model: &Model) -> Result<Vec<[f64; 2]>> {
+/// The resultant load L_k = −P_k (kg·m, the imbalance each race cancels) of every race where
+/// the races can cancel the imbalance in every rotor row (module docs), `None` where they
+/// cannot (then the balanced state has a residual whirl, [`residual_whirl`]).
+fn race_loads(model: &Model) -> Result<Option<Vec<[f64; 2]>>> {
     let rotor = model.rotor();
     let nr = rotor.ndof();
     let races = model.races();
     let f2 = &model.imbalance().omega2;
-    let none = || AbbError::NoEquilibrium {
-        n_balls: model.n_balls(),
-        capacity: races
-            .iter()
-            .map(|r| r.n_balls as f64 * r.ball_mass * r.radius)
-            .sum(),
-        imbalance: f2.iter().fold(0.0f64, |m, v| m.max(v.abs())),
-    };
     // each race alone on its node's translation at z = 0: the resultants are read off f2
     let direct = races.iter().enumerate().all(|(k, r)| {
         let t = rotor.nodes[r.node].translation;
@@ -172,9 +181,9 @@ fn race_loads(model: &Model) -> Result<Vec<[f64; 2]>> {
             out.push([f2[u], f2[v]]);
         }
         if f2.iter().zip(&used).any(|(f, u)| !u && *f != 0.0) {
-            return Err(none());
+            return Ok(None);
         }
-        return Ok(out);
+        return Ok(Some(out));
     }
     let k = races.len();
     let mut a = nalgebra::DMatrix::<f64>::zeros(nr, 2 * k);
@@ -209,9 +218,9 @@ fn race_loads(model: &Model) -> Result<Vec<[f64; 2]>> {
         .map_err(|e| AbbError::option("races", k, e.to_string()))?;
     let res = &a * &sol - &rhs;
     if fscale > 0.0 && res.amax() > 1e-10 * fscale {
-        return Err(none());
+        return Ok(None);
     }
-    Ok((0..k).map(|j| [sol[2 * j], sol[2 * j + 1]]).collect())
+    Ok(Some((0..k).map(|j| [sol[2 * j], sol[2 * j + 1]]).collect()))
 }
 
 impl Model {
@@ -223,12 +232,37 @@ impl Model {
     /// `capacity` and `imbalance` of that race; for one ball also when m R ≠ |P|);
     /// [`AbbError::InvalidOption`] naming `races` if the resultants are not unique.
     pub fn balance(&self) -> Result<Balance> {
-        let loads = race_loads(self)?;
+        if self.n_balls() == 0 {
+            return Err(AbbError::NoEquilibrium {
+                n_balls: 0,
+                capacity: 0.0,
+                imbalance: self
+                    .imbalance()
+                    .omega2
+                    .iter()
+                    .fold(0.0f64, |m, v| m.max(v.abs())),
+            });
+        }
+        match race_loads(self)? {
+            Some(loads) => {
+                let mut out = self.place(&loads)?;
+                out.rotor = vec![0.0; self.rotor_ndof()];
+                Ok(out)
+            }
+            None => residual_whirl(self),
+        }
+    }
+
+    /// Every race's balls placed for the loads `loads` (the fans of the module docs), the rotor
+    /// part left empty.
+    fn place(&self, loads: &[[f64; 2]]) -> Result<Balance> {
         let mut out = Balance {
             races: Vec::with_capacity(loads.len()),
             phi: Vec::with_capacity(self.n_balls()),
+            rotor: Vec::new(),
+            loads: loads.to_vec(),
         };
-        for (race, l) in self.races().iter().zip(&loads) {
+        for (race, l) in self.races().iter().zip(loads) {
             let n = race.n_balls;
             let nf = n as f64;
             let mr = race.ball_mass * race.radius;
@@ -239,7 +273,7 @@ impl Model {
                 imbalance: p,
             };
             let edge = (nf * mr - p).abs() <= EDGE_ULPS * f64::EPSILON * p;
-            if self.n_balls() == 0 || (nf * mr < p && !edge) {
+            if nf * mr < p && !edge {
                 return Err(none);
             }
             let b = if edge { nf } else { p / mr };
@@ -321,14 +355,15 @@ impl Model {
         Ok(out)
     }
 
-    /// The balanced state q* = (0 … 0, φ*) (rotor coordinates 0, then every ball angle in the
-    /// order of q), with q̇* = 0; see [`Model::balance`].
+    /// The balanced state q* = (q_r*, φ*) (the rotor coordinates — 0 unless the balanced state
+    /// has a residual whirl — then every ball angle in the order of q), with q̇* = 0; see
+    /// [`Model::balance`].
     ///
     /// # Errors
     /// As [`Model::balance`].
     pub fn balanced_state(&self) -> Result<Vec<f64>> {
         let b = self.balance()?;
-        let mut q = vec![0.0; self.rotor_ndof()];
+        let mut q = b.rotor;
         q.extend_from_slice(&b.phi);
         Ok(q)
     }
@@ -351,7 +386,10 @@ impl Model {
                 format!("must have {} entries", self.ndof()),
             ));
         }
-        let loads = race_loads(self)?;
+        let loads = match race_loads(self)? {
+            Some(l) => l,
+            None => self.balance()?.loads,
+        };
         let mut sum = 0.0;
         let mut i = self.rotor_ndof();
         for (race, l) in self.races().iter().zip(&loads) {
@@ -376,4 +414,118 @@ impl Model {
             .map(|r| r.n_balls as f64 * r.ball_mass * r.radius)
             .sum()
     }
+}
+
+/// Picard iterations of [`residual_whirl`] at most, and their tolerance on the ball angles, rad.
+const WHIRL_ITERATIONS: usize = 100;
+const WHIRL_TOL: f64 = 1e-13;
+
+/// The balanced state where the balls cannot cancel the imbalance in every rotor row (a balancer
+/// off the plane of the imbalance, imbalance at several nodes of a flexible rotor): the
+/// spinning-frame equilibrium with the balls at rest relative to the rotor and every race centre
+/// on the axis, the rest of the rotor whirling (module docs, "Residual whirl").
+///
+/// At q̇ = 0 and constant spin the rotor rows are linear in the rotor coordinates at given ball
+/// angles, `R_r = K_eff(φ) q_r − ω²(f2 − Σ_k J_k L_k)` (K_eff the rotor block of the model's
+/// tangent: stiffness, frame kinematics, the balls' mass and tilted-plane terms), and the ball
+/// rows vanish exactly when the race centres are on the axis, `J_kᵀ q_r = 0`. With `q_r = ω² y`
+/// the saddle-point system
+///
+/// ```text
+/// [ K_eff  J ] [y]   [f2]
+/// [ Jᵀ     0 ] [L] = [0 ]
+/// ```
+///
+/// gives the rotor's whirl and the loads L_k the races must cancel (it holds at ω = 0 too, the
+/// static limit). K_eff depends on the ball angles only through the tilted-plane terms of races
+/// on tilting nodes, so the balls are placed for the loads (the fans of the module docs) and the
+/// system solved again until the angles change by less than 1e-13 rad (Picard; at most 100
+/// iterations).
+///
+/// # Errors
+/// [`AbbError::NoEquilibrium`] if a race's balls cannot supply its load; [`AbbError::InvalidOption`]
+/// naming `races` if the system is singular (the rotor with its race centres held on the axis
+/// resonates at this speed, or two races act alike); [`AbbError::Convergence`] if the iteration
+/// does not settle.
+fn residual_whirl(model: &Model) -> Result<Balance> {
+    let nr = model.rotor_ndof();
+    let d = model.ndof();
+    let races = model.races();
+    let k = races.len();
+    let w = model.omega();
+    let f2 = &model.imbalance().omega2;
+    let mut jm = nalgebra::DMatrix::<f64>::zeros(nr, 2 * k);
+    for (j, race) in races.iter().enumerate() {
+        let (tx, ty) = CentreMap::of(&model.rotor().nodes[race.node], race.axial).terms();
+        for (row, c) in tx {
+            jm[(row, 2 * j)] += c;
+        }
+        for (row, c) in ty {
+            jm[(row, 2 * j + 1)] += c;
+        }
+    }
+    let n = nr + 2 * k;
+    let mut rhs = nalgebra::DVector::<f64>::zeros(n);
+    for i in 0..nr {
+        rhs[i] = f2[i];
+    }
+    let zero = vec![0.0; d];
+    let (mut dq, mut dqd) = (vec![0.0; d * d], vec![0.0; d * d]);
+    // the first K_eff: every ball at angle 0 (the tilted-plane terms then use Σ over n balls at
+    // one angle; the iteration moves them)
+    let mut q = vec![0.0; d];
+    let mut last: Option<Balance> = None;
+    for _ in 0..WHIRL_ITERATIONS {
+        model.tangents_at(w, &q, &zero, &zero, &mut dq, &mut dqd);
+        let mut a = nalgebra::DMatrix::<f64>::zeros(n, n);
+        for i in 0..nr {
+            for j in 0..nr {
+                a[(i, j)] = dq[i * d + j];
+            }
+            for j in 0..2 * k {
+                a[(i, nr + j)] = jm[(i, j)];
+                a[(nr + j, i)] = jm[(i, j)];
+            }
+        }
+        let scale = a.amax();
+        let lu = a.lu();
+        let sol = lu
+            .solve(&rhs)
+            .filter(|s| s.iter().all(|v| v.is_finite()) && lu.determinant().abs() > 0.0)
+            .ok_or_else(|| {
+                AbbError::option(
+                    "races",
+                    k,
+                    format!(
+                        "no balanced state at omega = {w:e}: the rotor with its race centres held on \
+                         the axis is singular here (a resonance of the constrained rotor, or two races \
+                         acting alike; matrix scale {scale:e})"
+                    ),
+                )
+            })?;
+        let loads: Vec<[f64; 2]> = (0..k)
+            .map(|j| [sol[nr + 2 * j], sol[nr + 2 * j + 1]])
+            .collect();
+        let mut b = model.place(&loads)?;
+        b.rotor = (0..nr).map(|i| w * w * sol[i]).collect();
+        let converged = last.as_ref().is_some_and(|l| {
+            l.phi
+                .iter()
+                .zip(&b.phi)
+                .all(|(x, y)| (x - y).abs() <= WHIRL_TOL)
+        });
+        q[..nr].copy_from_slice(&b.rotor);
+        q[nr..].copy_from_slice(&b.phi);
+        if converged {
+            return Ok(b);
+        }
+        last = Some(b);
+    }
+    Err(AbbError::Convergence {
+        t: f64::NAN,
+        h: f64::NAN,
+        iterations: WHIRL_ITERATIONS,
+        residual: f64::NAN,
+        reason: "the balanced state with a residual whirl: the ball angles did not settle".into(),
+    })
 }

@@ -14,17 +14,21 @@ use crate::model::{MechanicalSystem, Model, SpinState};
 #[derive(Debug)]
 pub struct Scheduled<'a> {
     abb: &'a Model,
-    terms: SpinTerms,
+    /// The spin terms, or why the model has none (the drive torque is then not defined).
+    terms: std::result::Result<SpinTerms, AbbError>,
     schedule: Schedule,
     kinks: Vec<f64>,
     piece: Cell<Option<usize>>,
 }
 
 impl<'a> Scheduled<'a> {
-    /// The model `abb` under the prescribed spin `spin` (its spin terms from the model).
+    /// The model `abb` under the prescribed spin `spin`. Its spin terms come from the model; a
+    /// model without them (e.g. a rotor from matrices without its polar inertia) still runs —
+    /// the equations of motion do not need them — and only its drive torque is undefined
+    /// ([`Scheduled::terms`] says why).
     ///
     /// # Errors
-    /// [`AbbError::InvalidOption`] if `spin` is a motor, or as [`SpinTerms::from_model`].
+    /// [`AbbError::InvalidOption`] if `spin` is a motor.
     pub fn for_model(abb: &'a Model, spin: &Spin) -> Result<Self> {
         let schedule = Schedule::new(spin).ok_or_else(|| {
             AbbError::option("spin", spin, "a motor-driven spin is not a schedule")
@@ -32,7 +36,7 @@ impl<'a> Scheduled<'a> {
         let kinks = schedule.kinks();
         Ok(Scheduled {
             abb,
-            terms: SpinTerms::from_model(abb)?,
+            terms: SpinTerms::from_model(abb),
             schedule,
             kinks,
             piece: Cell::new(None),
@@ -58,9 +62,12 @@ impl<'a> Scheduled<'a> {
         (self.schedule.omega(k, t), self.schedule.omega_dot(k))
     }
 
-    /// The rotor's spin terms.
-    pub fn terms(&self) -> &SpinTerms {
-        &self.terms
+    /// The rotor's spin terms, which the drive torque needs.
+    ///
+    /// # Errors
+    /// As [`SpinTerms::from_model`]: what the model lacks for them.
+    pub fn terms(&self) -> Result<&SpinTerms> {
+        self.terms.as_ref().map_err(Clone::clone)
     }
 
     /// The model.
