@@ -147,8 +147,8 @@ fn cross_method_hopf_equals_onset_other_ratio_sets() {
     assert_eq!(hopf_vs_onset(&b, 0.01, 5.0).len(), 1);
 }
 
-/// hostile: empty, reversed and non-finite ranges, a start of the wrong length, a start that is
-/// not an equilibrium, n_balls as the parameter, a range through ω = 0 with a ball family.
+/// hostile: empty, reversed and non-finite ranges, ranges outside the parameter's domain, a
+/// start of the wrong length, a start that is not an equilibrium, n_balls as the parameter.
 #[test]
 fn hostile_continuation_input() {
     let p = Params::paper();
@@ -171,8 +171,14 @@ fn hostile_continuation_input() {
     let mut q = balanced_state(&p).expect("balanced");
     q[4] += 1.0; // a ball moved off its balanced place: not an equilibrium
     assert!(run(&p, Param::OmegaRatio, (0.1, 5.0), Start::State(&q)).is_err());
-    let three = p.with(Param::NBalls, 3.0).expect("valid");
-    assert!(run(&three, Param::OmegaRatio, (0.0, 2.0), Start::Balanced).is_err());
+    // a range outside the parameter's domain (omega_ratio >= 0, mass_ratio > 0)
+    for (param, range) in [
+        (Param::OmegaRatio, (-1.0, 2.0)),
+        (Param::MassRatio, (0.0, 0.02)),
+    ] {
+        let e = run(&p, param, range, Start::Balanced).unwrap_err();
+        assert!(e.to_string().contains("domain"), "{e}");
+    }
     // cancelled at once
     let e = equilibrium_branch(
         &p,
@@ -195,4 +201,185 @@ fn cross_method_hopf_equals_onset_other_rotors() {
     let r = Params::rodrigues_2011(0.01, 0.005, 0.005, 1.0, 0.01, 3.0).expect("valid");
     // every onset is a Hopf point (the helper asserts the counts and values)
     assert!(!hopf_vs_onset(&r, 0.05, 5.0).is_empty());
+}
+
+// ---------------------------------------------------------------------------------------------
+// issue 25: ranges from 0, stops, part-way failures, curve options
+// ---------------------------------------------------------------------------------------------
+
+use abbsim::core::bifurcation::{BranchStop, DEGENERATE_MARGIN, bifurcation_curve};
+use abbsim::core::continuation::{ContinuationError, CurveKind, CurveStop};
+
+/// Issue 25 item 6: a range that starts at 0, a legal end of a non-negative parameter, gives the
+/// branch. Where 0 is degenerate (ω = 0, ε = 0; also with a three-ball family) the branch stops
+/// DEGENERATE_MARGIN of the range before it with that reason and its stability there is the
+/// verdict of `analyze`; where it is not (ζ_t = 0, D = 0 with two balls) the last point lies on
+/// 0 and is an equilibrium of the parameters at 0.
+#[test]
+fn ranges_from_zero_give_the_branch() {
+    let p = Params::paper();
+    let three = p.with(Param::NBalls, 3.0).expect("valid");
+    for (pp, param, hi) in [
+        (p, Param::OmegaRatio, 1.3),
+        (three, Param::OmegaRatio, 1.3),
+        (p, Param::EccentricityRatio, 0.015),
+    ] {
+        let br = equilibrium_branch(&pp, param, (0.0, hi), Start::Balanced, &opts(), &mut || {
+            false
+        })
+        .unwrap_or_else(|e| panic!("{param:?}: {e}"));
+        let first = br.parameter[0];
+        assert!(
+            (first - DEGENERATE_MARGIN * hi).abs() <= 1e-15,
+            "{param:?} {first}"
+        );
+        assert!(matches!(
+            br.stops[0],
+            BranchStop::DegenerateEnd { end, last, .. } if end == 0.0 && last == first
+        ));
+        assert_eq!(br.stops[0].name(), "degenerate_end");
+        let v = analyze(&pp.with(param, first).expect("valid"))
+            .expect("verdict")
+            .verdict;
+        assert_eq!(br.stable[0], v == Verdict::Stable, "{param:?}: {v:?}");
+    }
+    for param in [Param::ZetaT, Param::DragRatio] {
+        let hi = 2.0 * p.get(param);
+        let br = equilibrium_branch(&p, param, (0.0, hi), Start::Balanced, &opts(), &mut || {
+            false
+        })
+        .unwrap_or_else(|e| panic!("{param:?}: {e}"));
+        assert_eq!(
+            br.stops,
+            vec![
+                BranchStop::ParameterBound(0.0),
+                BranchStop::ParameterBound(hi)
+            ]
+        );
+        assert_eq!(br.parameter[0], 0.0);
+        // an equilibrium at the parameter 0: the balanced state there
+        let q0 = balanced_state(&p.with(param, 0.0).expect("valid")).expect("balanced");
+        let gap = br.q[0]
+            .iter()
+            .zip(&q0)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(gap <= 1e-10, "{param:?}: {gap}");
+    }
+}
+
+/// Issue 25 item 20: a branch cut at the point cap says so (omega_ratio over (0.9, 1e6) ends at
+/// 20.99 after 2000 points forward), and a branch whose steps fail part way (here forced by a
+/// tight turning angle and a large smallest step on a curved unbalanced branch) keeps the points
+/// before the failure with the reason and the error in the parameter's units instead of being
+/// dropped.
+#[test]
+fn branch_stops_and_part_way_failures() {
+    let p = Params::paper();
+    let br = equilibrium_branch(
+        &p,
+        Param::OmegaRatio,
+        (0.9, 1e6),
+        Start::Balanced,
+        &opts(),
+        &mut || false,
+    )
+    .unwrap();
+    assert_eq!(br.stops[0], BranchStop::ParameterBound(0.9));
+    assert_eq!(br.stops[1], BranchStop::MaxPoints);
+    assert!((br.parameter.last().unwrap() - 20.99).abs() < 1e-6);
+    // a part-way failure: the unbalanced branch through the stable unbalanced equilibrium at
+    // omega/omega0 = 0.5 with tangents allowed to turn by 0.02 rad per step and steps not below
+    // 1e-3: where the branch bends sharply the step cannot be made small enough
+    let p5 = p.with(Param::OmegaRatio, 0.5).expect("valid");
+    let eq = abbsim::core::equilibrium::unbalanced(&p5).expect("equilibria");
+    let eq = eq.iter().find(|e| e.r > 0.0).expect("unbalanced");
+    let strict = Options {
+        step: 0.01,
+        max_step: 0.01,
+        min_step: 1e-3,
+        max_turn: 0.02,
+        ..Options::default()
+    };
+    let br = equilibrium_branch(
+        &p5,
+        Param::OmegaRatio,
+        (0.05, 3.0),
+        Start::State(&eq.q),
+        &strict,
+        &mut || false,
+    )
+    .expect("the start converges; the steps fail");
+    let failed: Vec<_> = br
+        .stops
+        .iter()
+        .filter_map(|s| match s {
+            BranchStop::Failed(e) => Some(e),
+            _ => None,
+        })
+        .collect();
+    assert!(!failed.is_empty(), "{:?}", br.stops);
+    for e in failed {
+        // the error's parameter is a value of omega_ratio on the branch
+        let l = match e {
+            ContinuationError::TooManyFailures { lambda, .. }
+            | ContinuationError::StepTooSmall { lambda, .. } => *lambda,
+            other => panic!("{other}"),
+        };
+        assert!(br.parameter.iter().any(|&w| (w - l).abs() <= 1e-12), "{l}");
+    }
+    assert!(br.parameter.contains(&0.5));
+    assert!(br.parameter.len() >= 100, "{} points", br.parameter.len());
+    assert_eq!(br.stops[0], BranchStop::ParameterBound(0.05));
+    assert_eq!(br.stops[1].name(), "no_convergence");
+}
+
+/// Issue 25 items 2, 12: a reversed, empty or NaN `x_window` and reversed `x_bounds` are typed
+/// errors naming them (a reversed window was a panic in `f64::clamp`), a window from 0 finds the
+/// Hopf point, and the stops are in the user's units (y = m in kg: the bounds as given, not in
+/// the scaled units of the engine).
+#[test]
+fn curve_windows_bounds_and_units() {
+    let p = Params::paper();
+    let curve = |x_window, x_bounds, y: (Param, (f64, f64))| {
+        let o = Options {
+            max_step: 5.0 * DEFAULT_MAX_STEP,
+            ..Options::default()
+        };
+        bifurcation_curve(
+            &p,
+            CurveKind::Hopf,
+            (Param::OmegaRatio, 1.08),
+            y,
+            Start::Balanced,
+            x_window,
+            x_bounds,
+            &o,
+            &mut || false,
+        )
+    };
+    let y = (Param::MassRatio, (0.008, 0.012));
+    for (w, b, name) in [
+        (Some((1.2, 1.0)), None, "x_window"),
+        (Some((1.0, 1.0)), None, "x_window"),
+        (Some((f64::NAN, 1.2)), None, "x_window"),
+        (Some((f64::NEG_INFINITY, 1.2)), None, "x_window"),
+        (Some((-0.5, 1.2)), None, "x_window"),
+        (None, Some((2.0, 1.0)), "x_bounds"),
+        (None, Some((f64::NAN, 2.0)), "x_bounds"),
+        (None, Some((1.2, 2.0)), "x_bounds"),
+    ] {
+        let e = curve(w, b, y).unwrap_err();
+        assert!(
+            matches!(&e, abbsim::AbbError::InvalidOption { name: n, .. } if n == name),
+            "{w:?} {b:?}: {e}"
+        );
+    }
+    let cv = curve(Some((0.0, 1.2)), None, y).expect("a window from 0");
+    assert!((cv.x[cv.start] - 1.083_154_293).abs() < 1e-8);
+    let m = p.get(Param::MassBall);
+    let (lo, hi) = (0.8 * m, 1.2 * m);
+    let cv = curve(None, None, (Param::MassBall, (lo, hi))).expect("curve in m");
+    assert_eq!(cv.stops, vec![CurveStop::Bound(lo), CurveStop::Bound(hi)]);
+    assert!(cv.y.iter().all(|&v| lo <= v && v <= hi));
 }

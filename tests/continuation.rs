@@ -797,8 +797,9 @@ fn hostile_hopf_at_non_hopf_start() {
 }
 
 /// hostile: a system returning NaN everywhere (typed error at the start) and beyond y > 2
-/// (steps there are rejected and halved; the branch ends at the last good point only through
-/// the failure cap, reported with its numbers).
+/// (steps there are rejected and halved until the failure cap): the direction ends with a
+/// `Failed` stop holding the error and its numbers, and the branch keeps the points computed
+/// before it (issue 25 item 20: a branch that fails part way is not dropped).
 #[test]
 fn hostile_non_finite_system() {
     let o = Options::default();
@@ -821,7 +822,7 @@ fn hostile_non_finite_system() {
         ),
         "{e}"
     );
-    let e = continue_one_way(
+    let br = continue_one_way(
         &NanAbove { always: false },
         &v(&[1.0]),
         1.0,
@@ -830,15 +831,84 @@ fn hostile_non_finite_system() {
         &o,
         &mut never(),
     )
-    .unwrap_err();
+    .expect("the part before the failure");
+    assert_eq!(br.stops.len(), 1);
     assert!(
         matches!(
-            e,
-            ContinuationError::StepTooSmall { lambda, .. } | ContinuationError::TooManyFailures { lambda, .. }
-                if (lambda - 2.0).abs() < 1e-3
+            &br.stops[0],
+            StopReason::Failed(
+                ContinuationError::StepTooSmall { lambda, .. }
+                    | ContinuationError::TooManyFailures { lambda, .. }
+            ) if (lambda - 2.0).abs() < 1e-3
         ),
-        "{e}"
+        "{:?}",
+        br.stops
     );
+    assert_eq!(br.stops[0].name(), "no_convergence");
+    assert!(br.failure().is_some());
+    // the computed part: from the start up to the last good point below y = 2, all solutions
+    let last = br.points.last().expect("points");
+    assert!(br.points.len() > 10 && (last.lambda - 2.0).abs() < 1e-3 && last.lambda <= 2.0);
+    assert!(br.points.iter().all(|p| (p.lambda - p.y[0]).abs() < 1e-10));
+    // both ways: the backward direction reaches λ = 0 normally
+    let br = continuation(
+        &NanAbove { always: false },
+        &v(&[1.0]),
+        1.0,
+        (0.0, 3.0),
+        &o,
+        &mut never(),
+    )
+    .expect("the part before the failure");
+    assert_eq!(br.stops[0], StopReason::ParameterBound(0.0));
+    assert_eq!(br.stops[1].name(), "no_convergence");
+    assert_eq!(br.points[0].lambda, 0.0);
+}
+
+/// The engine lands on an end of the range where the system is not defined beyond it
+/// (issue 25 item 6): x' = √λ − x is NaN for λ < 0, the branch x = √λ followed down to λ = 0
+/// ends exactly there (the bound reached from the predictor when the corrector beyond it
+/// fails), instead of halving its step towards 0 until the step is too small.
+#[test]
+fn analytic_bound_where_the_system_ends() {
+    struct Root;
+    impl abbsim::core::continuation::System for Root {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn residual(&self, y: &DVector<f64>, l: f64, out: &mut DVector<f64>) {
+            out[0] = l.sqrt() - y[0];
+        }
+        fn jacobian(&self, _y: &DVector<f64>, _l: f64, out: &mut nalgebra::DMatrix<f64>) {
+            out[(0, 0)] = -1.0;
+        }
+        fn parameter_derivative(&self, _y: &DVector<f64>, l: f64, out: &mut DVector<f64>) {
+            // one-sided at the end of the domain, as the balancer's derivative there
+            out[0] = if l > 0.0 { 0.5 / l.sqrt() } else { 1e8 };
+        }
+    }
+    let br = continuation(
+        &Root,
+        &v(&[1.0]),
+        1.0,
+        (0.0, 2.0),
+        &Options::default(),
+        &mut never(),
+    )
+    .unwrap();
+    assert_eq!(
+        br.stops,
+        vec![
+            StopReason::ParameterBound(0.0),
+            StopReason::ParameterBound(2.0)
+        ]
+    );
+    let first = &br.points[0];
+    assert_eq!(first.lambda, 0.0);
+    assert!(first.y[0].abs() < 1e-12, "{}", first.y[0]);
+    for p in &br.points {
+        assert!((p.y[0] - p.lambda.sqrt()).abs() <= 1e-10);
+    }
 }
 
 /// hostile: the cancel hook ends the call with `Cancelled` (after the number of steps it allows).
@@ -913,4 +983,225 @@ fn hostile_cycle_input() {
         ),
         "{e}"
     );
+}
+
+// ---------------------------------------------------------------------------------------------
+// issue 25: the error of ℓ1, Hopf points of a family of equilibria, cycle-branch limits
+// ---------------------------------------------------------------------------------------------
+
+/// x' = βx − ωy + ρ x r⁴, y' = ωx + βy + ρ y r⁴ (β = λ): a Hopf point at λ = 0 whose cubic
+/// coefficient is exactly zero (ℓ1 = 0), with finite-difference derivatives.
+struct Quintic;
+
+impl abbsim::core::continuation::System for Quintic {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn residual(&self, y: &DVector<f64>, l: f64, out: &mut DVector<f64>) {
+        let r4 = (y[0] * y[0] + y[1] * y[1]).powi(2);
+        out[0] = l * y[0] - 2.0 * y[1] + y[0] * r4;
+        out[1] = 2.0 * y[0] + l * y[1] + y[1] * r4;
+    }
+    fn jacobian(&self, y: &DVector<f64>, l: f64, out: &mut nalgebra::DMatrix<f64>) {
+        let (a, b) = (y[0], y[1]);
+        let r2 = a * a + b * b;
+        out[(0, 0)] = l + r2 * r2 + 4.0 * a * a * r2;
+        out[(0, 1)] = -2.0 + 4.0 * a * b * r2;
+        out[(1, 0)] = 2.0 + 4.0 * a * b * r2;
+        out[(1, 1)] = l + r2 * r2 + 4.0 * b * b * r2;
+    }
+    fn parameter_derivative(&self, y: &DVector<f64>, _l: f64, out: &mut DVector<f64>) {
+        out.copy_from(y);
+    }
+}
+
+/// analytic: the error estimate of ℓ1 (issue 25 item 13) covers the actual error of the
+/// finite-difference ℓ1: for the normal form with σ = −1, ω = 2 (ℓ1 = 2σ/ω = −1 exactly) the
+/// computed ℓ1 lies within its estimate of −1 and the estimate is small (≤ 1e-6); for a Hopf
+/// point whose cubic coefficient vanishes (ℓ1 = 0 exactly) the computed value is not resolved
+/// (|ℓ1| ≤ 3 e, the rule of the curves), so no sign is claimed for it.
+#[test]
+fn analytic_lyapunov_error_estimate_covers_the_error() {
+    use abbsim::core::continuation::{RESOLVED, lyapunov_with_error};
+    let nf = HopfNormalFormFd(HopfNormalForm {
+        sigma: -1.0,
+        omega: 2.0,
+        lambda_h: 0.0,
+    });
+    let (l1, e) = lyapunov_with_error(&nf, &v(&[0.0, 0.0]), 0.0, 2.0, 0).unwrap();
+    assert!((l1 + 1.0).abs() <= e, "l1 {l1} err {e}");
+    assert!(e > 0.0 && e <= 1e-6, "{e}");
+    // the same value as lyapunov_coefficient
+    assert_eq!(
+        l1,
+        lyapunov_coefficient(&nf, &v(&[0.0, 0.0]), 0.0, 2.0, 0).unwrap()
+    );
+    // no cubic term: a round-off ℓ1, not resolved
+    let (l1, e) = lyapunov_with_error(&Quintic, &v(&[0.0, 0.0]), 0.0, 2.0, 0).unwrap();
+    assert!(
+        l1.abs() <= RESOLVED * e,
+        "l1 {l1:e} err {e:e}: a zero claimed as a sign"
+    );
+}
+
+/// x' = (λ − s)x − ωy − x r², y' = ωx + (λ − s)y − y r², s' = γ r² (s − s*): the equilibria
+/// (0, 0, s) form a family in s (one zero eigenvalue), member s has a supercritical Hopf point
+/// at λ = s, and a small cycle near member s drifts along the family at the rate γ r² (s − s*)
+/// unless s = s*. So the cycles are born only at λ = s*, s = s*: r² = λ − s*, period 2π/ω, and
+/// their multiplier along the family is exp(γ r² T) — 1 + O(r²), unstable for γ > 0, stable for
+/// γ < 0 — not a structural 1.
+struct DriftFamily {
+    gamma: f64,
+}
+
+const S_STAR: f64 = 0.4;
+const OMEGA_F: f64 = 1.5;
+
+impl abbsim::core::continuation::System for DriftFamily {
+    fn dim(&self) -> usize {
+        3
+    }
+    fn residual(&self, y: &DVector<f64>, l: f64, out: &mut DVector<f64>) {
+        let (x, w, s) = (y[0], y[1], y[2]);
+        let r2 = x * x + w * w;
+        out[0] = (l - s) * x - OMEGA_F * w - x * r2;
+        out[1] = OMEGA_F * x + (l - s) * w - w * r2;
+        out[2] = self.gamma * r2 * (s - S_STAR);
+    }
+    fn jacobian(&self, y: &DVector<f64>, l: f64, out: &mut nalgebra::DMatrix<f64>) {
+        let (x, w, s) = (y[0], y[1], y[2]);
+        let r2 = x * x + w * w;
+        out[(0, 0)] = l - s - r2 - 2.0 * x * x;
+        out[(0, 1)] = -OMEGA_F - 2.0 * x * w;
+        out[(0, 2)] = -x;
+        out[(1, 0)] = OMEGA_F - 2.0 * x * w;
+        out[(1, 1)] = l - s - r2 - 2.0 * w * w;
+        out[(1, 2)] = -w;
+        out[(2, 0)] = 2.0 * self.gamma * x * (s - S_STAR);
+        out[(2, 1)] = 2.0 * self.gamma * w * (s - S_STAR);
+        out[(2, 2)] = self.gamma * r2;
+    }
+    fn parameter_derivative(&self, y: &DVector<f64>, _l: f64, out: &mut DVector<f64>) {
+        out[0] = y[0];
+        out[1] = y[1];
+        out[2] = 0.0;
+    }
+}
+
+/// analytic (issue 25 item 3): from the Hopf point of member s0 = s* + 0.3 (where a small cycle
+/// drifts), `locate_family_hopf` finds the member s* (to 1e-8), and the cycles continued from
+/// there with the family declared as the equilibria's zeros (`equilibrium_zeros = 1`, the
+/// cycles' `structural_zeros = 0`) are r² = λ − s*, s = s*, T = 2π/ω, with the multiplier along
+/// the family exp(γ r² T) (to 1e-6) deciding stability: unstable for γ = 1, stable for γ = −1.
+#[test]
+fn analytic_cycles_of_a_family_of_equilibria() {
+    use abbsim::core::continuation::{CycleBranchOptions, cycles_from_hopf, locate_family_hopf};
+    use std::f64::consts::PI;
+    for gamma in [1.0, -1.0] {
+        let sys = DriftFamily { gamma };
+        let o = Options {
+            structural_zeros: 1,
+            ..Options::default()
+        };
+        let s0 = S_STAR + 0.3;
+        let start = v(&[0.0, 0.0, s0]);
+        // member s0's own Hopf point (a small cycle there drifts along the family)
+        let h0 = locate_hopf(&sys, &start, s0 + 1e-3, &o).unwrap();
+        assert!((h0.lambda - s0).abs() < 1e-9 && (h0.y[2] - s0).abs() < 1e-9);
+        let co = CycleBranchOptions {
+            max_points: 12,
+            max_step: 0.05,
+            equilibrium_zeros: 1,
+            ..CycleBranchOptions::default()
+        };
+        // the member where cycles are born
+        let h = locate_family_hopf(&sys, &start, s0 + 1e-3, &o, &mut never()).unwrap();
+        assert!((h.lambda - S_STAR).abs() < 1e-8, "{}", h.lambda);
+        assert!((h.y[2] - S_STAR).abs() < 1e-8, "{}", h.y[2]);
+        assert!((h.frequency - OMEGA_F).abs() < 1e-8);
+        let br = cycles_from_hopf(&sys, &h, (0.0, 1.5), &co, &mut never()).unwrap();
+        assert!(br.points.len() >= 10);
+        for p in &br.points {
+            let r2 = p.lambda - S_STAR;
+            assert!(r2 > 0.0, "cycles on the supercritical side");
+            let t = 2.0 * PI / OMEGA_F;
+            assert!((p.period - t).abs() <= 1e-8, "{}", p.period);
+            for y in &p.states {
+                assert!((y[0] * y[0] + y[1] * y[1] - r2).abs() <= 1e-8 * (1.0 + r2));
+                assert!((y[2] - S_STAR).abs() <= 1e-8);
+            }
+            let along = (gamma * r2 * t).exp();
+            assert!(
+                p.floquet.iter().any(|m| (m - along).norm() <= 1e-6 * along),
+                "{along} not in {:?}",
+                p.floquet
+            );
+            assert_eq!(p.stable, gamma < 0.0, "lambda {}", p.lambda);
+        }
+    }
+}
+
+/// hostile (issue 25 items 1, 4): a cycle branch whose dense shooting system would not fit the
+/// memory cap is refused before any work, naming the option with the size; more than
+/// MAX_STEPS_PER_PERIOD RK4 steps per period are refused; and the cancel hook is polled inside
+/// the integration (before every RK4 step), not only between continuation steps.
+#[test]
+fn hostile_cycle_branch_limits_and_cancel() {
+    use abbsim::core::continuation::{
+        CycleBranchOptions, MAX_STEPS_PER_PERIOD, cycle_bytes, cycles_from_orbit,
+    };
+    let sys = VanDerPol { mu: 1.0 };
+    let y0 = v(&[2.0, 0.0]);
+    let huge = CycleBranchOptions {
+        segments: 1_000_000_000,
+        steps_per_segment: 1,
+        ..CycleBranchOptions::default()
+    };
+    let mut calls = 0usize;
+    let e = cycles_from_orbit(&sys, &y0, 6.6, 1.0, (0.5, 1.5), &huge, &mut || {
+        calls += 1;
+        false
+    })
+    .unwrap_err();
+    assert_eq!(calls, 0, "refused before any work");
+    match &e {
+        ContinuationError::InvalidOption { name, value, .. } => {
+            assert_eq!(*name, "segments");
+            assert!(value.contains("GB") && value.contains("cap"), "{value}");
+        }
+        other => panic!("{other}"),
+    }
+    let (working, stored) = cycle_bytes(2, &huge);
+    assert!(working + stored > 1 << 30);
+    let many = CycleBranchOptions {
+        max_points: 1 << 40,
+        ..CycleBranchOptions::default()
+    };
+    let e = cycles_from_orbit(&sys, &y0, 6.6, 1.0, (0.5, 1.5), &many, &mut never()).unwrap_err();
+    assert_eq!(option_name(&e), "max_points");
+    let slow = CycleBranchOptions {
+        segments: 4,
+        steps_per_segment: MAX_STEPS_PER_PERIOD,
+        ..CycleBranchOptions::default()
+    };
+    let e = cycles_from_orbit(&sys, &y0, 6.6, 1.0, (0.5, 1.5), &slow, &mut never()).unwrap_err();
+    assert_eq!(option_name(&e), "steps_per_segment");
+    // the hook is polled within the first Newton iteration of the start: stopping after 100
+    // polls (fewer than the 4 x 150 RK4 steps of one evaluation) cancels the call
+    let mut polls = 0usize;
+    let e = cycles_from_orbit(
+        &sys,
+        &y0,
+        6.6,
+        1.0,
+        (0.5, 1.5),
+        &CycleBranchOptions::default(),
+        &mut || {
+            polls += 1;
+            polls > 100
+        },
+    )
+    .unwrap_err();
+    assert_eq!(e, ContinuationError::Cancelled);
+    assert_eq!(polls, 101);
 }

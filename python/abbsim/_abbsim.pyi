@@ -216,6 +216,7 @@ def _continuation(
     list[bool],
     list[tuple[str, float, list[float], float | None, float | None, bool]],
     int,
+    list[tuple[str, float]],
 ]: ...
 def _bifurcation_curve(
     p: Params,
@@ -233,6 +234,7 @@ def _bifurcation_curve(
     list[float],
     list[float],
     list[list[float]],
+    list[float],
     list[float],
     list[float],
     list[tuple[str, float, float]],

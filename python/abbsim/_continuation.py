@@ -8,10 +8,49 @@ from typing import Any, Optional, Sequence, Tuple, Union
 
 import numpy as _np
 
-from . import _abbsim, _value
+from . import _abbsim, _checks, _value
 from ._abbsim import Params, UnbalancedEquilibrium
 
 __all__ = ["Branch", "SpecialPoint", "continuation"]
+
+
+def _name(option: str, value: object) -> str:
+    """A parameter or kind name: a ``str``, else ParameterError naming the option."""
+    if not isinstance(value, str):
+        raise _abbsim.ParameterError(f"invalid option `{option}` = {value!r}: must be a string (a name)")
+    return value
+
+
+def _pair(option: str, value: object) -> Tuple[float, float]:
+    """``(lo, hi)`` as two floats by the one scalar rule (``_checks.real``: no strings, no bools),
+    else ParameterError naming the option."""
+    if isinstance(value, (str, bytes)):
+        raise _abbsim.ParameterError(f"invalid option `{option}` = {value!r}: must be two numbers (lo, hi)")
+    a: object
+    b: object
+    try:
+        a, b = value  # type: ignore[misc]
+    except (TypeError, ValueError) as exc:
+        raise _abbsim.ParameterError(f"invalid option `{option}` = {value!r}: must be two numbers (lo, hi)") from exc
+    return _checks.real(f"{option}[0]", a), _checks.real(f"{option}[1]", b)
+
+
+def _count(option: str, value: object, least: int) -> int:
+    """An integer option by the one rule (``_checks.integer``) that is at least ``least`` and
+    fits the native counters (< 2**63), else ParameterError naming it."""
+    v = _checks.integer(option, value)
+    if v < least:
+        raise _abbsim.ParameterError(f"invalid option `{option}` = {v}: must be at least {least}")
+    if v >= 2**63:
+        raise _abbsim.ParameterError(f"invalid option `{option}` = {v}: must be below 2**63")
+    return v
+
+
+def _state(option: str, value: object) -> list[float]:
+    """An equilibrium or state given as an ``UnbalancedEquilibrium`` or an array of reals."""
+    if isinstance(value, UnbalancedEquilibrium):
+        value = value.q
+    return [float(v) for v in _checks.vector(option, value)]
 
 
 @dataclass(frozen=True)
@@ -60,7 +99,7 @@ class SpecialPoint:
 
 
 @dataclass(frozen=True)
-class Branch:
+class Branch(_value.Saved):
     """An equilibrium branch along one parameter (frozen; arrays read-only).
 
     Attributes
@@ -80,9 +119,18 @@ class Branch:
         it mutable through ``br.special_points.append`` (it indexes and iterates as a list).
     structural_zeros : int
         Structural zero eigenvalues left out of the stability count (ERRATA 9).
+    stops : tuple of (str, float)
+        Why each direction ended, backward (the first point) first, with the parameter at that
+        direction's last point: ``"parameter_bound"`` (an end of ``range``), ``"degenerate_end"``
+        (the range ends at a degenerate value, omega = 0, eps = 0, or D = 0 with a family of
+        balanced states, where the equilibria are not isolated, ERRATA 9: the branch stops 1e-6
+        of the range before it), ``"closed"``, ``"max_points"`` (the point cap, 2000 per
+        direction), or a failure part way: ``"no_convergence"`` (the corrector kept failing),
+        ``"non_finite"``, ``"singular"``, ``"eigenvalues"``, ``"failed"``; the branch then holds
+        the points computed before it.
 
     Equal to another branch when every field holds the same values; it pickles and copies to
-    an equal branch.
+    an equal branch, and ``save``/``load`` write and read it in the abbsim result format.
     """
 
     name: str
@@ -91,6 +139,7 @@ class Branch:
     stable: _np.ndarray
     special_points: Tuple[SpecialPoint, ...]
     structural_zeros: int
+    stops: Tuple[Tuple[str, float], ...]
 
     __eq__ = _value.equal
     __hash__ = _value.hash_of
@@ -139,9 +188,10 @@ class Branch:
     def __repr__(self) -> str:
         lo, hi = (float(self.parameter.min()), float(self.parameter.max())) if len(self.parameter) else (0.0, 0.0)
         kinds = ", ".join(f"{s.kind} {s.parameter:.6g}" for s in self.special_points) or "none"
+        ends = ", ".join(f"{s} at {v:.6g}" for s, v in self.stops) or "none"
         return (
             f"Branch({self.name} in [{lo:.6g}, {hi:.6g}], {len(self.parameter)} points, "
-            f"{int(self.stable.sum())} stable; special points: {kinds})"
+            f"{int(self.stable.sum())} stable; special points: {kinds}; ends: {ends})"
         )
 
 
@@ -165,6 +215,13 @@ def continuation(
     their frequency and first Lyapunov coefficient. The call releases the GIL and honours
     Ctrl-C.
 
+    A range may start at 0 for a non-negative parameter (``omega_ratio``, ``zeta_t``,
+    ``drag_ratio``, ``eccentricity_ratio``, ...). Where 0 is degenerate (omega = 0: every ball
+    angle is an equilibrium; eps = 0: a circle of equilibria; D = 0 with a family of balanced
+    states) the branch stops 1e-6 of the range before it, with the stop reason
+    ``"degenerate_end"``. A direction that fails part way keeps its points and says why in
+    ``Branch.stops`` (as AUTO keeps a branch up to its last converged point).
+
     Parameters
     ----------
     p : Params
@@ -173,7 +230,8 @@ def continuation(
     name : str
         The parameter, by its table name (``"omega_ratio"``, ``"mass_ratio"``, ...).
     range : (float, float)
-        ``(lo, hi)``, ``lo < hi``, in the parameter's units.
+        ``(lo, hi)``, ``lo < hi``, in the parameter's units, inside its domain (real numbers by
+        the rule of ``Params``: no strings, no booleans).
     start : None, UnbalancedEquilibrium or array_like, shape (ndof,)
         ``None``: the balanced state; otherwise an equilibrium of ``p`` (SI units).
 
@@ -183,13 +241,16 @@ def continuation(
 
     Raises
     ------
+    TypeError
+        ``p`` is not a ``Params``.
     ParameterError
-        Unknown parameter, empty, reversed or non-finite range, a start of the wrong length or
-        that is not an equilibrium, ``n_balls``.
+        Unknown parameter; an empty, reversed, non-finite range or one outside the parameter's
+        domain; a start of the wrong length, at a degenerate value or that is not an
+        equilibrium; ``n_balls``; an option that is not a number (a string, a boolean).
     NoEquilibriumError
         No balanced state at the start.
     ConvergenceError
-        The corrector keeps failing.
+        The corrector fails at the start itself.
 
     Examples
     --------
@@ -199,30 +260,25 @@ def continuation(
     [('hopf', 1.083154293)]
     >>> bool(br.stable[-1]), bool(br.stable[0])
     (True, False)
+    >>> br.stops
+    (('parameter_bound', 0.9), ('parameter_bound', 1.3))
     """
     if not isinstance(p, Params):
         raise TypeError(f"p must be a Params, not {type(p).__name__}")
-    try:
-        lo, hi = (float(v) for v in range)
-    except (TypeError, ValueError) as exc:
-        raise _abbsim.ParameterError(f"invalid option `range` = {range!r}: must be two numbers (lo, hi)") from exc
-    q0: Optional[list[float]]
-    if start is None:
-        q0 = None
-    elif isinstance(start, UnbalancedEquilibrium):
-        q0 = [float(v) for v in start.q]
-    else:
-        q0 = [float(v) for v in _np.asarray(start, dtype=float).ravel()]
-    par, q, stable, sps, k = _abbsim._continuation(p, str(name), lo, hi, q0)
+    pname = _name("name", name)
+    lo, hi = _pair("range", range)
+    q0 = None if start is None else _state("start", start)
+    par, q, stable, sps, k, stops = _abbsim._continuation(p, pname, lo, hi, q0)
     ndof = p.ndof if hasattr(p, "ndof") else (len(q[0]) if q else 0)
     points = tuple(
         SpecialPoint(kind, float(lam), _frozen(qs, float), f, l1, bool(ok)) for kind, lam, qs, f, l1, ok in sps
     )
     return Branch(
-        name=str(name),
+        name=pname,
         parameter=_frozen(par, float),
         q=_frozen(_np.reshape(_np.asarray(q, dtype=float), (len(par), -1)) if q else _np.zeros((0, ndof)), float),
         stable=_frozen(stable, bool),
         special_points=points,
         structural_zeros=int(k),
+        stops=tuple((str(a), float(b)) for a, b in stops),
     )

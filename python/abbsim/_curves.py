@@ -10,12 +10,13 @@ import numpy as _np
 
 from . import _abbsim, _checks, _value
 from ._abbsim import Params, UnbalancedEquilibrium
+from ._continuation import _name, _pair, _state
 
 __all__ = ["BifurcationCurve", "bifurcation_curve"]
 
 
 @dataclass(frozen=True)
-class BifurcationCurve:
+class BifurcationCurve(_value.Saved):
     """A curve of Hopf points or folds in a plane of two parameters (frozen; arrays read-only).
 
     Attributes
@@ -36,21 +37,31 @@ class BifurcationCurve:
         Hopf curves: the first Lyapunov coefficient of the scaled system (as
         ``SpecialPoint.lyapunov``; negative: supercritical; NaN where it could not be
         computed). Empty for folds.
+    lyapunov_error : ndarray, shape (k,)
+        Hopf curves: the error estimate of ``lyapunov`` (the change of l1 when every
+        finite-difference step of its second and third derivatives is doubled, plus the
+        rounding of its sum); its sign is resolved where ``abs(lyapunov) > lyapunov_error``.
+        Empty for folds.
     codim2 : tuple of (str, float, float)
-        Codimension-2 points bracketed on a Hopf curve, ``(kind, x, y)`` with kind
-        ``"generalized_hopf"`` (the Lyapunov coefficient changes sign between neighbouring
-        points) or ``"zero_hopf"`` (a real eigenvalue crosses zero), at the linear interpolate
-        between the two points (not located further).
+        Codimension-2 points on a Hopf curve, ``(kind, x, y)``: ``"generalized_hopf"`` where the
+        *resolved* sign of the Lyapunov coefficient changes (between two points where
+        ``abs(lyapunov) > lyapunov_error``; a stretch where l1 is round-off gives none), at the
+        linear interpolate between them (not located further); ``"zero_hopf"`` where a real
+        eigenvalue reaches zero (the curve ends there, see ``stops``).
     stops : tuple of (str, float)
-        Why each direction ended (backward first): ``("bound", y)`` the range of ``y``,
-        ``("x_bound", x)`` the bounds of ``x``, ``("closed", nan)``, ``("max_points", nan)``.
+        Why each direction ended (backward first), in the parameters' units: ``("bound", y)``
+        the range of ``y``, ``("x_bound", x)`` the bounds of ``x``, ``("equilibrium_fold", y)``
+        the equilibrium meets a fold of equilibria there (a zero-Hopf point: for the balanced
+        state the edge of existence n m R = M eps, where it meets its mirror image; the curve
+        would continue on the other equilibrium, so it ends, its last point on the fold),
+        ``("closed", nan)``, ``("max_points", nan)``.
     start : int
         Index of the starting point (the special point found along ``x``).
     structural_zeros : int
         Structural zero eigenvalues left out (ERRATA 9).
 
     Equal to another curve when every field holds the same values; it pickles and copies to an
-    equal curve.
+    equal curve, and ``save``/``load`` write and read it in the abbsim result format.
     """
 
     kind: str
@@ -61,6 +72,7 @@ class BifurcationCurve:
     q: _np.ndarray
     frequency: _np.ndarray
     lyapunov: _np.ndarray
+    lyapunov_error: _np.ndarray
     codim2: Tuple[Tuple[str, float, float], ...]
     stops: Tuple[Tuple[str, float], ...]
     start: int
@@ -101,14 +113,6 @@ def _frozen(a: Any, dtype: Any) -> _np.ndarray:
     return arr
 
 
-def _pair(name: str, v: Any) -> Tuple[float, float]:
-    try:
-        a, b = v
-    except (TypeError, ValueError) as exc:
-        raise _abbsim.ParameterError(f"invalid option `{name}` = {v!r}: must be two numbers (lo, hi)") from exc
-    return _checks.real(f"{name}[0]", a), _checks.real(f"{name}[1]", b)
-
-
 def bifurcation_curve(
     p: Params,
     kind: str,
@@ -122,10 +126,12 @@ def bifurcation_curve(
     """Follow a curve of Hopf points or folds of an equilibrium in two parameters.
 
     The special point of ``kind`` nearest ``x0`` is found on the equilibrium branch in ``x``
-    (one-parameter continuation over ``x_window``, default ``x0 +- 0.1 |x0|``), at ``p``'s
+    (one-parameter continuation over ``x_window``, default ``x0 +- 0.1 |x0|`` within the
+    parameter's domain), at ``p``'s
     value of ``y`` (for the balanced state: clamped into the range), and the curve through it
     is followed both ways until ``y`` leaves its range, ``x`` leaves ``x_bounds`` (default: the
-    parameter's domain) or the curve closes. The defining system is the Hopf (or fold) Newton
+    parameter's domain), the curve closes, or (Hopf curves) its equilibrium meets a fold of
+    equilibria (a zero-Hopf point, e.g. the edge of existence of the balanced state). The defining system is the Hopf (or fold) Newton
     system of the one-parameter engine with ``x`` among the unknowns and ``y`` as the
     continuation parameter (see ``abbsim_core::continuation`` in the Rust docs); points are
     solutions to the corrector tolerance (1e-11 relative), so they are exact Hopf points and
@@ -157,9 +163,13 @@ def bifurcation_curve(
 
     Raises
     ------
+    TypeError
+        ``p`` is not a ``Params``.
     ParameterError
         Unknown kind or parameter names, equal parameters, an empty, reversed or non-finite
-        range, no special point of ``kind`` in the window, a bad start.
+        range or window (``y``, ``x_window``), a range outside the parameter's domain, bounds
+        ``x_bounds`` not increasing or not containing the start, no special point of ``kind``
+        in the window, a bad start, an option that is not a number (a string, a boolean).
     ConvergenceError
         The location or the corrector fails.
 
@@ -173,29 +183,28 @@ def bifurcation_curve(
     """
     if not isinstance(p, Params):
         raise TypeError(f"p must be a Params, not {type(p).__name__}")
+    kname = _name("kind", kind)
     try:
+        if isinstance(x, (str, bytes)) or isinstance(y, (str, bytes)):
+            raise TypeError("a string")
         xname, x0 = x
         yname, yrange = y
     except (TypeError, ValueError) as exc:
         raise _abbsim.ParameterError(
             f"invalid option `x`/`y` = {x!r}, {y!r}: must be (name, x0) and (name, (lo, hi))"
         ) from exc
+    xn = _name("x[0]", xname)
+    yn = _name("y[0]", yname)
     lo, hi = _pair("y", yrange)
     win = None if x_window is None else _pair("x_window", x_window)
     bnd = None if x_bounds is None else _pair("x_bounds", x_bounds)
-    q0: Optional[list[float]]
-    if start is None:
-        q0 = None
-    elif isinstance(start, UnbalancedEquilibrium):
-        q0 = [float(v) for v in start.q]
-    else:
-        q0 = [float(v) for v in _np.asarray(start, dtype=float).ravel()]
-    xs, ys, q, freq, l1, c2, stops, i0, k = _abbsim._bifurcation_curve(
+    q0 = None if start is None else _state("start", start)
+    xs, ys, q, freq, l1, l1e, c2, stops, i0, k = _abbsim._bifurcation_curve(
         p,
-        str(kind),
-        str(xname),
+        kname,
+        xn,
         _checks.real("x0", x0),
-        str(yname),
+        yn,
         lo,
         hi,
         q0,
@@ -204,14 +213,15 @@ def bifurcation_curve(
         None if max_step is None else _checks.real("max_step", max_step),
     )
     return BifurcationCurve(
-        kind=str(kind),
-        x_name=str(xname),
-        y_name=str(yname),
+        kind=kname,
+        x_name=xn,
+        y_name=yn,
         x=_frozen(xs, float),
         y=_frozen(ys, float),
         q=_frozen(_np.reshape(_np.asarray(q, dtype=float), (len(xs), -1)), float),
         frequency=_frozen(freq, float),
         lyapunov=_frozen(l1, float),
+        lyapunov_error=_frozen(l1e, float),
         codim2=tuple((str(a), float(b), float(c)) for a, b, c in c2),
         stops=tuple((str(a), float(b)) for a, b in stops),
         start=int(i0),

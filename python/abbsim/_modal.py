@@ -17,14 +17,15 @@ Saved results (:meth:`Campbell.save`) use the abbsim result format, one ``.npz``
   (the version that wrote it), ``"fields"`` (the scalar fields: numbers, strings, booleans) and
   ``"params"`` (the ``Params`` as its dimensional values, ``{"M": ..., "n_balls": ...}``), and
   where needed ``"tuples"`` (names of fields in ``"fields"`` that are tuples, stored as JSON
-  lists) and ``"objects"`` (fields holding a nested result, e.g. ``BasinMap.ensemble``, or a
+  lists; tuples of tuples of scalars, e.g. ``Branch.stops``, as lists of lists) and ``"objects"`` (fields holding a nested result, e.g. ``BasinMap.ensemble``, or a
   tuple of them, e.g. ``StabilityMap.boundary``: the same description, recursively, without
   ``"format"``/``"abbsim"``, or a list of them; their arrays are stored under
   ``"<field>.<name>"`` or ``"<field>.<i>.<name>"``). Fields derived from others (e.g.
   ``Solution.r``) are not stored.
 
-``Campbell``, ``StabilityMap``, ``Solution`` (not with a ``spin``), ``Ensemble``, ``BasinMap`` and
-``MonteCarlo`` have ``save`` / ``load`` in this format, through :func:`save_result` /
+``Campbell``, ``StabilityMap``, ``Solution`` (not with a ``spin``), ``Ensemble``, ``BasinMap``,
+``MonteCarlo``, ``PeriodicOrbits``, ``Branch`` and ``BifurcationCurve`` have ``save`` / ``load`` in
+this format, through :func:`save_result` /
 :func:`load_result`.
 """
 
@@ -77,6 +78,14 @@ def _params_from_json(d: dict[str, Any]) -> Params:
     return p
 
 
+def _is_scalars(x: Any) -> bool:
+    """A JSON scalar, or a tuple of them (the entries of a tuple field, e.g. the
+    ``(reason, value)`` stops of a ``Branch``)."""
+    if isinstance(x, tuple):
+        return all(isinstance(y, (str, int, float, bool)) for y in x)
+    return isinstance(x, (str, int, float, bool))
+
+
 def _encode(obj: Any, prefix: str, arrays: dict[str, _np.ndarray]) -> dict[str, Any]:
     """The JSON description of the result dataclass ``obj``; its arrays go into ``arrays``
     under ``prefix + name``."""
@@ -96,8 +105,8 @@ def _encode(obj: Any, prefix: str, arrays: dict[str, _np.ndarray]) -> dict[str, 
             objects[f.name] = _encode(v, f"{prefix}{f.name}.", arrays)
         elif isinstance(v, tuple) and v and all(is_dataclass(x) for x in v):
             objects[f.name] = [_encode(x, f"{prefix}{f.name}.{i}.", arrays) for i, x in enumerate(v)]
-        elif isinstance(v, tuple) and all(isinstance(x, (str, int, float, bool)) for x in v):
-            scalars[f.name] = list(v)
+        elif isinstance(v, tuple) and all(_is_scalars(x) for x in v):
+            scalars[f.name] = [list(x) if isinstance(x, tuple) else x for x in v]
             tuples.append(f.name)
         elif v is None or isinstance(v, (str, int, float, bool)):
             scalars[f.name] = v
@@ -123,7 +132,7 @@ def _decode(meta: dict[str, Any], prefix: str, z: Any, path: str, cls: Optional[
         raise ParameterError(f"invalid option `path` = {path!r}: unknown result class {meta.get('class')!r}")
     kw: dict[str, Any] = dict(meta["fields"])
     for name in meta.get("tuples", ()):
-        kw[name] = tuple(kw[name])
+        kw[name] = tuple(tuple(x) if isinstance(x, list) else x for x in kw[name])
     for name, sub in meta.get("objects", {}).items():
         if isinstance(sub, list):
             kw[name] = tuple(_decode(m, f"{prefix}{name}.{i}.", z, path) for i, m in enumerate(sub))

@@ -11,7 +11,7 @@ import numpy as _np
 
 from . import _abbsim, _checks, _value
 from ._abbsim import Params
-from ._continuation import SpecialPoint
+from ._continuation import SpecialPoint, _count, _name, _pair
 
 __all__ = ["CycleSpecialPoint", "PeriodicOrbits", "periodic_orbits"]
 
@@ -89,7 +89,11 @@ class PeriodicOrbits(_value.Saved):
     special_points : tuple of CycleSpecialPoint
         Located period doublings, tori and folds of cycles, in branch order.
     structural_zeros : int
-        Structural multipliers at 1 besides the trivial one (ERRATA 9 families).
+        Structural multipliers at 1 besides the trivial one left out of the stability count:
+        0. A family of balanced states (n >= 3 balls, ERRATA 9) is not a family of cycles: on a
+        cycle of amplitude a its n - 2 zero eigenvalues become multipliers 1 + O(a^2), genuine
+        ones (whether the balls drift back to the cycle's arrangement or away from it), counted
+        in ``stable``.
     stops : tuple of str
         Why each direction ended: ``"parameter_bound"``, ``"max_points"``, ``"period_bound"``
         or ``"collapsed"`` (the family ends at an equilibrium).
@@ -170,7 +174,15 @@ def periodic_orbits(
     coefficient, on the side it predicts) and the branch is followed away from the Hopf point;
     from ``start`` it is followed both ways. A branch ends at the ends of ``range``, after
     ``max_points`` orbits, when the period exceeds 1e4/omega0, or when the orbit collapses onto
-    an equilibrium. The call releases the GIL and honours Ctrl-C.
+    an equilibrium. The call releases the GIL and honours Ctrl-C (checked at most every 20 ms
+    during the integration).
+
+    With n >= 3 balls the balanced states form an (n - 2)-dimensional family (ERRATA 9), and a
+    small cycle drifts along it: cycles are born only at the Hopf point of the member of the
+    family on which that drift vanishes, which is first located (Newton from ``sp``; generally
+    at another parameter value than ``sp.parameter``, e.g. 1.13908 instead of 1.13756 for three
+    balls on the paper's rotor). If there is none near ``sp`` no cycles are born there and the
+    call raises ConvergenceError saying so.
 
     Parameters
     ----------
@@ -190,7 +202,10 @@ def periodic_orbits(
         Per ball: the turns its angle makes per period relative to the rotor (lagging or
         circulating balls); ``None`` for none.
     max_points, segments, steps_per_segment, step, max_step
-        Continuation and discretisation options (defaults: 200, 4, 150, 0.01, 0.1).
+        Continuation and discretisation options (defaults: 200, 4, 150, 0.01, 0.1); the
+        integers by the one integer rule (no booleans), the steps real. At most 10**6 RK4 steps
+        per period (``segments * steps_per_segment``); the dense shooting Jacobians (of size
+        ``segments * 2 ndof + 2``) and the stored orbits must fit 1 GiB.
 
     Returns
     -------
@@ -198,12 +213,17 @@ def periodic_orbits(
 
     Raises
     ------
+    TypeError
+        ``p`` is not a ``Params``, or ``sp`` not a ``SpecialPoint``.
     ParameterError
         Unknown parameter; empty, reversed or non-finite range; ``sp`` not a Hopf point (or
         neither/both of ``sp`` and ``start``); a start of the wrong length or non-finite; the
-        normal form putting the cycles outside ``range``.
+        normal form putting the cycles outside ``range``; an option that is not a number of its
+        kind or out of its domain; a request that would not fit the memory cap (the size in
+        the message).
     ConvergenceError
-        Newton does not converge to a cycle, or the continuation keeps failing.
+        Newton does not converge to a cycle, the continuation keeps failing, or (n >= 3) no
+        member of the family near ``sp`` gives birth to cycles.
 
     Examples
     --------
@@ -216,10 +236,8 @@ def periodic_orbits(
     """
     if not isinstance(p, Params):
         raise TypeError(f"p must be a Params, not {type(p).__name__}")
-    try:
-        lo, hi = (float(v) for v in range)
-    except (TypeError, ValueError) as exc:
-        raise _abbsim.ParameterError(f"invalid option `range` = {range!r}: must be two numbers (lo, hi)") from exc
+    pname = _name("name", name)
+    lo, hi = _pair("range", range)
     hopf = None
     st = None
     if sp is not None:
@@ -227,28 +245,42 @@ def periodic_orbits(
             raise TypeError(f"sp must be a SpecialPoint or None, not {type(sp).__name__}")
         if sp.kind != "hopf":
             raise _abbsim.ParameterError(f"invalid option `sp` = {sp!r}: must be a Hopf point (kind 'hopf')")
-        hopf = (float(sp.parameter), [float(v) for v in sp.q])
+        hopf = (_checks.real("sp.parameter", sp.parameter), [float(v) for v in _checks.vector("sp.q", sp.q)])
     if start is not None:
+        if isinstance(start, (str, bytes)):
+            raise _abbsim.ParameterError(f"invalid option `start` = {start!r}: must be ((q, qdot), period guess)")
         try:
             y, period = start
-            yl = [float(v) for v in _np.asarray(y, dtype=float).ravel()]
-            st = (yl, float(period))
         except (TypeError, ValueError) as exc:
             raise _abbsim.ParameterError(
                 f"invalid option `start` = {start!r}: must be ((q, qdot), period guess)"
             ) from exc
-    rot = None if rotation is None else [_checks.integer(f"rotation[{i}]", k) for i, k in enumerate(rotation)]
+        st = ([float(v) for v in _checks.vector("start[0]", y)], _checks.real("start[1]", period))
+    rot = None
+    if rotation is not None:
+        if isinstance(rotation, (str, bytes)):
+            raise _abbsim.ParameterError(f"invalid option `rotation` = {rotation!r}: must be a sequence of integers")
+        try:
+            items = list(rotation)
+        except TypeError as exc:
+            raise _abbsim.ParameterError(
+                f"invalid option `rotation` = {rotation!r}: must be a sequence of integers"
+            ) from exc
+        rot = [_checks.integer(f"rotation[{i}]", k) for i, k in enumerate(items)]
+        for i, k in enumerate(rot):
+            if not -(2**31) <= k < 2**31:
+                raise _abbsim.ParameterError(f"invalid option `rotation[{i}]` = {k}: must be within +-2**31")
     par, per, fl, stable, amp, y0, sps, k, stops = _abbsim._periodic_orbits(
         p,
-        str(name),
+        pname,
         lo,
         hi,
         hopf,
         st,
         rot,
-        _checks.integer("max_points", max_points),
-        _checks.integer("segments", segments),
-        _checks.integer("steps_per_segment", steps_per_segment),
+        _count("max_points", max_points, 0),
+        _count("segments", segments, 0),
+        _count("steps_per_segment", steps_per_segment, 0),
         _checks.real("step", step),
         _checks.real("max_step", max_step),
     )
@@ -257,7 +289,7 @@ def periodic_orbits(
         for kind, lam, t, f, ys, ok in sps
     )
     return PeriodicOrbits(
-        name=str(name),
+        name=pname,
         parameter=_frozen(par, float),
         period=_frozen(per, float),
         floquet=_frozen(_complex(fl), complex),

@@ -26,8 +26,9 @@ def test_cross_method_hopf_curve_through_onset_speeds(hopf: abbsim.BifurcationCu
     p = abbsim.Params.paper()
     assert hopf.kind == "hopf" and len(hopf.x) > 30
     assert abs(hopf.x[hopf.start] - 1.0831542930) < 1e-8 and hopf.y[hopf.start] == 0.01
-    # the curve is U-shaped in this window: both ends on the upper bound of mass_ratio
-    assert hopf.stops == (("bound", 0.03), ("bound", 0.03))
+    # backward the curve ends at the edge of existence of the balanced state, m/M = eps/(2R)
+    # = 0.005 (the balls collinear, a fold of equilibria); forward at the bound of mass_ratio
+    assert hopf.stops == (("equilibrium_fold", 0.005), ("bound", 0.03))
     for i in np.linspace(0, len(hopf.x) - 1, 8).astype(int):
         x, y = float(hopf.x[i]), float(hopf.y[i])
         onsets = abbsim.onset_speeds(p.replace(mass_ratio=y), (0.8 * x, 1.2 * x))
@@ -199,3 +200,122 @@ def test_hundred_balls_branch_has_its_stability() -> None:
     assert br.structural_zeros == 98 and len(br.parameter) >= 2
     for w, st in zip(br.parameter, br.stable):
         assert bool(st) == abbsim.stability(p.replace(omega_ratio=float(w))).stable
+
+
+# -- issue 25 ---------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        (dict(x_window=(1.2, 1.0)), "x_window"),
+        (dict(x_window=(1.0, 1.0)), "x_window"),
+        (dict(x_window=(float("nan"), 1.2)), "x_window"),
+        (dict(x_window=(float("-inf"), 1.2)), "x_window"),
+        (dict(x_window=(-1.0, 1.2)), "x_window"),
+        (dict(x_bounds=(2.0, 1.0)), "x_bounds"),
+        (dict(x_bounds=(float("nan"), 2.0)), "x_bounds"),
+        (dict(x_bounds=(1.2, 2.0)), "x_bounds"),
+        (dict(max_step=0.0), "max_step"),
+        (dict(max_step=float("nan")), "max_step"),
+    ],
+)
+def test_windows_and_bounds_are_typed_errors(kwargs: dict, name: str) -> None:
+    """Issue 25 item 2: a reversed window was a Rust panic (f64::clamp) escaping `except
+    Exception`; every bad window, bound and step is a ParameterError naming it."""
+    with pytest.raises(abbsim.ParameterError, match=f"`{name}`"):
+        abbsim.bifurcation_curve(
+            abbsim.Params.paper(), "hopf", x=("omega_ratio", 1.08), y=("mass_ratio", (0.008, 0.012)), **kwargs
+        )
+
+
+def test_window_from_zero_and_stops_in_user_units() -> None:
+    """Issue 25 items 6, 12: a search window from 0 finds the Hopf point (it was a
+    ConvergenceError), and the stops are in the user's units: y = m in kg ends on the bounds as
+    given (they were reported as 0.8 and 1.2, the engine's scaled units)."""
+    p = abbsim.Params.paper()
+    cv = abbsim.bifurcation_curve(p, "hopf", x=("omega_ratio", 1.08), y=("mass_ratio", (0.008, 0.012)), x_window=(0, 1.2))
+    assert abs(cv.x[cv.start] - 1.0831542930) < 1e-8
+    m = p.m
+    cv = abbsim.bifurcation_curve(p, "hopf", x=("omega_ratio", 1.08), y=("m", (0.8 * m, 1.2 * m)))
+    assert cv.stops == (("bound", 0.8 * m), ("bound", 1.2 * m))
+    assert cv.y.min() == 0.8 * m and cv.y.max() == 1.2 * m
+
+
+def test_generalized_hopf_only_where_the_sign_of_l1_is_resolved() -> None:
+    """Issue 25 item 13: along the Hopf curve over zeta_t in (0, 0.05) the backward part runs
+    to omega/omega0 = 70 where l1 is round-off (|l1| ~ 1e-9, its error estimate as large), which
+    gave 944 "generalized_hopf" points. Now a sign counts only where |l1| > 3 times its error
+    estimate: the three sign changes left are between resolved values of opposite signs next to
+    each other (at omega/omega0 = 2.40, 1.73, 1.15), none in the round-off stretch."""
+    cv = abbsim.bifurcation_curve(abbsim.Params.paper(), "hopf", x=("omega_ratio", 1.08), y=("zeta_t", (0.0, 0.05)))
+    gh = [c for c in cv.codim2 if c[0] == "generalized_hopf"]
+    assert [round(c[1], 2) for c in gh] == [2.40, 1.73, 1.15], gh
+    l, e = cv.lyapunov, cv.lyapunov_error
+    assert np.all(e[np.isfinite(l)] >= 0)
+    resolved = np.abs(l) > 3 * e
+    idx = np.flatnonzero(resolved)
+    signs = np.sign(l[idx])
+    changes = np.flatnonzero(signs[1:] != signs[:-1])
+    assert len(changes) == len(gh)
+    for k, c in zip(changes, gh):
+        i, j = idx[k], idx[k + 1]
+        assert min(cv.x[i], cv.x[j]) <= c[1] <= max(cv.x[i], cv.x[j])
+    # the round-off stretch beyond omega/omega0 = 3: mostly unresolved, no sign claimed
+    far = cv.x > 3.0
+    assert far.sum() > 1500 and resolved[far].mean() < 0.1
+    assert not any(c[1] > 3.0 for c in gh)
+
+
+def test_hopf_curve_ends_at_the_edge_of_existence() -> None:
+    """Issue 25 item 22: the Hopf curve that reaches m/M = eps/(2R) = 0.005 (the balls collinear,
+    the edge of existence of the balanced state) came back on the mirror-image balanced state,
+    every point and generalized Hopf point twice. Now it ends there, located (y = 0.005 to
+    1e-12, a zero-Hopf point), every point on one balanced state (the two balls on the same sides
+    throughout) and each generalized Hopf point once."""
+    p = abbsim.Params.paper()
+    cv = abbsim.bifurcation_curve(p, "hopf", x=("omega_ratio", 1.08), y=("mass_ratio", (0.0025, 0.03)))
+    assert cv.stops[0][0] == "equilibrium_fold" and abs(cv.stops[0][1] - 0.005) <= 1e-12
+    assert cv.stops[1] == ("bound", 0.03)
+    assert cv.y.min() >= 0.005 - 1e-12 and abs(cv.y[0] - 0.005) <= 1e-12
+    zh = [c for c in cv.codim2 if c[0] == "zero_hopf"]
+    assert len(zh) == 1 and abs(zh[0][2] - 0.005) <= 1e-12
+    gh = sorted(c[1] for c in cv.codim2 if c[0] == "generalized_hopf")
+    assert len(gh) == 2 and gh[1] - gh[0] > 0.01, gh
+    dphi = np.angle(np.exp(1j * (cv.q[1:, 4] - cv.q[1:, 5])))
+    assert np.all(dphi > 0) or np.all(dphi < 0)
+
+
+def test_curve_save_load_roundtrip(hopf: abbsim.BifurcationCurve, tmp_path: object) -> None:
+    """Issue 25 item 23: BifurcationCurve has save/load in the abbsim result format; the loaded
+    curve equals the original (its codimension-2 points and stops, tuples of tuples, too)."""
+    from pathlib import Path
+
+    path = Path(str(tmp_path)) / "c.npz"
+    hopf.save(path)
+    back = abbsim.BifurcationCurve.load(path)
+    assert back == hopf and back.codim2 == hopf.codim2 and back.stops == hopf.stops
+    assert isinstance(back.stops[0], tuple) and not back.lyapunov_error.flags.writeable
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        dict(kind=5),
+        dict(x=("omega_ratio", "1.08")),
+        dict(x=(3, 1.08)),
+        dict(x="omega_ratio"),
+        dict(y=("mass_ratio", ("0.005", "0.02"))),
+        dict(y=("mass_ratio", (True, 0.02))),
+        dict(x_window=(True, 1.2)),
+        dict(x_bounds=("0", "5")),
+        dict(max_step="0.1"),
+        dict(start=["0"] * 6),
+    ],
+)
+def test_options_follow_the_one_rule(kwargs: dict) -> None:
+    """Issue 25 item 23: every option of bifurcation_curve through the one scalar rule."""
+    args: dict = dict(kind="hopf", x=("omega_ratio", 1.08), y=("mass_ratio", (0.008, 0.012)))
+    args.update(kwargs)
+    with pytest.raises(abbsim.ParameterError):
+        abbsim.bifurcation_curve(abbsim.Params.paper(), **args)

@@ -153,3 +153,105 @@ def test_analytic_fold_where_the_balanced_state_ends() -> None:
     assert len(folds) == 1
     assert abs(folds[0] - m_end) <= 1e-8 * m_end
     assert br.parameter.max() < m_end * (1 + 1e-8)
+
+
+# -- issue 25 ---------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", ["omega_ratio", "zeta_t", "drag_ratio", "eccentricity_ratio"])
+def test_range_starting_at_zero_gives_the_branch(name: str) -> None:
+    """Issue 25 item 6: 0 is a legal end of these parameters. Where 0 is degenerate (omega = 0:
+    every ball angle an equilibrium; eps = 0: a circle of equilibria, ERRATA 9) the branch stops
+    1e-6 of the range before it and says so; elsewhere its last point lies on 0. The stability
+    there is what abbsim.stability says at that parameter."""
+    p = abbsim.Params.paper()
+    hi = 1.3 if name == "omega_ratio" else 1.5 * getattr(p, name)
+    br = abbsim.continuation(p, name, (0, hi))
+    assert br.parameter.min() >= 0 and br.parameter.max() == hi
+    reason, last = br.stops[0]
+    if name in ("omega_ratio", "eccentricity_ratio"):
+        assert reason == "degenerate_end" and last == pytest.approx(1e-6 * hi, rel=1e-12)
+    else:
+        assert br.stops[0] == ("parameter_bound", 0.0) and br.parameter[0] == 0.0
+    i = int(np.argmin(br.parameter))
+    w = float(br.parameter[i])
+    assert bool(br.stable[i]) == abbsim.stability(p.replace(**{name: w})).stable
+
+
+def test_range_from_zero_with_a_ball_family_and_from_the_cli(tmp_path: object) -> None:
+    """Issue 25 item 6: with three balls (a family of balanced states) too, and through the
+    command line (`abbsim continue --from 0`): exit 0, the JSON says where and why it ended."""
+    import json
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    p3 = abbsim.Params.paper().replace(n_balls=3)
+    br = abbsim.continuation(p3, "omega_ratio", (0.0, 2.0))
+    assert br.stops[0][0] == "degenerate_end" and br.structural_zeros == 1
+    out = Path(str(tmp_path)) / "k"
+    res = subprocess.run(
+        [sys.executable, "-m", "abbsim", "continue", "--param", "omega_ratio", "--from", "0", "--to", "1.3", "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert res.returncode == 0, res.stderr
+    meta = json.loads((out / "branch.json").read_text())
+    assert meta["stops"][0].startswith("degenerate_end 0.0") and "omega = 0" in meta["stops"][0]
+    assert [s["kind"] for s in meta["special_points"]] == ["hopf"]
+
+
+def test_branch_stops_at_the_point_cap() -> None:
+    """Issue 25 item 20: a branch cut at the point cap says so: (0.9, 1e6) ends at 20.99 after
+    2000 points going up, at the bound 0.9 going down."""
+    br = abbsim.continuation(abbsim.Params.paper(), "omega_ratio", (0.9, 1e6))
+    assert br.stops[0] == ("parameter_bound", 0.9)
+    assert br.stops[1][0] == "max_points" and br.stops[1][1] == pytest.approx(20.99, abs=1e-9)
+    assert br.stops[1][1] == br.parameter[-1]
+    assert "max_points at 20.99" in repr(br)
+
+
+def test_branch_save_load_roundtrip(tmp_path: object) -> None:
+    """Issue 25 item 23: Branch has save/load in the abbsim result format (a plain .npz, no
+    pickles), and the loaded branch equals the original, its special points and stops too."""
+    import json
+    from pathlib import Path
+
+    br = _branch()
+    path = Path(str(tmp_path)) / "b.npz"
+    br.save(path)
+    with np.load(path, allow_pickle=False) as z:
+        meta = json.loads(str(z["__abbsim__"][()]))
+    assert meta["class"] == "Branch"
+    back = abbsim.Branch.load(path)
+    assert back == br and back.stops == br.stops and back.special_points == br.special_points
+    assert not back.q.flags.writeable
+    with pytest.raises(abbsim.ParameterError, match="not a 'PeriodicOrbits'"):
+        abbsim.PeriodicOrbits.load(path)
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        dict(range=("0.5", "2")),
+        dict(range=(True, 2)),
+        dict(range=(0.5, np.bool_(True))),
+        dict(range="ab"),
+        dict(range=(0.5, 1.0, 2.0)),
+        dict(range=(0.5, 1j)),
+        dict(name=5),
+        dict(name=b"omega_ratio"),
+        dict(start=["0", "0", "0", "0", "0", "0"]),
+        dict(start=np.zeros((2, 3))),
+    ],
+)
+def test_options_follow_the_one_scalar_rule(kwargs: dict) -> None:
+    """Issue 25 item 23 / issue 21 item 6: every option of continuation goes through the one
+    rule (_checks.real): strings, booleans, complex numbers, arrays of the wrong shape are
+    ParameterErrors naming the option, never read as numbers (('0.5', '2') was (0.5, 2.0),
+    (True, 2) was (1.0, 2.0))."""
+    args = dict(name="omega_ratio", range=(0.5, 2.0))
+    args.update(kwargs)
+    with pytest.raises(abbsim.ParameterError):
+        abbsim.continuation(abbsim.Params.paper(), args.pop("name"), args.pop("range"), **args)

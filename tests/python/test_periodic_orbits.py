@@ -193,8 +193,12 @@ def test_hostile_input() -> None:
         abbsim.periodic_orbits("paper", h, "omega_ratio", (0.9, 1.1))  # type: ignore[arg-type]
 
 
-def test_ctrl_c_interrupts_periodic_orbits() -> None:
-    """A SIGINT while a long cycle branch runs ends it with KeyboardInterrupt within 5 s."""
+@pytest.mark.parametrize("delay", [0.3, 1.1, 2.3])
+def test_ctrl_c_interrupts_periodic_orbits(delay: float) -> None:
+    """Issue 25 item 4: a SIGINT while a long cycle branch runs (at a few moments: during the
+    start, the steps and the locations) ends it with KeyboardInterrupt within 0.5 s, the poll
+    interval of every other long call (it took > 20 s: the hook was checked between steps only,
+    and one location integrates hundreds of orbits)."""
     sent: list[float] = []
 
     def interrupt() -> None:
@@ -203,11 +207,151 @@ def test_ctrl_c_interrupts_periodic_orbits() -> None:
 
     p = _rodrigues()
     h = [s for s in abbsim.continuation(p, "omega_ratio", (3.3, 3.45)).special_points if s.kind == "hopf"][0]
-    timer = threading.Timer(0.3, interrupt)
+    timer = threading.Timer(delay, interrupt)
     timer.start()
     try:
         with pytest.raises(KeyboardInterrupt):
             abbsim.periodic_orbits(p, h, "omega_ratio", (3.0, 3.45), max_points=10_000, steps_per_segment=1000)
     finally:
         timer.cancel()
-    assert len(sent) == 1 and time.monotonic() - sent[0] < 5.0
+    assert len(sent) == 1 and time.monotonic() - sent[0] < 0.5
+
+
+# -- issue 25 ---------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        (dict(segments=10**9), "segments"),
+        (dict(segments=10**6, steps_per_segment=1), "segments"),
+        (dict(max_points=10**12), "max_points"),
+        (dict(steps_per_segment=10**9), "steps_per_segment"),
+        (dict(segments=2**62, steps_per_segment=2**62), "segments"),
+    ],
+)
+def test_huge_discretisations_are_refused_up_front(kwargs: dict, name: str) -> None:
+    """Issue 25 item 1: a request whose dense shooting system or stored orbits would not fit
+    the memory cap (1 GiB, as for an ensemble) is a ParameterError naming the option with the
+    size, before any work; so is more than 10**6 RK4 steps per period. Run in a child process:
+    on the old code these aborted the interpreter (a 96 GB allocation)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import abbsim\n"
+        "p = abbsim.Params.paper()\n"
+        "h = abbsim.continuation(p, 'omega_ratio', (0.9, 1.3)).special_points[0]\n"
+        "try:\n"
+        f"    abbsim.periodic_orbits(p, h, 'omega_ratio', (1.0, 1.1), **{kwargs!r})\n"
+        "except abbsim.ParameterError as e:\n"
+        "    print('REFUSED', e)\n"
+    )
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr[-2000:]
+    assert res.stdout.startswith("REFUSED"), res.stdout
+    assert f"`{name}`" in res.stdout
+    if name != "steps_per_segment":
+        assert "GB, more than the cap of 1.074 GB" in res.stdout
+
+
+def _family_branch(n: int) -> tuple[abbsim.Params, abbsim.SpecialPoint]:
+    p = abbsim.Params.paper().replace(n_balls=n)
+    br = abbsim.continuation(p, "omega_ratio", (0.5, 2.5))
+    return p, [s for s in br.special_points if s.kind == "hopf"][0]
+
+
+def test_cycles_of_a_family_of_balanced_states_three_balls() -> None:
+    """Issue 25 item 3: with three balls (a one-parameter family of balanced states, ERRATA 9)
+    the cycle family is found from the located Hopf point (it failed with a NaN correction: the
+    family's zero eigenvalue was treated as a structural multiplier of the cycles and the
+    least-squares Newton dropped a genuine direction). A small cycle drifts along the family, so
+    the cycles are born at the member where the drift vanishes, 1.13908 here against 1.13756 for
+    the branch's member. Checks: the orbit re-simulated with DOP853 over 10 periods closes to
+    1e-8 (so it is a cycle of the model), no multiplier is declared structural, and the one
+    inherited from the family's zero eigenvalue is 1 - c a^2 (c constant to 2 % along the first
+    orbits): a genuine multiplier, inside the unit circle (the balls drift back)."""
+    p, h = _family_branch(3)
+    assert abs(h.parameter - 1.1375581396) < 1e-8
+    ob = abbsim.periodic_orbits(p, h, "omega_ratio", (0.5, 2.5), max_points=4, steps_per_segment=600)
+    assert ob.structural_zeros == 0
+    assert abs(ob.parameter[0] - 1.13908) < 1e-4
+    j = len(ob.parameter) - 1
+    pj = p.replace(omega_ratio=float(ob.parameter[j]))
+    y0, t = np.array(ob.y0[j]), float(ob.period[j])
+    ndof = len(y0) // 2
+    sc = np.ones(ndof)
+    sc[:2] = p.R
+    sc = np.concatenate([sc, sc * p.omega0])
+    end = _flow(pj, y0, 10 * t)
+    assert np.max(np.abs((end - y0) / sc)) <= 1e-8
+    c = []
+    for fl, a in zip(ob.floquet, ob.amplitude):
+        d = np.sort(np.abs(fl - 1.0))
+        assert d[0] < 1e-9  # the trivial multiplier
+        m2 = fl[np.argsort(np.abs(fl - 1.0))[1]]
+        assert abs(m2.imag) < 1e-12 and m2.real < 1.0
+        c.append((1.0 - m2.real) / a**2)
+    assert np.ptp(c) <= 0.02 * np.mean(c), c
+    assert ob.stable.all()
+
+
+def test_cycles_of_a_family_of_balanced_states_six_balls() -> None:
+    """Issue 25 item 3: six balls (a four-parameter family): the cycles are born at the member
+    without drift (1.2623 here, the branch's member has its Hopf point at 1.2391); they are
+    unstable along the family (a multiplier 1 + O(a^2) outside the unit circle)."""
+    p, h = _family_branch(6)
+    ob = abbsim.periodic_orbits(p, h, "omega_ratio", (0.5, 2.5), max_points=3)
+    assert ob.structural_zeros == 0 and len(ob.parameter) == 3
+    assert abs(ob.parameter[0] - 1.26227) < 1e-4
+    assert np.all(np.min(np.abs(ob.floquet - 1.0), axis=1) < 1e-9)
+    assert not ob.stable.any()
+
+
+@pytest.mark.parametrize("n", [4, 30])
+def test_no_cycles_where_every_small_cycle_drifts(n: int) -> None:
+    """Issue 25 item 3: with four and thirty balls no member of the family near the branch's
+    Hopf point lets a small cycle close (the component of B(q, conj q) along the family is
+    99 % of it at the branch's member and Newton on the drift-free Hopf system stalls): a
+    ConvergenceError that says so, not a NaN correction. (Measured; that no such member exists
+    anywhere on the family is not shown.)"""
+    p, h = _family_branch(n)
+    with pytest.raises(abbsim.ConvergenceError, match="no cycles are born") as info:
+        abbsim.periodic_orbits(p, h, "omega_ratio", (0.5, 2.5), max_points=3)
+    assert "drifts along it" in str(info.value) and "NaN" not in str(info.value)
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        dict(range=("1.0", "1.1")),
+        dict(range=(True, 1.1)),
+        dict(range="ab"),
+        dict(name=3),
+        dict(max_points=True),
+        dict(max_points=5.0),
+        dict(max_points=-1),
+        dict(max_points=2**70),
+        dict(segments="4"),
+        dict(steps_per_segment=np.float64(150)),
+        dict(step="0.01"),
+        dict(max_step=True),
+        dict(rotation=[1.5, 0]),
+        dict(rotation=[2**40, 0]),
+        dict(rotation="ab"),
+        dict(rotation=5),
+        dict(start=(np.zeros(12), "0.08")),
+        dict(start=(["a"] * 12, 0.08)),
+        dict(start="state"),
+    ],
+)
+def test_options_follow_the_one_rule(kwargs: dict) -> None:
+    """Issue 25 item 23 / issue 21 item 6: every option of periodic_orbits through the one
+    scalar/integer rule: a ParameterError naming it, never a silent conversion, an
+    OverflowError or a PanicException."""
+    h, _ = _paper()
+    args: dict = dict(name="omega_ratio", range=(1.0, 1.1), max_points=3)
+    args.update(kwargs)
+    sp = None if "start" in kwargs else h
+    with pytest.raises(abbsim.ParameterError):
+        abbsim.periodic_orbits(abbsim.Params.paper(), sp, args.pop("name"), args.pop("range"), **args)

@@ -18,8 +18,8 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use abbsim_core::bifurcation::{self, DEFAULT_MAX_STEP, Start};
-use abbsim_core::continuation::{Options, StopReason};
+use abbsim_core::bifurcation::{self, BranchStop, DEFAULT_MAX_STEP, Start};
+use abbsim_core::continuation::Options;
 use abbsim_core::{AbbError, Param, Params};
 use abbsim_sweep::plot::{self, Panel};
 use abbsim_sweep::write::WriteError;
@@ -69,11 +69,15 @@ pub fn dof_names(p: &Params) -> Vec<String> {
     names
 }
 
-fn stop_name(s: &StopReason) -> String {
+/// A stop as text: its name, then the bound, the degenerate end and why, or the error.
+fn stop_name(s: &BranchStop) -> String {
     match s {
-        StopReason::ParameterBound(v) => format!("parameter_bound {v:?}"),
-        StopReason::Closed => "closed".into(),
-        StopReason::MaxPoints => "max_points".into(),
+        BranchStop::ParameterBound(v) => format!("parameter_bound {v:?}"),
+        BranchStop::DegenerateEnd { end, last, why } => {
+            format!("degenerate_end {end:?} (last point {last:?}): {why}")
+        }
+        BranchStop::Failed(e) => format!("{}: {e}", s.name()),
+        BranchStop::Closed | BranchStop::MaxPoints => s.name().into(),
     }
 }
 
@@ -200,6 +204,9 @@ pub fn run(a: Args, host: &Host<'_>) -> Result<i32, CliError> {
         a.to,
         br.special_points.len()
     );
+    for s in &br.stops {
+        say!("  ended: {}", stop_name(s));
+    }
     for s in &br.special_points {
         say!(
             "  {} at {} = {:.10}{}",

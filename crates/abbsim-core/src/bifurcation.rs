@@ -26,8 +26,11 @@
 //!   [`crate::stability`] at ω ≠ 0, D > 0, balls not collinear). They are declared to the engine
 //!   ([`Options::structural_zeros`]), which follows a bordered regular system and keeps them
 //!   out of the fold, branch-point and Hopf tests. A start given as a state counts its zero
-//!   singular values of F_y (below 1e-9 of the largest). D = 0 with families (double zeros)
-//!   and ranges through ω = 0 (every ball angle an equilibrium) are refused with typed errors.
+//!   singular values of F_y (below 1e-9 of the largest). A start at D = 0 with families
+//!   (double zeros) is refused with a typed error; a range that ends at a degenerate value
+//!   (ω = 0: every ball angle an equilibrium; ε = 0: a circle of equilibria; D = 0 with
+//!   families) is followed up to [`DEGENERATE_MARGIN`] of the range before that end, with the
+//!   stop reason [`BranchStop::DegenerateEnd`].
 //! * **Step size**: the engine detects a Hopf point where the number of unstable complex
 //!   eigenvalues changes between neighbouring points; a step in which two pairs cross (or a
 //!   pair and a real eigenvalue) is halved until each crossing has its own interval, so both
@@ -352,8 +355,78 @@ pub struct EquilibriumBranch {
     pub special_points: Vec<BifurcationPoint>,
     /// Structural zero eigenvalues declared to the engine.
     pub structural_zeros: usize,
-    /// Why each traced direction ended (backward first).
-    pub stops: Vec<StopReason>,
+    /// Why each traced direction ended (backward first), in the parameter's units.
+    pub stops: Vec<BranchStop>,
+}
+
+/// Why a direction of an [`EquilibriumBranch`] ended (values in the parameter's units).
+#[derive(Debug, Clone, PartialEq)]
+pub enum BranchStop {
+    /// The parameter reached this end of the range (the last point lies on it).
+    ParameterBound(f64),
+    /// The range ends at a degenerate value of the parameter (`end`: ω = 0, ε = 0, or D = 0
+    /// with a family of balanced states), where the equilibrium is not isolated (ERRATA 9) and
+    /// no branch can be followed; the branch stops at `last`, [`DEGENERATE_MARGIN`] of the range
+    /// before it. `why` says what happens there.
+    DegenerateEnd {
+        /// The degenerate value (the end of the range).
+        end: f64,
+        /// The parameter at the last point.
+        last: f64,
+        /// What makes the end degenerate.
+        why: &'static str,
+    },
+    /// The branch returned to its start.
+    Closed,
+    /// The engine's `max_points` per direction was reached.
+    MaxPoints,
+    /// The direction failed part way; the branch keeps the points before the failure. The
+    /// engine's error, parameter values in the parameter's units.
+    Failed(continuation::ContinuationError),
+}
+
+impl BranchStop {
+    /// `"parameter_bound"`, `"degenerate_end"`, `"closed"`, `"max_points"`, or for a failure
+    /// the kind of failure ([`StopReason::name`]: `"no_convergence"`, `"non_finite"`,
+    /// `"singular"`, `"eigenvalues"`, `"failed"`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::ParameterBound(_) => "parameter_bound",
+            Self::DegenerateEnd { .. } => "degenerate_end",
+            Self::Closed => "closed",
+            Self::MaxPoints => "max_points",
+            Self::Failed(e) => StopReason::Failed(e.clone()).name(),
+        }
+    }
+}
+
+/// How far before a degenerate end of its range an equilibrium branch stops, as a fraction of
+/// the range: the eigenvalues that vanish there (∝ ω² at ω = 0, for instance) are still 1e-12 of
+/// the spectrum's scale at that distance, far above rounding, so stability is still decided.
+pub const DEGENERATE_MARGIN: f64 = 1e-6;
+
+/// The reason a value of `param` is a degenerate end of an equilibrium branch of `p` (module
+/// docs; ERRATA 9), `None` if it is not one. `balanced_families`: the start is a balanced state
+/// with a family (some race with n ≥ 3 balls).
+fn degenerate_end(param: Param, value: f64, balanced_families: bool) -> Option<&'static str> {
+    if value != 0.0 {
+        return None;
+    }
+    match param {
+        Param::Omega | Param::OmegaRatio => Some(
+            "at omega = 0 every ball angle is an equilibrium (no centrifugal force): the \
+             equilibria are not isolated there",
+        ),
+        Param::Eccentricity | Param::EccentricityRatio => Some(
+            "at eps = 0 the rotor is axisymmetric and every equilibrium lies on a circle of \
+             equilibria (the whole configuration turned by any angle): not isolated there",
+        ),
+        Param::Drag | Param::DragRatio if balanced_families => Some(
+            "at D = 0 the zero eigenvalues of the family of balanced states (n >= 3) are \
+             double: stability is not decided by the eigenvalues there",
+        ),
+        _ => None,
+    }
 }
 
 /// Structural zeros of the balanced state at `p` (module docs), or a typed error where the rule
@@ -404,13 +477,21 @@ fn numerical_zeros(sys: &BalancerSystem, y: &DVector<f64>, s: f64) -> usize {
 /// state: that value clamped into the range), with `opts` (its `structural_zeros` is set here,
 /// module docs). The cancel hook is called before every step.
 ///
+/// The range may start at 0 for a non-negative parameter. Where that end is degenerate (ω = 0,
+/// ε = 0, and D = 0 for a balanced state with a family: the equilibria are not isolated there,
+/// ERRATA 9) the branch stops [`DEGENERATE_MARGIN`] of the range before it, with
+/// [`BranchStop::DegenerateEnd`] saying why; a balanced start is clamped to that margin too.
+/// A direction that fails part way keeps its points and ends with [`BranchStop::Failed`] (the
+/// error in the parameter's units).
+///
 /// # Errors
-/// [`AbbError::InvalidOption`] for an empty, reversed or non-finite range, a state start
-/// outside it or of the wrong length, `n_balls`, ω = 0 at a balanced start with families, a
-/// range through ω = 0 for `omega_ratio`, D = 0 with families; [`AbbError::NoEquilibrium`] if
-/// there is no balanced state at the start; the engine's errors converted
-/// ([`crate::continuation::ContinuationError`]: a start that is not an equilibrium, step
-/// failures, cancellation).
+/// [`AbbError::InvalidOption`] for an empty, reversed or non-finite range or one outside the
+/// parameter's domain (`range`), a state start outside it, of the wrong length or at a
+/// degenerate value, `n_balls`, ω = 0 at a balanced start with families, D = 0 with families
+/// (not the continued parameter); [`AbbError::NoEquilibrium`] if there is no balanced state at
+/// the start; the engine's errors at the start converted
+/// ([`crate::continuation::ContinuationError`], parameter values in the parameter's units: a
+/// start that is not an equilibrium, cancellation).
 pub fn equilibrium_branch(
     p: &Params,
     param: Param,
@@ -420,28 +501,27 @@ pub fn equilibrium_branch(
     cancel: &mut dyn FnMut() -> bool,
 ) -> Result<EquilibriumBranch> {
     let (lo, hi) = range;
-    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-        return Err(AbbError::option(
-            "range",
-            format!("({lo}, {hi})"),
-            "must be finite, non-empty and increasing (lo < hi)",
-        ));
-    }
+    check_range("range", param, range)?;
     let sys = BalancerSystem::new(p, param)?;
     let v = p.get(param);
+    let families = match start {
+        Start::Balanced => Model::new(p).races().iter().any(|r| r.n_balls >= 3),
+        Start::State(_) => false,
+    };
+    // a degenerate lower end (ω = 0, ε = 0, D = 0 with families): the engine's range stops
+    // DEGENERATE_MARGIN of the range before it
+    let degenerate = degenerate_end(param, lo, families);
+    let lo_run = if degenerate.is_some() {
+        lo + DEGENERATE_MARGIN * (hi - lo)
+    } else {
+        lo
+    };
     let (p0, q0, k) = match start {
         Start::Balanced => {
-            let l0 = v.clamp(lo, hi);
+            let l0 = v.clamp(lo_run, hi);
             let p0 = if l0 == v { *p } else { p.with(param, l0)? };
             let q0 = balanced_state(&p0)?;
             let k = balanced_structural_zeros(&p0, &Model::new(&p0))?;
-            if k > 0 && param == Param::OmegaRatio && lo <= 0.0 {
-                return Err(AbbError::option(
-                    "range",
-                    format!("({lo}, {hi})"),
-                    "the balanced family (n >= 3) changes at omega = 0; the range must lie above 0",
-                ));
-            }
             (p0, q0, k)
         }
         Start::State(q) => {
@@ -460,6 +540,13 @@ pub fn equilibrium_branch(
                     param.name(),
                     v,
                     format!("the start's parameter must lie in the range ({lo}, {hi})"),
+                ));
+            }
+            if let Some(why) = degenerate_end(param, v, false) {
+                return Err(AbbError::option(
+                    param.name(),
+                    v,
+                    format!("a start at a degenerate value cannot define a branch: {why}"),
                 ));
             }
             let y = sys.state_of(q);
@@ -484,8 +571,10 @@ pub fn equilibrium_branch(
     let y0 = sys.state_of(&q0);
     let mut o = opts.clone();
     o.structural_zeros = k;
-    let srange = (sys.scaled_parameter(lo), sys.scaled_parameter(hi));
-    let br = continuation::continuation(&sys, &y0, s0, srange, &o, cancel)?;
+    let srange = (sys.scaled_parameter(lo_run), sys.scaled_parameter(hi));
+    let unscale = |x: f64| sys.lambda(x);
+    let br = continuation::continuation(&sys, &y0, s0, srange, &o, cancel)
+        .map_err(|e| AbbError::from(e.map_parameter(unscale)))?;
     let w0 = sys.omega0();
     let special_points = br
         .special_points
@@ -499,9 +588,29 @@ pub fn equilibrium_branch(
             located: sp.located,
         })
         .collect();
+    let parameter: Vec<f64> = br.points.iter().map(|pt| sys.lambda(pt.lambda)).collect();
+    // the parameter at the last point of each direction (backward first)
+    let ends = [
+        parameter.first().copied().unwrap_or(f64::NAN),
+        parameter.last().copied().unwrap_or(f64::NAN),
+    ];
+    let stops = br
+        .stops
+        .into_iter()
+        .zip(ends)
+        .map(|(stop, last)| match stop {
+            StopReason::ParameterBound(b) => match degenerate {
+                Some(why) if b == srange.0 => BranchStop::DegenerateEnd { end: lo, last, why },
+                _ => BranchStop::ParameterBound(sys.lambda(b)),
+            },
+            StopReason::Closed => BranchStop::Closed,
+            StopReason::MaxPoints => BranchStop::MaxPoints,
+            StopReason::Failed(e) => BranchStop::Failed(e.map_parameter(unscale)),
+        })
+        .collect();
     Ok(EquilibriumBranch {
         param,
-        parameter: br.points.iter().map(|pt| sys.lambda(pt.lambda)).collect(),
+        parameter,
         q: br.points.iter().map(|pt| sys.q_of(&pt.y)).collect(),
         stable: br.points.iter().map(|pt| pt.stable).collect(),
         eigenvalues: br
@@ -511,8 +620,38 @@ pub fn equilibrium_branch(
             .collect(),
         special_points,
         structural_zeros: k,
-        stops: br.stops,
+        stops,
     })
+}
+
+/// Checks a range (`name`) of `param`: finite, lo < hi, and inside the parameter's domain (a
+/// non-negative parameter's range may start at 0, a positive one's must start above it).
+fn check_range(name: &str, param: Param, range: (f64, f64)) -> Result<()> {
+    let (lo, hi) = range;
+    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+        return Err(AbbError::option(
+            name,
+            format!("({lo}, {hi})"),
+            "must be finite, non-empty and increasing (lo < hi)",
+        ));
+    }
+    let outside = match param.spec().domain {
+        crate::params::Domain::Positive => lo <= 0.0,
+        crate::params::Domain::NonNegative => lo < 0.0,
+        _ => false,
+    };
+    if outside {
+        return Err(AbbError::option(
+            name,
+            format!("({lo}, {hi})"),
+            format!(
+                "must lie in the domain of {} ({})",
+                param.name(),
+                param.spec().domain.rule()
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// The balancer as a [`TwoParameterSystem`]: the scaled first-order system of
@@ -626,9 +765,13 @@ pub struct BifurcationCurve {
     pub frequency: Vec<f64>,
     /// Hopf curves: the first Lyapunov coefficient (scaled system), NaN where not computed.
     pub lyapunov: Vec<f64>,
+    /// Hopf curves: the error estimate of `lyapunov` ([`continuation::lyapunov_with_error`]);
+    /// its sign is resolved where |ℓ1| > this. NaN where not computed.
+    pub lyapunov_error: Vec<f64>,
     /// Bracketed codimension-2 points.
     pub codim2: Vec<CurveCodim2>,
-    /// Why each direction ended (backward first).
+    /// Why each direction ended (backward first), values in the parameters' units
+    /// (`Bound`: y, `FirstParameterBound`: x).
     pub stops: Vec<CurveStop>,
     /// Index of the start.
     pub start: usize,
@@ -670,8 +813,21 @@ pub fn bifurcation_curve(
             "the range must be finite, non-empty and increasing (lo < hi)",
         ));
     }
+    check_range("y", yp, (lo, hi))?;
     if !x0.is_finite() {
         return Err(AbbError::option("x", x0, "x0 must be finite"));
+    }
+    if let Some((a, b)) = x_window {
+        check_range("x_window", xp, (a, b))?;
+    }
+    if let Some((a, b)) = x_bounds
+        && a.partial_cmp(&b) != Some(std::cmp::Ordering::Less)
+    {
+        return Err(AbbError::option(
+            "x_bounds",
+            format!("({a}, {b})"),
+            "must be increasing (lo < hi; either may be infinite)",
+        ));
     }
     let plane_check = BalancerPlane::new(p, xp, yp)?;
     drop(plane_check);
@@ -698,6 +854,13 @@ pub fn bifurcation_curve(
         (Some(wd), _) => wd,
         (None, Start::Balanced) => (x0 - w, x0 + w),
         (None, Start::State(_)) => (vx.min(x0) - w, vx.max(x0) + w),
+    };
+    // the default window stays in x's domain (a non-negative parameter's from 0)
+    let window = match (x_window, xp.spec().domain) {
+        (None, crate::params::Domain::NonNegative | crate::params::Domain::Positive) => {
+            (window.0.max(0.0), window.1)
+        }
+        _ => window,
     };
     let (p1, branch_start) = match start {
         Start::Balanced => {
@@ -748,6 +911,18 @@ pub fn bifurcation_curve(
         }
         _ => (f64::NEG_INFINITY, f64::INFINITY),
     });
+    if !(bounds_x.0 <= sp.parameter && sp.parameter <= bounds_x.1) {
+        return Err(AbbError::option(
+            "x_bounds",
+            format!("({}, {})", bounds_x.0, bounds_x.1),
+            format!(
+                "must contain the curve's start: the {} point at {} = {}",
+                kind.name(),
+                xp.name(),
+                sp.parameter
+            ),
+        ));
+    }
     let bounds = CurveBounds {
         range: (plane.second_scaled(lo), plane.second_scaled(hi)),
         first_bounds: (
@@ -766,8 +941,37 @@ pub fn bifurcation_curve(
         bounds,
         &o,
         cancel,
-    )?;
+    )
+    .map_err(|e| AbbError::from(e.map_parameter(|v| sys.lambda(v))))?;
     let w0 = sys.omega0();
+    // the stops in the parameters' units (the bounds exactly as given)
+    let y_of = |v: f64| {
+        if v == bounds.range.0 {
+            lo
+        } else if v == bounds.range.1 {
+            hi
+        } else {
+            plane.second_value(v)
+        }
+    };
+    let x_of = |v: f64| {
+        if v == bounds.first_bounds.0 {
+            bounds_x.0
+        } else if v == bounds.first_bounds.1 {
+            bounds_x.1
+        } else {
+            sys.lambda(v)
+        }
+    };
+    let stops = cv
+        .stops
+        .iter()
+        .map(|st| match *st {
+            CurveStop::Bound(v) => CurveStop::Bound(y_of(v)),
+            CurveStop::FirstParameterBound(v) => CurveStop::FirstParameterBound(x_of(v)),
+            other => other,
+        })
+        .collect();
     Ok(BifurcationCurve {
         kind,
         x_param: xp,
@@ -796,6 +1000,14 @@ pub fn bifurcation_curve(
         } else {
             Vec::new()
         },
+        lyapunov_error: if kind == CurveKind::Hopf {
+            cv.points
+                .iter()
+                .map(|pt| pt.lyapunov_error.unwrap_or(f64::NAN))
+                .collect()
+        } else {
+            Vec::new()
+        },
         codim2: cv
             .codim2
             .iter()
@@ -805,7 +1017,7 @@ pub fn bifurcation_curve(
                 y: plane.second_value(c.lambda[1]),
             })
             .collect(),
-        stops: cv.stops,
+        stops,
         start: cv.start,
         structural_zeros: br.structural_zeros,
     })
@@ -841,11 +1053,13 @@ mod curve_tests {
             &mut || false,
         )
         .unwrap();
-        // the curve is U-shaped in this window: both ends on the upper bound of mass_ratio
+        // backward the curve reaches the edge of existence of the balanced state, m/M =
+        // eps/(2R) = 0.005 (balls collinear), and ends there; forward the bound of mass_ratio
         assert_eq!(
             cv.stops,
-            vec![CurveStop::Bound(0.03), CurveStop::Bound(0.03)]
+            vec![CurveStop::EquilibriumFold, CurveStop::Bound(0.03)]
         );
+        assert!((cv.y[0] - 0.005).abs() <= 1e-12, "{}", cv.y[0]);
         let mut checked = 0;
         for i in (0..cv.x.len()).step_by(7) {
             let pi = p.with(Param::MassRatio, cv.y[i]).unwrap();
@@ -976,13 +1190,18 @@ pub struct OrbitBranch {
     /// unit circle.
     pub stable: Vec<bool>,
     /// max over the orbit and the rotor's nodes of r/R (r the node's radial displacement),
-    /// sampled at 30 points per shooting segment.
+    /// sampled at every fifth RK4 step (30 points per shooting segment with the default 150
+    /// steps; every step if 5 does not divide `steps_per_segment`).
     pub amplitude: Vec<f64>,
     /// The state (q, q̇) at phase 0 of every orbit, SI units (2·ndof values).
     pub y0: Vec<Vec<f64>>,
     /// Located special points, in branch order.
     pub special_points: Vec<OrbitSpecialPoint>,
-    /// Structural multipliers at 1 besides the trivial one (ERRATA 9 families).
+    /// Structural multipliers at 1 besides the trivial one left out of the stability count: 0
+    /// for the balancer. A family of balanced states (n ≥ 3 balls, ERRATA 9) is not a family
+    /// of cycles: its n − 2 zero eigenvalues give multipliers 1 + O(a²) on a cycle of amplitude
+    /// a, genuine ones, counted (see [`crate::continuation`], "A family of equilibria is not a
+    /// family of cycles").
     pub structural_zeros: usize,
     /// Why each direction ended.
     pub stops: Vec<crate::continuation::CycleStop>,
@@ -1034,14 +1253,20 @@ impl BalancerSystem {
 /// shooting ([`crate::continuation::cycles_from_hopf`], [`crate::continuation::cycles_from_orbit`])
 /// in the scaled state of this module. `rotation`: per ball angle, the number of turns it makes
 /// per period relative to the rotor (lagging or circulating balls); `None` for none. `opts`'
-/// `shift` and `structural_zeros` are set here (the zero singular values of F_y at the Hopf
-/// point, or of the equilibrium nearest a given orbit are not counted: 0 there).
+/// `shift`, `structural_zeros` and `equilibrium_zeros` are set here: the zero singular values
+/// of F_y at the Hopf point (the n − 2 of a family of balanced states) are the equilibrium's
+/// zeros, used to locate the Hopf point and its critical slope; the cycles have none
+/// (`structural_zeros` = 0, [`OrbitBranch::structural_zeros`]). The cancel hook is polled
+/// before every RK4 step of the shooting.
 ///
 /// # Errors
 /// [`AbbError::InvalidOption`] for an empty, reversed or non-finite range, `n_balls`, a start
 /// of the wrong length or non-finite, a Hopf start that is not (near) a Hopf point (`start`),
-/// a rotation of the wrong length; the engine's errors converted (a start that does not
-/// converge to a cycle, step failures, cancellation).
+/// a rotation of the wrong length, options the engine refuses (among them a memory need above
+/// [`crate::continuation::MAX_CYCLE_BYTES`], named `segments` or `max_points` with the size,
+/// and more than [`crate::continuation::MAX_STEPS_PER_PERIOD`] RK4 steps per period); the
+/// engine's errors converted (a start that does not converge to a cycle, step failures,
+/// cancellation).
 pub fn cycle_branch(
     p: &Params,
     param: Param,
@@ -1061,6 +1286,8 @@ pub fn cycle_branch(
     }
     let sys = BalancerSystem::new(p, param)?;
     let d = sys.ndof();
+    // the engine's checks (among them the memory cap) before any work
+    opts.validate(2 * d)?;
     let model = Model::new(p);
     let mut o = opts.clone();
     if let Some(rot) = rotation {
@@ -1120,7 +1347,37 @@ pub fn cycle_branch(
                     sys.lambda(hopf.lambda)
                 )));
             }
-            o.structural_zeros = k;
+            // a family of equilibria (n >= 3) is not a family of cycles: the cycles are born at
+            // the member of the family where a small cycle does not drift along it, located
+            // here; the shooting system is then regular and the multipliers that tend to 1 at
+            // the Hopf point are genuine (engine docs, "A family of equilibria is not a family
+            // of cycles")
+            let hopf = if k > 0 {
+                if cancel() {
+                    return Err(AbbError::Cancelled);
+                }
+                let hf =
+                    continuation::locate_family_hopf(&sys, &hopf.y, hopf.lambda, &hopt, cancel)
+                        .map_err(|e| AbbError::from(e.map_parameter(|x| sys.lambda(x))))?;
+                let lf = sys.lambda(hf.lambda);
+                if !(lo <= lf && lf <= hi) {
+                    return Err(AbbError::option(
+                        "range",
+                        format!("({lo}, {hi})"),
+                        format!(
+                            "with {} balls the balanced states form a family and the cycles are \
+                             born at the Hopf point of its member at {} = {lf}, outside the range",
+                            model.n_balls(),
+                            param.name()
+                        ),
+                    ));
+                }
+                hf
+            } else {
+                hopf
+            };
+            o.equilibrium_zeros = k;
+            o.structural_zeros = 0;
             continuation::cycles_from_hopf(&sys, &hopf, srange, &o, cancel)?
         }
         CycleStart::Orbit { y, period } => {
@@ -1170,8 +1427,8 @@ pub fn cycle_branch(
     };
     let mut amplitude = Vec::with_capacity(br.points.len());
     for pt in &br.points {
-        let samples = continuation::sample_orbit(&sys, pt, per, &o)?;
-        amplitude.push(samples.iter().map(|y| sys.radial(y)).fold(0.0, f64::max));
+        let a = continuation::orbit_max(&sys, pt, per, &o, &mut |y| sys.radial(y), cancel)?;
+        amplitude.push(a.max(0.0));
     }
     let special_points = br
         .special_points

@@ -1,6 +1,8 @@
-//! `abbsim.continuation`: a thin wrapper over `abbsim_core::bifurcation::equilibrium_branch`.
-//! The GIL is released; the cancel hook re-attaches and checks signals before every step, so
-//! Ctrl-C (KeyboardInterrupt) stops the continuation.
+//! `abbsim.continuation`, `abbsim.periodic_orbits`, `abbsim.bifurcation_curve`: thin wrappers
+//! over `abbsim_core::bifurcation`. The GIL is released; the cancel hook re-attaches and checks
+//! signals (before every step of a branch or curve; for periodic orbits, polled before every
+//! RK4 step and checking signals at most every 20 ms), so Ctrl-C (KeyboardInterrupt) stops the
+//! call.
 
 use std::time::Duration;
 
@@ -16,8 +18,21 @@ use crate::params::PyParams;
 /// One special point: (kind, parameter, q, frequency, lyapunov, located).
 type SpecialTuple = (&'static str, f64, Vec<f64>, Option<f64>, Option<f64>, bool);
 
-/// The branch as (parameter, q, stable, special points, structural zeros).
-type BranchTuple = (Vec<f64>, Vec<Vec<f64>>, Vec<bool>, Vec<SpecialTuple>, usize);
+/// Why a direction ended and the parameter at its last point.
+type StopTuple = (&'static str, f64);
+
+/// The branch as (parameter, q, stable, special points, structural zeros, stops).
+type BranchTuple = (
+    Vec<f64>,
+    Vec<Vec<f64>>,
+    Vec<bool>,
+    Vec<SpecialTuple>,
+    usize,
+    Vec<StopTuple>,
+);
+
+/// How often the periodic-orbit hook, polled before every RK4 step, checks Python's signals.
+const ORBIT_SIGNAL_PERIOD: Duration = Duration::from_millis(20);
 
 /// Equilibrium branch of `p` in the parameter named `param` on (lo, hi), from the balanced
 /// state (`start` None) or from the equilibrium `start` (q, SI units).
@@ -58,7 +73,25 @@ pub fn continuation_py(
             )
         })
         .collect();
-    Ok((br.parameter, br.q, br.stable, sp, br.structural_zeros))
+    // the parameter at the last point of each direction: backward first
+    let ends = [
+        br.parameter.first().copied().unwrap_or(f64::NAN),
+        br.parameter.last().copied().unwrap_or(f64::NAN),
+    ];
+    let stops = br
+        .stops
+        .iter()
+        .zip(ends)
+        .map(|(s, last)| (s.name(), last))
+        .collect();
+    Ok((
+        br.parameter,
+        br.q,
+        br.stable,
+        sp,
+        br.structural_zeros,
+        stops,
+    ))
 }
 
 /// Floquet multipliers as (re, im) pairs.
@@ -111,7 +144,7 @@ pub fn periodic_orbits_py(
     use abbsim_core::continuation::{CycleBranchOptions, CycleStop};
     let inner = p.inner;
     let param: Param = param.parse::<Param>().py()?;
-    let br = detach_with_signals(py, Duration::ZERO, |hook| {
+    let br = detach_with_signals(py, ORBIT_SIGNAL_PERIOD, |hook| {
         let s = match (&hopf, &start) {
             (Some((parameter, q)), None) => bifurcation::CycleStart::Hopf {
                 parameter: *parameter,
@@ -177,12 +210,14 @@ pub fn periodic_orbits_py(
 /// A bracketed codimension-2 point: (kind, x, y).
 type Codim2Tuple = (&'static str, f64, f64);
 
-/// The curve as (x, y, q, frequency, lyapunov, codim2, stops, start index, structural zeros);
-/// a stop is (reason, value): ("bound", y) | ("x_bound", x) | ("closed", nan) | ("max_points", nan).
+/// The curve as (x, y, q, frequency, lyapunov, lyapunov error, codim2, stops, start index,
+/// structural zeros); a stop is (reason, value), in the parameters' units: ("bound", y) |
+/// ("x_bound", x) | ("equilibrium_fold", y at the fold) | ("closed", nan) | ("max_points", nan).
 type CurveTuple = (
     Vec<f64>,
     Vec<f64>,
     Vec<Vec<f64>>,
+    Vec<f64>,
     Vec<f64>,
     Vec<f64>,
     Vec<Codim2Tuple>,
@@ -229,6 +264,16 @@ pub fn bifurcation_curve_py(
     };
     let xp: Param = x.parse::<Param>().py()?;
     let yp: Param = y.parse::<Param>().py()?;
+    let min_step = Options::default().min_step;
+    if let Some(v) = max_step
+        && !(v.is_finite() && v >= min_step)
+    {
+        return Err(to_py(AbbError::option(
+            "max_step",
+            v,
+            format!("must be finite and at least the smallest step, {min_step:e}"),
+        )));
+    }
     let cv = detach_with_signals(py, Duration::ZERO, |hook| {
         let s = match &start {
             None => Start::Balanced,
@@ -251,12 +296,19 @@ pub fn bifurcation_curve_py(
             hook,
         )
     })?;
+    // the y of the last point of each direction (backward first), for a fold of equilibria
+    let ends = [
+        cv.y.first().copied().unwrap_or(f64::NAN),
+        cv.y.last().copied().unwrap_or(f64::NAN),
+    ];
     let stops = cv
         .stops
         .iter()
-        .map(|s| match *s {
+        .zip(ends)
+        .map(|(s, y_end)| match *s {
             CurveStop::Bound(v) => ("bound", v),
             CurveStop::FirstParameterBound(v) => ("x_bound", v),
+            CurveStop::EquilibriumFold => ("equilibrium_fold", y_end),
             CurveStop::Closed => ("closed", f64::NAN),
             CurveStop::MaxPoints => ("max_points", f64::NAN),
         })
@@ -268,6 +320,7 @@ pub fn bifurcation_curve_py(
         cv.q,
         cv.frequency,
         cv.lyapunov,
+        cv.lyapunov_error,
         codim2,
         stops,
         cv.start,

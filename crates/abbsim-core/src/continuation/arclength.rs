@@ -6,7 +6,7 @@ use super::error::ContinuationError;
 use super::extended::Extended;
 use super::system::System;
 use super::test_functions::{Node, detect, node};
-use super::{Branch, Options, Point, SpecialPoint, StopReason, validate_start};
+use super::{Branch, Options, Point, SpecialPoint, StopReason, is_stop, validate_start};
 
 /// Counters of one traced direction.
 #[derive(Debug, Default, Clone, Copy)]
@@ -27,9 +27,11 @@ pub(crate) struct Stats {
 /// λ0 outside it, a non-finite or wrongly sized y0; [`ContinuationError::StartNotSolution`] if
 /// Newton at λ0 does not converge (no solution near y0, or none at all);
 /// [`ContinuationError::StructuralZeros`] if the declared zero eigenvalues are not there;
-/// [`ContinuationError::StepTooSmall`] / [`ContinuationError::TooManyFailures`] when the
-/// corrector keeps failing; [`ContinuationError::NonFinite`] if the system returns NaN at the
-/// start; [`ContinuationError::Cancelled`].
+/// [`ContinuationError::NonFinite`] if the system returns NaN at the start;
+/// [`ContinuationError::Cancelled`]. A failure part way (the corrector keeps failing:
+/// [`ContinuationError::StepTooSmall`] / [`ContinuationError::TooManyFailures`]; NaN along the
+/// branch) is not an error: that direction ends with [`StopReason::Failed`] and the branch keeps
+/// its points ([`Branch::failure`]).
 pub fn continuation<S: System + ?Sized>(
     sys: &S,
     y0: &DVector<f64>,
@@ -91,7 +93,7 @@ fn start<S: System + ?Sized>(
     ext.f(y0, lambda0)?;
     ext.fy(y0, lambda0)?;
     ext.flambda(y0, lambda0)?;
-    let cap = 4 * opts.max_newton.max(8);
+    let cap = opts.max_newton.max(8).saturating_mul(4);
     let fail = |(residual, iterations): (f64, usize)| ContinuationError::StartNotSolution {
         lambda: lambda0,
         residual,
@@ -167,8 +169,9 @@ pub(crate) fn two_way<S: System + ?Sized>(
             sp
         })
         .collect();
+    let closed = back_stop == StopReason::Closed;
     let mut stops = vec![back_stop];
-    if back_stop != StopReason::Closed {
+    if !closed {
         let (fwd, fwd_special, fwd_stop) = trace(ext, first, range, opts, cancel, &mut stats)?;
         nodes.extend(fwd.into_iter().skip(1));
         special.extend(fwd_special.into_iter().map(|mut sp| {
@@ -200,7 +203,9 @@ fn to_points<S: System + ?Sized>(ext: &Extended<S>, nodes: &[Node], _opts: &Opti
         .collect()
 }
 
-/// One direction from `first` along `first.t`.
+/// One direction from `first` along `first.t`. A numerical failure part way ends the direction
+/// with [`StopReason::Failed`], the points so far kept ([`super::is_stop`]); cancellation and
+/// invalid input are errors.
 pub(crate) fn trace<S: System + ?Sized>(
     ext: &Extended<S>,
     first: Node,
@@ -209,17 +214,61 @@ pub(crate) fn trace<S: System + ?Sized>(
     cancel: &mut dyn FnMut() -> bool,
     stats: &mut Stats,
 ) -> Result<(Vec<Node>, Vec<SpecialPoint>, StopReason), ContinuationError> {
+    let mut nodes = vec![first];
+    let mut special = Vec::new();
+    match trace_into(ext, range, opts, cancel, stats, &mut nodes, &mut special) {
+        Ok(stop) => Ok((nodes, special, stop)),
+        Err(e) if is_stop(&e) => Ok((nodes, special, StopReason::Failed(e))),
+        Err(e) => Err(e),
+    }
+}
+
+/// The point on the bound λ = `bound` on the chord from `cur` to `target` (a corrected point or
+/// a predictor beyond the bound), corrected by Newton at fixed λ; `None` if that fails.
+fn land_on_bound<S: System + ?Sized>(
+    ext: &Extended<S>,
+    cur: &Node,
+    target: &DVector<f64>,
+    bound: f64,
+    opts: &Options,
+) -> Option<Node> {
+    let li = ext.size() - 1;
+    let lambda_cur = ext.lambda(&cur.z);
+    let frac = (bound - lambda_cur) / (ext.lambda(target) - lambda_cur);
+    if !frac.is_finite() {
+        return None;
+    }
+    let mut zg = &cur.z + (target - &cur.z) * frac;
+    zg[li] = bound;
+    let (zb, _) = ext
+        .correct_fixed(&zg, opts.tol, opts.max_newton.saturating_mul(2))
+        .ok()?;
+    node(ext, zb, &cur.t).ok()
+}
+
+/// The body of [`trace`]: pushes the accepted points and special points, returns the stop.
+fn trace_into<S: System + ?Sized>(
+    ext: &Extended<S>,
+    range: (f64, f64),
+    opts: &Options,
+    cancel: &mut dyn FnMut() -> bool,
+    stats: &mut Stats,
+    nodes: &mut Vec<Node>,
+    special: &mut Vec<SpecialPoint>,
+) -> Result<StopReason, ContinuationError> {
     let (lo, hi) = range;
     let cos_max = opts.max_turn.cos();
     let mut h = opts.step;
     let mut failures = 0usize;
     let mut arclength = 0.0;
-    let mut special = Vec::new();
-    let mut nodes = vec![first];
     // every pass either accepts a point or counts a failure, both capped
-    for _ in 0..(opts.max_points + opts.max_failures + 1) {
+    for _ in 0..opts
+        .max_points
+        .saturating_add(opts.max_failures)
+        .saturating_add(1)
+    {
         if nodes.len() >= opts.max_points {
-            return Ok((nodes, special, StopReason::MaxPoints));
+            return Ok(StopReason::MaxPoints);
         }
         if cancel() {
             return Err(ContinuationError::Cancelled);
@@ -227,6 +276,7 @@ pub(crate) fn trace<S: System + ?Sized>(
         let cur = &nodes[nodes.len() - 1];
         let lambda_cur = ext.lambda(&cur.z);
         let z_pred = &cur.z + &cur.t * h;
+        let lambda_pred = ext.lambda(&z_pred);
         let mut accepted = None;
         if let Some((z, it)) = ext.correct(&z_pred, &cur.t, opts.tol, opts.max_newton) {
             match node(ext, z, &cur.t) {
@@ -236,7 +286,22 @@ pub(crate) fn trace<S: System + ?Sized>(
                 Err(e) => return Err(e),
             }
         }
+        let after = nodes.len() - 1;
         let Some((nd, it)) = accepted else {
+            // a predictor beyond an end of the range whose correction failed (the system may
+            // not be defined there, e.g. a parameter below 0): land on the bound from the chord
+            if lambda_pred < lo || lambda_pred > hi {
+                let bound = if lambda_pred < lo { lo } else { hi };
+                if lambda_cur == bound {
+                    // started on the bound, heading out
+                    return Ok(StopReason::ParameterBound(bound));
+                }
+                if let Some(nb) = land_on_bound(ext, cur, &z_pred, bound, opts) {
+                    special.extend(detect(ext, cur, &nb, after, opts)?);
+                    nodes.push(nb);
+                    return Ok(StopReason::ParameterBound(bound));
+                }
+            }
             failures += 1;
             stats.rejected += 1;
             if failures > opts.max_failures {
@@ -257,25 +322,19 @@ pub(crate) fn trace<S: System + ?Sized>(
             continue;
         };
         stats.newton += it;
-        let after = nodes.len() - 1;
         let lambda = ext.lambda(&nd.z);
         if lambda < lo || lambda > hi {
             // put the last point on the bound: Newton at fixed λ from the chord
             let bound = if lambda < lo { lo } else { hi };
             if lambda_cur == bound {
                 // started on the bound, heading out
-                return Ok((nodes, special, StopReason::ParameterBound(bound)));
+                return Ok(StopReason::ParameterBound(bound));
             }
-            let frac = (bound - lambda_cur) / (lambda - lambda_cur);
-            let mut zg = &cur.z + (&nd.z - &cur.z) * frac;
-            zg[ext.size() - 1] = bound;
-            if let Ok((zb, _)) = ext.correct_fixed(&zg, opts.tol, 2 * opts.max_newton)
-                && let Ok(nb) = node(ext, zb, &cur.t)
-            {
+            if let Some(nb) = land_on_bound(ext, cur, &nd.z, bound, opts) {
                 special.extend(detect(ext, cur, &nb, after, opts)?);
                 nodes.push(nb);
             }
-            return Ok((nodes, special, StopReason::ParameterBound(bound)));
+            return Ok(StopReason::ParameterBound(bound));
         }
         special.extend(detect(ext, cur, &nd, after, opts)?);
         arclength += (&nd.z - &cur.z).norm();
@@ -284,11 +343,11 @@ pub(crate) fn trace<S: System + ?Sized>(
             && (&nd.z - &nodes[0].z).norm() < h.min(0.5 * arclength);
         nodes.push(nd);
         if closed {
-            return Ok((nodes, special, StopReason::Closed));
+            return Ok(StopReason::Closed);
         }
         if it <= 3 {
             h = (h * opts.grow).min(opts.max_step);
         }
     }
-    Ok((nodes, special, StopReason::MaxPoints))
+    Ok(StopReason::MaxPoints)
 }

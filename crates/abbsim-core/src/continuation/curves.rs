@@ -40,17 +40,28 @@
 //! one-parameter engine ([`super::Options`]; `structural_zeros` declares k).
 //!
 //! **Codimension-2 points on Hopf curves (bracketed, not located):** the first Lyapunov
-//! coefficient ℓ1 is computed at every point; a sign change between neighbours is reported as a
-//! **generalized Hopf (Bautin)** point at the linear interpolate of ℓ1 = 0; a real eigenvalue
-//! of F_y (structural zeros removed) crossing zero between neighbours is reported as a
-//! **zero-Hopf (fold–Hopf)** point at the interpolate of that eigenvalue. A Bogdanov–Takens point
-//! (ω → 0) ends a Hopf curve with a corrector failure (the system is singular there).
+//! coefficient ℓ1 and its error estimate e ([`super::lyapunov_with_error`]) are computed at
+//! every point; a **generalized Hopf (Bautin)** point is reported where the sign of ℓ1 changes
+//! between two points at which it is *resolved* (|ℓ1| > [`RESOLVED`]·e), the points between
+//! them unresolved, at the linear interpolate of ℓ1 = 0 between those two points. Where ℓ1 is
+//! round-off (a stretch of |ℓ1| ≤ 3e) no sign is claimed. A Bogdanov–Takens point (ω → 0) ends a Hopf curve
+//! with a corrector failure (the system is singular there).
+//!
+//! **Zero-Hopf points end a Hopf curve.** Where a real eigenvalue of F_y (structural zeros
+//! removed) crosses zero between two points, or touches zero at a turn of the curve in λ1 or
+//! λ2 (|μ| ≤ 1e-6 of the spectral radius at the located turn), the equilibrium meets a fold of
+//! equilibria: past it the defining system continues smoothly, but on the *other* equilibrium of
+//! the fold (for the balanced balancer of two balls, the existence boundary n m R = M ε, where
+//! the balanced state meets its mirror image and the curve would come back on it, every point
+//! twice). The point is located by the Illinois method on the arclength of the step (on μ, or on
+//! the turning tangent component), the curve ends there ([`CurveStop::EquilibriumFold`]) and it
+//! is reported as a `"zero_hopf"` codimension-2 point.
 
 use nalgebra::{Complex, DMatrix, DVector};
 
 use super::error::ContinuationError;
 use super::extended::{Extended, all_finite_m, all_finite_v, solve};
-use super::hopf::{lyapunov_coefficient, polish};
+use super::hopf::{lyapunov_with_error, polish};
 use super::system::System;
 use super::test_functions::spectrum;
 use super::{Options, validate_point};
@@ -189,6 +200,12 @@ pub enum CurveStop {
     Closed,
     /// `max_points` reached.
     MaxPoints,
+    /// Hopf curves: the equilibrium meets a fold of equilibria here (a real eigenvalue of F_y,
+    /// structural zeros removed, crosses or touches zero: a zero-Hopf point; for the balanced
+    /// balancer the edge of existence n m R = M ε, ERRATA 9, where it meets its mirror image).
+    /// Beyond it the curve would belong to the other equilibrium of the fold, so it ends: the
+    /// last point is the located fold (module docs).
+    EquilibriumFold,
 }
 
 /// A codimension-2 point bracketed on a Hopf curve.
@@ -213,6 +230,8 @@ pub struct CurvePoint {
     pub frequency: Option<f64>,
     /// Hopf curves: first Lyapunov coefficient (`None` where it could not be computed).
     pub lyapunov: Option<f64>,
+    /// Hopf curves: the error estimate of `lyapunov` ([`super::lyapunov_with_error`]).
+    pub lyapunov_error: Option<f64>,
 }
 
 /// A curve of Hopf points or folds, in curve order.
@@ -611,7 +630,7 @@ pub fn bifurcation_curve<S: TwoParameterSystem + ?Sized>(
     let il2 = def.il2();
     let mut e2 = DVector::zeros(def.size());
     e2[il2] = 1.0;
-    let cap = 4 * opts.max_newton.max(8);
+    let cap = opts.max_newton.max(8).saturating_mul(4);
     let what = kind.name();
     let z0 = def
         .correct(&z0, &e2, lambda2, opts.tol, cap)
@@ -665,23 +684,25 @@ pub fn bifurcation_curve<S: TwoParameterSystem + ?Sized>(
         zs.extend(fwd.0.into_iter().skip(1));
         stops.push(fwd.1);
     }
-    // the points, with ℓ1 and the spectrum on Hopf curves
+    // the points, with ℓ1 (and its error) and the spectrum on Hopf curves
     let mut points = Vec::with_capacity(zs.len());
     let mut real_eigs: Vec<Vec<f64>> = Vec::new();
+    let mut radii: Vec<f64> = Vec::new();
     for z in &zs {
         if cancel() {
             return Err(ContinuationError::Cancelled);
         }
         let (yv, l) = (def.y(z), def.lam(z));
-        let (frequency, lyapunov) = if kind == CurveKind::Hopf {
+        let (frequency, lyapunov, lyapunov_error) = if kind == CurveKind::Hopf {
             let om = z[def.ia() + 2 * n].abs();
             let s = Slice { sys, fixed: l[1] };
-            let l1 = lyapunov_coefficient(&s, &yv, l[0], om, k).ok();
+            let l1 = lyapunov_with_error(&s, &yv, l[0], om, k).ok();
             // real eigenvalues of F_y after removing the structural zeros
             let ext = Extended::new(&s, &yv, l[0], 0)?;
             let mut ext_k = ext;
             ext_k.k = k;
-            let (_, deflated) = spectrum(&ext_k, &ext_k.pack(&yv, l[0]))?;
+            let (all, deflated) = spectrum(&ext_k, &ext_k.pack(&yv, l[0]))?;
+            radii.push(all.iter().map(|e| e.norm()).fold(0.0, f64::max));
             real_eigs.push(
                 deflated
                     .iter()
@@ -689,41 +710,59 @@ pub fn bifurcation_curve<S: TwoParameterSystem + ?Sized>(
                     .map(|e| e.re)
                     .collect(),
             );
-            (Some(om), l1)
+            (Some(om), l1.map(|v| v.0), l1.map(|v| v.1))
         } else {
-            (None, None)
+            (None, None, None)
         };
         points.push(CurvePoint {
             lambda: l,
             y: yv,
             frequency,
             lyapunov,
+            lyapunov_error,
         });
     }
     let mut codim2 = Vec::new();
     if kind == CurveKind::Hopf {
-        for i in 0..points.len().saturating_sub(1) {
-            let (pa, pb) = (&points[i], &points[i + 1]);
-            let interp = |fa: f64, fb: f64| {
-                let s = fa / (fa - fb);
-                [
-                    pa.lambda[0] + s * (pb.lambda[0] - pa.lambda[0]),
-                    pa.lambda[1] + s * (pb.lambda[1] - pa.lambda[1]),
-                ]
-            };
-            if let (Some(la), Some(lb)) = (pa.lyapunov, pb.lyapunov)
-                && la * lb < 0.0
+        let interp = |i: usize, j: usize, fa: f64, fb: f64| {
+            let (pa, pb) = (&points[i], &points[j]);
+            let s = fa / (fa - fb);
+            [
+                pa.lambda[0] + s * (pb.lambda[0] - pa.lambda[0]),
+                pa.lambda[1] + s * (pb.lambda[1] - pa.lambda[1]),
+            ]
+        };
+        // generalized Hopf: a change of the resolved sign of ℓ1 (|ℓ1| > RESOLVED · its error)
+        let resolved = |p: &CurvePoint| match (p.lyapunov, p.lyapunov_error) {
+            (Some(l), Some(e)) if l.abs() > RESOLVED * e => Some(l),
+            _ => None,
+        };
+        let mut last: Option<(usize, f64)> = None;
+        for (j, p) in points.iter().enumerate() {
+            let Some(lj) = resolved(p) else { continue };
+            if let Some((i, li)) = last
+                && li * lj < 0.0
             {
                 codim2.push(Codim2 {
                     kind: "generalized_hopf",
-                    lambda: interp(la, lb),
+                    lambda: interp(i, j, li, lj),
                     after: i,
                 });
             }
+            last = Some((j, lj));
+        }
+        // zero-Hopf: a resolved sign change of a real eigenvalue between neighbours (a curve
+        // ends at the first one, module docs), and the located end of a curve at a fold
+        for i in 0..points.len().saturating_sub(1) {
             let (ea, eb) = (&real_eigs[i], &real_eigs[i + 1]);
-            let pos = |e: &Vec<f64>| e.iter().filter(|&&x| x > 0.0).count();
-            if ea.len() == eb.len() && pos(ea) != pos(eb) {
-                // the real eigenvalue nearest zero on either side
+            let noise = 1e-9 * radii[i].max(radii[i + 1]);
+            let pos = |e: &Vec<f64>| e.iter().filter(|&&x| x > noise).count();
+            let neg = |e: &Vec<f64>| e.iter().filter(|&&x| x < -noise).count();
+            if ea.len() == eb.len()
+                && pos(ea) + neg(ea) == ea.len()
+                && pos(eb) + neg(eb) == eb.len()
+                && pos(ea) != pos(eb)
+            {
                 let near = |e: &Vec<f64>| {
                     e.iter()
                         .copied()
@@ -734,12 +773,29 @@ pub fn bifurcation_curve<S: TwoParameterSystem + ?Sized>(
                 if fa * fb < 0.0 {
                     codim2.push(Codim2 {
                         kind: "zero_hopf",
-                        lambda: interp(fa, fb),
+                        lambda: interp(i, i + 1, fa, fb),
                         after: i,
                     });
                 }
             }
         }
+        let last = points.len() - 1;
+        for (dir, stop) in stops.iter().enumerate() {
+            if *stop == CurveStop::EquilibriumFold {
+                // the backward direction ends at the first point, the forward at the last
+                let (i, after) = if dir == 0 {
+                    (0, 0)
+                } else {
+                    (last, last.saturating_sub(1))
+                };
+                codim2.push(Codim2 {
+                    kind: "zero_hopf",
+                    lambda: points[i].lambda,
+                    after,
+                });
+            }
+        }
+        codim2.sort_by_key(|c| c.after);
     }
     Ok(Curve {
         kind,
@@ -749,6 +805,149 @@ pub fn bifurcation_curve<S: TwoParameterSystem + ?Sized>(
         codim2,
         rejected_steps: rejected,
     })
+}
+
+/// The real eigenvalue of F_y nearest zero at z (structural zeros removed) and the spectral
+/// radius; `None` if there is no real one or the spectrum fails.
+fn real_nearest_zero<S: TwoParameterSystem + ?Sized>(
+    def: &Defining<S>,
+    z: &DVector<f64>,
+) -> Option<(f64, f64)> {
+    let (yv, l) = (def.y(z), def.lam(z));
+    let s = Slice {
+        sys: def.sys,
+        fixed: l[1],
+    };
+    let mut ext = Extended::new(&s, &yv, l[0], 0).ok()?;
+    ext.k = def.k;
+    let (all, deflated) = spectrum(&ext, &ext.pack(&yv, l[0])).ok()?;
+    let radius = all.iter().map(|e| e.norm()).fold(0.0, f64::max);
+    deflated
+        .iter()
+        .filter(|e| e.im == 0.0)
+        .map(|e| e.re)
+        .min_by(|a, b| a.abs().total_cmp(&b.abs()))
+        .map(|m| (m, radius))
+}
+
+/// The corrected curve point at arclength σ along t from `cur` and its tangent (oriented by t).
+fn curve_at<S: TwoParameterSystem + ?Sized>(
+    def: &Defining<S>,
+    cur: &DVector<f64>,
+    t: &DVector<f64>,
+    sigma: f64,
+    opts: &Options,
+) -> Option<(DVector<f64>, DVector<f64>)> {
+    let pred = cur + t * sigma;
+    let (z, _) = def.correct(
+        &pred,
+        t,
+        t.dot(&pred),
+        opts.tol * 0.1,
+        opts.max_newton.saturating_mul(2),
+    )?;
+    let tz = def.tangent(&z, t)?;
+    Some((z, tz))
+}
+
+/// Zero of `g` on the step from `cur` (σ = 0, value g0) to σ = sb (value g1) by the Illinois
+/// method, each trial point corrected onto the curve; the best point.
+fn locate_on_step<S: TwoParameterSystem + ?Sized>(
+    def: &Defining<S>,
+    cur: &DVector<f64>,
+    t: &DVector<f64>,
+    ends: ((f64, f64), (f64, f64)),
+    g: &dyn Fn(&DVector<f64>, &DVector<f64>) -> Option<f64>,
+    opts: &Options,
+) -> Option<(DVector<f64>, DVector<f64>)> {
+    let ((mut s0, mut g0), (mut s1, mut g1)) = ends;
+    let tol = 1e-12 * (1.0 + cur.amax());
+    let mut best = None;
+    for _ in 0..opts.max_location_iterations {
+        if (s1 - s0).abs() <= tol {
+            break;
+        }
+        let mut s = s1 - g1 * (s1 - s0) / (g1 - g0);
+        if !(s.is_finite() && (s - s0) * (s - s1) < 0.0) {
+            s = 0.5 * (s0 + s1);
+        }
+        // a trial point the corrector cannot reach (at the singular point itself): the best
+        // point so far
+        let Some((z, tz)) = curve_at(def, cur, t, s, opts) else {
+            break;
+        };
+        let Some(gs) = g(&z, &tz) else {
+            break;
+        };
+        best = Some((z, tz));
+        if gs == 0.0 {
+            break;
+        }
+        if gs * g1 < 0.0 {
+            s0 = s1;
+            g0 = g1;
+        } else {
+            g0 *= 0.5;
+        }
+        s1 = s;
+        g1 = gs;
+    }
+    best
+}
+
+/// A sign of ℓ1 is resolved where |ℓ1| > RESOLVED · e, e its error estimate
+/// ([`super::lyapunov_with_error`]): e is one sample of the size of the error, not a bound, so
+/// a margin of three is asked (measured on the Hopf curve of the paper's rotor over
+/// ζ_t ∈ (0, 0.05), where ℓ1 is round-off, |ℓ1| ≈ 1e-9, over 1,950 points: 271 of them pass
+/// |ℓ1| > e with 105 sign changes among them, 64 pass |ℓ1| > 3e with one sign change, the genuine
+/// one, and 46 still pass |ℓ1| > 10e).
+pub const RESOLVED: f64 = 3.0;
+
+/// Largest |μ| / spectral radius of the real eigenvalue nearest zero at which a turn of a Hopf
+/// curve counts as touching a fold of equilibria (module docs).
+const TOUCH: f64 = 1e-6;
+
+/// A fold of equilibria on the accepted step cur → z of a Hopf curve (module docs): the located
+/// point, or `None`.
+fn equilibrium_fold<S: TwoParameterSystem + ?Sized>(
+    def: &Defining<S>,
+    cur: &DVector<f64>,
+    t: &DVector<f64>,
+    z: &DVector<f64>,
+    tz: &DVector<f64>,
+    opts: &Options,
+) -> Option<DVector<f64>> {
+    let sb = t.dot(&(z - cur));
+    // a real eigenvalue through zero
+    if let (Some((m0, r0)), Some((m1, r1))) =
+        (real_nearest_zero(def, cur), real_nearest_zero(def, z))
+    {
+        let noise = 1e-9 * r0.max(r1);
+        if m0.abs() > noise && m1.abs() > noise && m0 * m1 < 0.0 {
+            let g = |zz: &DVector<f64>, _: &DVector<f64>| real_nearest_zero(def, zz).map(|m| m.0);
+            // the located point, or (if the corrector cannot get near it) the step's end
+            return Some(
+                locate_on_step(def, cur, t, ((0.0, m0), (sb, m1)), &g, opts)
+                    .map_or_else(|| z.clone(), |p| p.0),
+            );
+        }
+    }
+    // a turn in λ1 or λ2 where a real eigenvalue touches zero
+    for il in [def.il2(), def.il1()] {
+        if t[il] * tz[il] < 0.0 {
+            let g = move |_: &DVector<f64>, tt: &DVector<f64>| Some(tt[il]);
+            let Some((zt, _)) = locate_on_step(def, cur, t, ((0.0, t[il]), (sb, tz[il])), &g, opts)
+            else {
+                continue;
+            };
+            if let Some((mt, rt)) = real_nearest_zero(def, &zt)
+                && mt.abs() <= TOUCH * rt
+            {
+                return Some(zt);
+            }
+        }
+    }
+    None
 }
 
 struct Ctx<'o> {
@@ -776,7 +975,11 @@ fn trace<S: TwoParameterSystem + ?Sized>(
     let mut arclength = 0.0;
     let mut zs = vec![z0];
     let mut t = t0;
-    for _ in 0..(opts.max_points + opts.max_failures + 1) {
+    for _ in 0..opts
+        .max_points
+        .saturating_add(opts.max_failures)
+        .saturating_add(1)
+    {
         if zs.len() >= opts.max_points {
             return Ok((zs, CurveStop::MaxPoints));
         }
@@ -824,7 +1027,8 @@ fn trace<S: TwoParameterSystem + ?Sized>(
             zg[il2] = bound;
             let mut e2 = DVector::zeros(def.size());
             e2[il2] = 1.0;
-            if let Some((zb, _)) = def.correct(&zg, &e2, bound, opts.tol, 2 * opts.max_newton)
+            if let Some((zb, _)) =
+                def.correct(&zg, &e2, bound, opts.tol, opts.max_newton.saturating_mul(2))
                 && (fl..=fh).contains(&zb[il1])
             {
                 zs.push(zb);
@@ -834,6 +1038,12 @@ fn trace<S: TwoParameterSystem + ?Sized>(
         if z[il1] < fl || z[il1] > fh {
             let b = if z[il1] < fl { fl } else { fh };
             return Ok((zs, CurveStop::FirstParameterBound(b)));
+        }
+        if def.kind == CurveKind::Hopf
+            && let Some(zf) = equilibrium_fold(def, &cur, &t, &z, &tn, opts)
+        {
+            zs.push(zf);
+            return Ok((zs, CurveStop::EquilibriumFold));
         }
         arclength += def.distance(&z, &cur);
         let closed = zs.len() >= 3

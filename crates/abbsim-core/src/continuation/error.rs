@@ -156,6 +156,25 @@ pub enum ContinuationError {
         /// Largest distance between the segment starts.
         amplitude: f64,
     },
+    /// On a family of equilibria, no Hopf point without drift along the family was found near
+    /// the given one ([`super::locate_family_hopf`]): no periodic orbits are born near it.
+    #[error(
+        "no cycles are born at the Hopf point at parameter = {lambda}: the equilibria form a \
+         family there, and a small cycle drifts along it (the component of the quadratic forcing \
+         B(q, conj q) along the family is {drift:.3} of its size); Newton found no member of the \
+         family near it whose Hopf point has no drift (stalled at residual {residual:e} after \
+         {iterations} iterations)"
+    )]
+    FamilyDrift {
+        /// Parameter of the given Hopf point.
+        lambda: f64,
+        /// |component of B(q, q̄) along the family| / |B(q, q̄)| there.
+        drift: f64,
+        /// Residual of the drift-free Hopf system where Newton stalled.
+        residual: f64,
+        /// Newton iterations made.
+        iterations: usize,
+    },
     /// The eigenvalue solver failed.
     #[error("eigenvalues: {0}")]
     Eigen(AbbError),
@@ -165,6 +184,104 @@ pub enum ContinuationError {
 }
 
 impl ContinuationError {
+    /// The same error with every parameter value it carries mapped by `f` (e.g. from a system's
+    /// scaled parameter back to the user's units).
+    pub fn map_parameter(self, f: impl Fn(f64) -> f64) -> Self {
+        use ContinuationError as E;
+        match self {
+            E::NonFinite { what, lambda } => E::NonFinite {
+                what,
+                lambda: f(lambda),
+            },
+            E::StartNotSolution {
+                lambda,
+                residual,
+                iterations,
+            } => E::StartNotSolution {
+                lambda: f(lambda),
+                residual,
+                iterations,
+            },
+            E::StructuralZeros {
+                lambda,
+                declared,
+                found,
+                threshold,
+                next,
+            } => E::StructuralZeros {
+                lambda: f(lambda),
+                declared,
+                found,
+                threshold,
+                next,
+            },
+            E::Singular { what, lambda } => E::Singular {
+                what,
+                lambda: f(lambda),
+            },
+            E::StepTooSmall {
+                lambda,
+                step,
+                min_step,
+                failures,
+            } => E::StepTooSmall {
+                lambda: f(lambda),
+                step,
+                min_step,
+                failures,
+            },
+            E::TooManyFailures { lambda, failures } => E::TooManyFailures {
+                lambda: f(lambda),
+                failures,
+            },
+            E::NoComplexPair { lambda } => E::NoComplexPair { lambda: f(lambda) },
+            E::LocationFailed {
+                what,
+                lambda,
+                iterations,
+                correction,
+            } => E::LocationFailed {
+                what,
+                lambda: f(lambda),
+                iterations,
+                correction,
+            },
+            E::NotHopf { lambda, frequency } => E::NotHopf {
+                lambda: f(lambda),
+                frequency,
+            },
+            E::NotBranchPoint { lambda, reason } => E::NotBranchPoint {
+                lambda: f(lambda),
+                reason,
+            },
+            E::NotBracketed {
+                kind,
+                lambda_a,
+                lambda_b,
+            } => E::NotBracketed {
+                kind,
+                lambda_a: f(lambda_a),
+                lambda_b: f(lambda_b),
+            },
+            E::CycleCollapsed { lambda, amplitude } => E::CycleCollapsed {
+                lambda: f(lambda),
+                amplitude,
+            },
+            E::FamilyDrift {
+                lambda,
+                drift,
+                residual,
+                iterations,
+            } => E::FamilyDrift {
+                lambda: f(lambda),
+                drift,
+                residual,
+                iterations,
+            },
+            other => other,
+        }
+    }
+
     pub(crate) fn option(name: &'static str, value: impl ToString, rule: &'static str) -> Self {
         Self::InvalidOption {
             name,

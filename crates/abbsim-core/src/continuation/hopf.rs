@@ -17,7 +17,7 @@ use nalgebra::{Complex, DMatrix, DVector};
 
 use super::error::ContinuationError;
 use super::extended::{Extended, all_finite_v, solve};
-use super::system::System;
+use super::system::{System, fd_second_derivative_step, fd_third_derivative_step};
 use super::test_functions::spectrum;
 use super::{Options, validate_point};
 
@@ -255,6 +255,170 @@ pub(crate) fn polish<S: System + ?Sized>(
     })
 }
 
+/// Locates, on a family of equilibria (`opts.structural_zeros` = k > 0 zero eigenvalues of F_y
+/// at every member, ERRATA 9), the Hopf point at which periodic orbits are born: the member
+/// whose critical eigenvector q gives no drift along the family at second order.
+///
+/// Along a small cycle y ≈ y* + 2 Re(z q e^{iωt}) the quadratic terms of F average to
+/// |z|² B(q, q̄) (B = D²F); its component outside the range of F_y — along the family, where
+/// F_y cannot balance it — moves the state along the family by O(|z|²) per period, so a cycle
+/// closes near a member only if B(q, q̄) ∈ range F_y there. A Hopf point of a family found by
+/// the branch (its member fixed by the phase conditions of the bordering, `extended.rs`) does not
+/// satisfy this in general (the three-ball paper rotor: the component along the family is 84 %
+/// of |B(q, q̄)|). This solves the Hopf system with the k phase conditions Vᵀ(y − y_ref) = 0
+/// replaced by the k drift conditions ν = 0,
+///
+/// ```text
+/// [F_y W; Vᵀ 0] (h, ν) = (B(a, a) + B(b, b), 0)      (B(q, q̄) = B(a, a) + B(b, b), q = a + ib),
+/// ```
+///
+/// (W, V the bordering at the start; ν = 0 exactly when B(q, q̄) ∈ range F_y), the other
+/// equations those of [`locate_hopf`]. Newton uses a forward-difference Jacobian of this residual
+/// (step 1e-6 (1 + |X_i|)); B comes from [`System::second_derivative`] (≈ 1e-10 relative with
+/// the finite-difference default), so Newton converges linearly with a contraction of about
+/// 1e-4 and the tolerance is 1e-9 (1 + ‖X‖∞). The returned Hopf point's ℓ1 is that of the
+/// member found (A⁻¹ the bordered inverse). With k = 0 this is [`locate_hopf`].
+///
+/// The cancel hook is polled before every residual evaluation of the Jacobian.
+///
+/// # Errors
+/// As [`locate_hopf`]; [`ContinuationError::FamilyDrift`] (with the drift at the start) if
+/// Newton stalls or does not converge: no member without drift near the start, so no cycles
+/// are born near it; [`ContinuationError::Cancelled`].
+pub fn locate_family_hopf<S: System + ?Sized>(
+    sys: &S,
+    y: &DVector<f64>,
+    lambda: f64,
+    opts: &Options,
+    cancel: &mut dyn FnMut() -> bool,
+) -> Result<Hopf, ContinuationError> {
+    let h0 = locate_hopf(sys, y, lambda, opts)?;
+    let k = opts.structural_zeros;
+    if k == 0 {
+        return Ok(h0);
+    }
+    let n = sys.dim();
+    let mut ext = Extended::new(sys, &h0.y, h0.lambda, k)?;
+    ext.rebase(&h0.y, h0.lambda, true)?;
+    let (w0, v0) = (ext.w.clone(), ext.v.clone());
+    // unknowns X = (y, μ, λ, a, b, ω), as in `polish`
+    let (ia, ib, il, iw) = (n + k + 1, 2 * n + k + 1, n + k, 3 * n + k + 1);
+    let m = 3 * n + k + 2;
+    let (a0, b0) = re_im(&h0.eigenvector);
+    let theta = 0.5 * (-2.0 * a0.dot(&b0)).atan2(a0.dot(&a0) - b0.dot(&b0));
+    let (ct, st) = (theta.cos(), theta.sin());
+    let a_r = &a0 * ct - &b0 * st;
+    let b_r = &a0 * st + &b0 * ct;
+    let c = &a_r / a_r.dot(&a_r);
+    let mut x = DVector::zeros(m);
+    x.rows_mut(0, n).copy_from(&h0.y);
+    x[il] = h0.lambda;
+    x.rows_mut(ia, n).copy_from(&a_r);
+    x.rows_mut(ib, n).copy_from(&b_r);
+    x[iw] = h0.frequency;
+    // the residual and, at the start, B(q, q̄) and its component along the family
+    let residual = |x: &DVector<f64>| -> Option<(DVector<f64>, DVector<f64>)> {
+        let y = x.rows(0, n).into_owned();
+        let mu = x.rows(n, k).into_owned();
+        let lam = x[il];
+        let av = x.rows(ia, n).into_owned();
+        let bv = x.rows(ib, n).into_owned();
+        let om = x[iw];
+        let f = ext.f(&y, lam).ok()?;
+        let j = ext.fy(&y, lam).ok()?;
+        let mut r = DVector::zeros(m);
+        r.rows_mut(0, n).copy_from(&(f + &w0 * &mu));
+        let (mut baa, mut bbb) = (DVector::zeros(n), DVector::zeros(n));
+        sys.second_derivative(&y, lam, &av, &av, &mut baa);
+        sys.second_derivative(&y, lam, &bv, &bv, &mut bbb);
+        let bqq = baa + bbb;
+        let mut bord = DMatrix::zeros(n + k, n + k);
+        bord.view_mut((0, 0), (n, n)).copy_from(&j);
+        bord.view_mut((0, n), (n, k)).copy_from(&w0);
+        bord.view_mut((n, 0), (k, n)).copy_from(&v0.transpose());
+        let mut rhs = DVector::zeros(n + k);
+        rhs.rows_mut(0, n).copy_from(&bqq);
+        let hnu = solve(bord, &rhs)?;
+        r.rows_mut(n, k).copy_from(&hnu.rows(n, k));
+        r.rows_mut(n + k, n).copy_from(&(&j * &av + &bv * om));
+        r.rows_mut(2 * n + k, n).copy_from(&(&j * &bv - &av * om));
+        r[3 * n + k] = c.dot(&av) - 1.0;
+        r[3 * n + k + 1] = c.dot(&bv);
+        all_finite_v(&r).then_some((r, bqq))
+    };
+    let Some((mut r, bqq0)) = residual(&x) else {
+        return Err(ContinuationError::NonFinite {
+            what: "drift-free Hopf system",
+            lambda: h0.lambda,
+        });
+    };
+    // the drift there: |Wᵀ B(q, q̄)| / |B(q, q̄)| (W orthonormal: the left singular vectors)
+    let drift = (w0.transpose() * &bqq0).norm() / bqq0.norm().max(f64::MIN_POSITIVE);
+    let stalled = |residual: f64, iterations: usize| ContinuationError::FamilyDrift {
+        lambda: h0.lambda,
+        drift,
+        residual,
+        iterations,
+    };
+    let mut converged = false;
+    let mut short = 0usize;
+    for it in 1..=opts.max_location_iterations {
+        let mut jac = DMatrix::zeros(m, m);
+        for col in 0..m {
+            if cancel() {
+                return Err(ContinuationError::Cancelled);
+            }
+            let d = 1e-6 * (1.0 + x[col].abs());
+            let mut xp = x.clone();
+            xp[col] += d;
+            let (rp, _) = residual(&xp).ok_or(stalled(r.amax(), it))?;
+            jac.set_column(col, &((rp - &r) / d));
+        }
+        let dx = solve(jac, &(-&r)).ok_or(stalled(r.amax(), it))?;
+        // backtracking on ‖r‖: full steps near the solution, shorter ones far from it
+        let norm = r.norm();
+        let mut t = 1.0;
+        let mut next = None;
+        for _ in 0..30 {
+            let xt = &x + &dx * t;
+            if let Some((rt, _)) = residual(&xt)
+                && rt.norm() < (1.0 - 1e-4 * t) * norm
+            {
+                next = Some((xt, rt));
+                break;
+            }
+            t *= 0.5;
+        }
+        let Some((xt, rt)) = next else {
+            return Err(stalled(r.amax(), it));
+        };
+        // steps cut to below 1/64 twice in a row: a local minimum of ‖r‖, not a solution
+        short = if t < 1.0 / 64.0 { short + 1 } else { 0 };
+        if short >= 2 {
+            return Err(stalled(rt.amax(), it));
+        }
+        let step = dx.amax() * t;
+        x = xt;
+        r = rt;
+        if t == 1.0 && step <= 1e-9 * (1.0 + x.amax()) {
+            converged = true;
+            break;
+        }
+    }
+    if !converged {
+        return Err(stalled(r.amax(), opts.max_location_iterations));
+    }
+    let y = x.rows(0, n).into_owned();
+    let lambda = x[il];
+    // a plain Hopf polish at the member found (its own bordering) for the eigenvector and ℓ1
+    let ext = Extended::new(sys, &y, lambda, k)?;
+    let h = polish(&ext, &y, lambda, opts)?;
+    if (h.lambda - lambda).abs() > 1e-8 * (1.0 + lambda.abs()) || (&h.y - &y).amax() > 1e-6 {
+        return Err(stalled(r.amax(), opts.max_location_iterations));
+    }
+    Ok(h)
+}
+
 /// The first Lyapunov coefficient ℓ1 at a Hopf point (y, λ) with critical frequency ω > 0
 /// (Kuznetsov's formula, normalisation ⟨q, q⟩ = ⟨p, q⟩ = 1: see the module docs; ℓ1 = 2σ/ω for
 /// the normal form with cubic coefficient σ). `structural_zeros` as in [`Options`].
@@ -298,6 +462,75 @@ fn lyapunov_from<S: System + ?Sized>(
     omega: f64,
     q_in: &DVector<C64>,
 ) -> Result<f64, ContinuationError> {
+    lyapunov_terms(ext, y, lambda, omega, q_in, None).map(|t| t.0)
+}
+
+/// ℓ1 and its error estimate at a Hopf point (y, λ) with frequency ω > 0 (`structural_zeros`
+/// as in [`Options`]): (ℓ1, e).
+///
+/// ℓ1 is [`lyapunov_coefficient`]'s value. Its error is dominated by the finite differences of
+/// B and C (the [`System`] defaults: truncation O(h²), rounding O(ε/h) for B and O(ε/h²) for C,
+/// relative to the size of the Jacobian, not of B or C: where the cubic terms nearly cancel,
+/// ℓ1 can be small against that error). The estimate is
+///
+/// ```text
+/// e = max(|ℓ1(h) − ℓ1(h/2)|, |ℓ1(h) − ℓ1(2h)|)
+///     + 64 ε (|⟨p, C⟩| + 2|⟨p, B(q, h11)⟩| + |⟨p, B(q̄, h20)⟩|) / (2ω),
+/// ```
+///
+/// ℓ1(h/2), ℓ1(2h) computed with every finite-difference step halved or doubled (rounding ×2
+/// to ×4 with h/2, truncation ×4 with 2h: one of the differences is at least of the size of
+/// the larger error of ℓ1(h), and both at once rarely cancel by chance, as a single difference
+/// does), the second term the rounding of the sum itself.
+/// compares them with differences and overestimates the error. e is one sample of the size of
+/// the error, not a bound: the curves count a sign as resolved when |ℓ1| > 3e
+/// ([`super::RESOLVED`]).
+///
+/// # Errors
+/// As [`lyapunov_coefficient`].
+pub fn lyapunov_with_error<S: System + ?Sized>(
+    sys: &S,
+    y: &DVector<f64>,
+    lambda: f64,
+    omega: f64,
+    structural_zeros: usize,
+) -> Result<(f64, f64), ContinuationError> {
+    let opts = Options {
+        structural_zeros,
+        ..Options::default()
+    };
+    validate_point(sys, y, lambda, &opts)?;
+    if !(omega.is_finite() && omega > 0.0) {
+        return Err(ContinuationError::option(
+            "omega",
+            omega,
+            "must be finite and positive",
+        ));
+    }
+    let ext = Extended::new(sys, y, lambda, structural_zeros)?;
+    let a = ext.fy(y, lambda)?;
+    let start = DVector::from_fn(y.len(), |i, _| C64::new(1.0 + 0.1 * i as f64, 0.3));
+    let q = null_vector(&a, C64::new(0.0, omega), &start).ok_or(ContinuationError::Singular {
+        what: "critical eigenvector",
+        lambda,
+    })?;
+    let (l1, sum) = lyapunov_terms(&ext, y, lambda, omega, &q, None)?;
+    let (l_half, _) = lyapunov_terms(&ext, y, lambda, omega, &q, Some(0.5))?;
+    let (l_double, _) = lyapunov_terms(&ext, y, lambda, omega, &q, Some(2.0))?;
+    let err = (l1 - l_half).abs().max((l1 - l_double).abs()) + 64.0 * f64::EPSILON * sum;
+    Ok((l1, err))
+}
+
+/// ℓ1 and Σ|terms|/(2ω) (module docs of [`lyapunov_with_error`]); `fd_factor`: `None` for the
+/// system's derivatives, `Some(f)` for finite differences with the default steps times f.
+fn lyapunov_terms<S: System + ?Sized>(
+    ext: &Extended<S>,
+    y: &DVector<f64>,
+    lambda: f64,
+    omega: f64,
+    q_in: &DVector<C64>,
+    fd_factor: Option<f64>,
+) -> Result<(f64, f64), ContinuationError> {
     let (n, k) = (ext.n, ext.k);
     let sys = ext.sys;
     let singular = |what| ContinuationError::Singular { what, lambda };
@@ -320,12 +553,18 @@ fn lyapunov_from<S: System + ?Sized>(
     let (qa, qb) = re_im(&q);
     let bf = |u: &DVector<f64>, v: &DVector<f64>| {
         let mut out = DVector::zeros(n);
-        sys.second_derivative(y, lambda, u, v, &mut out);
+        match fd_factor {
+            None => sys.second_derivative(y, lambda, u, v, &mut out),
+            Some(f) => fd_second_derivative_step(sys, y, lambda, u, v, f, &mut out),
+        }
         out
     };
     let cf = |u: &DVector<f64>, v: &DVector<f64>, w: &DVector<f64>| {
         let mut out = DVector::zeros(n);
-        sys.third_derivative(y, lambda, u, v, w, &mut out);
+        match fd_factor {
+            None => sys.third_derivative(y, lambda, u, v, w, &mut out),
+            Some(f) => fd_third_derivative_step(sys, y, lambda, u, v, w, f, &mut out),
+        }
         out
     };
     let baa = bf(&qa, &qa);
@@ -368,10 +607,12 @@ fn lyapunov_from<S: System + ?Sized>(
         &(bf(&qa, &ha) + bf(&qb, &hb)),
         &(bf(&qa, &hb) - bf(&qb, &ha)),
     );
-    let val = inner(&p, &c_qqq) - inner(&p, &b_qh11) * 2.0 + inner(&p, &b_qbh20);
+    let (t1, t2, t3) = (inner(&p, &c_qqq), inner(&p, &b_qh11), inner(&p, &b_qbh20));
+    let val = t1 - t2 * 2.0 + t3;
     let l1 = val.re / (2.0 * omega);
+    let sum = (t1.re.abs() + 2.0 * t2.re.abs() + t3.re.abs()) / (2.0 * omega);
     if l1.is_finite() {
-        Ok(l1)
+        Ok((l1, sum))
     } else {
         Err(ContinuationError::NonFinite {
             what: "first Lyapunov coefficient",

@@ -39,9 +39,14 @@
 //!   the new tangent turns by less than `max_turn`; the step then grows by `grow` if the
 //!   corrector needed ≤ 3 iterations (up to `max_step`); a rejected step is halved, at most
 //!   `max_failures` times per direction and never below `min_step` (typed errors, not panics).
-//!   A branch stops when λ leaves the range (the last point is put on the bound exactly), when
-//!   it returns to its start (closed), or after `max_points`; the cancel hook is called before
-//!   every step.
+//!   A branch stops when λ leaves the range (the last point is put on the bound exactly, by
+//!   Newton at fixed λ from the chord of the step — from the predictor when the corrector cannot
+//!   converge beyond the bound, e.g. where the system is not defined there), when it returns to
+//!   its start (closed), or after `max_points`; the cancel hook is called before every step. A
+//!   direction that fails part way (the step falls below `min_step`, too many rejected steps, a
+//!   non-finite system, a failed eigenvalue solve) keeps the points computed so far and ends with
+//!   [`StopReason::Failed`] holding the error (as AUTO keeps a branch up to its last converged
+//!   point); only a failure at the start itself, invalid input and cancellation are errors.
 //! * **Stability** ([`Point::eigenvalues`]): eigenvalues of F_y by the crate's Francis QR
 //!   ([`crate::stability::eigenvalues_of`]), sorted by decreasing real part. The
 //!   `structural_zeros` eigenvalues of smallest modulus are removed before counting unstable
@@ -125,15 +130,16 @@ mod test_functions;
 
 pub use arclength::{continuation, continue_one_way};
 pub use curves::{
-    Codim2, Curve, CurveBounds, CurveKind, CurvePoint, CurveStop, Slice, TwoParameterSystem,
-    bifurcation_curve,
+    Codim2, Curve, CurveBounds, CurveKind, CurvePoint, CurveStop, RESOLVED, Slice,
+    TwoParameterSystem, bifurcation_curve,
 };
 pub use cycles::{
     CycleBranch, CycleBranchOptions, CyclePoint, CycleSpecialKind, CycleSpecialPoint, CycleStop,
-    cycles_from_hopf, cycles_from_orbit, sample_orbit,
+    MAX_CYCLE_BYTES, MAX_STEPS_PER_PERIOD, cycle_bytes, cycles_from_hopf, cycles_from_orbit,
+    orbit_max, sample_orbit,
 };
 pub use error::ContinuationError;
-pub use hopf::{Hopf, locate_hopf, lyapunov_coefficient};
+pub use hopf::{Hopf, locate_family_hopf, locate_hopf, lyapunov_coefficient, lyapunov_with_error};
 pub use periodic::{Cycle, CycleOptions, find_cycle};
 pub use switching::switch_branch;
 pub use system::{System, fd_second_derivative, fd_third_derivative};
@@ -312,7 +318,7 @@ pub struct SpecialPoint {
 }
 
 /// Why a direction of a branch ended.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum StopReason {
     /// λ reached this end of the range (the last point lies on it).
     ParameterBound(f64),
@@ -320,6 +326,47 @@ pub enum StopReason {
     Closed,
     /// `max_points` reached.
     MaxPoints,
+    /// The direction failed part way (the corrector kept failing, the system returned a
+    /// non-finite value, a linear system or the eigenvalue solver failed): the branch holds the
+    /// points computed before the failure, and this is the error, with its numbers. Cancellation
+    /// and invalid input are never a stop: they end the call with an error.
+    Failed(ContinuationError),
+}
+
+impl StopReason {
+    /// `"parameter_bound"`, `"closed"`, `"max_points"`, or for [`StopReason::Failed`] the kind of
+    /// failure: `"no_convergence"` (step too small or too many rejected steps), `"non_finite"`,
+    /// `"singular"`, `"eigenvalues"`, `"failed"` (any other).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::ParameterBound(_) => "parameter_bound",
+            Self::Closed => "closed",
+            Self::MaxPoints => "max_points",
+            Self::Failed(e) => match e {
+                ContinuationError::StepTooSmall { .. }
+                | ContinuationError::TooManyFailures { .. } => "no_convergence",
+                ContinuationError::NonFinite { .. } => "non_finite",
+                ContinuationError::Singular { .. } => "singular",
+                ContinuationError::Eigen(_) => "eigenvalues",
+                _ => "failed",
+            },
+        }
+    }
+
+    /// `true` for [`StopReason::Failed`].
+    pub fn is_failure(&self) -> bool {
+        matches!(self, Self::Failed(_))
+    }
+}
+
+/// Whether an error met while tracing one direction ends only that direction (a stop, the
+/// points so far kept) rather than the whole call: every numerical failure does; cancellation
+/// and invalid input do not.
+pub(crate) fn is_stop(e: &ContinuationError) -> bool {
+    !matches!(
+        e,
+        ContinuationError::Cancelled | ContinuationError::InvalidOption { .. }
+    )
 }
 
 /// A branch of solutions, ordered along its arclength.
@@ -330,7 +377,8 @@ pub struct Branch {
     pub points: Vec<Point>,
     /// Located special points, in branch order.
     pub special_points: Vec<SpecialPoint>,
-    /// Why each traced direction ended (backward first for a two-way branch).
+    /// Why each traced direction ended (backward first for a two-way branch); a direction that
+    /// failed part way ends with [`StopReason::Failed`] and its points are kept.
     pub stops: Vec<StopReason>,
     /// Index of the start in `points`.
     pub start: usize,
@@ -349,6 +397,14 @@ impl Branch {
     /// `true` if a direction ended because the branch closed.
     pub fn closed(&self) -> bool {
         self.stops.contains(&StopReason::Closed)
+    }
+
+    /// The first failure among the stops, if a direction failed part way.
+    pub fn failure(&self) -> Option<&ContinuationError> {
+        self.stops.iter().find_map(|s| match s {
+            StopReason::Failed(e) => Some(e),
+            _ => None,
+        })
     }
 }
 

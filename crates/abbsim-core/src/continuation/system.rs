@@ -121,13 +121,27 @@ pub fn fd_second_derivative<S: System + ?Sized>(
     v: &DVector<f64>,
     out: &mut DVector<f64>,
 ) {
+    fd_second_derivative_step(sys, y, lambda, u, v, 1.0, out);
+}
+
+/// [`fd_second_derivative`] with its step multiplied by `factor` (for error estimates: the
+/// difference of two steps estimates the finite-difference error).
+pub(crate) fn fd_second_derivative_step<S: System + ?Sized>(
+    sys: &S,
+    y: &DVector<f64>,
+    lambda: f64,
+    u: &DVector<f64>,
+    v: &DVector<f64>,
+    factor: f64,
+    out: &mut DVector<f64>,
+) {
     let n = sys.dim();
     let nv = inf_norm(v);
     if nv == 0.0 {
         out.fill(0.0);
         return;
     }
-    let h = EPS.cbrt() * (1.0 + inf_norm(y)) / nv;
+    let h = factor * EPS.cbrt() * (1.0 + inf_norm(y)) / nv;
     let mut jp = DMatrix::zeros(n, n);
     let mut jm = DMatrix::zeros(n, n);
     sys.jacobian(&(y + v * h), lambda, &mut jp);
@@ -147,13 +161,27 @@ pub fn fd_third_derivative<S: System + ?Sized>(
     w: &DVector<f64>,
     out: &mut DVector<f64>,
 ) {
+    fd_third_derivative_step(sys, y, lambda, u, v, w, 1.0, out);
+}
+
+/// [`fd_third_derivative`] with its step multiplied by `factor`.
+pub(crate) fn fd_third_derivative_step<S: System + ?Sized>(
+    sys: &S,
+    y: &DVector<f64>,
+    lambda: f64,
+    u: &DVector<f64>,
+    v: &DVector<f64>,
+    w: &DVector<f64>,
+    factor: f64,
+    out: &mut DVector<f64>,
+) {
     let n = sys.dim();
     let s = inf_norm(v).max(inf_norm(w));
     if s == 0.0 {
         out.fill(0.0);
         return;
     }
-    let h = EPS.powf(0.25) * (1.0 + inf_norm(y)) / s;
+    let h = factor * EPS.powf(0.25) * (1.0 + inf_norm(y)) / s;
     let mut acc = DMatrix::zeros(n, n);
     let mut j = DMatrix::zeros(n, n);
     for (sv, sw, sign) in [

@@ -208,7 +208,7 @@ impl<'e, 'a, S: System + ?Sized> Segment<'e, 'a, S> {
                 &pred,
                 &self.a.t,
                 self.opts.tol * 0.1,
-                2 * self.opts.max_newton,
+                self.opts.max_newton.saturating_mul(2),
             )
             .map(|(z, _)| z)
     }
@@ -390,7 +390,7 @@ pub fn locate_between<S: System + ?Sized>(
             iterations,
         }
     };
-    let cap = 4 * opts.max_newton.max(8);
+    let cap = opts.max_newton.max(8).saturating_mul(4);
     let za = ext
         .correct_fixed(&ext.pack(a.0, a.1), opts.tol, cap)
         .map_err(fail(a.1))?
