@@ -182,7 +182,8 @@ def periodic_orbits(
     family on which that drift vanishes, which is first located (Newton from ``sp``; generally
     at another parameter value than ``sp.parameter``, e.g. 1.13908 instead of 1.13756 for three
     balls on the paper's rotor). If there is none near ``sp`` no cycles are born there and the
-    call raises ConvergenceError saying so.
+    call raises ConvergenceError saying so (four balls on the paper's rotor: a simulation shows
+    the small whirl dying out while the balls drift to another, stable member of the family).
 
     Parameters
     ----------

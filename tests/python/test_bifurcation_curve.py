@@ -311,10 +311,12 @@ def test_curve_save_load_roundtrip(hopf: abbsim.BifurcationCurve, tmp_path: obje
         dict(x_bounds=("0", "5")),
         dict(max_step="0.1"),
         dict(start=["0"] * 6),
+        dict(x=("omega_ratio", -1.0)),
     ],
 )
 def test_options_follow_the_one_rule(kwargs: dict) -> None:
-    """Issue 25 item 23: every option of bifurcation_curve through the one scalar rule."""
+    """Issue 25 item 23: every option of bifurcation_curve through the one scalar rule (and an
+    x0 outside x's domain, whose default window was a reversed clamp: a panic)."""
     args: dict = dict(kind="hopf", x=("omega_ratio", 1.08), y=("mass_ratio", (0.008, 0.012)))
     args.update(kwargs)
     with pytest.raises(abbsim.ParameterError):

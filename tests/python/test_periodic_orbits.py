@@ -193,25 +193,26 @@ def test_hostile_input() -> None:
         abbsim.periodic_orbits("paper", h, "omega_ratio", (0.9, 1.1))  # type: ignore[arg-type]
 
 
-@pytest.mark.parametrize("delay", [0.3, 1.1, 2.3])
+@pytest.mark.parametrize("delay", [0.5, 2.0, 4.5])
 def test_ctrl_c_interrupts_periodic_orbits(delay: float) -> None:
-    """Issue 25 item 4: a SIGINT while a long cycle branch runs (at a few moments: during the
-    start, the steps and the locations) ends it with KeyboardInterrupt within 0.5 s, the poll
-    interval of every other long call (it took > 20 s: the hook was checked between steps only,
-    and one location integrates hundreds of orbits)."""
+    """Issue 25 item 4: a SIGINT while a long cycle branch runs (4 x 5000 RK4 steps per orbit:
+    seconds per Newton iteration; the signal at a few moments: during the first orbit's Newton,
+    the steps, the amplitudes) ends it with KeyboardInterrupt within 0.5 s, the poll interval of
+    every other long call. The hook was checked between continuation steps only, and one step
+    (or the first orbit, or a location) runs many Newton iterations: seconds to minutes."""
     sent: list[float] = []
 
     def interrupt() -> None:
         sent.append(time.monotonic())
         os.kill(os.getpid(), signal.SIGINT)
 
-    p = _rodrigues()
-    h = [s for s in abbsim.continuation(p, "omega_ratio", (3.3, 3.45)).special_points if s.kind == "hopf"][0]
+    p = abbsim.Params.paper()
+    h, _ = _paper()
     timer = threading.Timer(delay, interrupt)
     timer.start()
     try:
         with pytest.raises(KeyboardInterrupt):
-            abbsim.periodic_orbits(p, h, "omega_ratio", (3.0, 3.45), max_points=10_000, steps_per_segment=1000)
+            abbsim.periodic_orbits(p, h, "omega_ratio", (1.0, 1.1), max_points=10_000, steps_per_segment=5000)
     finally:
         timer.cancel()
     assert len(sent) == 1 and time.monotonic() - sent[0] < 0.5
@@ -319,6 +320,34 @@ def test_no_cycles_where_every_small_cycle_drifts(n: int) -> None:
     with pytest.raises(abbsim.ConvergenceError, match="no cycles are born") as info:
         abbsim.periodic_orbits(p, h, "omega_ratio", (0.5, 2.5), max_points=3)
     assert "drifts along it" in str(info.value) and "NaN" not in str(info.value)
+
+
+def test_four_balls_drift_to_a_stable_member_instead_of_whirling() -> None:
+    """Cross-method for the four-ball case above: just past the branch member's Hopf point
+    (omega/omega0 = H - 0.005, where that member is unstable) a simulation from it, slightly
+    disturbed, whirls up to r ~ 5e-5 R while the balls drift along the family, then the whirl
+    dies out: the balls settle on another balanced state of the family, stable there, and no
+    small cycle is reached (r < 1e-10 R after 3000 periods)."""
+    p, h = _family_branch(4)
+    assert h.frequency is not None
+    w = h.parameter - 0.005
+    pw = p.replace(omega_ratio=w)
+    assert not abbsim.stability(pw).stable  # the member the branch followed
+    y0 = np.concatenate([h.q, np.zeros_like(h.q)])
+    y0[0] += 1e-5 * p.R
+    t_end = 3000 * 2 * np.pi / h.frequency
+    s = abbsim.simulate(pw, t_end, y0, method="dop853", t_eval=np.linspace(0, t_end, 3001))
+    assert s.success
+    r = np.hypot(s.q[:, 0], s.q[:, 1]) / p.R
+    assert r.max() > 1e-5 and r[-100:].max() < 1e-10
+    moved = np.degrees(np.abs(np.angle(np.exp(1j * (s.q[-1, 4:] - h.q[4:])))))
+    assert moved.max() > 1.0  # drifted along the family
+    # the member reached is a balanced state of the family (the balls' resultant unchanged) and
+    # stable: the branch through it is stable at w
+    res = lambda q: np.exp(1j * q[4:]).sum()  # noqa: E731
+    assert abs(res(s.q[-1]) - res(h.q)) < 1e-8
+    br = abbsim.continuation(pw, "omega_ratio", (w - 0.01, w + 0.01), start=s.q[-1])
+    assert br.stable[int(np.argmin(np.abs(br.parameter - w)))]
 
 
 @pytest.mark.parametrize(

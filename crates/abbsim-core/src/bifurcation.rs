@@ -862,6 +862,10 @@ pub fn bifurcation_curve(
         }
         _ => window,
     };
+    if x_window.is_none() {
+        // the default window around x0 (x0 outside x's domain leaves none)
+        check_range("x", xp, window)?;
+    }
     let (p1, branch_start) = match start {
         Start::Balanced => {
             let c = x0.clamp(window.0, window.1);
