@@ -288,6 +288,26 @@ fn branch_stops_and_part_way_failures() {
     assert_eq!(br.stops[0], BranchStop::ParameterBound(0.9));
     assert_eq!(br.stops[1], BranchStop::MaxPoints);
     assert!((br.parameter.last().unwrap() - 20.99).abs() < 1e-6);
+    // a dimensional parameter (scaled by its value inside, 0.75 M): the bounds exactly as given
+    // (unscaled, 0.93 M came back as 0.9299999999999999)
+    let m = p.get(Param::MassRotor);
+    let (lo, hi) = (0.6 * m, 0.93 * m);
+    let br = equilibrium_branch(
+        &p.with(Param::MassRotor, 0.75 * m).expect("valid"),
+        Param::MassRotor,
+        (lo, hi),
+        Start::Balanced,
+        &opts(),
+        &mut || false,
+    )
+    .unwrap();
+    assert_eq!(
+        br.stops,
+        vec![
+            BranchStop::ParameterBound(lo),
+            BranchStop::ParameterBound(hi)
+        ]
+    );
     // a part-way failure: the unbalanced branch through the stable unbalanced equilibrium at
     // omega/omega0 = 0.5 with tangents allowed to turn by 0.02 rad per step and steps not below
     // 1e-3: where the branch bends sharply the step cannot be made small enough

@@ -601,6 +601,9 @@ pub fn equilibrium_branch(
         .map(|(stop, last)| match stop {
             StopReason::ParameterBound(b) => match degenerate {
                 Some(why) if b == srange.0 => BranchStop::DegenerateEnd { end: lo, last, why },
+                // the bounds exactly as given
+                _ if b == srange.0 => BranchStop::ParameterBound(lo),
+                _ if b == srange.1 => BranchStop::ParameterBound(hi),
                 _ => BranchStop::ParameterBound(sys.lambda(b)),
             },
             StopReason::Closed => BranchStop::Closed,
