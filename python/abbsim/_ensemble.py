@@ -204,20 +204,21 @@ def _concat(parts: Sequence[Ensemble]) -> Ensemble:
     )
 
 
-def _from_raw(r: dict[str, Any], names: tuple[str, ...]) -> Ensemble:
+def _from_raw(r: _abbsim.RawEnsemble, names: tuple[str, ...]) -> Ensemble:
+    """The ``Ensemble`` of the typed raw result of ``_abbsim._ensemble`` or ``_abbsim._basin``."""
     return Ensemble(
-        codes=_frozen(r["codes"]),
-        final_q=_frozen(r["final_q"]),
-        final_qdot=_frozen(r["final_qdot"]),
-        peak_r=_frozen(r["peak_r"]),
-        late_peak_r=_frozen(r["late_peak_r"]),
-        settle_time=_frozen(r["settle_time"]),
-        error_index=_frozen(r["error_index"].astype(_np.int64)),
-        error_text=tuple(r["error_text"]),
-        store_times=_frozen(r["store_times"]),
-        stored=_frozen(r["stored"]),
-        sample_times=_frozen(r["sample_times"]),
-        method=str(r["method"]),
+        codes=_frozen(r.codes),
+        final_q=_frozen(r.final_q),
+        final_qdot=_frozen(r.final_qdot),
+        peak_r=_frozen(r.peak_r),
+        late_peak_r=_frozen(r.late_peak_r),
+        settle_time=_frozen(r.settle_time),
+        error_index=_frozen(r.error_index),
+        error_text=tuple(r.error_text),
+        store_times=_frozen(r.store_times),
+        stored=_frozen(r.stored),
+        sample_times=_frozen(r.sample_times),
+        method=r.method,
         dof_names=names,
     )
 

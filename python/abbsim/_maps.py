@@ -280,22 +280,25 @@ def stability_map(
         raise ParameterError(f"invalid option `n_threads` = {n_threads!r}: must be an integer >= 1 or None")
     tol = _checks.real("rel_tol", rel_tol)
     r = _abbsim._stability_map(p, xn, xs, yn, ys, method, threads, bool(boundary), tol, progress)
-    codes = r["verdict"]
-    curves = tuple(
-        BoundaryCurve(c["from"], c["to"], c["direction"], _frozen(c["points"][:, 0]), _frozen(c["points"][:, 1]))
-        for c in r["curves"]
-    )
     return StabilityMap(
         x_name=xn,
         y_name=yn,
-        x=_frozen(r["x"]),
-        y=_frozen(r["y"]),
-        codes=_frozen(codes),
-        abscissa=_frozen(r["abscissa"]),
-        method=r["method"],
-        failures=int(r["failures"]),
-        first_failure=r["first_failure"],
-        fallbacks=int(r["fallbacks"]),
-        boundary=curves,
-        evaluations=int(r["evaluations"]),
+        x=_frozen(r.x),
+        y=_frozen(r.y),
+        codes=_frozen(r.codes),
+        abscissa=_frozen(r.abscissa),
+        method=r.method,
+        failures=r.failures,
+        first_failure=r.first_failure,
+        fallbacks=r.fallbacks,
+        boundary=_curves(r),
+        evaluations=r.evaluations,
+    )
+
+
+def _curves(r: _abbsim.RawStabilityMap) -> tuple[BoundaryCurve, ...]:
+    """The boundary curves of the typed raw result of ``_abbsim._stability_map`` or
+    ``_abbsim._trace_map``."""
+    return tuple(
+        BoundaryCurve(c.from_verdict, c.to_verdict, c.direction, _frozen(c.x), _frozen(c.y)) for c in r.curves
     )

@@ -587,11 +587,10 @@ def campbell(p: Params, omega_ratio: object = None, balancer: bool = False) -> C
             f"invalid option `omega_ratio[{i}]` = {float(r[i])!r}: omega = omega_ratio * omega0 overflows"
         )
     try:
-        n, ev, evr, f, code, ld, zeta, rs, bs, st, line = _abbsim._campbell(p, omega.tolist(), bool(balancer))
+        raw = _abbsim._campbell(p, omega.tolist(), bool(balancer))
     except ParameterError as exc:
         raise _as_ratio(exc, r) from None
     k = len(omega)
-    shape = (k, n)
     crit = (
         _critical(p, float(omega[0]), float(omega[-1]), (float(r[0]), float(r[-1])))
         if k > 1
@@ -601,16 +600,16 @@ def campbell(p: Params, omega_ratio: object = None, balancer: bool = False) -> C
         params=p,
         balancer=bool(balancer),
         omega=_frozen(omega),
-        frequency=_frozen(f.reshape(shape)),
-        eigenvalue=_frozen(ev.reshape(shape)),
-        eigenvalue_rotating=_frozen(evr.reshape(shape)),
-        whirl_code=_frozen(code.reshape(shape)),
-        log_dec=_frozen(ld.reshape(shape)),
-        damping_ratio=_frozen(zeta.reshape(shape)),
-        rotor_share=_frozen(rs.reshape(shape)),
-        ball_share=_frozen(bs.reshape(shape)),
-        stable=_frozen(st.reshape(shape)),
-        line=_frozen(line.reshape(shape)),
+        frequency=_frozen(raw.frequency),
+        eigenvalue=_frozen(raw.eigenvalue),
+        eigenvalue_rotating=_frozen(raw.eigenvalue_rotating),
+        whirl_code=_frozen(raw.whirl_code),
+        log_dec=_frozen(raw.log_dec),
+        damping_ratio=_frozen(raw.damping_ratio),
+        rotor_share=_frozen(raw.rotor_share),
+        ball_share=_frozen(raw.ball_share),
+        stable=_frozen(raw.stable),
+        line=_frozen(raw.line),
         critical=_frozen(_np.asarray(crit, dtype=_np.float64)),
     )
 

@@ -429,22 +429,27 @@ def simulate(
         min(int(max_steps), 2**63 - 1),
         spin,
     )
+    return _solution(raw, p, spin)
+
+
+def _solution(raw: _abbsim.RawSolution, p: Params, spin: Optional[Spin]) -> Solution:
+    """The ``Solution`` of the typed raw result of ``_abbsim._simulate`` for ``p``."""
     return Solution(
-        t=_frozen(raw["t"]),
-        q=_frozen(raw["q"]),
-        qdot=_frozen(raw["qdot"]),
-        success=bool(raw["success"]),
-        message=str(raw["message"]),
-        method=str(raw["method"]),
-        nfev=int(raw["nfev"]),
-        njev=int(raw["njev"]),
-        nlu=int(raw["nlu"]),
-        steps=int(raw["steps"]),
-        rejected=int(raw["rejected"]),
-        newton_iterations=int(raw["newton_iterations"]),
-        newton_failures=int(raw["newton_failures"]),
-        omega=_frozen(raw["omega"]),
-        torque=_frozen(raw["torque"]),
+        t=_frozen(raw.t),
+        q=_frozen(raw.q),
+        qdot=_frozen(raw.qdot),
+        success=raw.success,
+        message=raw.message,
+        method=raw.method,
+        nfev=raw.nfev,
+        njev=raw.njev,
+        nlu=raw.nlu,
+        steps=raw.steps,
+        rejected=raw.rejected,
+        newton_iterations=raw.newton_iterations,
+        newton_failures=raw.newton_failures,
+        omega=_frozen(raw.omega),
+        torque=_frozen(raw.torque),
         radius=float(p.R),
         omega_ratio=float(p.omega_ratio),
         omega0=float(p.omega0),

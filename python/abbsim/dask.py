@@ -293,13 +293,8 @@ def stability_map(
     evaluations = 0
     if boundary:
         r = _abbsim._trace_map(p, xn, xs, yn, ys, codes.reshape(-1), absc.reshape(-1), method, threads, tol)
-        curves = tuple(
-            _maps.BoundaryCurve(
-                cd["from"], cd["to"], cd["direction"], _maps._frozen(cd["points"][:, 0]), _maps._frozen(cd["points"][:, 1])
-            )
-            for cd in r["curves"]
-        )
-        evaluations = int(r["evaluations"])
+        curves = _maps._curves(r)
+        evaluations = r.evaluations
     return _maps.StabilityMap(
         x_name=xn,
         y_name=yn,

@@ -5,14 +5,16 @@
 
 use abbsim_core::integrate::{Method, SimOptions};
 use abbsim_core::{AbbError, Params};
-use abbsim_sweep::ensemble::{self, BasinSpec, Criteria, Ensemble, EnsembleOptions, StartCoord};
+use abbsim_sweep::ensemble::{
+    self, BasinSpec, Criteria, Ensemble, EnsembleOptions, Outcome, StartCoord,
+};
 use abbsim_sweep::fill::FillOptions;
-use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1};
+use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
 
 use crate::errors::{IntoPy, to_py};
 use crate::params::PyParams;
+use crate::raw;
 
 /// The ensemble options from the binding's arguments.
 #[allow(clippy::too_many_arguments)]
@@ -90,50 +92,92 @@ where
     }
 }
 
-/// The result as a dict of numpy arrays.
-fn to_dict<'py>(py: Python<'py>, e: Ensemble, o: &EnsembleOptions) -> PyResult<Bound<'py, PyDict>> {
+/// The raw result of ``_ensemble`` and ``_basin``, from which ``abbsim.Ensemble`` (and so
+/// ``BasinMap`` and ``MonteCarlo``) is built (frozen; its arrays are read-only). ``k``
+/// members of ``ndof`` coordinates, ``s`` stored times.
+#[pyclass(name = "RawEnsemble", module = "abbsim._abbsim", frozen)]
+pub struct RawEnsemble {
+    /// Outcome codes (indices into ``abbsim.OUTCOMES``, see ``_OUTCOMES``), uint8, shape (k,).
+    #[pyo3(get)]
+    codes: Py<PyArray1<u8>>,
+    /// Coordinates at t_end, m and rad, shape (k, ndof); NaN rows for failed members.
+    #[pyo3(get)]
+    final_q: Py<PyArray2<f64>>,
+    /// Rates at t_end, m/s and rad/s, shape (k, ndof).
+    #[pyo3(get)]
+    final_qdot: Py<PyArray2<f64>>,
+    /// Peak centroid displacement r over the samples, m, shape (k,).
+    #[pyo3(get)]
+    peak_r: Py<PyArray1<f64>>,
+    /// Peak r over the late window, m, shape (k,).
+    #[pyo3(get)]
+    late_peak_r: Py<PyArray1<f64>>,
+    /// Settling time, s (NaN where not settled), shape (k,).
+    #[pyo3(get)]
+    settle_time: Py<PyArray1<f64>>,
+    /// Indices of the failed members, int64, ascending.
+    #[pyo3(get)]
+    error_index: Py<PyArray1<i64>>,
+    /// Their error texts, one per entry of ``error_index``.
+    #[pyo3(get)]
+    error_text: Vec<String>,
+    /// Times at which states were stored, s, shape (s,).
+    #[pyo3(get)]
+    store_times: Py<PyArray1<f64>>,
+    /// States (q, qdot) at ``store_times``, shape (k, s, 2 ndof).
+    #[pyo3(get)]
+    stored: Py<PyArray3<f64>>,
+    /// The summary sample times, s.
+    #[pyo3(get)]
+    sample_times: Py<PyArray1<f64>>,
+    /// Integration method, ``"generalized-alpha"`` or ``"dop853"``.
+    #[pyo3(get)]
+    method: String,
+    /// Degrees of freedom of every member.
+    #[pyo3(get)]
+    ndof: usize,
+}
+
+/// The typed raw result of an ensemble run.
+fn to_raw(py: Python<'_>, e: Ensemble, o: &EnsembleOptions) -> PyResult<RawEnsemble> {
     let k = e.len();
     let d = e.ndof;
     let s = e.store_times.len();
-    let out = PyDict::new(py);
     let codes: Vec<u8> = e.outcome.iter().map(|v| v.code()).collect();
-    out.set_item("codes", PyArray1::from_vec(py, codes))?;
-    out.set_item(
-        "final_q",
-        PyArray1::from_vec(py, e.final_q).reshape([k, d])?,
-    )?;
-    out.set_item(
-        "final_qdot",
-        PyArray1::from_vec(py, e.final_qdot).reshape([k, d])?,
-    )?;
-    out.set_item("peak_r", PyArray1::from_vec(py, e.peak_r))?;
-    out.set_item("late_peak_r", PyArray1::from_vec(py, e.late_peak_r))?;
-    out.set_item("settle_time", PyArray1::from_vec(py, e.settle_time))?;
-    let idx: Vec<u64> = e.errors.iter().map(|(i, _)| *i as u64).collect();
-    out.set_item("error_index", PyArray1::from_vec(py, idx))?;
-    let texts = PyList::empty(py);
-    for (_, t) in &e.errors {
-        texts.append(t)?;
+    let mut error_index = Vec::with_capacity(e.errors.len());
+    let mut error_text = Vec::with_capacity(e.errors.len());
+    for (i, t) in e.errors {
+        // a member index is below the 1 GiB cap of the summaries, far below i64::MAX
+        error_index.push(i as i64);
+        error_text.push(t);
     }
-    out.set_item("error_text", texts)?;
-    out.set_item("store_times", PyArray1::from_slice(py, &e.store_times))?;
-    out.set_item(
-        "stored",
-        PyArray1::from_vec(py, e.stored).reshape([k, s, 2 * d])?,
-    )?;
-    out.set_item("sample_times", PyArray1::from_vec(py, o.sample_times()))?;
-    out.set_item("method", o.sim.method.name())?;
-    Ok(out)
+    Ok(RawEnsemble {
+        codes: raw::vector(py, codes)?,
+        final_q: raw::shaped(py, e.final_q, [k, d])?,
+        final_qdot: raw::shaped(py, e.final_qdot, [k, d])?,
+        peak_r: raw::vector(py, e.peak_r)?,
+        late_peak_r: raw::vector(py, e.late_peak_r)?,
+        settle_time: raw::vector(py, e.settle_time)?,
+        error_index: raw::vector(py, error_index)?,
+        error_text,
+        store_times: raw::vector(py, e.store_times)?,
+        stored: raw::shaped(py, e.stored, [k, s, 2 * d])?,
+        sample_times: raw::vector(py, o.sample_times())?,
+        method: o.sim.method.name().to_string(),
+        ndof: d,
+    })
+}
+
+/// Outcome names in code order (``abbsim.OUTCOMES`` must equal it).
+pub fn outcome_names() -> Vec<&'static str> {
+    Outcome::ALL.iter().map(|o| o.name()).collect()
 }
 
 /// Ensemble over lists (see ``abbsim.ensemble`` for the documented wrapper).
 ///
 /// ``params``: a list of 1 or k Params; ``y0``: float64 (k * 2 ndof,) member-major or None
 /// (each member's paper start). ``criteria``: (r_tol, imbalance_tol, rate_tol,
-/// circulating_tol, late_fraction). Returns a dict: ``codes`` (uint8 (k,)), ``final_q``,
-/// ``final_qdot`` ((k, ndof)), ``peak_r``, ``late_peak_r``, ``settle_time`` ((k,)),
-/// ``error_index`` (uint64), ``error_text`` (list of str), ``store_times``, ``stored``
-/// ((k, len(store_times), 2 ndof)), ``sample_times``, ``method``.
+/// circulating_tol, late_fraction). Returns a ``RawEnsemble``.
 #[pyfunction]
 #[pyo3(
     name = "_ensemble",
@@ -161,7 +205,7 @@ pub fn ensemble_py<'py>(
     n_threads: Option<usize>,
     chunk: Option<usize>,
     progress: Option<Py<PyAny>>,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<RawEnsemble> {
     let o = options(
         t_end,
         method,
@@ -182,11 +226,11 @@ pub fn ensemble_py<'py>(
     let e = detached(py, progress, |hook| {
         ensemble::run_list(&ps, y.as_deref(), k, &o, hook)
     })?;
-    to_dict(py, e, &o)
+    to_raw(py, e, &o)
 }
 
 /// Basin ensemble, members ``start .. end`` of the row-major grid (see ``abbsim.basin_map``).
-/// Returns the dict of ``_ensemble``.
+/// Returns a ``RawEnsemble``, as ``_ensemble``.
 #[pyfunction]
 #[pyo3(
     name = "_basin",
@@ -218,7 +262,7 @@ pub fn basin_py<'py>(
     n_threads: Option<usize>,
     chunk: Option<usize>,
     progress: Option<Py<PyAny>>,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<RawEnsemble> {
     let o = options(
         t_end, method, rtol, atol, rho_inf, first_step, max_step, max_steps, samples, None,
         criteria, n_threads, chunk,
@@ -227,7 +271,7 @@ pub fn basin_py<'py>(
     let e = detached(py, progress, |hook| {
         ensemble::basin(&spec, start..end, &o, hook)
     })?;
-    to_dict(py, e, &o)
+    to_raw(py, e, &o)
 }
 
 /// Refuse, without running anything, what ``_ensemble`` would refuse for ``k`` members of

@@ -11,33 +11,80 @@ use abbsim_core::integrate::{
     Method, SimOptions, paper_initial_state, simulate_spin, simulate_with_cancel,
 };
 use abbsim_core::{AbbError, Model};
-use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
 
 use crate::errors::{IntoPy, detach_with_signals, to_py};
 use crate::params::PyParams;
+use crate::raw;
 use crate::spin::PySpin;
 
 /// How often the released integration re-attaches to look for signals.
 const SIGNAL_PERIOD: Duration = Duration::from_millis(50);
 
-fn rows_to_array(rows: &[Vec<f64>], d: usize) -> Array2<f64> {
+/// The rows of a solution's `q` or `qdot`, `d` entries each, as one row-major vector.
+fn flatten(rows: &[Vec<f64>], d: usize) -> Vec<f64> {
     let mut flat = Vec::with_capacity(rows.len() * d);
     for r in rows {
         flat.extend_from_slice(r);
     }
-    // rows all have d entries by construction of the solution
-    Array2::from_shape_vec((rows.len(), d), flat).unwrap_or_else(|_| Array2::zeros((0, d)))
+    flat
 }
 
-/// Integrate the ABB (see ``abbsim.simulate`` for the documented wrapper).
-///
-/// Returns a dict: ``t`` (shape (k,)), ``q`` and ``qdot`` (shape (k, n_balls + 4)),
-/// ``omega`` and ``torque`` (shape (k,), rad/s and N m), ``success``, ``message``, ``method``,
-/// and the statistics ``nfev``, ``njev``, ``nlu``,
-/// ``steps``, ``rejected``, ``newton_iterations``, ``newton_failures``.
+/// The raw result of ``_simulate``, from which ``abbsim.Solution`` is built (frozen; its
+/// arrays are read-only). ``k`` output times, ``ndof`` coordinates (``n_balls + 4``, or
+/// ``n_balls + 2`` for the Jeffcott rotor).
+#[pyclass(name = "RawSolution", module = "abbsim._abbsim", frozen)]
+pub struct RawSolution {
+    /// Output times, s, shape (k,).
+    #[pyo3(get)]
+    t: Py<PyArray1<f64>>,
+    /// Regular coordinates (x, y, alpha, beta, phi_1..phi_n), m and rad, shape (k, ndof).
+    #[pyo3(get)]
+    q: Py<PyArray2<f64>>,
+    /// Their rates, m/s and rad/s, shape (k, ndof).
+    #[pyo3(get)]
+    qdot: Py<PyArray2<f64>>,
+    /// Spin speed at each output time, rad/s, shape (k,).
+    #[pyo3(get)]
+    omega: Py<PyArray1<f64>>,
+    /// Drive torque about the spin axis at each output time, N m, shape (k,).
+    #[pyo3(get)]
+    torque: Py<PyArray1<f64>>,
+    /// Whether the run reached t_end.
+    #[pyo3(get)]
+    success: bool,
+    /// What happened, in words.
+    #[pyo3(get)]
+    message: String,
+    /// ``"generalized-alpha"`` or ``"dop853"``.
+    #[pyo3(get)]
+    method: String,
+    /// Evaluations of M and N.
+    #[pyo3(get)]
+    nfev: usize,
+    /// Evaluations of the tangents.
+    #[pyo3(get)]
+    njev: usize,
+    /// LU factorizations.
+    #[pyo3(get)]
+    nlu: usize,
+    /// Accepted steps.
+    #[pyo3(get)]
+    steps: usize,
+    /// Rejected steps.
+    #[pyo3(get)]
+    rejected: usize,
+    /// Newton iterations (generalized-alpha).
+    #[pyo3(get)]
+    newton_iterations: usize,
+    /// Newton failures (generalized-alpha).
+    #[pyo3(get)]
+    newton_failures: usize,
+}
+
+/// Integrate the ABB (see ``abbsim.simulate`` for the documented wrapper); returns a
+/// ``RawSolution``.
 #[pyfunction]
 #[pyo3(
     name = "_simulate",
@@ -60,7 +107,7 @@ pub fn simulate_py<'py>(
     max_step: Option<f64>,
     max_steps: usize,
     spin: Option<PyRef<'py, PySpin>>,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<RawSolution> {
     let mut o = SimOptions::new(t_end);
     o.method = method.parse::<Method>().py()?;
     o.y0 = y0.map(|a| a.as_array().iter().copied().collect());
@@ -81,24 +128,25 @@ pub fn simulate_py<'py>(
         Some(s) => simulate_spin(&Model::new(&params), s, &o, cancel),
     })?;
     let d = params.ndof();
-    let out = PyDict::new(py);
-    out.set_item("t", sol.t.clone().into_pyarray(py))?;
-    out.set_item("q", rows_to_array(&sol.q, d).into_pyarray(py))?;
-    out.set_item("qdot", rows_to_array(&sol.qdot, d).into_pyarray(py))?;
-    out.set_item("omega", sol.omega.clone().into_pyarray(py))?;
-    out.set_item("torque", sol.torque.clone().into_pyarray(py))?;
-    out.set_item("success", sol.success)?;
-    out.set_item("message", sol.message.clone())?;
-    out.set_item("method", o.method.name())?;
+    let k = sol.t.len();
     let s = sol.stats;
-    out.set_item("nfev", s.nfev)?;
-    out.set_item("njev", s.njev)?;
-    out.set_item("nlu", s.nlu)?;
-    out.set_item("steps", s.steps)?;
-    out.set_item("rejected", s.rejected)?;
-    out.set_item("newton_iterations", s.newton_iterations)?;
-    out.set_item("newton_failures", s.newton_failures)?;
-    Ok(out)
+    Ok(RawSolution {
+        q: raw::shaped(py, flatten(&sol.q, d), [k, d])?,
+        qdot: raw::shaped(py, flatten(&sol.qdot, d), [k, d])?,
+        t: raw::vector(py, sol.t)?,
+        omega: raw::vector(py, sol.omega)?,
+        torque: raw::vector(py, sol.torque)?,
+        success: sol.success,
+        message: sol.message,
+        method: o.method.name().to_string(),
+        nfev: s.nfev,
+        njev: s.njev,
+        nlu: s.nlu,
+        steps: s.steps,
+        rejected: s.rejected,
+        newton_iterations: s.newton_iterations,
+        newton_failures: s.newton_failures,
+    })
 }
 
 /// The regular state ``(q, qdot)`` (shape (2 (n_balls + 4),)) of a state given in the

@@ -9,6 +9,7 @@ mod errors;
 mod integrate;
 mod modal;
 mod params;
+mod raw;
 mod spin;
 mod stability;
 mod sweep;
@@ -54,6 +55,26 @@ fn _abbsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(params::params_from_state, m)?)?;
     m.add_function(wrap_pyfunction!(stability::stability_result_from_state, m)?)?;
     m.add_function(wrap_pyfunction!(stability::unbalanced_from_state, m)?)?;
+    // the typed raw results the Python result classes are built from (no dict or positional
+    // tuple crosses the boundary for them), and the names of their codes in code order
+    m.add_class::<integrate::RawSolution>()?;
+    m.add_class::<ensemble::RawEnsemble>()?;
+    m.add_class::<sweep::RawStabilityMap>()?;
+    m.add_class::<sweep::RawBoundaryCurve>()?;
+    m.add_class::<modal::RawCampbell>()?;
+    let py = m.py();
+    m.add(
+        "_OUTCOMES",
+        pyo3::types::PyTuple::new(py, ensemble::outcome_names())?,
+    )?;
+    m.add(
+        "_MAP_VERDICTS",
+        pyo3::types::PyTuple::new(py, sweep::verdict_names())?,
+    )?;
+    m.add(
+        "_WHIRLS",
+        pyo3::types::PyTuple::new(py, modal::whirl_names())?,
+    )?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -5,11 +5,12 @@ use std::time::Duration;
 
 use abbsim_core::Model;
 use abbsim_core::modal::{self, Whirl};
-use numpy::{Complex64, PyArray1, ToPyArray};
+use numpy::{Complex64, PyArray1, PyArray2, ToPyArray};
 use pyo3::prelude::*;
 
 use crate::errors::IntoPy;
 use crate::params::PyParams;
+use crate::raw;
 
 /// Whirl codes of `_campbell`: 0 forward, 1 backward, 2 mixed, 255 padding.
 fn code(w: Option<Whirl>) -> u8 {
@@ -21,54 +22,87 @@ fn code(w: Option<Whirl>) -> u8 {
     }
 }
 
-/// Flat arrays of a Campbell diagram, row-major (k, n_modes):
-/// (n_modes, eigenvalue, eigenvalue_rotating, frequency, whirl codes, log_dec, damping_ratio,
-/// rotor_share, ball_share, stable, line (-1 = padding)).
+/// Whirl names in code order (``abbsim.WHIRLS`` must equal it; 255 is padding).
+pub fn whirl_names() -> Vec<&'static str> {
+    let mut all = [Whirl::Forward, Whirl::Backward, Whirl::Mixed];
+    all.sort_by_key(|w| code(Some(*w)));
+    all.iter().map(|w| w.name()).collect()
+}
+
+/// The raw result of ``_campbell``, from which ``abbsim.Campbell`` is built (frozen; its
+/// arrays are read-only). Every array has shape (k, n_modes), k speeds, each row ascending
+/// in frequency; speeds with fewer modes are padded (NaN, whirl code 255, False, line -1).
+#[pyclass(name = "RawCampbell", module = "abbsim._abbsim", frozen)]
+pub struct RawCampbell {
+    /// Mode columns per speed.
+    #[pyo3(get)]
+    n_modes: usize,
+    /// Stationary-frame eigenvalues s, rad/s, complex128.
+    #[pyo3(get)]
+    eigenvalue: Py<PyArray2<Complex64>>,
+    /// The rotating-frame eigenvalues they come from, rad/s, complex128.
+    #[pyo3(get)]
+    eigenvalue_rotating: Py<PyArray2<Complex64>>,
+    /// Stationary-frame whirl frequencies ``|Im s|``, rad/s.
+    #[pyo3(get)]
+    frequency: Py<PyArray2<f64>>,
+    /// Whirl codes (indices into ``abbsim.WHIRLS``, see ``_WHIRLS``; 255 padding), uint8.
+    #[pyo3(get)]
+    whirl_code: Py<PyArray2<u8>>,
+    /// Log decrements ``-2 pi Re(s) / |Im s|``.
+    #[pyo3(get)]
+    log_dec: Py<PyArray2<f64>>,
+    /// Damping ratios ``-Re(s) / |s|``.
+    #[pyo3(get)]
+    damping_ratio: Py<PyArray2<f64>>,
+    /// Kinetic-energy fraction of rotor motion.
+    #[pyo3(get)]
+    rotor_share: Py<PyArray2<f64>>,
+    /// Kinetic-energy fraction of ball motion.
+    #[pyo3(get)]
+    ball_share: Py<PyArray2<f64>>,
+    /// Whether each mode is stable.
+    #[pyo3(get)]
+    stable: Py<PyArray2<bool>>,
+    /// Tracked line of each entry, int64 (-1 for padding).
+    #[pyo3(get)]
+    line: Py<PyArray2<i64>>,
+}
+
+/// A Campbell diagram at the speeds ``omega`` (rad/s) as a ``RawCampbell``.
 #[pyfunction]
 #[pyo3(name = "_campbell")]
-#[allow(clippy::type_complexity)]
-pub fn campbell_py<'py>(
-    py: Python<'py>,
+pub fn campbell_py(
+    py: Python<'_>,
     p: &PyParams,
     omega: Vec<f64>,
     balancer: bool,
-) -> PyResult<(
-    usize,
-    Bound<'py, PyArray1<Complex64>>,
-    Bound<'py, PyArray1<Complex64>>,
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<u8>>,
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<bool>>,
-    Bound<'py, PyArray1<i64>>,
-)> {
+) -> PyResult<RawCampbell> {
     let inner = p.inner;
     // Ctrl-C (KeyboardInterrupt) between speeds, polled every 50 ms
     let c = crate::errors::detach_with_signals(py, Duration::from_millis(50), |hook| {
         modal::campbell_with_cancel(&Model::new(&inner), &omega, balancer, hook)
     })?;
+    let shape = [omega.len(), c.n_modes];
     let codes: Vec<u8> = c.whirl.iter().map(|w| code(*w)).collect();
     let line: Vec<i64> = c
         .line
         .iter()
         .map(|&l| if l == usize::MAX { -1 } else { l as i64 })
         .collect();
-    Ok((
-        c.n_modes,
-        c.eigenvalue.to_pyarray(py),
-        c.eigenvalue_rotating.to_pyarray(py),
-        c.frequency.to_pyarray(py),
-        codes.to_pyarray(py),
-        c.log_dec.to_pyarray(py),
-        c.damping_ratio.to_pyarray(py),
-        c.rotor_share.to_pyarray(py),
-        c.ball_share.to_pyarray(py),
-        c.stable.to_pyarray(py),
-        line.to_pyarray(py),
-    ))
+    Ok(RawCampbell {
+        n_modes: c.n_modes,
+        eigenvalue: raw::shaped(py, c.eigenvalue, shape)?,
+        eigenvalue_rotating: raw::shaped(py, c.eigenvalue_rotating, shape)?,
+        frequency: raw::shaped(py, c.frequency, shape)?,
+        whirl_code: raw::shaped(py, codes, shape)?,
+        log_dec: raw::shaped(py, c.log_dec, shape)?,
+        damping_ratio: raw::shaped(py, c.damping_ratio, shape)?,
+        rotor_share: raw::shaped(py, c.rotor_share, shape)?,
+        ball_share: raw::shaped(py, c.ball_share, shape)?,
+        stable: raw::shaped(py, c.stable, shape)?,
+        line: raw::shaped(py, line, shape)?,
+    })
 }
 
 /// Forward synchronous critical speeds in [lo, hi], rad/s.

@@ -9,12 +9,13 @@ use abbsim_sweep::boundary::Direction;
 use abbsim_sweep::fill::{CellVerdict, FillOptions, StabilityMap};
 use abbsim_sweep::grid::{Axis, Grid};
 use abbsim_sweep::method::{self, Method};
-use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1};
+use numpy::{PyArray1, PyArray2, PyReadonlyArray1};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::PyTuple;
 
 use crate::errors::{IntoPy, to_py};
 use crate::params::PyParams;
+use crate::raw;
 
 /// The map and (optionally) its boundary, computed without the GIL.
 fn compute(
@@ -54,12 +55,7 @@ fn compute(
 
 /// Fill a stability map (see ``abbsim.stability_map`` for the documented wrapper).
 ///
-/// Returns a dict: ``verdict`` (uint8 codes, shape (len(y), len(x))), ``abscissa`` (float64,
-/// rad/s, same shape, NaN where not computed), ``x``, ``y``, ``method``, ``failures``,
-/// ``first_failure`` (str or None), ``fallbacks``, ``codes`` (name -> code), and ``curves``
-/// (list of dicts with ``from``, ``to``, ``direction`` ("x" or "y") and ``points``, a float64
-/// array of shape (k, 2) of (x, y)), ``crossings`` (float64 array (k, 3): x, y, width),
-/// ``evaluations``.
+/// Returns a ``RawStabilityMap``.
 #[pyfunction]
 #[pyo3(
     name = "_stability_map",
@@ -78,13 +74,13 @@ pub fn stability_map_py<'py>(
     boundary: bool,
     rel_tol: f64,
     progress: Option<Py<PyAny>>,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<RawStabilityMap> {
     let (grid, method, opts) =
         checked_grid(p, x_name, x_values, y_name, y_values, method, n_threads)?;
     let rel_tol = boundary.then_some(rel_tol);
     let (map, boundary) = compute(py, &grid, method, &opts, rel_tol, progress)?;
 
-    map_dict(py, &grid, &map, boundary.as_ref(), method)
+    map_raw(py, &grid, &map, boundary.as_ref(), method)
 }
 
 /// The grid, method and fill options of a map, checked in the order of ``_stability_map``
@@ -129,59 +125,98 @@ pub fn map_check_py(
     checked_grid(p, x_name, x_values, y_name, y_values, method, n_threads).map(|_| ())
 }
 
-/// The result dict of a map and its boundary (see `stability_map_py`).
-fn map_dict<'py>(
-    py: Python<'py>,
+/// One traced stability boundary of a ``RawStabilityMap`` (frozen; read-only arrays), from
+/// which ``abbsim.BoundaryCurve`` is built.
+#[pyclass(name = "RawBoundaryCurve", module = "abbsim._abbsim", frozen)]
+pub struct RawBoundaryCurve {
+    /// Verdict on the side of smaller index.
+    #[pyo3(get)]
+    from_verdict: &'static str,
+    /// Verdict on the side of larger index.
+    #[pyo3(get)]
+    to_verdict: &'static str,
+    /// ``"x"``: located by bisection in x along rows; ``"y"``: in y along columns.
+    #[pyo3(get)]
+    direction: &'static str,
+    /// x of each point, units of the x parameter, shape (k,).
+    #[pyo3(get)]
+    x: Py<PyArray1<f64>>,
+    /// y of each point, units of the y parameter, shape (k,).
+    #[pyo3(get)]
+    y: Py<PyArray1<f64>>,
+}
+
+/// The raw result of ``_stability_map`` and ``_trace_map``, from which
+/// ``abbsim.StabilityMap`` is built (frozen; its arrays are read-only). Cell arrays have shape
+/// (len(y), len(x)), row-major.
+#[pyclass(name = "RawStabilityMap", module = "abbsim._abbsim", frozen)]
+pub struct RawStabilityMap {
+    /// Verdict codes (indices into ``abbsim.VERDICTS``, see ``_MAP_VERDICTS``), uint8.
+    #[pyo3(get)]
+    codes: Py<PyArray2<u8>>,
+    /// Spectral abscissa, rad/s; NaN where not computed.
+    #[pyo3(get)]
+    abscissa: Py<PyArray2<f64>>,
+    /// Axis values of x.
+    #[pyo3(get)]
+    x: Py<PyArray1<f64>>,
+    /// Axis values of y.
+    #[pyo3(get)]
+    y: Py<PyArray1<f64>>,
+    /// ``"fast"`` or ``"full"``.
+    #[pyo3(get)]
+    method: &'static str,
+    /// Number of failed cells.
+    #[pyo3(get)]
+    failures: usize,
+    /// The first failed cell, ``"cell (iy I, ix J): message"``, or None.
+    #[pyo3(get)]
+    first_failure: Option<String>,
+    /// Cells where the fast method fell back to eigenvalues.
+    #[pyo3(get)]
+    fallbacks: usize,
+    /// The traced boundaries (empty if not traced).
+    #[pyo3(get)]
+    curves: Py<PyTuple>,
+    /// Every located crossing: (x, y, width of the final bracket), shape (c, 3).
+    #[pyo3(get)]
+    crossings: Py<PyArray2<f64>>,
+    /// Cell evaluations spent on the boundary.
+    #[pyo3(get)]
+    evaluations: usize,
+}
+
+/// Verdict names in code order (``abbsim.VERDICTS`` must equal it).
+pub fn verdict_names() -> Vec<&'static str> {
+    CellVerdict::ALL.iter().map(|v| v.name()).collect()
+}
+
+/// The typed raw result of a map and its boundary (see `stability_map_py`).
+fn map_raw(
+    py: Python<'_>,
     grid: &Grid,
     map: &StabilityMap,
     boundary: Option<&abbsim_sweep::Boundary>,
     method: Method,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<RawStabilityMap> {
     let (ny, nx) = map.shape();
-    let d = PyDict::new(py);
     let codes: Vec<u8> = map.verdict.iter().map(|v| v.code()).collect();
-    d.set_item("verdict", PyArray1::from_vec(py, codes).reshape([ny, nx])?)?;
-    d.set_item(
-        "abscissa",
-        PyArray1::from_vec(py, map.abscissa.clone()).reshape([ny, nx])?,
-    )?;
-    d.set_item("x", PyArray1::from_slice(py, grid.x.values()))?;
-    d.set_item("y", PyArray1::from_slice(py, grid.y.values()))?;
-    d.set_item("method", method.name())?;
-    d.set_item("failures", map.failures)?;
-    d.set_item(
-        "first_failure",
-        map.first_failure
-            .as_ref()
-            .map(|f| format!("cell (iy {}, ix {}): {}", f.iy, f.ix, f.message)),
-    )?;
-    d.set_item("fallbacks", map.fallbacks)?;
-    let names = PyDict::new(py);
-    for v in abbsim_sweep::CellVerdict::ALL {
-        names.set_item(v.name(), v.code())?;
-    }
-    d.set_item("codes", names)?;
-    let curves = PyList::empty(py);
+    let mut curves = Vec::new();
     let mut crossings = Vec::new();
     let mut evaluations = 0;
     if let Some(b) = boundary {
         for c in &b.curves {
-            let cd = PyDict::new(py);
-            cd.set_item("from", c.from.name())?;
-            cd.set_item("to", c.to.name())?;
-            cd.set_item(
-                "direction",
-                match c.direction {
+            let curve = RawBoundaryCurve {
+                from_verdict: c.from.name(),
+                to_verdict: c.to.name(),
+                direction: match c.direction {
                     Direction::AlongX => "x",
                     Direction::AlongY => "y",
                 },
-            )?;
-            let flat: Vec<f64> = c.points.iter().flat_map(|&(a, b)| [a, b]).collect();
-            cd.set_item(
-                "points",
-                PyArray1::from_vec(py, flat).reshape([c.points.len(), 2])?,
-            )?;
-            curves.append(cd)?;
+                x: raw::vector(py, c.points.iter().map(|p| p.0).collect())?,
+                y: raw::vector(py, c.points.iter().map(|p| p.1).collect())?,
+            };
+            curves.push(Py::new(py, curve)?);
         }
         for c in &b.crossings {
             crossings.extend([c.x, c.y, c.width]);
@@ -189,19 +224,29 @@ fn map_dict<'py>(
         evaluations = b.evaluations;
     }
     let k = crossings.len() / 3;
-    d.set_item("curves", curves)?;
-    d.set_item(
-        "crossings",
-        PyArray1::from_vec(py, crossings).reshape([k, 3])?,
-    )?;
-    d.set_item("evaluations", evaluations)?;
-    Ok(d)
+    Ok(RawStabilityMap {
+        codes: raw::shaped(py, codes, [ny, nx])?,
+        abscissa: raw::shaped(py, map.abscissa.clone(), [ny, nx])?,
+        x: raw::vector(py, grid.x.values().to_vec())?,
+        y: raw::vector(py, grid.y.values().to_vec())?,
+        method: method.name(),
+        failures: map.failures,
+        first_failure: map
+            .first_failure
+            .as_ref()
+            .map(|f| format!("cell (iy {}, ix {}): {}", f.iy, f.ix, f.message)),
+        fallbacks: map.fallbacks,
+        curves: PyTuple::new(py, curves)?.unbind(),
+        crossings: raw::shaped(py, crossings, [k, 3])?,
+        evaluations,
+    })
 }
 
 /// The boundary of a map assembled from tiles (``abbsim.dask.stability_map``): the map of
 /// these verdict codes and abscissae (shape (len(y), len(x)), as filled by
-/// ``_stability_map``) traced exactly as ``_stability_map`` traces it. Returns the dict of
-/// ``_stability_map`` (its ``failures`` and ``first_failure`` are not meaningful here).
+/// ``_stability_map``) traced exactly as ``_stability_map`` traces it. Returns a
+/// ``RawStabilityMap``, as ``_stability_map`` (its ``failures`` and ``first_failure`` are not
+/// meaningful here).
 #[pyfunction]
 #[pyo3(
     name = "_trace_map",
@@ -221,7 +266,7 @@ pub fn trace_map_py<'py>(
     method: &str,
     n_threads: Option<usize>,
     rel_tol: f64,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<RawStabilityMap> {
     let xp: Param = x_name.parse().py()?;
     let yp: Param = y_name.parse().py()?;
     let x = Axis::from_values(xp, x_values.as_array().iter().copied().collect()).py()?;
@@ -260,5 +305,5 @@ pub fn trace_map_py<'py>(
     let boundary = py
         .detach(|| method::trace_both(&map, method, Some(rel_tol), &opts))
         .py()?;
-    map_dict(py, &grid, &map, boundary.as_ref(), method)
+    map_raw(py, &grid, &map, boundary.as_ref(), method)
 }
