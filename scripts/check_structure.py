@@ -11,8 +11,9 @@
 2. **Layers.** `params` imports nothing of the crate but `error`; `linalg` nothing but `error`;
    `model` nothing but `params`, `linalg` and `error`: the data does not know the model and the
    model knows no analysis.
-3. **One door.** No file of abbsim-core or abbsim-sweep outside `params/` and `model/rotors/`
-   matches on the built-in rotor kind (`RotorKind::` with a variant).
+3. **One door.** No file of abbsim-core or abbsim-sweep outside `params/`, `model/rotors/` and
+   `system.rs` (whose `System::from_params` is the entry that turns a preset into matrices,
+   balancers and imbalances) matches on the built-in rotor kind (`RotorKind::` with a variant).
 4. **File sizes.** Prints the files over 600 lines (the guide) and fails for one over 1000.
 
 Usage: python3 scripts/check_structure.py [--table]   (from the repository root)
@@ -225,7 +226,7 @@ def main() -> int:
     for base in (CORE, SWEEP):
         for f in sorted(base.rglob("*.rs")):
             r = f.relative_to(CORE) if base == CORE else None
-            if r is not None and (r.parts[0] == "params" or r.parts[:2] == ("model", "rotors")):
+            if r is not None and (r.parts[0] in ("params", "system.rs") or r.parts[:2] == ("model", "rotors")):
                 continue
             for i, line in enumerate(f.read_text().split("\n"), 1):
                 code = line.split("//")[0]

@@ -18,6 +18,9 @@ fi
     "maturin>=1.8,<2" numpy scipy pytest sympy hypothesis mypy matplotlib "dask[distributed]" xarray pandas \
     "sphinx>=7" "numpydoc>=1.6" "sphinx-gallery>=0.15"
 
+step "structure of abbsim-core (no import cycle, layers, one door, file sizes)"
+python3 scripts/check_structure.py
+
 step "cargo fmt --check"
 cargo fmt --all --check
 

@@ -244,7 +244,7 @@ fn ranges_from_zero_give_the_branch() {
             BranchStop::DegenerateEnd { end, last, .. } if end == 0.0 && last == first
         ));
         assert_eq!(br.stops[0].name(), "degenerate_end");
-        let v = analyze(&pp.with(param, first).expect("valid"))
+        let v = analyze(&Model::new(&pp.with(param, first).expect("valid")))
             .expect("verdict")
             .verdict;
         assert_eq!(br.stable[0], v == Verdict::Stable, "{param:?}: {v:?}");
@@ -264,7 +264,8 @@ fn ranges_from_zero_give_the_branch() {
         );
         assert_eq!(br.parameter[0], 0.0);
         // an equilibrium at the parameter 0: the balanced state there
-        let q0 = balanced_state(&p.with(param, 0.0).expect("valid")).expect("balanced");
+        let q0 =
+            balanced_state(&Model::new(&p.with(param, 0.0).expect("valid"))).expect("balanced");
         let gap = br.q[0]
             .iter()
             .zip(&q0)
@@ -318,7 +319,7 @@ fn branch_stops_and_part_way_failures() {
     // omega/omega0 = 0.5 with tangents allowed to turn by 0.02 rad per step and steps not below
     // 1e-3: where the branch bends sharply the step cannot be made small enough
     let p5 = p.with(Param::OmegaRatio, 0.5).expect("valid");
-    let eq = abbsim::core::equilibrium::unbalanced(&p5).expect("equilibria");
+    let eq = abbsim::core::equilibrium::unbalanced(&Model::new(&p5)).expect("equilibria");
     let eq = eq.iter().find(|e| e.r > 0.0).expect("unbalanced");
     let strict = Options {
         step: 0.01,

@@ -17,8 +17,8 @@ use nalgebra::{Complex, DMatrix, DVector};
 
 use super::error::ContinuationError;
 use super::extended::{Extended, all_finite_v, solve};
+use super::spectrum::spectrum;
 use super::system::{System, fd_second_derivative_step, fd_third_derivative_step};
-use super::test_functions::spectrum;
 use super::{Options, validate_point};
 
 type C64 = Complex<f64>;

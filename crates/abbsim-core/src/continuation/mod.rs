@@ -124,6 +124,7 @@ mod error;
 mod extended;
 mod hopf;
 mod periodic;
+mod spectrum;
 mod switching;
 mod system;
 mod test_functions;

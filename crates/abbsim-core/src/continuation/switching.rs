@@ -17,9 +17,10 @@ use nalgebra::{DMatrix, DVector};
 use super::arclength::two_way;
 use super::error::ContinuationError;
 use super::extended::{Extended, svd};
+use super::spectrum::spectrum;
+use super::spectrum::unstable_counts;
 use super::system::System;
-use super::test_functions::spectrum;
-use super::test_functions::{Node, unstable_counts};
+use super::test_functions::Node;
 use super::{Branch, Options, SpecialKind, SpecialPoint, validate_start};
 
 /// Follows the other branch through a located branch point `bp` (of kind

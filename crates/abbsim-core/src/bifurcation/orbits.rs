@@ -1,0 +1,332 @@
+//! Periodic orbits of the balancer: branches from a Hopf point or from a simulated orbit.
+
+#[allow(unused_imports)]
+use super::*;
+
+// ---------------------------------------------------------------------------------------------
+// Periodic orbits (issue 13, item 4)
+
+/// Where a branch of periodic orbits of the balancer starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CycleStart<'a> {
+    /// The Hopf point of an equilibrium branch at this parameter value with this equilibrium q
+    /// (units of `Params`, e.g. a [`BifurcationPoint`] of kind Hopf); it is polished by Newton
+    /// on the Hopf system and must be a Hopf point.
+    Hopf {
+        /// The parameter's value at the Hopf point.
+        parameter: f64,
+        /// The equilibrium there (ndof values).
+        q: &'a [f64],
+    },
+    /// A state (q, q̇) near a cycle of the `Params` given (2·ndof values, SI units) and a guess of
+    /// its period, s.
+    Orbit {
+        /// The state at phase 0.
+        y: &'a [f64],
+        /// Period guess, s.
+        period: f64,
+    },
+}
+
+/// A located special point of a cycle branch of the balancer.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OrbitSpecialPoint {
+    /// Period doubling, torus or fold of cycles.
+    pub kind: crate::continuation::CycleSpecialKind,
+    /// The parameter's value there.
+    pub parameter: f64,
+    /// The period there, s.
+    pub period: f64,
+    /// The Floquet multipliers there, by decreasing modulus (trivial ones included).
+    pub floquet: Vec<Complex<f64>>,
+    /// The state (q, q̇) at phase 0 of the orbit there, SI units.
+    pub y0: Vec<f64>,
+    /// Whether the location converged (|Δs| ≤ 1e-10 (1 + |s|) in the scaled parameter).
+    pub located: bool,
+}
+
+/// A branch of periodic orbits of the balancer along one parameter.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OrbitBranch {
+    /// The continued parameter.
+    pub param: Param,
+    /// Its value along the branch (k orbits, arclength order).
+    pub parameter: Vec<f64>,
+    /// The periods, s.
+    pub period: Vec<f64>,
+    /// The Floquet multipliers of every orbit (2·ndof each, by decreasing modulus, the trivial
+    /// and structural ones included).
+    pub floquet: Vec<Vec<Complex<f64>>>,
+    /// Orbital stability: every multiplier but the 1 + k trivial/structural ones inside the
+    /// unit circle.
+    pub stable: Vec<bool>,
+    /// max over the orbit and the rotor's nodes of r/R (r the node's radial displacement),
+    /// sampled at every fifth RK4 step (30 points per shooting segment with the default 150
+    /// steps; every step if 5 does not divide `steps_per_segment`).
+    pub amplitude: Vec<f64>,
+    /// The state (q, q̇) at phase 0 of every orbit, SI units (2·ndof values).
+    pub y0: Vec<Vec<f64>>,
+    /// Located special points, in branch order.
+    pub special_points: Vec<OrbitSpecialPoint>,
+    /// Structural multipliers at 1 besides the trivial one left out of the stability count: 0
+    /// for the balancer. A family of balanced states (n ≥ 3 balls, ERRATA 9) is not a family
+    /// of cycles: its n − 2 zero eigenvalues give multipliers 1 + O(a²) on a cycle of amplitude
+    /// a, genuine ones, counted (see [`crate::continuation`], "A family of equilibria is not a
+    /// family of cycles").
+    pub structural_zeros: usize,
+    /// Why each direction ended.
+    pub stops: Vec<crate::continuation::CycleStop>,
+}
+
+impl BalancerSystem {
+    /// The scaled state of (q, q̇) in SI units (2·ndof values).
+    pub fn scaled_state(&self, y: &[f64]) -> DVector<f64> {
+        let d = self.ndof;
+        DVector::from_fn(2 * d, |i, _| {
+            if i < d {
+                y[i] / self.unit[i]
+            } else {
+                y[i] / (self.unit[i - d] * self.omega0)
+            }
+        })
+    }
+
+    /// (q, q̇) in SI units of a scaled state.
+    pub fn si_state(&self, y: &DVector<f64>) -> Vec<f64> {
+        let d = self.ndof;
+        (0..2 * d)
+            .map(|i| {
+                if i < d {
+                    y[i] * self.unit[i]
+                } else {
+                    y[i] * self.unit[i - d] * self.omega0
+                }
+            })
+            .collect()
+    }
+
+    /// Max over the rotor's nodes of the radial displacement r/R at a scaled state.
+    pub(super) fn radial(&self, y: &DVector<f64>) -> f64 {
+        self.with_model(self.scaled_parameter(self.base.get(self.param)), |_, m| {
+            m.rotor()
+                .nodes
+                .iter()
+                .map(|nd| y[nd.translation[0]].hypot(y[nd.translation[1]]))
+                .fold(0.0, f64::max)
+        })
+        .unwrap_or(f64::NAN)
+    }
+}
+
+/// The branch of periodic orbits of `p` in the parameter `param` over `range` (units of the
+/// parameter): from a Hopf point (away from it, on the side the first Lyapunov coefficient
+/// predicts) or through an orbit near a given state (both ways), by the engine's multiple
+/// shooting ([`crate::continuation::cycles_from_hopf`], [`crate::continuation::cycles_from_orbit`])
+/// in the scaled state of this module. `rotation`: per ball angle, the number of turns it makes
+/// per period relative to the rotor (lagging or circulating balls); `None` for none. `opts`'
+/// `shift`, `structural_zeros` and `equilibrium_zeros` are set here: the zero singular values
+/// of F_y at the Hopf point (the n − 2 of a family of balanced states) are the equilibrium's
+/// zeros, used to locate the Hopf point and its critical slope; the cycles have none
+/// (`structural_zeros` = 0, [`OrbitBranch::structural_zeros`]). The cancel hook is polled
+/// before every RK4 step of the shooting.
+///
+/// # Errors
+/// [`AbbError::InvalidOption`] for an empty, reversed or non-finite range, `n_balls`, a start
+/// of the wrong length or non-finite, a Hopf start that is not (near) a Hopf point (`start`),
+/// a rotation of the wrong length, options the engine refuses (among them a memory need above
+/// [`crate::continuation::MAX_CYCLE_BYTES`], named `segments` or `max_points` with the size,
+/// and more than [`crate::continuation::MAX_STEPS_PER_PERIOD`] RK4 steps per period); the
+/// engine's errors converted (a start that does not converge to a cycle, step failures,
+/// cancellation).
+pub fn cycle_branch(
+    p: &Params,
+    param: Param,
+    range: (f64, f64),
+    start: CycleStart<'_>,
+    rotation: Option<&[i32]>,
+    opts: &continuation::CycleBranchOptions,
+    cancel: &mut dyn FnMut() -> bool,
+) -> Result<OrbitBranch> {
+    let (lo, hi) = range;
+    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+        return Err(AbbError::option(
+            "range",
+            format!("({lo}, {hi})"),
+            "must be finite, non-empty and increasing (lo < hi)",
+        ));
+    }
+    let sys = BalancerSystem::new(p, param)?;
+    let d = sys.ndof();
+    // the engine's checks (among them the memory cap) before any work
+    opts.validate(2 * d)?;
+    let model = Model::new(p);
+    let mut o = opts.clone();
+    if let Some(rot) = rotation {
+        let nb = model.n_balls();
+        if rot.len() != nb {
+            return Err(AbbError::option(
+                "rotation",
+                format!("length {}", rot.len()),
+                format!("must have one entry per ball ({nb})"),
+            ));
+        }
+        let mut shift = DVector::zeros(2 * d);
+        let first = model.rotor_ndof();
+        for (j, &k) in rot.iter().enumerate() {
+            shift[first + j] = 2.0 * std::f64::consts::PI * f64::from(k);
+        }
+        o.shift = Some(shift);
+    }
+    let srange = (sys.scaled_parameter(lo), sys.scaled_parameter(hi));
+    let br = match start {
+        CycleStart::Hopf { parameter, q } => {
+            if q.len() != d {
+                return Err(AbbError::option(
+                    "start",
+                    format!("q of length {}", q.len()),
+                    format!("must have {d} entries (ndof)"),
+                ));
+            }
+            if !parameter.is_finite() || q.iter().any(|x| !x.is_finite()) {
+                return Err(AbbError::option(
+                    "start",
+                    format!("parameter {parameter}"),
+                    "the Hopf point must be finite",
+                ));
+            }
+            let y = sys.state_of(q);
+            let s = sys.scaled_parameter(parameter);
+            let k = numerical_zeros(&sys, &y, s);
+            let hopt = Options {
+                structural_zeros: k,
+                ..Options::default()
+            };
+            let not_hopf = |why: String| {
+                AbbError::option(
+                    "start",
+                    format!("{} = {parameter}", param.name()),
+                    format!("is not a Hopf point: {why}"),
+                )
+            };
+            let hopf = continuation::locate_hopf(&sys, &y, s, &hopt).map_err(|e| match e {
+                continuation::ContinuationError::Cancelled => AbbError::Cancelled,
+                other => not_hopf(other.to_string()),
+            })?;
+            if (hopf.lambda - s).abs() > 1e-6 * (1.0 + s.abs()) {
+                return Err(not_hopf(format!(
+                    "the nearest Hopf point is at {}",
+                    sys.lambda(hopf.lambda)
+                )));
+            }
+            // a family of equilibria (n >= 3) is not a family of cycles: the cycles are born at
+            // the member of the family where a small cycle does not drift along it, located
+            // here; the shooting system is then regular and the multipliers that tend to 1 at
+            // the Hopf point are genuine (engine docs, "A family of equilibria is not a family
+            // of cycles")
+            let hopf = if k > 0 {
+                if cancel() {
+                    return Err(AbbError::Cancelled);
+                }
+                let hf =
+                    continuation::locate_family_hopf(&sys, &hopf.y, hopf.lambda, &hopt, cancel)
+                        .map_err(|e| AbbError::from(e.map_parameter(|x| sys.lambda(x))))?;
+                let lf = sys.lambda(hf.lambda);
+                if !(lo <= lf && lf <= hi) {
+                    return Err(AbbError::option(
+                        "range",
+                        format!("({lo}, {hi})"),
+                        format!(
+                            "with {} balls the balanced states form a family and the cycles are \
+                             born at the Hopf point of its member at {} = {lf}, outside the range",
+                            model.n_balls(),
+                            param.name()
+                        ),
+                    ));
+                }
+                hf
+            } else {
+                hopf
+            };
+            o.equilibrium_zeros = k;
+            o.structural_zeros = 0;
+            continuation::cycles_from_hopf(&sys, &hopf, srange, &o, cancel)?
+        }
+        CycleStart::Orbit { y, period } => {
+            if y.len() != 2 * d {
+                return Err(AbbError::option(
+                    "start",
+                    format!("state of length {}", y.len()),
+                    format!("must have {} entries (q, qdot)", 2 * d),
+                ));
+            }
+            if let Some((i, x)) = y.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+                return Err(AbbError::option(format!("start[{i}]"), x, "must be finite"));
+            }
+            if !(period.is_finite() && period > 0.0) {
+                return Err(AbbError::option(
+                    "period",
+                    period,
+                    "must be finite and positive",
+                ));
+            }
+            let v = p.get(param);
+            if !(lo <= v && v <= hi) {
+                return Err(AbbError::option(
+                    param.name(),
+                    v,
+                    format!("the start's parameter must lie in the range ({lo}, {hi})"),
+                ));
+            }
+            let ys = sys.scaled_state(y);
+            continuation::cycles_from_orbit(
+                &sys,
+                &ys,
+                period * sys.omega0(),
+                sys.scaled_parameter(v),
+                srange,
+                &o,
+                cancel,
+            )?
+        }
+    };
+    let w0 = sys.omega0();
+    let per = (o.steps_per_segment / 5).max(1);
+    let per = if o.steps_per_segment.is_multiple_of(per) {
+        per
+    } else {
+        1
+    };
+    let mut amplitude = Vec::with_capacity(br.points.len());
+    for pt in &br.points {
+        let a = continuation::orbit_max(&sys, pt, per, &o, &mut |y| sys.radial(y), cancel)?;
+        amplitude.push(a.max(0.0));
+    }
+    let special_points = br
+        .special_points
+        .iter()
+        .map(|sp| OrbitSpecialPoint {
+            kind: sp.kind,
+            parameter: sys.lambda(sp.orbit.lambda),
+            period: sp.orbit.period / w0,
+            floquet: sp.orbit.floquet.clone(),
+            y0: sys.si_state(&sp.orbit.states[0]),
+            located: sp.located,
+        })
+        .collect();
+    Ok(OrbitBranch {
+        param,
+        parameter: br.points.iter().map(|pt| sys.lambda(pt.lambda)).collect(),
+        period: br.points.iter().map(|pt| pt.period / w0).collect(),
+        floquet: br.points.iter().map(|pt| pt.floquet.clone()).collect(),
+        stable: br.points.iter().map(|pt| pt.stable).collect(),
+        amplitude,
+        y0: br
+            .points
+            .iter()
+            .map(|pt| sys.si_state(&pt.states[0]))
+            .collect(),
+        special_points,
+        structural_zeros: o.structural_zeros,
+        stops: br.stops,
+    })
+}
