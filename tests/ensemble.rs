@@ -109,19 +109,86 @@ fn faults_a_failing_member_is_data_with_its_error() {
 }
 
 #[test]
-fn cancellation_between_chunks() {
+fn cancellation_as_members_complete() {
     let s = spec(p3(), 3);
     let mut o = options(0.01, 1);
     o.fill.chunk = 2;
     o.fill.adaptive = false;
-    let mut calls = 0;
+    let mut seen = Vec::new();
     let r = ensemble::basin(&s, 0..s.len(), &o, &mut |done, total| {
-        calls += 1;
         assert_eq!(total, 9);
+        seen.push(done);
         done >= 4
     });
     assert_eq!(r, Err(AbbError::Cancelled));
-    assert_eq!(calls, 2);
+    // called as members are delivered (and on 50 ms ticks), never going back, last at 4
+    assert!(seen.windows(2).all(|w| w[0] <= w[1]), "{seen:?}");
+    assert_eq!(seen.last(), Some(&4), "{seen:?}");
+}
+
+#[test]
+fn cancellation_stops_the_running_members() {
+    // two members of 10^4 s each (hours of integration): a cancel after 0.2 s must stop them
+    // within an integrator step, not after they finish
+    let p = p3();
+    let starts = [
+        paper_initial_state(&Model::new(&p)),
+        paper_initial_state(&Model::new(&p)),
+    ]
+    .concat();
+    let o = options(1e4, 2);
+    let t0 = std::time::Instant::now();
+    let r = ensemble::run_list(&[p], Some(&starts), 2, &o, &mut |_, _| {
+        t0.elapsed().as_secs_f64() > 0.2
+    });
+    assert_eq!(r.map(|e| e.len()), Err(AbbError::Cancelled));
+    assert!(t0.elapsed().as_secs_f64() < 5.0, "{:?}", t0.elapsed());
+}
+
+#[test]
+fn streamed_fill_is_ordered_for_uneven_items_and_any_threads() {
+    use abbsim::sweep::fill::run_streamed;
+    for threads in [1, 2, 3] {
+        for chunk in [1, 2, 64] {
+            let mut fill = FillOptions::default().threads(Some(threads));
+            fill.chunk = chunk;
+            let mut got = Vec::new();
+            let mut last = 0;
+            run_streamed(
+                23,
+                &fill,
+                |i| {
+                    // uneven costs: a slow item every third
+                    std::thread::sleep(std::time::Duration::from_millis(if i % 3 == 0 {
+                        6
+                    } else {
+                        1
+                    }));
+                    i * i
+                },
+                &mut |i, v| got.push((i, v)),
+                &mut |done, total| {
+                    assert!(done >= last && total == 23);
+                    last = done;
+                    false
+                },
+            )
+            .expect("runs");
+            assert_eq!(got, (0..23).map(|i| (i, i * i)).collect::<Vec<_>>());
+            assert_eq!(last, 23);
+        }
+    }
+    // no item: the hook once, nothing delivered
+    let mut n = 0;
+    run_streamed(
+        0,
+        &FillOptions::default(),
+        |i| i,
+        &mut |_, _: usize| n += 1,
+        &mut |_, _| false,
+    )
+    .expect("runs");
+    assert_eq!(n, 0);
 }
 
 #[test]

@@ -382,11 +382,13 @@ def ensemble(
     n_threads : int, optional
         Worker threads (default all cores); the result does not depend on it.
     chunk : int, optional
-        Largest number of members between two progress calls / Ctrl-C checks (default 4096;
-        chunks grow from a few members adaptively).
+        Largest number of members that may be finished ahead of the first unfinished one
+        (default 4096; bounds what waits to be delivered in order). The threads take members
+        one at a time, with no barrier between groups of members.
     progress : bool or callable(done, total), optional
-        ``True``: a text progress bar on stderr; a callable is called between chunks (an
-        exception it raises stops the run).
+        ``True``: a text progress bar on stderr; a callable is called as members complete and
+        at least every 50 ms, with ``done`` never decreasing (an exception it raises stops the
+        run).
 
     Returns
     -------
@@ -398,7 +400,8 @@ def ensemble(
         Invalid options, shapes, or a request larger than the 1 GiB cap (the size is in the
         message). A member that fails is data (``"failed"``), not an exception.
     KeyboardInterrupt
-        On Ctrl-C (checked between chunks; the GIL is released during the runs).
+        On Ctrl-C (checked at least every 50 ms; the running members stop within an
+        integrator step; the GIL is released during the runs).
 
     Examples
     --------

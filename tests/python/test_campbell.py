@@ -22,7 +22,9 @@ import abbsim
 
 
 def _undamped(p: abbsim.Params) -> abbsim.Params:
-    return p.replace(c_t=0.0)
+    """Both dampings of the rotor zeroed (the rigid two-plane rotor has no c_r: refused)."""
+    p = p.replace(c_t=0.0)
+    return p if p.rotor == "rigid-two-plane" else p.replace(c_r=0.0)
 
 
 def _matched(a: np.ndarray, b: np.ndarray, tol: float) -> bool:

@@ -442,10 +442,12 @@ def test_item19_campbell_of_a_huge_speed_is_a_parameter_error() -> None:
 def test_item19_continuation_start_message_is_not_residual_zero() -> None:
     """At zero spin the balanced state solves the equations exactly but is not isolated (the
     balls' angles are free): the message said "the start is not a solution ... residual 0e0";
-    it must say that the start solves the equations and why Newton cannot use it."""
+    it must say that the start solves the equations and why Newton cannot use it. (A branch in
+    omega_ratio from 0 now starts just inside the degenerate end, item 6, and is a branch; a
+    branch in another parameter at zero spin is degenerate everywhere.)"""
     p0 = abbsim.Params.paper().replace(omega_ratio=0.0)
     with pytest.raises(abbsim.ParameterError) as e:
-        abbsim.continuation(p0, "omega_ratio", (0.0, 1.3))
+        abbsim.continuation(p0, "drag_ratio", (0.005, 0.02))
     msg = str(e.value)
     assert "is not a solution" not in msg and "singular" in msg and "satisfies the equations" in msg, msg
 

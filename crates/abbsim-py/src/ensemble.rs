@@ -1,7 +1,8 @@
 //! `abbsim.ensemble` and `abbsim.basin_map`: bindings of `abbsim_sweep::ensemble`.
 //!
-//! The runs happen with the GIL released; between chunks the hook re-attaches to call the
-//! optional progress callback and `check_signals`, so Ctrl-C interrupts within one chunk.
+//! The runs happen with the GIL released; as members complete and at least every 50 ms the hook
+//! re-attaches to call the optional progress callback and `check_signals`, so Ctrl-C interrupts
+//! within about 50 ms (the running members stop within one integrator step).
 
 use abbsim_core::integrate::{Method, SimOptions};
 use abbsim_core::{AbbError, Params};

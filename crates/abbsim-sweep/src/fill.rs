@@ -385,3 +385,118 @@ where
     }
     Ok(())
 }
+
+/// How often [`run_streamed`] calls the hook while no item completes, s.
+pub const HOOK_SECONDS: f64 = 0.05;
+
+/// The order-preserving parallel map for expensive items of uneven cost (ensemble members,
+/// basin starts): no barrier between chunks. The pool's threads take items `0 .. total` one at a
+/// time, in order, from a shared counter (at most `opts.chunk` ahead of the first item not yet
+/// delivered, which bounds what waits out of order); the calling thread hands the results to
+/// `sink(i, item)` in index order and calls `hook(done, total)` whenever items are delivered
+/// and at least every [`HOOK_SECONDS`] (`done` never decreases; `true` cancels: no new item
+/// starts, the running ones finish and are dropped). Each item is `eval(i)` alone, so the
+/// results are bit-for-bit the same for any number of threads.
+///
+/// [`run_chunked`] keeps a barrier per chunk, which is right for cheap cells (a map's) but loses
+/// the spread of the item times in every chunk: with ensemble members of 20–100 ms and chunks
+/// of a few members it scaled 1.6–1.7× on 2 threads.
+///
+/// # Errors
+/// [`AbbError::InvalidOption`] for invalid options, [`AbbError::Cancelled`] when the hook
+/// cancels.
+pub fn run_streamed<T, E>(
+    total: usize,
+    opts: &FillOptions,
+    eval: E,
+    sink: &mut dyn FnMut(usize, T),
+    hook: &mut dyn FnMut(usize, usize) -> bool,
+) -> Result<()>
+where
+    T: Send,
+    E: Fn(usize) -> T + Sync,
+{
+    use std::collections::BTreeMap;
+    use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+    use std::sync::mpsc;
+    use std::time::{Duration, Instant};
+
+    let pool = opts.pool()?;
+    let threads = opts.resolved_threads()?;
+    if total == 0 {
+        return if hook(0, 0) {
+            Err(AbbError::Cancelled)
+        } else {
+            Ok(())
+        };
+    }
+    let window = opts.chunk.max(threads);
+    let next = AtomicUsize::new(0);
+    let delivered = AtomicUsize::new(0);
+    let stop = AtomicBool::new(false);
+    let tick = Duration::from_secs_f64(HOOK_SECONDS);
+    let mut cancelled = false;
+    let (tx, rx) = mpsc::channel::<(usize, T)>();
+    let (next, delivered, stop, eval) = (&next, &delivered, &stop, &eval);
+    pool.in_place_scope(|s| {
+        for _ in 0..threads.min(total) {
+            let tx = tx.clone();
+            s.spawn(move |_| {
+                loop {
+                    if stop.load(Ordering::Relaxed) {
+                        return;
+                    }
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    if i >= total {
+                        return;
+                    }
+                    // at most `window` items ahead of the first undelivered one
+                    while i >= delivered.load(Ordering::Acquire) + window {
+                        if stop.load(Ordering::Relaxed) {
+                            return;
+                        }
+                        std::thread::sleep(Duration::from_millis(1));
+                    }
+                    if tx.send((i, eval(i))).is_err() {
+                        return;
+                    }
+                }
+            });
+        }
+        drop(tx);
+        let mut pending: BTreeMap<usize, T> = BTreeMap::new();
+        let mut front = 0;
+        let mut last_hook = Instant::now();
+        loop {
+            let before = front;
+            let disconnected = match rx.recv_timeout(tick) {
+                Ok((i, item)) => {
+                    pending.insert(i, item);
+                    while let Some(item) = pending.remove(&front) {
+                        sink(front, item);
+                        front += 1;
+                    }
+                    delivered.store(front, Ordering::Release);
+                    false
+                }
+                Err(mpsc::RecvTimeoutError::Timeout) => false,
+                Err(mpsc::RecvTimeoutError::Disconnected) => true,
+            };
+            if front > before || last_hook.elapsed() >= tick || disconnected {
+                last_hook = Instant::now();
+                if !cancelled && hook(front, total) {
+                    cancelled = true;
+                    stop.store(true, Ordering::Relaxed);
+                }
+            }
+            if disconnected || cancelled {
+                // the workers see `stop` before their next item; the scope waits for them
+                return;
+            }
+        }
+    });
+    if cancelled {
+        return Err(AbbError::Cancelled);
+    }
+    Ok(())
+}

@@ -2,8 +2,10 @@
 //!
 //! [`run`] integrates members `0 .. k` (each a parameter set and an initial state) with
 //! [`abbsim_core::integrate::simulate_with_cancel`], on a local rayon pool of the caller's size,
-//! in the chunks of [`crate::fill::run_chunked`] (order-preserving: the result is bit-for-bit
-//! the same for any thread count; the hook runs between chunks for progress and cancellation).
+//! one member at a time per thread with no barrier between chunks ([`crate::fill::run_streamed`],
+//! order-preserving: the result is bit-for-bit the same for any thread count; the hook runs on
+//! the calling thread as members complete and at least every 50 ms, for progress and
+//! cancellation).
 //! Each run is recorded only at `samples` equally spaced times `t_j = t_end · j / (samples − 1)`
 //! (plus the optional `store_times`) and reduced at once to a [`Summary`]; only summaries (and
 //! the trajectories at `store_times`, if asked) are kept, so memory is

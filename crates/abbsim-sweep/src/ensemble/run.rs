@@ -1,11 +1,13 @@
 //! The ensemble run: members in parallel chunks ([`run`], [`run_list`]) into an [`Ensemble`].
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use abbsim_core::integrate::paper_initial_state;
 use abbsim_core::{AbbError, Model, Params, Result};
 
 use super::classify::{Summary, failed, summarize};
 use super::options::{EnsembleOptions, Outcome, check_size};
-use crate::fill::run_chunked;
+use crate::fill::run_streamed;
 
 /// The result of an ensemble of `k` members with `ndof` degrees of freedom each.
 /// Arrays are member-major: `final_q[i * ndof + j]`.
@@ -54,7 +56,8 @@ impl Ensemble {
 
 /// Run `k` members: `member(i)` gives the parameters and initial state `(q, q̇)` of member `i`
 /// (an `Err` makes it Failed). Every member must have `ndof` degrees of freedom (one that
-/// does not is Failed). `hook(done, k)` runs between chunks; `true` cancels.
+/// does not is Failed). `hook(done, k)` runs as members complete and at least every 50 ms
+/// ([`run_streamed`]); `true` cancels.
 ///
 /// # Errors
 /// [`AbbError::InvalidOption`] for invalid options or a request larger than
@@ -84,7 +87,8 @@ where
         store_times: o.store_times.clone(),
         stored: Vec::with_capacity(k * store * 2 * ndof),
     };
-    let eval = |_: &(), i: usize| -> Result<Summary> {
+    let stop = AtomicBool::new(false);
+    let eval = |i: usize| -> Result<Summary> {
         let (p, y0) = match member(i) {
             Ok(m) => m,
             Err(err) => return Ok(failed(ndof, store, &err)),
@@ -102,31 +106,37 @@ where
             );
             return Ok(failed(ndof, store, &err));
         }
-        summarize(&p, &y0, o, &mut || false)
+        // a cancelled run stops its running members too (within one integrator step)
+        summarize(&p, &y0, o, &mut || stop.load(Ordering::Relaxed))
     };
     let mut cancelled = false;
-    let mut sink = |start: usize, buf: &mut Vec<Result<Summary>>| {
-        for (j, s) in buf.drain(..).enumerate() {
-            let s = match s {
-                Ok(s) => s,
-                Err(_) => {
-                    cancelled = true;
-                    continue;
-                }
-            };
-            e.outcome.push(s.outcome);
-            e.final_q.extend_from_slice(&s.final_q);
-            e.final_qdot.extend_from_slice(&s.final_qdot);
-            e.peak_r.push(s.peak_r);
-            e.late_peak_r.push(s.late_peak_r);
-            e.settle_time.push(s.settle_time);
-            e.stored.extend_from_slice(&s.stored);
-            if let Some(text) = s.error {
-                e.errors.push((start + j, text));
+    let mut sink = |i: usize, s: Result<Summary>| {
+        let s = match s {
+            Ok(s) => s,
+            Err(_) => {
+                cancelled = true;
+                return;
             }
+        };
+        e.outcome.push(s.outcome);
+        e.final_q.extend_from_slice(&s.final_q);
+        e.final_qdot.extend_from_slice(&s.final_qdot);
+        e.peak_r.push(s.peak_r);
+        e.late_peak_r.push(s.late_peak_r);
+        e.settle_time.push(s.settle_time);
+        e.stored.extend_from_slice(&s.stored);
+        if let Some(text) = s.error {
+            e.errors.push((i, text));
         }
     };
-    run_chunked(k, &o.fill, |_, _| (), eval, &mut sink, hook)?;
+    let mut watch = |done: usize, total: usize| {
+        let c = hook(done, total);
+        if c {
+            stop.store(true, Ordering::Relaxed);
+        }
+        c
+    };
+    run_streamed(k, &o.fill, eval, &mut sink, &mut watch)?;
     if cancelled {
         return Err(AbbError::Cancelled);
     }
