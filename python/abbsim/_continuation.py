@@ -195,12 +195,6 @@ class Branch(_value.Saved):
         )
 
 
-def _frozen(a: Any, dtype: Any) -> _np.ndarray:
-    arr = _np.ascontiguousarray(_np.asarray(a, dtype=dtype))
-    arr.setflags(write=False)
-    return arr
-
-
 def continuation(
     p: Params,
     name: str,
@@ -268,17 +262,16 @@ def continuation(
     pname = _name("name", name)
     lo, hi = _pair("range", range)
     q0 = None if start is None else _state("start", start)
-    par, q, stable, sps, k, stops = _abbsim._continuation(p, pname, lo, hi, q0)
-    ndof = p.ndof if hasattr(p, "ndof") else (len(q[0]) if q else 0)
+    raw = _abbsim._continuation(p, pname, lo, hi, q0)
     points = tuple(
-        SpecialPoint(kind, float(lam), _frozen(qs, float), f, l1, bool(ok)) for kind, lam, qs, f, l1, ok in sps
+        SpecialPoint(s.kind, s.parameter, s.q, s.frequency, s.lyapunov, s.located) for s in raw.special_points
     )
     return Branch(
         name=pname,
-        parameter=_frozen(par, float),
-        q=_frozen(_np.reshape(_np.asarray(q, dtype=float), (len(par), -1)) if q else _np.zeros((0, ndof)), float),
-        stable=_frozen(stable, bool),
+        parameter=raw.parameter,
+        q=raw.q,
+        stable=raw.stable,
         special_points=points,
-        structural_zeros=int(k),
-        stops=tuple((str(a), float(b)) for a, b in stops),
+        structural_zeros=raw.structural_zeros,
+        stops=tuple(raw.stops),
     )

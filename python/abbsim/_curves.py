@@ -107,12 +107,6 @@ class BifurcationCurve(_value.Saved):
         return ax
 
 
-def _frozen(a: Any, dtype: Any) -> _np.ndarray:
-    arr = _np.ascontiguousarray(_np.asarray(a, dtype=dtype))
-    arr.setflags(write=False)
-    return arr
-
-
 def bifurcation_curve(
     p: Params,
     kind: str,
@@ -199,7 +193,7 @@ def bifurcation_curve(
     win = None if x_window is None else _pair("x_window", x_window)
     bnd = None if x_bounds is None else _pair("x_bounds", x_bounds)
     q0 = None if start is None else _state("start", start)
-    xs, ys, q, freq, l1, l1e, c2, stops, i0, k = _abbsim._bifurcation_curve(
+    raw = _abbsim._bifurcation_curve(
         p,
         kname,
         xn,
@@ -216,14 +210,14 @@ def bifurcation_curve(
         kind=kname,
         x_name=xn,
         y_name=yn,
-        x=_frozen(xs, float),
-        y=_frozen(ys, float),
-        q=_frozen(_np.reshape(_np.asarray(q, dtype=float), (len(xs), -1)), float),
-        frequency=_frozen(freq, float),
-        lyapunov=_frozen(l1, float),
-        lyapunov_error=_frozen(l1e, float),
-        codim2=tuple((str(a), float(b), float(c)) for a, b, c in c2),
-        stops=tuple((str(a), float(b)) for a, b in stops),
-        start=int(i0),
-        structural_zeros=int(k),
+        x=raw.x,
+        y=raw.y,
+        q=raw.q,
+        frequency=raw.frequency,
+        lyapunov=raw.lyapunov,
+        lyapunov_error=raw.lyapunov_error,
+        codim2=tuple(raw.codim2),
+        stops=tuple(raw.stops),
+        start=raw.start,
+        structural_zeros=raw.structural_zeros,
     )

@@ -16,16 +16,6 @@ from ._continuation import SpecialPoint, _count, _name, _pair
 __all__ = ["CycleSpecialPoint", "PeriodicOrbits", "periodic_orbits"]
 
 
-def _frozen(a: Any, dtype: Any) -> _np.ndarray:
-    arr = _np.ascontiguousarray(_np.asarray(a, dtype=dtype))
-    arr.setflags(write=False)
-    return arr
-
-
-def _complex(rows: Any) -> _np.ndarray:
-    return _np.array([[complex(re, im) for re, im in r] for r in rows], dtype=complex)
-
-
 @dataclass(frozen=True)
 class CycleSpecialPoint:
     """A located special point of a branch of periodic orbits (frozen).
@@ -271,7 +261,7 @@ def periodic_orbits(
         for i, k in enumerate(rot):
             if not -(2**31) <= k < 2**31:
                 raise _abbsim.ParameterError(f"invalid option `rotation[{i}]` = {k}: must be within +-2**31")
-    par, per, fl, stable, amp, y0, sps, k, stops = _abbsim._periodic_orbits(
+    raw = _abbsim._periodic_orbits(
         p,
         pname,
         lo,
@@ -286,18 +276,17 @@ def periodic_orbits(
         _checks.real("max_step", max_step),
     )
     points = tuple(
-        CycleSpecialPoint(kind, float(lam), float(t), _frozen(_complex([f])[0], complex), _frozen(ys, float), bool(ok))
-        for kind, lam, t, f, ys, ok in sps
+        CycleSpecialPoint(s.kind, s.parameter, s.period, s.floquet, s.y0, s.located) for s in raw.special_points
     )
     return PeriodicOrbits(
         name=pname,
-        parameter=_frozen(par, float),
-        period=_frozen(per, float),
-        floquet=_frozen(_complex(fl), complex),
-        stable=_frozen(stable, bool),
-        amplitude=_frozen(amp, float),
-        y0=_frozen(y0, float),
+        parameter=raw.parameter,
+        period=raw.period,
+        floquet=raw.floquet,
+        stable=raw.stable,
+        amplitude=raw.amplitude,
+        y0=raw.y0,
         special_points=points,
-        structural_zeros=int(k),
-        stops=tuple(str(s) for s in stops),
+        structural_zeros=raw.structural_zeros,
+        stops=tuple(raw.stops),
     )

@@ -1,9 +1,10 @@
 """Typed results across the Python boundary (issue 21 item 5).
 
 The bindings that the result classes ``Solution``, ``Ensemble`` (and so ``BasinMap`` and
-``MonteCarlo``), ``StabilityMap``, ``BoundaryCurve`` and ``Campbell`` are built from return
-frozen typed Rust classes (``RawSolution``, ``RawEnsemble``, ``RawStabilityMap``,
-``RawBoundaryCurve``, ``RawCampbell``) whose getters hand out read-only numpy arrays of a fixed
+``MonteCarlo``), ``StabilityMap``, ``BoundaryCurve``, ``Campbell``, ``Branch``,
+``PeriodicOrbits`` and ``BifurcationCurve`` are built from return frozen typed Rust classes
+(``RawSolution``, ``RawEnsemble``, ``RawStabilityMap``, ``RawBoundaryCurve``, ``RawCampbell``,
+``RawBranch``/``RawSpecialPoint``, ``RawOrbitBranch``/``RawCycleSpecialPoint``, ``RawCurve``) whose getters hand out read-only numpy arrays of a fixed
 dtype and rank, and plain ints, bools and strings: no dict keyed by strings and no positional
 tuple crosses the boundary. Each test calls the private binding exactly as the wrapper calls it
 and checks the raw object's type and every field's type, so a binding that went back to a dict
@@ -260,3 +261,92 @@ def test_campbell_raw(paper: abbsim.Params, balancer: bool) -> None:
     assert raw.n_modes == c.n_modes and (balancer or raw.n_modes == 4)
     assert np.array_equal(c.frequency, raw.frequency, equal_nan=True)
     assert np.array_equal(c.whirl_code, raw.whirl_code)
+
+
+# ------------------------------------------------------- continuation, periodic orbits, curves
+
+SPECIAL = {
+    "kind": str,
+    "parameter": float,
+    "q": (np.float64, 1),
+    "frequency": (float, type(None)),
+    "lyapunov": (float, type(None)),
+    "located": bool,
+}
+BRANCH = {
+    "parameter": (np.float64, 1),
+    "q": (np.float64, 2),
+    "stable": (np.bool_, 1),
+    "special_points": tuple,
+    "structural_zeros": int,
+    "stops": list,
+}
+CYCLE_SPECIAL = {
+    "kind": str,
+    "parameter": float,
+    "period": float,
+    "floquet": (np.complex128, 1),
+    "y0": (np.float64, 1),
+    "located": bool,
+}
+ORBITS = {
+    "parameter": (np.float64, 1),
+    "period": (np.float64, 1),
+    "floquet": (np.complex128, 2),
+    "stable": (np.bool_, 1),
+    "amplitude": (np.float64, 1),
+    "y0": (np.float64, 2),
+    "special_points": tuple,
+    "structural_zeros": int,
+    "stops": list,
+}
+BIF_CURVE = {
+    "x": (np.float64, 1),
+    "y": (np.float64, 1),
+    "q": (np.float64, 2),
+    "frequency": (np.float64, 1),
+    "lyapunov": (np.float64, 1),
+    "lyapunov_error": (np.float64, 1),
+    "codim2": list,
+    "stops": list,
+    "start": int,
+    "structural_zeros": int,
+}
+
+
+def test_continuation_raw(paper: abbsim.Params) -> None:
+    raw = _abbsim._continuation(paper, "omega_ratio", 0.9, 1.3, None)
+    check_raw(raw, _abbsim.RawBranch, BRANCH)
+    k = raw.parameter.shape[0]
+    assert raw.q.shape == (k, paper.ndof) and raw.stable.shape == (k,)
+    assert [s.kind for s in raw.special_points] == ["hopf"]
+    for s in raw.special_points:
+        check_raw(s, _abbsim.RawSpecialPoint, SPECIAL)
+        assert s.q.shape == (paper.ndof,)
+    assert all(type(a) is str and type(b) is float for a, b in raw.stops)
+    br = abbsim.continuation(paper, "omega_ratio", (0.9, 1.3))
+    assert np.array_equal(br.q, raw.q) and np.array_equal(br.parameter, raw.parameter)
+    assert br.special_points[0].parameter == raw.special_points[0].parameter
+
+
+def test_periodic_orbits_raw(paper: abbsim.Params) -> None:
+    br = abbsim.continuation(paper, "omega_ratio", (0.9, 1.3))
+    h = br.special_points[0]
+    raw = _abbsim._periodic_orbits(
+        paper, "omega_ratio", 0.9, 1.3, (h.parameter, list(h.q)), None, None, 4, 4, 150, 0.01, 0.1
+    )
+    check_raw(raw, _abbsim.RawOrbitBranch, ORBITS)
+    k = raw.parameter.shape[0]
+    assert k >= 1 and raw.y0.shape == (k, 2 * paper.ndof) and raw.floquet.shape == (k, 2 * paper.ndof)
+    for s in raw.special_points:
+        check_raw(s, _abbsim.RawCycleSpecialPoint, CYCLE_SPECIAL)
+    assert all(type(s) is str for s in raw.stops)
+
+
+def test_bifurcation_curve_raw(paper: abbsim.Params) -> None:
+    raw = _abbsim._bifurcation_curve(paper, "hopf", "omega_ratio", 1.08, "zeta_t", 0.005, 0.02)
+    check_raw(raw, _abbsim.RawCurve, BIF_CURVE)
+    k = raw.x.shape[0]
+    assert k >= 2 and raw.q.shape == (k, paper.ndof) and raw.y.shape == (k,)
+    assert all(type(a) is str and type(b) is float for a, b in raw.stops)
+    assert all(type(a) is str for a, _, _ in raw.codim2)

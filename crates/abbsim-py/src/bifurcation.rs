@@ -12,24 +12,65 @@ use abbsim_core::continuation::Options;
 use abbsim_core::params::Param;
 use pyo3::prelude::*;
 
+use numpy::{Complex64, PyArray1, PyArray2};
+use pyo3::types::PyTuple;
+
 use crate::errors::{IntoPy, detach_with_signals, to_py};
 use crate::params::PyParams;
+use crate::raw::{shaped, vector};
 
-/// One special point: (kind, parameter, q, frequency, lyapunov, located).
-type SpecialTuple = (&'static str, f64, Vec<f64>, Option<f64>, Option<f64>, bool);
+/// A special point of an equilibrium branch, from which ``abbsim.SpecialPoint`` is built
+/// (frozen; arrays read-only).
+#[pyclass(name = "RawSpecialPoint", module = "abbsim._abbsim", frozen)]
+pub struct RawSpecialPoint {
+    /// ``"fold"``, ``"hopf"`` or ``"branch_point"``.
+    #[pyo3(get)]
+    kind: &'static str,
+    /// The parameter's value, in its own units.
+    #[pyo3(get)]
+    parameter: f64,
+    /// The equilibrium there, m and rad, shape (ndof,).
+    #[pyo3(get)]
+    q: Py<PyArray1<f64>>,
+    /// Hopf: the imaginary part of the critical pair, rad/s (undamped: Re = 0 there).
+    #[pyo3(get)]
+    frequency: Option<f64>,
+    /// Hopf: the first Lyapunov coefficient ℓ1 (scaled units).
+    #[pyo3(get)]
+    lyapunov: Option<f64>,
+    /// Whether Newton located the point (else the bracketing step's end).
+    #[pyo3(get)]
+    located: bool,
+}
 
-/// Why a direction ended and the parameter at its last point.
-type StopTuple = (&'static str, f64);
+/// The equilibrium branch, from which ``abbsim.Branch`` is built (frozen; arrays read-only).
+#[pyclass(name = "RawBranch", module = "abbsim._abbsim", frozen)]
+pub struct RawBranch {
+    /// The parameter along the branch, shape (k,).
+    #[pyo3(get)]
+    parameter: Py<PyArray1<f64>>,
+    /// The equilibria, m and rad, shape (k, ndof).
+    #[pyo3(get)]
+    q: Py<PyArray2<f64>>,
+    /// Linear stability of each point, shape (k,).
+    #[pyo3(get)]
+    stable: Py<PyArray1<bool>>,
+    /// The special points (``RawSpecialPoint``), in order along the branch.
+    #[pyo3(get)]
+    special_points: Py<PyTuple>,
+    /// Structural zero eigenvalues declared (and deflated) along the branch.
+    #[pyo3(get)]
+    structural_zeros: usize,
+    /// Why each direction ended (backward first) and the parameter at its last point.
+    #[pyo3(get)]
+    stops: Vec<(&'static str, f64)>,
+}
 
-/// The branch as (parameter, q, stable, special points, structural zeros, stops).
-type BranchTuple = (
-    Vec<f64>,
-    Vec<Vec<f64>>,
-    Vec<bool>,
-    Vec<SpecialTuple>,
-    usize,
-    Vec<StopTuple>,
-);
+/// Row-major `rows` of `width` values each as a read-only (rows, width) array.
+fn matrix(py: Python<'_>, rows: Vec<Vec<f64>>, width: usize) -> PyResult<Py<PyArray2<f64>>> {
+    let k = rows.len();
+    shaped(py, rows.concat(), [k, width])
+}
 
 /// How often the periodic-orbit hook, polled before every RK4 step, checks Python's signals.
 const ORBIT_SIGNAL_PERIOD: Duration = Duration::from_millis(20);
@@ -45,7 +86,7 @@ pub fn continuation_py(
     lo: f64,
     hi: f64,
     start: Option<Vec<f64>>,
-) -> PyResult<BranchTuple> {
+) -> PyResult<RawBranch> {
     let inner = p.inner;
     let param: Param = param.parse::<Param>().py()?;
     let br = detach_with_signals(py, Duration::ZERO, |hook| {
@@ -59,20 +100,24 @@ pub fn continuation_py(
         };
         bifurcation::equilibrium_branch(&inner, param, (lo, hi), s, &opts, hook)
     })?;
+    let ndof = inner.ndof();
     let sp = br
         .special_points
         .into_iter()
         .map(|s| {
-            (
-                s.kind.name(),
-                s.parameter,
-                s.q,
-                s.frequency,
-                s.lyapunov,
-                s.located,
+            Py::new(
+                py,
+                RawSpecialPoint {
+                    kind: s.kind.name(),
+                    parameter: s.parameter,
+                    q: vector(py, s.q)?,
+                    frequency: s.frequency,
+                    lyapunov: s.lyapunov,
+                    located: s.located,
+                },
             )
         })
-        .collect();
+        .collect::<PyResult<Vec<_>>>()?;
     // the parameter at the last point of each direction: backward first
     let ends = [
         br.parameter.first().copied().unwrap_or(f64::NAN),
@@ -84,38 +129,71 @@ pub fn continuation_py(
         .zip(ends)
         .map(|(s, last)| (s.name(), last))
         .collect();
-    Ok((
-        br.parameter,
-        br.q,
-        br.stable,
-        sp,
-        br.structural_zeros,
+    Ok(RawBranch {
+        parameter: vector(py, br.parameter)?,
+        q: matrix(py, br.q, ndof)?,
+        stable: vector(py, br.stable)?,
+        special_points: PyTuple::new(py, sp)?.unbind(),
+        structural_zeros: br.structural_zeros,
         stops,
-    ))
+    })
 }
 
-/// Floquet multipliers as (re, im) pairs.
-type Multipliers = Vec<(f64, f64)>;
+/// A special point of a branch of periodic orbits, from which ``abbsim.CycleSpecialPoint`` is
+/// built (frozen; arrays read-only).
+#[pyclass(name = "RawCycleSpecialPoint", module = "abbsim._abbsim", frozen)]
+pub struct RawCycleSpecialPoint {
+    /// ``"fold"``, ``"period_doubling"`` or ``"torus"``.
+    #[pyo3(get)]
+    kind: &'static str,
+    /// The parameter's value, in its own units.
+    #[pyo3(get)]
+    parameter: f64,
+    /// The period there, s.
+    #[pyo3(get)]
+    period: f64,
+    /// The Floquet multipliers there, complex, shape (2 ndof,).
+    #[pyo3(get)]
+    floquet: Py<PyArray1<Complex64>>,
+    /// The state (q, q̇) at the orbit's phase point, shape (2 ndof,).
+    #[pyo3(get)]
+    y0: Py<PyArray1<f64>>,
+    /// Whether the point was located (else the bracketing step's end).
+    #[pyo3(get)]
+    located: bool,
+}
 
-/// One special point of a cycle branch: (kind, parameter, period, floquet, y0, located).
-type OrbitSpecialTuple = (&'static str, f64, f64, Multipliers, Vec<f64>, bool);
-
-/// The cycle branch as (parameter, period, floquet, stable, amplitude, y0, special points,
-/// structural zeros, stops).
-type OrbitTuple = (
-    Vec<f64>,
-    Vec<f64>,
-    Vec<Multipliers>,
-    Vec<bool>,
-    Vec<f64>,
-    Vec<Vec<f64>>,
-    Vec<OrbitSpecialTuple>,
-    usize,
-    Vec<String>,
-);
-
-fn pairs(v: &[numpy::Complex64]) -> Multipliers {
-    v.iter().map(|c| (c.re, c.im)).collect()
+/// The branch of periodic orbits, from which ``abbsim.PeriodicOrbits`` is built (frozen; arrays
+/// read-only); k points, state size 2 ndof.
+#[pyclass(name = "RawOrbitBranch", module = "abbsim._abbsim", frozen)]
+pub struct RawOrbitBranch {
+    /// The parameter, shape (k,).
+    #[pyo3(get)]
+    parameter: Py<PyArray1<f64>>,
+    /// The periods, s, shape (k,).
+    #[pyo3(get)]
+    period: Py<PyArray1<f64>>,
+    /// The Floquet multipliers, complex, shape (k, 2 ndof).
+    #[pyo3(get)]
+    floquet: Py<PyArray2<Complex64>>,
+    /// Stability of each orbit (structural multipliers set aside), shape (k,).
+    #[pyo3(get)]
+    stable: Py<PyArray1<bool>>,
+    /// Amplitude of each orbit (max r over the period), m, shape (k,).
+    #[pyo3(get)]
+    amplitude: Py<PyArray1<f64>>,
+    /// The state (q, q̇) at each orbit's phase point, shape (k, 2 ndof).
+    #[pyo3(get)]
+    y0: Py<PyArray2<f64>>,
+    /// The special points (``RawCycleSpecialPoint``), in order along the branch.
+    #[pyo3(get)]
+    special_points: Py<PyTuple>,
+    /// Structural multipliers at 1 set aside.
+    #[pyo3(get)]
+    structural_zeros: usize,
+    /// Why each direction ended.
+    #[pyo3(get)]
+    stops: Vec<&'static str>,
 }
 
 /// Branch of periodic orbits of `p` in `param` on (lo, hi): from the Hopf point `hopf` =
@@ -140,7 +218,7 @@ pub fn periodic_orbits_py(
     steps_per_segment: usize,
     step: f64,
     max_step: f64,
-) -> PyResult<OrbitTuple> {
+) -> PyResult<RawOrbitBranch> {
     use abbsim_core::continuation::{CycleBranchOptions, CycleStop};
     let inner = p.inner;
     let param: Param = param.parse::<Param>().py()?;
@@ -170,61 +248,87 @@ pub fn periodic_orbits_py(
         };
         bifurcation::cycle_branch(&inner, param, (lo, hi), s, rotation.as_deref(), &opts, hook)
     })?;
+    let width = 2 * inner.ndof();
     let sp = br
         .special_points
         .iter()
         .map(|s| {
-            (
-                s.kind.name(),
-                s.parameter,
-                s.period,
-                pairs(&s.floquet),
-                s.y0.clone(),
-                s.located,
+            Py::new(
+                py,
+                RawCycleSpecialPoint {
+                    kind: s.kind.name(),
+                    parameter: s.parameter,
+                    period: s.period,
+                    floquet: vector(py, s.floquet.clone())?,
+                    y0: vector(py, s.y0.clone())?,
+                    located: s.located,
+                },
             )
         })
-        .collect();
+        .collect::<PyResult<Vec<_>>>()?;
     let stops = br
         .stops
         .iter()
         .map(|s| match s {
-            CycleStop::ParameterBound(_) => "parameter_bound".to_string(),
-            CycleStop::MaxPoints => "max_points".to_string(),
-            CycleStop::PeriodBound => "period_bound".to_string(),
-            CycleStop::Collapsed => "collapsed".to_string(),
+            CycleStop::ParameterBound(_) => "parameter_bound",
+            CycleStop::MaxPoints => "max_points",
+            CycleStop::PeriodBound => "period_bound",
+            CycleStop::Collapsed => "collapsed",
         })
         .collect();
-    Ok((
-        br.parameter,
-        br.period,
-        br.floquet.iter().map(|f| pairs(f)).collect(),
-        br.stable,
-        br.amplitude,
-        br.y0,
-        sp,
-        br.structural_zeros,
+    let k = br.parameter.len();
+    let floquet: Vec<Complex64> = br.floquet.concat();
+    let fw = floquet.len().checked_div(k).unwrap_or(width);
+    Ok(RawOrbitBranch {
+        parameter: vector(py, br.parameter)?,
+        period: vector(py, br.period)?,
+        floquet: shaped(py, floquet, [k, fw])?,
+        stable: vector(py, br.stable)?,
+        amplitude: vector(py, br.amplitude)?,
+        y0: matrix(py, br.y0, width)?,
+        special_points: PyTuple::new(py, sp)?.unbind(),
+        structural_zeros: br.structural_zeros,
         stops,
-    ))
+    })
 }
 
-/// A bracketed codimension-2 point: (kind, x, y).
-type Codim2Tuple = (&'static str, f64, f64);
-
-/// The curve as (x, y, q, frequency, lyapunov, lyapunov error, codim2, stops, start index,
-/// structural zeros); a stop is (reason, value), in the parameters' units: ("bound", y) |
-/// ("x_bound", x) | ("equilibrium_fold", y at the fold) | ("closed", nan) | ("max_points", nan).
-type CurveTuple = (
-    Vec<f64>,
-    Vec<f64>,
-    Vec<Vec<f64>>,
-    Vec<f64>,
-    Vec<f64>,
-    Vec<f64>,
-    Vec<Codim2Tuple>,
-    Vec<(&'static str, f64)>,
-    usize,
-    usize,
-);
+/// The two-parameter curve, from which ``abbsim.BifurcationCurve`` is built (frozen; arrays
+/// read-only); k points.
+#[pyclass(name = "RawCurve", module = "abbsim._abbsim", frozen)]
+pub struct RawCurve {
+    /// The first parameter along the curve, shape (k,).
+    #[pyo3(get)]
+    x: Py<PyArray1<f64>>,
+    /// The second parameter, shape (k,).
+    #[pyo3(get)]
+    y: Py<PyArray1<f64>>,
+    /// The equilibria, m and rad, shape (k, ndof).
+    #[pyo3(get)]
+    q: Py<PyArray2<f64>>,
+    /// Hopf curves: the frequency of the critical pair, rad/s (NaN on fold curves), shape (k,).
+    #[pyo3(get)]
+    frequency: Py<PyArray1<f64>>,
+    /// Hopf curves: ℓ1, shape (k,).
+    #[pyo3(get)]
+    lyapunov: Py<PyArray1<f64>>,
+    /// Hopf curves: the error estimate of ℓ1, shape (k,).
+    #[pyo3(get)]
+    lyapunov_error: Py<PyArray1<f64>>,
+    /// Bracketed codimension-2 points (kind, x, y).
+    #[pyo3(get)]
+    codim2: Vec<(&'static str, f64, f64)>,
+    /// Why each direction ended (backward first), in the parameters' units: ("bound", y) |
+    /// ("x_bound", x) | ("equilibrium_fold", y at the fold) | ("closed", nan) |
+    /// ("max_points", nan).
+    #[pyo3(get)]
+    stops: Vec<(&'static str, f64)>,
+    /// Index of the start point.
+    #[pyo3(get)]
+    start: usize,
+    /// Structural zero eigenvalues declared along the curve.
+    #[pyo3(get)]
+    structural_zeros: usize,
+}
 
 /// Two-parameter curve of `kind` ("hopf" | "fold") of `p` in the plane (x, y): from the special
 /// point nearest x0 on the branch through the balanced state (`start` None) or the equilibrium
@@ -248,7 +352,7 @@ pub fn bifurcation_curve_py(
     x_window: Option<(f64, f64)>,
     x_bounds: Option<(f64, f64)>,
     max_step: Option<f64>,
-) -> PyResult<CurveTuple> {
+) -> PyResult<RawCurve> {
     use abbsim_core::continuation::{CurveKind, CurveStop};
     let inner = p.inner;
     let kind = match kind {
@@ -314,16 +418,16 @@ pub fn bifurcation_curve_py(
         })
         .collect();
     let codim2 = cv.codim2.iter().map(|c| (c.kind, c.x, c.y)).collect();
-    Ok((
-        cv.x,
-        cv.y,
-        cv.q,
-        cv.frequency,
-        cv.lyapunov,
-        cv.lyapunov_error,
+    Ok(RawCurve {
+        x: vector(py, cv.x)?,
+        y: vector(py, cv.y)?,
+        q: matrix(py, cv.q, inner.ndof())?,
+        frequency: vector(py, cv.frequency)?,
+        lyapunov: vector(py, cv.lyapunov)?,
+        lyapunov_error: vector(py, cv.lyapunov_error)?,
         codim2,
         stops,
-        cv.start,
-        cv.structural_zeros,
-    ))
+        start: cv.start,
+        structural_zeros: cv.structural_zeros,
+    })
 }

@@ -62,6 +62,11 @@ fn _abbsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sweep::RawStabilityMap>()?;
     m.add_class::<sweep::RawBoundaryCurve>()?;
     m.add_class::<modal::RawCampbell>()?;
+    m.add_class::<bifurcation::RawBranch>()?;
+    m.add_class::<bifurcation::RawSpecialPoint>()?;
+    m.add_class::<bifurcation::RawOrbitBranch>()?;
+    m.add_class::<bifurcation::RawCycleSpecialPoint>()?;
+    m.add_class::<bifurcation::RawCurve>()?;
     let py = m.py();
     m.add(
         "_OUTCOMES",
