@@ -341,6 +341,15 @@ impl StationaryRotor {
     /// # Errors
     /// Never for a checked rotor (the result is validated anyway).
     pub fn to_spinning(&self) -> Result<LinearRotor> {
+        let lr = self.clone().into_spinning();
+        lr.validate()?;
+        Ok(lr)
+    }
+
+    /// [`StationaryRotor::to_spinning`] taking the rotor (its vectors move into the result
+    /// instead of being copied: the built-in rotors are converted once per parameter set, a
+    /// map row) and without the final validation, which [`crate::Model`]'s constructor does.
+    pub fn into_spinning(self) -> LinearRotor {
         let n = self.ndof();
         let frame = self.frame_pairs();
         let s = self.generator();
@@ -366,23 +375,24 @@ impl StationaryRotor {
         let ms = times(&self.mass, &s_o);
         let mss = times(&ms, &s_o);
         let gs = times(&self.gyroscopic, &s);
-        let lr = LinearRotor {
+        let gyroscopic = add(&ms, &self.gyroscopic, 2.0, 1.0);
+        let stiffness_omega = times(&self.damping, &s_o);
+        let euler = add(&ms, &self.gyroscopic, 1.0, 0.5);
+        LinearRotor {
             name: "matrices".into(),
-            coords: self.coords.clone(),
-            mass: self.mass.clone(),
+            coords: self.coords,
+            mass: self.mass,
             frame_pairs: frame,
-            damping_stationary: self.damping.clone(),
-            damping: self.damping_rotating.clone(),
-            gyroscopic: add(&ms, &self.gyroscopic, 2.0, 1.0),
-            stiffness: self.stiffness.clone(),
-            stiffness_omega: times(&self.damping, &s_o),
+            damping_stationary: self.damping,
+            damping: self.damping_rotating,
+            gyroscopic,
+            stiffness: self.stiffness,
+            stiffness_omega,
             stiffness_omega2: add(&mss, &gs, 1.0, 1.0),
-            euler: add(&ms, &self.gyroscopic, 1.0, 0.5),
-            nodes: self.nodes.clone(),
+            euler,
+            nodes: self.nodes,
             polar_inertia: self.polar_inertia,
-        };
-        lr.validate()?;
-        Ok(lr)
+        }
     }
 }
 

@@ -93,15 +93,12 @@ pub fn rotor(p: &Params) -> LinearRotor {
 }
 
 /// `r` in the spinning frame with the built-in rotor's name.
+/// (The built-in rotors are valid by construction, checked by the unit tests; the model's
+/// constructor validates the result.)
 pub(super) fn spinning(r: StationaryRotor, kind: RotorKind) -> LinearRotor {
-    match r.to_spinning() {
-        Ok(mut lr) => {
-            lr.name = kind.name().into();
-            lr
-        }
-        // the built-in rotors are valid by construction; checked by the unit tests
-        Err(e) => unreachable!("built-in rotor in the spinning frame: {e}"),
-    }
+    let mut lr = r.into_spinning();
+    lr.name = kind.name().into();
+    lr
 }
 
 /// The rotor part of the paper's model (hand-written spinning-frame matrices; kept to check
