@@ -1,5 +1,6 @@
-"""Hostile options of continuation, periodic_orbits and bifurcation_curve (issue 25): property
-tests over NaN, infinities, negative and huge values, reversed and empty ranges, huge counts and
+"""Hostile options of continuation, periodic_orbits, bifurcation_curve, campbell and
+critical_speeds (issue 25): property tests over NaN, infinities, negative and huge values,
+reversed and empty ranges, huge counts and
 wrong types. Every call returns a result or raises a typed ``abbsim.AbbError`` (or the documented
 ``TypeError`` for a ``sp`` that is not a ``SpecialPoint``); never a ``PanicException`` nor any
 other exception. The example counts keep the run to a few tens of seconds."""
@@ -132,3 +133,34 @@ def test_bifurcation_curve_options(over: list[tuple[str, Any]]) -> None:
     args: dict[str, Any] = {"kind": "hopf", "x": ("omega_ratio", 1.08), "y": ("mass_ratio", (0.009, 0.011))}
     args.update(over)
     _typed(lambda: abbsim.bifurcation_curve(abbsim.Params.paper(), **args))
+
+
+#: Speed lists for campbell: hostile scalars, ragged, reversed, repeated, empty, huge, 2-d.
+SPEEDS = st.one_of(
+    st.lists(SCALARS, min_size=0, max_size=4),
+    st.sampled_from([None, [], [0.0], [0.0, 0.0], [3.0, 1.0], [[0.0, 1.0]], "0:3", 5, [0.0, 1e300], [0.0, 1e6]]),
+)
+CAMPBELL = {
+    "omega_ratio": SPEEDS,
+    "balancer": st.sampled_from([True, False, None, 1, "yes", 0.5]),
+}
+PRESETS = [
+    abbsim.Params.paper(),
+    abbsim.Params.paper().replace(n_balls=0),
+    abbsim.Params.paper().replace(rotor="jeffcott"),
+    abbsim.Params.rodrigues_2011(mass_ratio=0.01, eccentricity_ratio=0.005),
+]
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(over=_overrides(CAMPBELL), which=st.integers(0, len(PRESETS) - 1))
+def test_campbell_options(over: list[tuple[str, Any]], which: int) -> None:
+    args: dict[str, Any] = {"omega_ratio": [0.0, 1.0, 2.0]}
+    args.update(over)
+    _typed(lambda: abbsim.campbell(PRESETS[which], **args))
+
+
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(rng=RANGES, which=st.integers(0, len(PRESETS) - 1))
+def test_critical_speeds_options(rng: Any, which: int) -> None:
+    _typed(lambda: abbsim.critical_speeds(PRESETS[which], omega_ratio=rng))
