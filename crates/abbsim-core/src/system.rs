@@ -33,8 +33,11 @@ use serde::{Deserialize, Serialize};
 use crate::error::{AbbError, Result};
 use crate::model::rotors::stationary::StationaryRotor;
 use crate::model::rotors::{jeffcott, rigid_two_plane, stodola_green};
-use crate::model::{Imbalance as Forcing, Model, Race};
-use crate::params::{MAX_BALLS, Params, RotorKind};
+use crate::model::{
+    DEGENERATE_DRAG, DEGENERATE_IMBALANCE, DEGENERATE_OMEGA, Imbalance as Forcing, Model,
+    ModelFamily, Race, Scales, residual_omega_derivative,
+};
+use crate::params::{Domain, MAX_BALLS, Params, RotorKind};
 
 /// A ball balancer: `n_balls` balls of mass `ball_mass` in a race of pitch radius `radius` on
 /// node `node` of the rotor, in the plane at axial distance `offset` from the node (using the
@@ -620,5 +623,195 @@ impl System {
         }
         s.check()?;
         Ok(s)
+    }
+}
+
+impl Quantity {
+    /// The quantity's name, as [`System::quantity`] reads it (`"balancers[0].drag"`, …).
+    pub fn name(self) -> String {
+        match self {
+            Quantity::Omega => "omega".into(),
+            Quantity::Balancer(k, f) => format!(
+                "balancers[{k}].{}",
+                match f {
+                    BalancerField::BallMass => "ball_mass",
+                    BalancerField::Radius => "radius",
+                    BalancerField::Drag => "drag",
+                    BalancerField::NBalls => "n_balls",
+                    BalancerField::Offset => "offset",
+                }
+            ),
+            Quantity::Imbalance(k, f) => format!(
+                "imbalances[{k}].{}",
+                match f {
+                    ImbalanceField::Me => "me",
+                    ImbalanceField::Phase => "phase",
+                    ImbalanceField::Couple => "couple",
+                    ImbalanceField::CouplePhase => "couple_phase",
+                }
+            ),
+            Quantity::Matrix(m) => format!(
+                "rotor.{}",
+                match m {
+                    MatrixName::M => "M",
+                    MatrixName::K => "K",
+                    MatrixName::C => "C",
+                    MatrixName::CRot => "C_rot",
+                    MatrixName::G => "G",
+                }
+            ),
+        }
+    }
+
+    /// The quantity's domain (the table of the module docs).
+    pub fn domain(self) -> Domain {
+        match self {
+            Quantity::Omega => Domain::NonNegative,
+            Quantity::Balancer(_, f) => match f {
+                BalancerField::BallMass | BalancerField::Radius => Domain::Positive,
+                BalancerField::Drag => Domain::NonNegative,
+                BalancerField::NBalls => Domain::Count,
+                BalancerField::Offset => Domain::Finite,
+            },
+            Quantity::Imbalance(_, f) => match f {
+                ImbalanceField::Me => Domain::NonNegative,
+                ImbalanceField::Phase | ImbalanceField::Couple | ImbalanceField::CouplePhase => {
+                    Domain::Finite
+                }
+            },
+            Quantity::Matrix(m) => match m {
+                MatrixName::M | MatrixName::K => Domain::Positive,
+                MatrixName::C | MatrixName::CRot | MatrixName::G => Domain::NonNegative,
+            },
+        }
+    }
+}
+
+/// A system of one's own along one of its named continuous quantities (continuation, periodic
+/// orbits and two-parameter curves, `crate::bifurcation`): the model at λ is
+/// `self.with(q, λ)?.model()`; the scaled system's units are those of [`Scales::of`] (the
+/// pitch radius of the first race with balls and the rotor's lowest natural frequency); ∂R/∂λ
+/// is exact for `omega` ([`residual_omega_derivative`]) and a central difference
+/// `(R(v + h) − R(v − h)) / 2h` otherwise, `h = 1e-6 · max(|v|, 1e-3 · scale)` (`scale` the
+/// family's scale: the quantity's value in the system the family was made from, 1 where that is
+/// 0 or for a matrix scale), one-sided where `v − h` (or `v + h`) leaves the domain.
+impl ModelFamily for System {
+    type Key = Quantity;
+
+    fn value(&self, key: Quantity) -> f64 {
+        self.get(key)
+    }
+
+    fn with_value(&self, key: Quantity, value: f64) -> Result<Self> {
+        self.with(key, value)
+    }
+
+    fn to_model(&self) -> Result<Model> {
+        self.model()
+    }
+
+    fn key_name(&self, key: Quantity) -> String {
+        key.name()
+    }
+
+    fn domain(&self, key: Quantity) -> Domain {
+        key.domain()
+    }
+
+    fn is_ratio(&self, key: Quantity) -> bool {
+        matches!(key, Quantity::Matrix(_))
+    }
+
+    fn check_key(&self, key: Quantity) -> Result<()> {
+        let name = key.name();
+        let valid = match key {
+            Quantity::Balancer(k, _) => k < self.balancers.len(),
+            Quantity::Imbalance(k, _) => k < self.imbalances.len(),
+            Quantity::Omega | Quantity::Matrix(_) => true,
+        };
+        if !valid {
+            return Err(unknown(&name, self));
+        }
+        if let Quantity::Balancer(_, BalancerField::NBalls) = key {
+            return Err(AbbError::option(
+                "quantity",
+                name,
+                "a ball count is not a continuous quantity: continuation needs a continuous one",
+            ));
+        }
+        Ok(())
+    }
+
+    fn units(&self, model: &Model) -> (f64, f64) {
+        let s = Scales::of(model);
+        (s.length, s.omega0)
+    }
+
+    fn residual_derivative(
+        &self,
+        model: &Model,
+        key: Quantity,
+        scale: f64,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+    ) -> Result<Vec<f64>> {
+        self.check_key(key)?;
+        let d = model.ndof();
+        for (name, v) in [("q", q), ("qdot", qd), ("qddot", qdd)] {
+            if v.len() != d {
+                return Err(AbbError::option(
+                    name,
+                    format!("length {}", v.len()),
+                    format!("must have {d} entries"),
+                ));
+            }
+        }
+        if key == Quantity::Omega {
+            return Ok(residual_omega_derivative(model, q, qd, qdd));
+        }
+        let v = self.get(key);
+        let h = 1e-6 * v.abs().max(1e-3 * scale.abs()).max(f64::MIN_POSITIVE);
+        let eval = |m: &Model| {
+            let mut work = vec![0.0; d * d];
+            let mut out = vec![0.0; d];
+            m.residual(q, qd, qdd, &mut work, &mut out);
+            out
+        };
+        let at = |x: f64| self.with(key, x).and_then(|s| s.model());
+        let (a, b, span) = match (at(v + h), at(v - h)) {
+            (Ok(mp), Ok(mm)) => (eval(&mp), eval(&mm), 2.0 * h),
+            (Ok(mp), Err(_)) => (eval(&mp), eval(model), h),
+            (Err(_), Ok(mm)) => (eval(model), eval(&mm), h),
+            (Err(e), Err(_)) => return Err(e),
+        };
+        Ok(a.iter().zip(&b).map(|(x, y)| (x - y) / span).collect())
+    }
+
+    fn degenerate(
+        &self,
+        key: Quantity,
+        value: f64,
+        balanced_families: bool,
+    ) -> Option<&'static str> {
+        if value != 0.0 {
+            return None;
+        }
+        match key {
+            Quantity::Omega => Some(DEGENERATE_OMEGA),
+            // the last imbalance going to zero leaves an axisymmetric machine
+            Quantity::Imbalance(k, ImbalanceField::Me) => {
+                let others = self
+                    .imbalances
+                    .iter()
+                    .enumerate()
+                    .any(|(j, m)| m.couple != 0.0 || (j != k && m.me != 0.0));
+                (!others).then_some(DEGENERATE_IMBALANCE)
+            }
+            Quantity::Balancer(_, BalancerField::Drag) if balanced_families => {
+                Some(DEGENERATE_DRAG)
+            }
+            _ => None,
+        }
     }
 }

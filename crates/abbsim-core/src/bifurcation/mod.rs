@@ -68,8 +68,8 @@ use crate::continuation::{
 
 use crate::error::{AbbError, Result};
 use crate::linalg::{lu_factor, lu_solve};
-use crate::model::{Model, residual_param_derivative};
-use crate::params::{Param, Params};
+use crate::model::{Model, ModelFamily};
+use crate::params::{Domain, Param, Params};
 
 mod plane;
 pub use plane::*;
@@ -84,10 +84,13 @@ mod split_tests;
 pub const DEFAULT_MAX_STEP: f64 = 0.01;
 
 /// The balancer's equations as a first-order [`System`] in the scaled state (module docs),
-/// the parameter `param` scaled by `param_scale`.
-pub struct BalancerSystem {
-    base: Params,
-    param: Param,
+/// the parameter `param` scaled by `param_scale`, over a family of models `F`: a parameter set
+/// ([`Params`], keyed by [`Param`]; [`BalancerSystem::new`]) or a system of one's own
+/// ([`crate::system::System`], keyed by a [`crate::system::Quantity`];
+/// [`BalancerSystem::of_system`]).
+pub struct BalancerSystem<F: ModelFamily = Params> {
+    base: F,
+    param: F::Key,
     /// λ = s · param_scale.
     param_scale: f64,
     /// Per coordinate: its unit (R for translations, 1 for angles).
@@ -97,40 +100,64 @@ pub struct BalancerSystem {
     ndof: usize,
     /// A second parameter (two-parameter curves, [`BalancerPlane`]): it and its scale; its
     /// current scaled value is `s2`.
-    second: Option<(Param, f64)>,
+    second: Option<(F::Key, f64)>,
     s2: Cell<f64>,
-    cache: RefCell<Option<(f64, f64, Params, Model)>>,
+    cache: RefCell<Option<(f64, f64, F, Model)>>,
 }
 
-impl BalancerSystem {
+impl BalancerSystem<Params> {
     /// The system for `p` with parameter `param` free.
     ///
     /// # Errors
     /// [`AbbError::InvalidOption`] for `n_balls` (not continuous).
     pub fn new(p: &Params, param: Param) -> Result<Self> {
-        if param == Param::NBalls {
-            return Err(AbbError::option(
-                "param",
-                param.name(),
-                "n_balls is not a continuous parameter",
-            ));
-        }
-        let model = Model::new(p);
+        Self::of_family(p, param)
+    }
+}
+
+impl BalancerSystem<crate::system::System> {
+    /// The system for a system of one's own with the quantity `q` free (module docs; the units
+    /// are those of [`crate::model::Scales::of`]: the pitch radius of its first race with balls
+    /// and its rotor's lowest natural frequency).
+    ///
+    /// # Errors
+    /// [`AbbError::InvalidOption`] for a ball count (not continuous) or a quantity the system
+    /// does not have (an index beyond its balancers or imbalances); the model's errors.
+    pub fn of_system(sys: &crate::system::System, q: crate::system::Quantity) -> Result<Self> {
+        Self::of_family(sys, q)
+    }
+}
+
+impl<F: ModelFamily> BalancerSystem<F> {
+    /// The system for the description `p` of a family with parameter `param` free.
+    ///
+    /// # Errors
+    /// [`AbbError::InvalidOption`] for a parameter the family refuses
+    /// ([`ModelFamily::check_key`]: not continuous, not one of the description's); the model's
+    /// errors.
+    pub fn of_family(p: &F, param: F::Key) -> Result<Self> {
+        p.check_key(param)?;
+        let model = p.to_model()?;
         let ndof = model.ndof();
+        let (length, omega0) = p.units(&model);
         let mut unit = vec![1.0; ndof];
         for node in &model.rotor().nodes {
             for &i in &node.translation {
-                unit[i] = p.radius();
+                unit[i] = length;
             }
         }
-        let v = p.get(param).abs();
-        let param_scale = if param.is_ratio() || v == 0.0 { 1.0 } else { v };
+        let v = p.value(param).abs();
+        let param_scale = if p.is_ratio(param) || v == 0.0 {
+            1.0
+        } else {
+            v
+        };
         Ok(Self {
-            base: *p,
+            base: p.clone(),
             param,
             param_scale,
             unit,
-            omega0: p.omega0(),
+            omega0,
             ndof,
             second: None,
             s2: Cell::new(f64::NAN),
@@ -153,7 +180,7 @@ impl BalancerSystem {
         lambda / self.param_scale
     }
 
-    /// ω0 of the `Params` given, rad/s (the time unit of the scaled system is 1/ω0).
+    /// ω0 of the description given, rad/s (the time unit of the scaled system is 1/ω0).
     pub fn omega0(&self) -> f64 {
         self.omega0
     }
@@ -172,24 +199,35 @@ impl BalancerSystem {
         (0..self.ndof).map(|i| y[i] * self.unit[i]).collect()
     }
 
-    /// Runs `f` on the parameters and model at scaled parameter s (`None` if s is not a valid
+    /// The parameter that is free.
+    pub fn param(&self) -> F::Key {
+        self.param
+    }
+
+    /// The description the system was made from.
+    pub fn base(&self) -> &F {
+        &self.base
+    }
+
+    /// Runs `f` on the description and model at scaled parameter s (`None` if s is not a valid
     /// parameter value).
-    fn with_model<T>(&self, s: f64, f: impl FnOnce(&Params, &Model) -> T) -> Option<T> {
+    fn with_model<T>(&self, s: f64, f: impl FnOnce(&F, &Model) -> T) -> Option<T> {
         let mut cache = self.cache.borrow_mut();
         let s2 = self.s2.get();
         let hit = matches!(&*cache, Some((c, c2, _, _)) if *c == s && c2.to_bits() == s2.to_bits());
         if !hit {
-            let mut p = if s == self.scaled_parameter(self.base.get(self.param)) {
-                self.base
+            let mut p = if s == self.scaled_parameter(self.base.value(self.param)) {
+                self.base.clone()
             } else {
-                self.base.with(self.param, self.lambda(s)).ok()?
+                self.base.with_value(self.param, self.lambda(s)).ok()?
             };
             if let Some((p2, scale2)) = self.second
-                && s2 * scale2 != p.get(p2)
+                && s2 * scale2 != p.value(p2)
             {
-                p = p.with(p2, s2 * scale2).ok()?;
+                p = p.with_value(p2, s2 * scale2).ok()?;
             }
-            *cache = Some((s, s2, p, Model::new(&p)));
+            let m = p.to_model().ok()?;
+            *cache = Some((s, s2, p, m));
         }
         cache.as_ref().map(|(_, _, p, m)| f(p, m))
     }
@@ -220,7 +258,7 @@ impl BalancerSystem {
     }
 }
 
-impl System for BalancerSystem {
+impl<F: ModelFamily> System for BalancerSystem<F> {
     fn dim(&self) -> usize {
         2 * self.ndof
     }
@@ -281,13 +319,13 @@ impl System for BalancerSystem {
     }
 }
 
-impl BalancerSystem {
+impl<F: ModelFamily> BalancerSystem<F> {
     /// ∂F/∂(scaled `param`) (`scale` its scale): the model's parameter derivative.
     fn derivative_in(
         &self,
         y: &DVector<f64>,
         s: f64,
-        param: Param,
+        param: F::Key,
         scale: f64,
         out: &mut DVector<f64>,
     ) {
@@ -295,7 +333,7 @@ impl BalancerSystem {
         let (q, qd) = self.unscale(y);
         let ok = self.with_model(s, |p, m| {
             let (acc, lu, piv) = Self::accel(m, &q, &qd)?;
-            let mut dr = residual_param_derivative(p, param, &q, &qd, &acc).ok()?;
+            let mut dr = p.residual_derivative(m, param, scale, &q, &qd, &acc).ok()?;
             for v in dr.iter_mut() {
                 *v = -*v;
             }
@@ -346,11 +384,12 @@ pub struct BifurcationPoint {
     pub located: bool,
 }
 
-/// An equilibrium branch of the balancer along one parameter.
+/// An equilibrium branch of the balancer along one parameter (`K`: the parameter's key,
+/// [`Param`] or [`crate::system::Quantity`]).
 #[derive(Debug, Clone, PartialEq)]
-pub struct EquilibriumBranch {
+pub struct EquilibriumBranch<K = Param> {
     /// The continued parameter.
-    pub param: Param,
+    pub param: K,
     /// Its value along the branch (units of the parameter), k points in branch order.
     pub parameter: Vec<f64>,
     /// The equilibria, k × ndof (units of `Params`).
@@ -414,39 +453,15 @@ impl BranchStop {
 /// the spectrum's scale at that distance, far above rounding, so stability is still decided.
 pub const DEGENERATE_MARGIN: f64 = 1e-6;
 
-/// The reason a value of `param` is a degenerate end of an equilibrium branch of `p` (module
-/// docs; ERRATA 9), `None` if it is not one. `balanced_families`: the start is a balanced state
-/// with a family (some race with n ≥ 3 balls).
-fn degenerate_end(param: Param, value: f64, balanced_families: bool) -> Option<&'static str> {
-    if value != 0.0 {
-        return None;
-    }
-    match param {
-        Param::Omega | Param::OmegaRatio => Some(
-            "at omega = 0 every ball angle is an equilibrium (no centrifugal force): the \
-             equilibria are not isolated there",
-        ),
-        Param::Eccentricity | Param::EccentricityRatio => Some(
-            "at eps = 0 the rotor is axisymmetric and every equilibrium lies on a circle of \
-             equilibria (the whole configuration turned by any angle): not isolated there",
-        ),
-        Param::Drag | Param::DragRatio if balanced_families => Some(
-            "at D = 0 the zero eigenvalues of the family of balanced states (n >= 3) are \
-             double: stability is not decided by the eigenvalues there",
-        ),
-        _ => None,
-    }
-}
-
 /// Structural zeros of the balanced state at `p` (module docs), or a typed error where the rule
 /// does not give simple zeros.
-fn balanced_structural_zeros(p: &Params, model: &Model) -> Result<usize> {
+fn balanced_structural_zeros(model: &Model) -> Result<usize> {
     let k: usize = model
         .races()
         .iter()
         .map(|r| r.n_balls.saturating_sub(2))
         .sum();
-    if k > 0 && p.omega() == 0.0 {
+    if k > 0 && model.omega() == 0.0 {
         return Err(AbbError::option(
             "start",
             "omega = 0",
@@ -469,7 +484,7 @@ fn balanced_structural_zeros(p: &Params, model: &Model) -> Result<usize> {
 }
 
 /// Zero singular values of F_y at a point (below 1e-9 of the largest).
-fn numerical_zeros(sys: &BalancerSystem, y: &DVector<f64>, s: f64) -> usize {
+fn numerical_zeros<F: ModelFamily>(sys: &BalancerSystem<F>, y: &DVector<f64>, s: f64) -> usize {
     let n = sys.dim();
     let mut j = DMatrix::zeros(n, n);
     sys.jacobian(y, s, &mut j);
@@ -501,36 +516,48 @@ fn numerical_zeros(sys: &BalancerSystem, y: &DVector<f64>, s: f64) -> usize {
 /// the start; the engine's errors at the start converted
 /// ([`crate::continuation::ContinuationError`], parameter values in the parameter's units: a
 /// start that is not an equilibrium, cancellation).
-pub fn equilibrium_branch(
-    p: &Params,
-    param: Param,
+pub fn equilibrium_branch<F: ModelFamily>(
+    p: &F,
+    param: F::Key,
     range: (f64, f64),
     start: Start<'_>,
     opts: &Options,
     cancel: &mut dyn FnMut() -> bool,
-) -> Result<EquilibriumBranch> {
+) -> Result<EquilibriumBranch<F::Key>> {
     let (lo, hi) = range;
-    check_range("range", param, range)?;
-    let sys = BalancerSystem::new(p, param)?;
-    let v = p.get(param);
+    check_range("range", p, param, range)?;
+    let sys = BalancerSystem::of_family(p, param)?;
+    let v = p.value(param);
     let families = match start {
-        Start::Balanced => Model::new(p).races().iter().any(|r| r.n_balls >= 3),
+        Start::Balanced => p.to_model()?.races().iter().any(|r| r.n_balls >= 3),
         Start::State(_) => false,
     };
     // a degenerate lower end (ω = 0, ε = 0, D = 0 with families): the engine's range stops
     // DEGENERATE_MARGIN of the range before it
-    let degenerate = degenerate_end(param, lo, families);
+    let degenerate = p.degenerate(param, lo, families);
     let lo_run = if degenerate.is_some() {
         lo + DEGENERATE_MARGIN * (hi - lo)
     } else {
         lo
     };
+    // both ends of the range must be descriptions the family accepts (a quantity whose domain
+    // depends on the rest of the description, e.g. an offset on a node that does not tilt)
+    for end in [lo_run, hi] {
+        if end != v {
+            p.with_value(param, end)?;
+        }
+    }
     let (p0, q0, k) = match start {
         Start::Balanced => {
             let l0 = v.clamp(lo_run, hi);
-            let p0 = if l0 == v { *p } else { p.with(param, l0)? };
-            let q0 = Model::new(&p0).balanced_state()?;
-            let k = balanced_structural_zeros(&p0, &Model::new(&p0))?;
+            let p0 = if l0 == v {
+                p.clone()
+            } else {
+                p.with_value(param, l0)?
+            };
+            let m0 = p0.to_model()?;
+            let q0 = m0.balanced_state()?;
+            let k = balanced_structural_zeros(&m0)?;
             (p0, q0, k)
         }
         Start::State(q) => {
@@ -546,14 +573,14 @@ pub fn equilibrium_branch(
             }
             if !(lo <= v && v <= hi) {
                 return Err(AbbError::option(
-                    param.name(),
+                    p.key_name(param),
                     v,
                     format!("the start's parameter must lie in the range ({lo}, {hi})"),
                 ));
             }
-            if let Some(why) = degenerate_end(param, v, false) {
+            if let Some(why) = p.degenerate(param, v, false) {
                 return Err(AbbError::option(
-                    param.name(),
+                    p.key_name(param),
                     v,
                     format!("a start at a degenerate value cannot define a branch: {why}"),
                 ));
@@ -573,10 +600,10 @@ pub fn equilibrium_branch(
                 ));
             }
             let k = numerical_zeros(&sys, &y, sv);
-            (*p, q.to_vec(), k)
+            (p.clone(), q.to_vec(), k)
         }
     };
-    let s0 = sys.scaled_parameter(p0.get(param));
+    let s0 = sys.scaled_parameter(p0.value(param));
     let y0 = sys.state_of(&q0);
     let mut o = opts.clone();
     o.structural_zeros = k;
@@ -636,9 +663,10 @@ pub fn equilibrium_branch(
     })
 }
 
-/// Checks a range (`name`) of `param`: finite, lo < hi, and inside the parameter's domain (a
-/// non-negative parameter's range may start at 0, a positive one's must start above it).
-fn check_range(name: &str, param: Param, range: (f64, f64)) -> Result<()> {
+/// Checks a range (`name`) of `param` of `p`'s family: finite, lo < hi, and inside the
+/// parameter's domain (a non-negative parameter's range may start at 0, a positive one's must
+/// start above it).
+fn check_range<F: ModelFamily>(name: &str, p: &F, param: F::Key, range: (f64, f64)) -> Result<()> {
     let (lo, hi) = range;
     if !(lo.is_finite() && hi.is_finite() && lo < hi) {
         return Err(AbbError::option(
@@ -647,9 +675,10 @@ fn check_range(name: &str, param: Param, range: (f64, f64)) -> Result<()> {
             "must be finite, non-empty and increasing (lo < hi)",
         ));
     }
-    let outside = match param.spec().domain {
-        crate::params::Domain::Positive => lo <= 0.0,
-        crate::params::Domain::NonNegative => lo < 0.0,
+    let domain = p.domain(param);
+    let outside = match domain {
+        Domain::Positive => lo <= 0.0,
+        Domain::NonNegative => lo < 0.0,
         _ => false,
     };
     if outside {
@@ -658,8 +687,8 @@ fn check_range(name: &str, param: Param, range: (f64, f64)) -> Result<()> {
             format!("({lo}, {hi})"),
             format!(
                 "must lie in the domain of {} ({})",
-                param.name(),
-                param.spec().domain.rule()
+                p.key_name(param),
+                domain.rule()
             ),
         ));
     }

@@ -45,11 +45,12 @@ pub struct OrbitSpecialPoint {
     pub located: bool,
 }
 
-/// A branch of periodic orbits of the balancer along one parameter.
+/// A branch of periodic orbits of the balancer along one parameter (`K`: the parameter's key,
+/// [`Param`] or [`crate::system::Quantity`]).
 #[derive(Debug, Clone, PartialEq)]
-pub struct OrbitBranch {
+pub struct OrbitBranch<K = Param> {
     /// The continued parameter.
-    pub param: Param,
+    pub param: K,
     /// Its value along the branch (k orbits, arclength order).
     pub parameter: Vec<f64>,
     /// The periods, s.
@@ -78,7 +79,7 @@ pub struct OrbitBranch {
     pub stops: Vec<crate::continuation::CycleStop>,
 }
 
-impl BalancerSystem {
+impl<F: ModelFamily> BalancerSystem<F> {
     /// The scaled state of (q, q̇) in SI units (2·ndof values).
     pub fn scaled_state(&self, y: &[f64]) -> DVector<f64> {
         let d = self.ndof;
@@ -107,13 +108,16 @@ impl BalancerSystem {
 
     /// Max over the rotor's nodes of the radial displacement r/R at a scaled state.
     pub(super) fn radial(&self, y: &DVector<f64>) -> f64 {
-        self.with_model(self.scaled_parameter(self.base.get(self.param)), |_, m| {
-            m.rotor()
-                .nodes
-                .iter()
-                .map(|nd| y[nd.translation[0]].hypot(y[nd.translation[1]]))
-                .fold(0.0, f64::max)
-        })
+        self.with_model(
+            self.scaled_parameter(self.base.value(self.param)),
+            |_, m| {
+                m.rotor()
+                    .nodes
+                    .iter()
+                    .map(|nd| y[nd.translation[0]].hypot(y[nd.translation[1]]))
+                    .fold(0.0, f64::max)
+            },
+        )
         .unwrap_or(f64::NAN)
     }
 }
@@ -138,15 +142,15 @@ impl BalancerSystem {
 /// and more than [`crate::continuation::MAX_STEPS_PER_PERIOD`] RK4 steps per period); the
 /// engine's errors converted (a start that does not converge to a cycle, step failures,
 /// cancellation).
-pub fn cycle_branch(
-    p: &Params,
-    param: Param,
+pub fn cycle_branch<F: ModelFamily>(
+    p: &F,
+    param: F::Key,
     range: (f64, f64),
     start: CycleStart<'_>,
     rotation: Option<&[i32]>,
     opts: &continuation::CycleBranchOptions,
     cancel: &mut dyn FnMut() -> bool,
-) -> Result<OrbitBranch> {
+) -> Result<OrbitBranch<F::Key>> {
     let (lo, hi) = range;
     if !(lo.is_finite() && hi.is_finite() && lo < hi) {
         return Err(AbbError::option(
@@ -155,11 +159,12 @@ pub fn cycle_branch(
             "must be finite, non-empty and increasing (lo < hi)",
         ));
     }
-    let sys = BalancerSystem::new(p, param)?;
+    check_range("range", p, param, range)?;
+    let sys = BalancerSystem::of_family(p, param)?;
     let d = sys.ndof();
     // the engine's checks (among them the memory cap) before any work
     opts.validate(2 * d)?;
-    let model = Model::new(p);
+    let model = p.to_model()?;
     let mut o = opts.clone();
     if let Some(rot) = rotation {
         let nb = model.n_balls();
@@ -204,7 +209,7 @@ pub fn cycle_branch(
             let not_hopf = |why: String| {
                 AbbError::option(
                     "start",
-                    format!("{} = {parameter}", param.name()),
+                    format!("{} = {parameter}", p.key_name(param)),
                     format!("is not a Hopf point: {why}"),
                 )
             };
@@ -239,7 +244,7 @@ pub fn cycle_branch(
                             "with {} balls the balanced states form a family and the cycles are \
                              born at the Hopf point of its member at {} = {lf}, outside the range",
                             model.n_balls(),
-                            param.name()
+                            p.key_name(param)
                         ),
                     ));
                 }
@@ -269,10 +274,10 @@ pub fn cycle_branch(
                     "must be finite and positive",
                 ));
             }
-            let v = p.get(param);
+            let v = p.value(param);
             if !(lo <= v && v <= hi) {
                 return Err(AbbError::option(
-                    param.name(),
+                    p.key_name(param),
                     v,
                     format!("the start's parameter must lie in the range ({lo}, {hi})"),
                 ));

@@ -8,41 +8,67 @@ use super::*;
 /// (each in units of its value in the `Params` given, ratios unscaled). F_y is the model's
 /// analytic tangent matrix, F_λ1 and F_λ2 the model's parameter derivatives
 /// ([`residual_param_derivative`]); D_y(F_y u) and (∂F_y/∂λi) u are central differences of these
-/// Jacobians (the trait's defaults).
-pub struct BalancerPlane {
-    pub(super) sys: BalancerSystem,
+/// Jacobians (the trait's defaults). Over a family of models `F` as [`BalancerSystem`].
+pub struct BalancerPlane<F: ModelFamily = Params> {
+    pub(super) sys: BalancerSystem<F>,
 }
 
-impl BalancerPlane {
+impl BalancerPlane<Params> {
     /// The plane (x, y) of `p`.
     ///
     /// # Errors
     /// [`AbbError::InvalidOption`] for `n_balls` or x = y.
     pub fn new(p: &Params, x: Param, y: Param) -> Result<Self> {
+        Self::of_family(p, x, y)
+    }
+}
+
+impl BalancerPlane<crate::system::System> {
+    /// The plane of the quantities (x, y) of a system of one's own.
+    ///
+    /// # Errors
+    /// [`AbbError::InvalidOption`] for a ball count, a quantity the system does not have, or
+    /// x = y.
+    pub fn of_system(
+        sys: &crate::system::System,
+        x: crate::system::Quantity,
+        y: crate::system::Quantity,
+    ) -> Result<Self> {
+        Self::of_family(sys, x, y)
+    }
+}
+
+impl<F: ModelFamily> BalancerPlane<F> {
+    /// The plane (x, y) of the description `p` of a family.
+    ///
+    /// # Errors
+    /// [`AbbError::InvalidOption`] for a parameter the family refuses or x = y.
+    pub fn of_family(p: &F, x: F::Key, y: F::Key) -> Result<Self> {
         if x == y {
             return Err(AbbError::option(
                 "y",
-                y.name(),
+                p.key_name(y),
                 "the two parameters of a curve must differ",
             ));
         }
-        if y == Param::NBalls {
-            return Err(AbbError::option(
-                "y",
-                y.name(),
-                "n_balls is not a continuous parameter",
-            ));
-        }
-        let mut sys = BalancerSystem::new(p, x)?;
-        let v = p.get(y).abs();
-        let scale = if y.is_ratio() || v == 0.0 { 1.0 } else { v };
+        p.check_key(y).map_err(|e| match e {
+            AbbError::InvalidOption { value, rule, .. } => AbbError::InvalidOption {
+                name: "y".into(),
+                value,
+                rule,
+            },
+            other => other,
+        })?;
+        let mut sys = BalancerSystem::of_family(p, x)?;
+        let v = p.value(y).abs();
+        let scale = if p.is_ratio(y) || v == 0.0 { 1.0 } else { v };
         sys.second = Some((y, scale));
-        sys.s2.set(p.get(y) / scale);
+        sys.s2.set(p.value(y) / scale);
         Ok(Self { sys })
     }
 
     /// The one-parameter system in x (its scaling, `state_of`, `q_of`).
-    pub fn system(&self) -> &BalancerSystem {
+    pub fn system(&self) -> &BalancerSystem<F> {
         &self.sys
     }
 
@@ -57,7 +83,7 @@ impl BalancerPlane {
     }
 }
 
-impl TwoParameterSystem for BalancerPlane {
+impl<F: ModelFamily> TwoParameterSystem for BalancerPlane<F> {
     fn dim(&self) -> usize {
         self.sys.dim()
     }
@@ -95,15 +121,16 @@ pub struct CurveCodim2 {
     pub y: f64,
 }
 
-/// A curve of Hopf points or folds of the balancer in a plane of two parameters.
+/// A curve of Hopf points or folds of the balancer in a plane of two parameters (`K`: the
+/// parameters' key, [`Param`] or [`crate::system::Quantity`]).
 #[derive(Debug, Clone, PartialEq)]
-pub struct BifurcationCurve {
+pub struct BifurcationCurve<K = Param> {
     /// Hopf or fold.
     pub kind: CurveKind,
     /// The first parameter (the one the starting point was found along).
-    pub x_param: Param,
+    pub x_param: K,
     /// The second parameter (the continuation parameter of the curve).
-    pub y_param: Param,
+    pub y_param: K,
     /// x along the curve (units of the parameter), k points in curve order.
     pub x: Vec<f64>,
     /// y along the curve.
@@ -142,17 +169,17 @@ pub struct BifurcationCurve {
 /// `kind` on the branch in the window (named `x`); the errors of [`equilibrium_branch`] and of
 /// the engine (location and step failures, cancellation).
 #[allow(clippy::too_many_arguments)]
-pub fn bifurcation_curve(
-    p: &Params,
+pub fn bifurcation_curve<F: ModelFamily>(
+    p: &F,
     kind: CurveKind,
-    x: (Param, f64),
-    y: (Param, (f64, f64)),
+    x: (F::Key, f64),
+    y: (F::Key, (f64, f64)),
     start: Start<'_>,
     x_window: Option<(f64, f64)>,
     x_bounds: Option<(f64, f64)>,
     opts: &Options,
     cancel: &mut dyn FnMut() -> bool,
-) -> Result<BifurcationCurve> {
+) -> Result<BifurcationCurve<F::Key>> {
     let (xp, x0) = x;
     let (yp, (lo, hi)) = y;
     if !(lo.is_finite() && hi.is_finite() && lo < hi) {
@@ -162,12 +189,12 @@ pub fn bifurcation_curve(
             "the range must be finite, non-empty and increasing (lo < hi)",
         ));
     }
-    check_range("y", yp, (lo, hi))?;
+    check_range("y", p, yp, (lo, hi))?;
     if !x0.is_finite() {
         return Err(AbbError::option("x", x0, "x0 must be finite"));
     }
     if let Some((a, b)) = x_window {
-        check_range("x_window", xp, (a, b))?;
+        check_range("x_window", p, xp, (a, b))?;
     }
     if let Some((a, b)) = x_bounds
         && a.partial_cmp(&b) != Some(std::cmp::Ordering::Less)
@@ -178,26 +205,30 @@ pub fn bifurcation_curve(
             "must be increasing (lo < hi; either may be infinite)",
         ));
     }
-    let plane_check = BalancerPlane::new(p, xp, yp)?;
+    let plane_check = BalancerPlane::of_family(p, xp, yp)?;
     drop(plane_check);
-    let vy = p.get(yp);
+    let vy = p.value(yp);
     let p0 = match start {
         Start::Balanced => {
             let c = vy.clamp(lo, hi);
-            if c == vy { *p } else { p.with(yp, c)? }
+            if c == vy {
+                p.clone()
+            } else {
+                p.with_value(yp, c)?
+            }
         }
         Start::State(_) => {
             if !(lo <= vy && vy <= hi) {
                 return Err(AbbError::option(
-                    yp.name(),
+                    p.key_name(yp),
                     vy,
                     format!("a state start's parameter must lie in the range ({lo}, {hi})"),
                 ));
             }
-            *p
+            p.clone()
         }
     };
-    let vx = p0.get(xp);
+    let vx = p0.value(xp);
     let w = 0.1 * x0.abs().max(1e-3);
     let window = match (x_window, start) {
         (Some(wd), _) => wd,
@@ -205,23 +236,25 @@ pub fn bifurcation_curve(
         (None, Start::State(_)) => (vx.min(x0) - w, vx.max(x0) + w),
     };
     // the default window stays in x's domain (a non-negative parameter's from 0)
-    let window = match (x_window, xp.spec().domain) {
-        (None, crate::params::Domain::NonNegative | crate::params::Domain::Positive) => {
-            (window.0.max(0.0), window.1)
-        }
+    let window = match (x_window, p.domain(xp)) {
+        (None, Domain::NonNegative | Domain::Positive) => (window.0.max(0.0), window.1),
         _ => window,
     };
     if x_window.is_none() {
         // the default window around x0 (x0 outside x's domain leaves none)
-        check_range("x", xp, window)?;
+        check_range("x", p, xp, window)?;
     }
     let (p1, branch_start) = match start {
         Start::Balanced => {
             let c = x0.clamp(window.0, window.1);
-            let p1 = if c == vx { p0 } else { p0.with(xp, c)? };
+            let p1 = if c == vx {
+                p0.clone()
+            } else {
+                p0.with_value(xp, c)?
+            };
             (p1, Start::Balanced)
         }
-        s @ Start::State(_) => (p0, s),
+        s @ Start::State(_) => (p0.clone(), s),
     };
     let mut o1 = opts.clone();
     o1.detect_folds = kind == CurveKind::Fold;
@@ -246,22 +279,20 @@ pub fn bifurcation_curve(
         .ok_or_else(|| {
             AbbError::option(
                 "x",
-                format!("({}, {x0})", xp.name()),
+                format!("({}, {x0})", p.key_name(xp)),
                 format!(
                     "no {} point on the equilibrium branch for {} in ({}, {})",
                     kind.name(),
-                    xp.name(),
+                    p.key_name(xp),
                     window.0,
                     window.1
                 ),
             )
         })?;
-    let plane = BalancerPlane::new(&p0, xp, yp)?;
+    let plane = BalancerPlane::of_family(&p0, xp, yp)?;
     let sys = plane.system();
-    let bounds_x = x_bounds.unwrap_or_else(|| match xp.spec().domain {
-        crate::params::Domain::Positive | crate::params::Domain::NonNegative => {
-            (0.0, f64::INFINITY)
-        }
+    let bounds_x = x_bounds.unwrap_or_else(|| match p.domain(xp) {
+        Domain::Positive | Domain::NonNegative => (0.0, f64::INFINITY),
         _ => (f64::NEG_INFINITY, f64::INFINITY),
     });
     if !(bounds_x.0 <= sp.parameter && sp.parameter <= bounds_x.1) {
@@ -271,7 +302,7 @@ pub fn bifurcation_curve(
             format!(
                 "must contain the curve's start: the {} point at {} = {}",
                 kind.name(),
-                xp.name(),
+                p.key_name(xp),
                 sp.parameter
             ),
         ));
@@ -290,7 +321,7 @@ pub fn bifurcation_curve(
         kind,
         &sys.state_of(&sp.q),
         sys.scaled_parameter(sp.parameter),
-        plane.second_scaled(p0.get(yp)),
+        plane.second_scaled(p0.value(yp)),
         bounds,
         &o,
         cancel,

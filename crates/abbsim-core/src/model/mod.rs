@@ -58,7 +58,10 @@ mod tape;
 pub use self::core::{MAX_RACES, Model};
 pub use crate::params::RotorKind;
 pub use balance::{Balance, EDGE_ULPS, RaceBalance, fan_angle};
-pub use family::residual_param_derivative;
+pub use family::{
+    DEGENERATE_DRAG, DEGENERATE_IMBALANCE, DEGENERATE_OMEGA, ModelFamily,
+    residual_omega_derivative, residual_param_derivative,
+};
 pub use races::{Imbalance, Race};
 pub use rotor::{LinearRotor, Node};
 pub use rotors::{jeffcott, matrices, rigid_two_plane, stodola_green};
