@@ -12,15 +12,22 @@
 //! [`crate::linearize`] at every solution. The engine's stability count and Hopf test therefore
 //! see the 2·ndof spectrum (Hopf points live there, not in ∂N/∂q alone).
 //!
-//! * **Scaling** (a constant linear change of variables, fixed at the `Params` given): lengths
-//!   in units of the race radius R (the rotor coordinates that are a node's translation), angles
-//!   unchanged, time in units of 1/ω0 (ω0 of the `Params` given); the parameter in units of its
-//!   value in that `Params` (ratios unscaled). Eigenvalues of F_y are λ/ω0; frequencies are
+//! * **Families** ([`ModelFamily`]): the model at λ is that of the description given — a
+//!   parameter set ([`Params`], a [`Param`]: `equilibrium_branch(&p, Param::OmegaRatio, …)`) or a
+//!   system of one's own ([`crate::system::System`], a named [`crate::system::Quantity`]:
+//!   `equilibrium_branch(&sys, Quantity::Omega, …)`, continuous quantities only) — with the
+//!   parameter set to λ; results carry the parameter's key.
+//! * **Scaling** (a constant linear change of variables, fixed at the description given):
+//!   lengths in units of the race radius R (the rotor coordinates that are a node's
+//!   translation), angles unchanged, time in units of 1/ω0 (a parameter set: its R and ω0; a
+//!   system: [`crate::model::Scales::of`], the pitch radius of its first race with balls and its
+//!   rotor's lowest natural frequency); the parameter in units of its value in that description
+//!   (ratios and matrix scale factors unscaled). Eigenvalues of F_y are λ/ω0; frequencies are
 //!   returned in rad/s.
 //! * **Jacobians** (exact at every point, not only at solutions): with q̈ = −M⁻¹N,
 //!   ∂q̈/∂q = −M⁻¹ ∂R/∂q, ∂q̈/∂q̇ = −M⁻¹ ∂R/∂q̇ (the model's analytic `tangents` at (q, q̇, q̈))
-//!   and ∂q̈/∂λ = −M⁻¹ ∂R/∂λ ([`residual_param_derivative`], central differences documented
-//!   there), R = M q̈ + N.
+//!   and ∂q̈/∂λ = −M⁻¹ ∂R/∂λ ([`ModelFamily::residual_derivative`]: exact in ω, central
+//!   differences otherwise, documented with each family), R = M q̈ + N.
 //! * **Structural zeros** (ERRATA 9): along the balanced state every race with n_k ≥ 3 balls
 //!   contributes the n_k − 2 simple zero eigenvalues of its one-parameter families (the rule of
 //!   [`crate::stability`] at ω ≠ 0, D > 0, balls not collinear). They are declared to the engine

@@ -7,7 +7,7 @@ use super::*;
 /// [`BalancerSystem`] with λ1 = the scaled `x` parameter and λ2 = the scaled `y` parameter
 /// (each in units of its value in the `Params` given, ratios unscaled). F_y is the model's
 /// analytic tangent matrix, F_λ1 and F_λ2 the model's parameter derivatives
-/// ([`residual_param_derivative`]); D_y(F_y u) and (∂F_y/∂λi) u are central differences of these
+/// ([`ModelFamily::residual_derivative`]); D_y(F_y u) and (∂F_y/∂λi) u are central differences of these
 /// Jacobians (the trait's defaults). Over a family of models `F` as [`BalancerSystem`].
 pub struct BalancerPlane<F: ModelFamily = Params> {
     pub(super) sys: BalancerSystem<F>,
