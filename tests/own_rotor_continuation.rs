@@ -614,3 +614,106 @@ fn hostile_system_continuation_input() {
     .unwrap_err();
     assert!(name_of(e).starts_with("start="));
 }
+
+/// Degenerate ends and state starts over a system (new code): a range of `omega` from 0 stops
+/// just before it with the reason (every ball angle is an equilibrium there), as does a range
+/// of the only imbalance from 0 (an axisymmetric machine); with a second imbalance elsewhere the
+/// zero of the first is not degenerate and the branch reaches it. A branch started from the
+/// balanced state given as a state finds the same Hopf point as the balanced start.
+#[test]
+fn degenerate_ends_and_state_start_of_a_system() {
+    use abbsim::core::bifurcation::BranchStop;
+    use abbsim::core::model::{DEGENERATE_IMBALANCE, DEGENERATE_OMEGA};
+    let sys = fe_rotor(400.0);
+    let br = equilibrium_branch(
+        &sys,
+        Quantity::Omega,
+        (0.0, 500.0),
+        Start::Balanced,
+        &opts(),
+        &mut || false,
+    )
+    .expect("branch");
+    match &br.stops[0] {
+        BranchStop::DegenerateEnd { end, last, why } => {
+            assert_eq!(*end, 0.0);
+            assert!(*last > 0.0 && *last < 1e-3 * 500.0, "{last}");
+            assert_eq!(*why, DEGENERATE_OMEGA);
+        }
+        other => panic!("{other:?}"),
+    }
+    let me = sys.quantity("imbalances[0].me").expect("known");
+    let br = equilibrium_branch(&sys, me, (0.0, 2e-3), Start::Balanced, &opts(), &mut || {
+        false
+    })
+    .expect("branch");
+    assert!(
+        matches!(br.stops[0], BranchStop::DegenerateEnd { why, .. } if why == DEGENERATE_IMBALANCE),
+        "{:?}",
+        br.stops
+    );
+    let two = fe_rotor_two_imbalances(400.0);
+    let br = equilibrium_branch(&two, me, (0.0, 2e-3), Start::Balanced, &opts(), &mut || {
+        false
+    })
+    .expect("branch");
+    assert_eq!(
+        br.stops[0],
+        BranchStop::ParameterBound(0.0),
+        "{:?}",
+        br.stops
+    );
+    // a state start
+    let q = sys.model().expect("m").balanced_state().expect("q");
+    let a = equilibrium_branch(
+        &sys,
+        Quantity::Omega,
+        (300.0, 500.0),
+        Start::Balanced,
+        &opts(),
+        &mut || false,
+    )
+    .expect("a");
+    let b = equilibrium_branch(
+        &sys,
+        Quantity::Omega,
+        (300.0, 500.0),
+        Start::State(&q),
+        &opts(),
+        &mut || false,
+    )
+    .expect("b");
+    let (ha, hb) = (hopf(&a), hopf(&b));
+    assert_eq!(ha.len(), 1);
+    assert_eq!(hb.len(), 1);
+    assert!(rel(ha[0], hb[0]) <= 1e-9, "{ha:?} vs {hb:?}");
+}
+
+/// hostile: `cycle_branch` checks its range against the parameter's domain as
+/// `equilibrium_branch` does, for a parameter set too (before, a range of `mass_ratio` from
+/// below 0 went to the engine and failed there with an error about the start, not the range).
+#[test]
+fn hostile_cycle_branch_range_outside_the_domain_of_a_parameter_set() {
+    let p = Params::paper();
+    let y = vec![0.0; 2 * Model::new(&p).ndof()];
+    let e = cycle_branch(
+        &p,
+        Param::MassRatio,
+        (-0.01, 0.03),
+        CycleStart::Orbit {
+            y: &y,
+            period: 0.05,
+        },
+        None,
+        &CycleBranchOptions::default(),
+        &mut || false,
+    )
+    .unwrap_err();
+    match e {
+        AbbError::InvalidOption { name, rule, .. } => {
+            assert_eq!(name, "range");
+            assert!(rule.contains("mass_ratio"), "{rule}");
+        }
+        other => panic!("{other:?}"),
+    }
+}
