@@ -717,3 +717,78 @@ fn hostile_cycle_branch_range_outside_the_domain_of_a_parameter_set() {
         other => panic!("{other:?}"),
     }
 }
+
+/// physics: periodic orbits of the FE rotor (new code). The cycles born at the Hopf point of
+/// the continuation in `omega` (the onset of the balanced state's stable window) start with the
+/// period 2π/Ω_H of the critical pair (its frequency Ω_H, rotor frame; 1e-3, the first orbit
+/// lies 1e-3 from the Hopf point), lie on the side the first Lyapunov coefficient predicts, and
+/// grow in amplitude from the balanced state's along the branch.
+#[test]
+fn physics_cycles_of_the_fe_rotor_from_its_hopf_point() {
+    let sys = fe_rotor(400.0);
+    let br = equilibrium_branch(
+        &sys,
+        Quantity::Omega,
+        (300.0, 500.0),
+        Start::Balanced,
+        &opts(),
+        &mut || false,
+    )
+    .expect("branch");
+    let h = br
+        .special_points
+        .iter()
+        .find(|s| s.kind == SpecialKind::Hopf)
+        .expect("hopf");
+    let (wh, freq, l1) = (
+        h.parameter,
+        h.frequency.expect("f"),
+        h.lyapunov.expect("l1"),
+    );
+    let co = CycleBranchOptions {
+        max_points: 5,
+        ..CycleBranchOptions::default()
+    };
+    let cyc = cycle_branch(
+        &sys,
+        Quantity::Omega,
+        (300.0, 500.0),
+        CycleStart::Hopf {
+            parameter: wh,
+            q: &h.q,
+        },
+        None,
+        &co,
+        &mut || false,
+    )
+    .expect("cycles");
+    eprintln!(
+        "FE rotor cycles: Hopf {wh} rad/s, Ω_H {freq} rad/s, l1 {l1}; omega {:?}, period {:?}, amplitude {:?}, stops {:?}",
+        cyc.parameter, cyc.period, cyc.amplitude, cyc.stops
+    );
+    assert_eq!(cyc.param, Quantity::Omega);
+    assert!(cyc.parameter.len() >= 3);
+    let t0 = 2.0 * std::f64::consts::PI / freq;
+    assert!(rel(cyc.period[0], t0) <= 1e-3, "{} vs {t0}", cyc.period[0]);
+    // supercritical (l1 < 0): the cycles exist where the equilibrium is unstable, and back
+    let unstable_side = if verdict(&sys, Quantity::Omega, wh * (1.0 - 1e-4)) == Verdict::Unstable {
+        -1.0
+    } else {
+        1.0
+    };
+    let side = if l1 < 0.0 {
+        unstable_side
+    } else {
+        -unstable_side
+    };
+    for w in &cyc.parameter {
+        assert!((w - wh) * side > 0.0, "{w} on the wrong side of {wh}");
+    }
+    for k in 1..cyc.amplitude.len() {
+        assert!(
+            cyc.amplitude[k] > cyc.amplitude[k - 1],
+            "{:?}",
+            cyc.amplitude
+        );
+    }
+}
