@@ -192,7 +192,7 @@ impl<F: ModelFamily> BalancerSystem<F> {
         self.omega0
     }
 
-    /// The scaled state y = (q_s, 0) of the configuration q (units of `Params`).
+    /// The scaled state y = (q_s, 0) of the configuration q (SI units).
     pub fn state_of(&self, q: &[f64]) -> DVector<f64> {
         let mut y = DVector::zeros(2 * self.ndof);
         for (i, (&qi, &u)) in q.iter().zip(&self.unit).enumerate() {
@@ -201,7 +201,7 @@ impl<F: ModelFamily> BalancerSystem<F> {
         y
     }
 
-    /// The configuration q (units of `Params`) of a scaled state y.
+    /// The configuration q (SI units) of a scaled state y.
     pub fn q_of(&self, y: &DVector<f64>) -> Vec<f64> {
         (0..self.ndof).map(|i| y[i] * self.unit[i]).collect()
     }
@@ -368,8 +368,8 @@ pub const START_TOLERANCE: f64 = 1e-6;
 pub enum Start<'a> {
     /// The balanced state ([`Model::balanced_state`]), a point of its family for n ≥ 3.
     Balanced,
-    /// An equilibrium q (units of `Params`, e.g. an
-    /// [`crate::equilibrium::UnbalancedEquilibrium`]'s `q`) of the `Params` given; Newton
+    /// An equilibrium q (SI units, e.g. an
+    /// [`crate::equilibrium::UnbalancedEquilibrium`]'s `q`) of the description given; Newton
     /// corrects it, and a start that is not near an equilibrium is a typed error.
     State(&'a [f64]),
 }
@@ -381,7 +381,7 @@ pub struct BifurcationPoint {
     pub kind: SpecialKind,
     /// The parameter's value there (units of the parameter).
     pub parameter: f64,
-    /// The equilibrium there (units of `Params`).
+    /// The equilibrium there (SI units).
     pub q: Vec<f64>,
     /// Hopf: the imaginary part of the critical pair, rad/s, rotor (spinning) frame.
     pub frequency: Option<f64>,
@@ -399,7 +399,7 @@ pub struct EquilibriumBranch<K = Param> {
     pub param: K,
     /// Its value along the branch (units of the parameter), k points in branch order.
     pub parameter: Vec<f64>,
-    /// The equilibria, k × ndof (units of `Params`).
+    /// The equilibria, k × ndof (SI units).
     pub q: Vec<Vec<f64>>,
     /// Asymptotic stability (structural zeros left out), k values.
     pub stable: Vec<bool>,
@@ -503,8 +503,9 @@ fn numerical_zeros<F: ModelFamily>(sys: &BalancerSystem<F>, y: &DVector<f64>, s:
     sv.iter().filter(|&&v| v <= 1e-9 * max).count()
 }
 
-/// Follows an equilibrium branch of `p` in the parameter `param` over `range` = (lo, hi) (units
-/// of the parameter), both ways from the start at the parameter's value in `p` (the balanced
+/// Follows an equilibrium branch of `p` (a parameter set with a [`Param`], or a system of
+/// one's own with a continuous [`crate::system::Quantity`]: [`ModelFamily`]) in the parameter
+/// `param` over `range` = (lo, hi) (units of the parameter), both ways from the start at the parameter's value in `p` (the balanced
 /// state: that value clamped into the range), with `opts` (its `structural_zeros` is set here,
 /// module docs). The cancel hook is called before every step.
 ///
@@ -517,7 +518,9 @@ fn numerical_zeros<F: ModelFamily>(sys: &BalancerSystem<F>, y: &DVector<f64>, s:
 ///
 /// # Errors
 /// [`AbbError::InvalidOption`] for an empty, reversed or non-finite range or one outside the
-/// parameter's domain (`range`), a state start outside it, of the wrong length or at a
+/// parameter's domain (`range`), an end of the range the description refuses (the
+/// description's own error, e.g. an offset on a node that does not tilt), a quantity the system
+/// does not have or a ball count (`quantity`), a state start outside it, of the wrong length or at a
 /// degenerate value, `n_balls`, ω = 0 at a balanced start with families, D = 0 with families
 /// (not the continued parameter); [`AbbError::NoEquilibrium`] if there is no balanced state at
 /// the start; the engine's errors at the start converted

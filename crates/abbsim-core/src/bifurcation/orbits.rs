@@ -10,7 +10,7 @@ use super::*;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum CycleStart<'a> {
     /// The Hopf point of an equilibrium branch at this parameter value with this equilibrium q
-    /// (units of `Params`, e.g. a [`BifurcationPoint`] of kind Hopf); it is polished by Newton
+    /// (SI units, e.g. a [`BifurcationPoint`] of kind Hopf); it is polished by Newton
     /// on the Hopf system and must be a Hopf point.
     Hopf {
         /// The parameter's value at the Hopf point.
@@ -18,7 +18,7 @@ pub enum CycleStart<'a> {
         /// The equilibrium there (ndof values).
         q: &'a [f64],
     },
-    /// A state (q, q̇) near a cycle of the `Params` given (2·ndof values, SI units) and a guess of
+    /// A state (q, q̇) near a cycle of the description given (2·ndof values, SI units) and a guess of
     /// its period, s.
     Orbit {
         /// The state at phase 0.
@@ -122,7 +122,8 @@ impl<F: ModelFamily> BalancerSystem<F> {
     }
 }
 
-/// The branch of periodic orbits of `p` in the parameter `param` over `range` (units of the
+/// The branch of periodic orbits of `p` (a parameter set or a system of one's own,
+/// [`ModelFamily`]) in the parameter `param` over `range` (units of the
 /// parameter): from a Hopf point (away from it, on the side the first Lyapunov coefficient
 /// predicts) or through an orbit near a given state (both ways), by the engine's multiple
 /// shooting ([`crate::continuation::cycles_from_hopf`], [`crate::continuation::cycles_from_orbit`])
@@ -135,7 +136,8 @@ impl<F: ModelFamily> BalancerSystem<F> {
 /// before every RK4 step of the shooting.
 ///
 /// # Errors
-/// [`AbbError::InvalidOption`] for an empty, reversed or non-finite range, `n_balls`, a start
+/// [`AbbError::InvalidOption`] for an empty, reversed or non-finite range or one outside the
+/// parameter's domain (`range`), `n_balls` or a quantity the system does not have, a start
 /// of the wrong length or non-finite, a Hopf start that is not (near) a Hopf point (`start`),
 /// a rotation of the wrong length, options the engine refuses (among them a memory need above
 /// [`crate::continuation::MAX_CYCLE_BYTES`], named `segments` or `max_points` with the size,

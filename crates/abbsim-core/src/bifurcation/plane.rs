@@ -5,7 +5,7 @@ use super::*;
 
 /// The balancer as a [`TwoParameterSystem`]: the scaled first-order system of
 /// [`BalancerSystem`] with λ1 = the scaled `x` parameter and λ2 = the scaled `y` parameter
-/// (each in units of its value in the `Params` given, ratios unscaled). F_y is the model's
+/// (each in units of its value in the description given, ratios unscaled). F_y is the model's
 /// analytic tangent matrix, F_λ1 and F_λ2 the model's parameter derivatives
 /// ([`ModelFamily::residual_derivative`]); D_y(F_y u) and (∂F_y/∂λi) u are central differences of these
 /// Jacobians (the trait's defaults). Over a family of models `F` as [`BalancerSystem`].
@@ -135,7 +135,7 @@ pub struct BifurcationCurve<K = Param> {
     pub x: Vec<f64>,
     /// y along the curve.
     pub y: Vec<f64>,
-    /// The equilibria (units of `Params`), k × ndof.
+    /// The equilibria (SI units), k × ndof.
     pub q: Vec<Vec<f64>>,
     /// Hopf curves: the critical frequency, rad/s, rotor frame (k values); empty for folds.
     pub frequency: Vec<f64>,
@@ -155,7 +155,8 @@ pub struct BifurcationCurve<K = Param> {
     pub structural_zeros: usize,
 }
 
-/// The curve of `kind` ("hopf" or "fold") in the plane (x, y) of `p`: the special point of that
+/// The curve of `kind` ("hopf" or "fold") in the plane (x, y) of `p` (a parameter set or a
+/// system of one's own, [`ModelFamily`]): the special point of that
 /// kind nearest x0 on the equilibrium branch through `start` (searched by
 /// [`equilibrium_branch`] over `x_window`, default x0 ± 0.1·max(|x0|, 1e-3); for a state start
 /// the window is widened to contain the parameter's value in `p`), at y = its value in `p`
