@@ -12,15 +12,22 @@
 //! [`crate::linearize`] at every solution. The engine's stability count and Hopf test therefore
 //! see the 2·ndof spectrum (Hopf points live there, not in ∂N/∂q alone).
 //!
-//! * **Scaling** (a constant linear change of variables, fixed at the `Params` given): lengths
-//!   in units of the race radius R (the rotor coordinates that are a node's translation), angles
-//!   unchanged, time in units of 1/ω0 (ω0 of the `Params` given); the parameter in units of its
-//!   value in that `Params` (ratios unscaled). Eigenvalues of F_y are λ/ω0; frequencies are
+//! * **Families** ([`ModelFamily`]): the model at λ is that of the description given — a
+//!   parameter set ([`Params`], a [`Param`]: `equilibrium_branch(&p, Param::OmegaRatio, …)`) or a
+//!   system of one's own ([`crate::system::System`], a named [`crate::system::Quantity`]:
+//!   `equilibrium_branch(&sys, Quantity::Omega, …)`, continuous quantities only) — with the
+//!   parameter set to λ; results carry the parameter's key.
+//! * **Scaling** (a constant linear change of variables, fixed at the description given):
+//!   lengths in units of the race radius R (the rotor coordinates that are a node's
+//!   translation), angles unchanged, time in units of 1/ω0 (a parameter set: its R and ω0; a
+//!   system: [`crate::model::Scales::of`], the pitch radius of its first race with balls and its
+//!   rotor's lowest natural frequency); the parameter in units of its value in that description
+//!   (ratios and matrix scale factors unscaled). Eigenvalues of F_y are λ/ω0; frequencies are
 //!   returned in rad/s.
 //! * **Jacobians** (exact at every point, not only at solutions): with q̈ = −M⁻¹N,
 //!   ∂q̈/∂q = −M⁻¹ ∂R/∂q, ∂q̈/∂q̇ = −M⁻¹ ∂R/∂q̇ (the model's analytic `tangents` at (q, q̇, q̈))
-//!   and ∂q̈/∂λ = −M⁻¹ ∂R/∂λ ([`residual_param_derivative`], central differences documented
-//!   there), R = M q̈ + N.
+//!   and ∂q̈/∂λ = −M⁻¹ ∂R/∂λ ([`ModelFamily::residual_derivative`]: exact in ω, central
+//!   differences otherwise, documented with each family), R = M q̈ + N.
 //! * **Structural zeros** (ERRATA 9): along the balanced state every race with n_k ≥ 3 balls
 //!   contributes the n_k − 2 simple zero eigenvalues of its one-parameter families (the rule of
 //!   [`crate::stability`] at ω ≠ 0, D > 0, balls not collinear). They are declared to the engine
@@ -68,8 +75,8 @@ use crate::continuation::{
 
 use crate::error::{AbbError, Result};
 use crate::linalg::{lu_factor, lu_solve};
-use crate::model::{Model, residual_param_derivative};
-use crate::params::{Param, Params};
+use crate::model::{Model, ModelFamily};
+use crate::params::{Domain, Param, Params};
 
 mod plane;
 pub use plane::*;
@@ -84,10 +91,13 @@ mod split_tests;
 pub const DEFAULT_MAX_STEP: f64 = 0.01;
 
 /// The balancer's equations as a first-order [`System`] in the scaled state (module docs),
-/// the parameter `param` scaled by `param_scale`.
-pub struct BalancerSystem {
-    base: Params,
-    param: Param,
+/// the parameter `param` scaled by `param_scale`, over a family of models `F`: a parameter set
+/// ([`Params`], keyed by [`Param`]; [`BalancerSystem::new`]) or a system of one's own
+/// ([`crate::system::System`], keyed by a [`crate::system::Quantity`];
+/// [`BalancerSystem::of_system`]).
+pub struct BalancerSystem<F: ModelFamily = Params> {
+    base: F,
+    param: F::Key,
     /// λ = s · param_scale.
     param_scale: f64,
     /// Per coordinate: its unit (R for translations, 1 for angles).
@@ -97,40 +107,64 @@ pub struct BalancerSystem {
     ndof: usize,
     /// A second parameter (two-parameter curves, [`BalancerPlane`]): it and its scale; its
     /// current scaled value is `s2`.
-    second: Option<(Param, f64)>,
+    second: Option<(F::Key, f64)>,
     s2: Cell<f64>,
-    cache: RefCell<Option<(f64, f64, Params, Model)>>,
+    cache: RefCell<Option<(f64, f64, F, Model)>>,
 }
 
-impl BalancerSystem {
+impl BalancerSystem<Params> {
     /// The system for `p` with parameter `param` free.
     ///
     /// # Errors
     /// [`AbbError::InvalidOption`] for `n_balls` (not continuous).
     pub fn new(p: &Params, param: Param) -> Result<Self> {
-        if param == Param::NBalls {
-            return Err(AbbError::option(
-                "param",
-                param.name(),
-                "n_balls is not a continuous parameter",
-            ));
-        }
-        let model = Model::new(p);
+        Self::of_family(p, param)
+    }
+}
+
+impl BalancerSystem<crate::system::System> {
+    /// The system for a system of one's own with the quantity `q` free (module docs; the units
+    /// are those of [`crate::model::Scales::of`]: the pitch radius of its first race with balls
+    /// and its rotor's lowest natural frequency).
+    ///
+    /// # Errors
+    /// [`AbbError::InvalidOption`] for a ball count (not continuous) or a quantity the system
+    /// does not have (an index beyond its balancers or imbalances); the model's errors.
+    pub fn of_system(sys: &crate::system::System, q: crate::system::Quantity) -> Result<Self> {
+        Self::of_family(sys, q)
+    }
+}
+
+impl<F: ModelFamily> BalancerSystem<F> {
+    /// The system for the description `p` of a family with parameter `param` free.
+    ///
+    /// # Errors
+    /// [`AbbError::InvalidOption`] for a parameter the family refuses
+    /// ([`ModelFamily::check_key`]: not continuous, not one of the description's); the model's
+    /// errors.
+    pub fn of_family(p: &F, param: F::Key) -> Result<Self> {
+        p.check_key(param)?;
+        let model = p.to_model()?;
         let ndof = model.ndof();
+        let (length, omega0) = p.units(&model);
         let mut unit = vec![1.0; ndof];
         for node in &model.rotor().nodes {
             for &i in &node.translation {
-                unit[i] = p.radius();
+                unit[i] = length;
             }
         }
-        let v = p.get(param).abs();
-        let param_scale = if param.is_ratio() || v == 0.0 { 1.0 } else { v };
+        let v = p.value(param).abs();
+        let param_scale = if p.is_ratio(param) || v == 0.0 {
+            1.0
+        } else {
+            v
+        };
         Ok(Self {
-            base: *p,
+            base: p.clone(),
             param,
             param_scale,
             unit,
-            omega0: p.omega0(),
+            omega0,
             ndof,
             second: None,
             s2: Cell::new(f64::NAN),
@@ -153,12 +187,12 @@ impl BalancerSystem {
         lambda / self.param_scale
     }
 
-    /// ω0 of the `Params` given, rad/s (the time unit of the scaled system is 1/ω0).
+    /// ω0 of the description given, rad/s (the time unit of the scaled system is 1/ω0).
     pub fn omega0(&self) -> f64 {
         self.omega0
     }
 
-    /// The scaled state y = (q_s, 0) of the configuration q (units of `Params`).
+    /// The scaled state y = (q_s, 0) of the configuration q (SI units).
     pub fn state_of(&self, q: &[f64]) -> DVector<f64> {
         let mut y = DVector::zeros(2 * self.ndof);
         for (i, (&qi, &u)) in q.iter().zip(&self.unit).enumerate() {
@@ -167,29 +201,40 @@ impl BalancerSystem {
         y
     }
 
-    /// The configuration q (units of `Params`) of a scaled state y.
+    /// The configuration q (SI units) of a scaled state y.
     pub fn q_of(&self, y: &DVector<f64>) -> Vec<f64> {
         (0..self.ndof).map(|i| y[i] * self.unit[i]).collect()
     }
 
-    /// Runs `f` on the parameters and model at scaled parameter s (`None` if s is not a valid
+    /// The parameter that is free.
+    pub fn param(&self) -> F::Key {
+        self.param
+    }
+
+    /// The description the system was made from.
+    pub fn base(&self) -> &F {
+        &self.base
+    }
+
+    /// Runs `f` on the description and model at scaled parameter s (`None` if s is not a valid
     /// parameter value).
-    fn with_model<T>(&self, s: f64, f: impl FnOnce(&Params, &Model) -> T) -> Option<T> {
+    fn with_model<T>(&self, s: f64, f: impl FnOnce(&F, &Model) -> T) -> Option<T> {
         let mut cache = self.cache.borrow_mut();
         let s2 = self.s2.get();
         let hit = matches!(&*cache, Some((c, c2, _, _)) if *c == s && c2.to_bits() == s2.to_bits());
         if !hit {
-            let mut p = if s == self.scaled_parameter(self.base.get(self.param)) {
-                self.base
+            let mut p = if s == self.scaled_parameter(self.base.value(self.param)) {
+                self.base.clone()
             } else {
-                self.base.with(self.param, self.lambda(s)).ok()?
+                self.base.with_value(self.param, self.lambda(s)).ok()?
             };
             if let Some((p2, scale2)) = self.second
-                && s2 * scale2 != p.get(p2)
+                && s2 * scale2 != p.value(p2)
             {
-                p = p.with(p2, s2 * scale2).ok()?;
+                p = p.with_value(p2, s2 * scale2).ok()?;
             }
-            *cache = Some((s, s2, p, Model::new(&p)));
+            let m = p.to_model().ok()?;
+            *cache = Some((s, s2, p, m));
         }
         cache.as_ref().map(|(_, _, p, m)| f(p, m))
     }
@@ -220,7 +265,7 @@ impl BalancerSystem {
     }
 }
 
-impl System for BalancerSystem {
+impl<F: ModelFamily> System for BalancerSystem<F> {
     fn dim(&self) -> usize {
         2 * self.ndof
     }
@@ -281,13 +326,13 @@ impl System for BalancerSystem {
     }
 }
 
-impl BalancerSystem {
+impl<F: ModelFamily> BalancerSystem<F> {
     /// ∂F/∂(scaled `param`) (`scale` its scale): the model's parameter derivative.
     fn derivative_in(
         &self,
         y: &DVector<f64>,
         s: f64,
-        param: Param,
+        param: F::Key,
         scale: f64,
         out: &mut DVector<f64>,
     ) {
@@ -295,7 +340,7 @@ impl BalancerSystem {
         let (q, qd) = self.unscale(y);
         let ok = self.with_model(s, |p, m| {
             let (acc, lu, piv) = Self::accel(m, &q, &qd)?;
-            let mut dr = residual_param_derivative(p, param, &q, &qd, &acc).ok()?;
+            let mut dr = p.residual_derivative(m, param, scale, &q, &qd, &acc).ok()?;
             for v in dr.iter_mut() {
                 *v = -*v;
             }
@@ -323,8 +368,8 @@ pub const START_TOLERANCE: f64 = 1e-6;
 pub enum Start<'a> {
     /// The balanced state ([`Model::balanced_state`]), a point of its family for n ≥ 3.
     Balanced,
-    /// An equilibrium q (units of `Params`, e.g. an
-    /// [`crate::equilibrium::UnbalancedEquilibrium`]'s `q`) of the `Params` given; Newton
+    /// An equilibrium q (SI units, e.g. an
+    /// [`crate::equilibrium::UnbalancedEquilibrium`]'s `q`) of the description given; Newton
     /// corrects it, and a start that is not near an equilibrium is a typed error.
     State(&'a [f64]),
 }
@@ -336,7 +381,7 @@ pub struct BifurcationPoint {
     pub kind: SpecialKind,
     /// The parameter's value there (units of the parameter).
     pub parameter: f64,
-    /// The equilibrium there (units of `Params`).
+    /// The equilibrium there (SI units).
     pub q: Vec<f64>,
     /// Hopf: the imaginary part of the critical pair, rad/s, rotor (spinning) frame.
     pub frequency: Option<f64>,
@@ -346,14 +391,15 @@ pub struct BifurcationPoint {
     pub located: bool,
 }
 
-/// An equilibrium branch of the balancer along one parameter.
+/// An equilibrium branch of the balancer along one parameter (`K`: the parameter's key,
+/// [`Param`] or [`crate::system::Quantity`]).
 #[derive(Debug, Clone, PartialEq)]
-pub struct EquilibriumBranch {
+pub struct EquilibriumBranch<K = Param> {
     /// The continued parameter.
-    pub param: Param,
+    pub param: K,
     /// Its value along the branch (units of the parameter), k points in branch order.
     pub parameter: Vec<f64>,
-    /// The equilibria, k × ndof (units of `Params`).
+    /// The equilibria, k × ndof (SI units).
     pub q: Vec<Vec<f64>>,
     /// Asymptotic stability (structural zeros left out), k values.
     pub stable: Vec<bool>,
@@ -414,39 +460,15 @@ impl BranchStop {
 /// the spectrum's scale at that distance, far above rounding, so stability is still decided.
 pub const DEGENERATE_MARGIN: f64 = 1e-6;
 
-/// The reason a value of `param` is a degenerate end of an equilibrium branch of `p` (module
-/// docs; ERRATA 9), `None` if it is not one. `balanced_families`: the start is a balanced state
-/// with a family (some race with n ≥ 3 balls).
-fn degenerate_end(param: Param, value: f64, balanced_families: bool) -> Option<&'static str> {
-    if value != 0.0 {
-        return None;
-    }
-    match param {
-        Param::Omega | Param::OmegaRatio => Some(
-            "at omega = 0 every ball angle is an equilibrium (no centrifugal force): the \
-             equilibria are not isolated there",
-        ),
-        Param::Eccentricity | Param::EccentricityRatio => Some(
-            "at eps = 0 the rotor is axisymmetric and every equilibrium lies on a circle of \
-             equilibria (the whole configuration turned by any angle): not isolated there",
-        ),
-        Param::Drag | Param::DragRatio if balanced_families => Some(
-            "at D = 0 the zero eigenvalues of the family of balanced states (n >= 3) are \
-             double: stability is not decided by the eigenvalues there",
-        ),
-        _ => None,
-    }
-}
-
 /// Structural zeros of the balanced state at `p` (module docs), or a typed error where the rule
 /// does not give simple zeros.
-fn balanced_structural_zeros(p: &Params, model: &Model) -> Result<usize> {
+fn balanced_structural_zeros(model: &Model) -> Result<usize> {
     let k: usize = model
         .races()
         .iter()
         .map(|r| r.n_balls.saturating_sub(2))
         .sum();
-    if k > 0 && p.omega() == 0.0 {
+    if k > 0 && model.omega() == 0.0 {
         return Err(AbbError::option(
             "start",
             "omega = 0",
@@ -469,7 +491,7 @@ fn balanced_structural_zeros(p: &Params, model: &Model) -> Result<usize> {
 }
 
 /// Zero singular values of F_y at a point (below 1e-9 of the largest).
-fn numerical_zeros(sys: &BalancerSystem, y: &DVector<f64>, s: f64) -> usize {
+fn numerical_zeros<F: ModelFamily>(sys: &BalancerSystem<F>, y: &DVector<f64>, s: f64) -> usize {
     let n = sys.dim();
     let mut j = DMatrix::zeros(n, n);
     sys.jacobian(y, s, &mut j);
@@ -481,8 +503,9 @@ fn numerical_zeros(sys: &BalancerSystem, y: &DVector<f64>, s: f64) -> usize {
     sv.iter().filter(|&&v| v <= 1e-9 * max).count()
 }
 
-/// Follows an equilibrium branch of `p` in the parameter `param` over `range` = (lo, hi) (units
-/// of the parameter), both ways from the start at the parameter's value in `p` (the balanced
+/// Follows an equilibrium branch of `p` (a parameter set with a [`Param`], or a system of
+/// one's own with a continuous [`crate::system::Quantity`]: [`ModelFamily`]) in the parameter
+/// `param` over `range` = (lo, hi) (units of the parameter), both ways from the start at the parameter's value in `p` (the balanced
 /// state: that value clamped into the range), with `opts` (its `structural_zeros` is set here,
 /// module docs). The cancel hook is called before every step.
 ///
@@ -495,42 +518,56 @@ fn numerical_zeros(sys: &BalancerSystem, y: &DVector<f64>, s: f64) -> usize {
 ///
 /// # Errors
 /// [`AbbError::InvalidOption`] for an empty, reversed or non-finite range or one outside the
-/// parameter's domain (`range`), a state start outside it, of the wrong length or at a
+/// parameter's domain (`range`), an end of the range the description refuses (the
+/// description's own error, e.g. an offset on a node that does not tilt), a quantity the system
+/// does not have or a ball count (`quantity`), a state start outside it, of the wrong length or at a
 /// degenerate value, `n_balls`, ω = 0 at a balanced start with families, D = 0 with families
 /// (not the continued parameter); [`AbbError::NoEquilibrium`] if there is no balanced state at
 /// the start; the engine's errors at the start converted
 /// ([`crate::continuation::ContinuationError`], parameter values in the parameter's units: a
 /// start that is not an equilibrium, cancellation).
-pub fn equilibrium_branch(
-    p: &Params,
-    param: Param,
+pub fn equilibrium_branch<F: ModelFamily>(
+    p: &F,
+    param: F::Key,
     range: (f64, f64),
     start: Start<'_>,
     opts: &Options,
     cancel: &mut dyn FnMut() -> bool,
-) -> Result<EquilibriumBranch> {
+) -> Result<EquilibriumBranch<F::Key>> {
     let (lo, hi) = range;
-    check_range("range", param, range)?;
-    let sys = BalancerSystem::new(p, param)?;
-    let v = p.get(param);
+    check_range("range", p, param, range)?;
+    let sys = BalancerSystem::of_family(p, param)?;
+    let v = p.value(param);
     let families = match start {
-        Start::Balanced => Model::new(p).races().iter().any(|r| r.n_balls >= 3),
+        Start::Balanced => p.to_model()?.races().iter().any(|r| r.n_balls >= 3),
         Start::State(_) => false,
     };
     // a degenerate lower end (ω = 0, ε = 0, D = 0 with families): the engine's range stops
     // DEGENERATE_MARGIN of the range before it
-    let degenerate = degenerate_end(param, lo, families);
+    let degenerate = p.degenerate(param, lo, families);
     let lo_run = if degenerate.is_some() {
         lo + DEGENERATE_MARGIN * (hi - lo)
     } else {
         lo
     };
+    // both ends of the range must be descriptions the family accepts (a quantity whose domain
+    // depends on the rest of the description, e.g. an offset on a node that does not tilt)
+    for end in [lo_run, hi] {
+        if end != v {
+            p.with_value(param, end)?;
+        }
+    }
     let (p0, q0, k) = match start {
         Start::Balanced => {
             let l0 = v.clamp(lo_run, hi);
-            let p0 = if l0 == v { *p } else { p.with(param, l0)? };
-            let q0 = Model::new(&p0).balanced_state()?;
-            let k = balanced_structural_zeros(&p0, &Model::new(&p0))?;
+            let p0 = if l0 == v {
+                p.clone()
+            } else {
+                p.with_value(param, l0)?
+            };
+            let m0 = p0.to_model()?;
+            let q0 = m0.balanced_state()?;
+            let k = balanced_structural_zeros(&m0)?;
             (p0, q0, k)
         }
         Start::State(q) => {
@@ -546,14 +583,14 @@ pub fn equilibrium_branch(
             }
             if !(lo <= v && v <= hi) {
                 return Err(AbbError::option(
-                    param.name(),
+                    p.key_name(param),
                     v,
                     format!("the start's parameter must lie in the range ({lo}, {hi})"),
                 ));
             }
-            if let Some(why) = degenerate_end(param, v, false) {
+            if let Some(why) = p.degenerate(param, v, false) {
                 return Err(AbbError::option(
-                    param.name(),
+                    p.key_name(param),
                     v,
                     format!("a start at a degenerate value cannot define a branch: {why}"),
                 ));
@@ -573,10 +610,10 @@ pub fn equilibrium_branch(
                 ));
             }
             let k = numerical_zeros(&sys, &y, sv);
-            (*p, q.to_vec(), k)
+            (p.clone(), q.to_vec(), k)
         }
     };
-    let s0 = sys.scaled_parameter(p0.get(param));
+    let s0 = sys.scaled_parameter(p0.value(param));
     let y0 = sys.state_of(&q0);
     let mut o = opts.clone();
     o.structural_zeros = k;
@@ -636,9 +673,10 @@ pub fn equilibrium_branch(
     })
 }
 
-/// Checks a range (`name`) of `param`: finite, lo < hi, and inside the parameter's domain (a
-/// non-negative parameter's range may start at 0, a positive one's must start above it).
-fn check_range(name: &str, param: Param, range: (f64, f64)) -> Result<()> {
+/// Checks a range (`name`) of `param` of `p`'s family: finite, lo < hi, and inside the
+/// parameter's domain (a non-negative parameter's range may start at 0, a positive one's must
+/// start above it).
+fn check_range<F: ModelFamily>(name: &str, p: &F, param: F::Key, range: (f64, f64)) -> Result<()> {
     let (lo, hi) = range;
     if !(lo.is_finite() && hi.is_finite() && lo < hi) {
         return Err(AbbError::option(
@@ -647,9 +685,10 @@ fn check_range(name: &str, param: Param, range: (f64, f64)) -> Result<()> {
             "must be finite, non-empty and increasing (lo < hi)",
         ));
     }
-    let outside = match param.spec().domain {
-        crate::params::Domain::Positive => lo <= 0.0,
-        crate::params::Domain::NonNegative => lo < 0.0,
+    let domain = p.domain(param);
+    let outside = match domain {
+        Domain::Positive => lo <= 0.0,
+        Domain::NonNegative => lo < 0.0,
         _ => false,
     };
     if outside {
@@ -658,8 +697,8 @@ fn check_range(name: &str, param: Param, range: (f64, f64)) -> Result<()> {
             format!("({lo}, {hi})"),
             format!(
                 "must lie in the domain of {} ({})",
-                param.name(),
-                param.spec().domain.rule()
+                p.key_name(param),
+                domain.rule()
             ),
         ));
     }
