@@ -121,8 +121,11 @@ fn attempts(a: &mut [f64], n: usize, orig: &[f64], wr: &mut [f64], wi: &mut [f64
     None
 }
 
+/// Balancing (EISPACK `balanc` without permutations): a diagonal similarity by powers of 2,
+/// exact in floating point, that makes the off-diagonal row and column norms of the row-major
+/// `n × n` matrix `a` nearly equal (in place).
 #[inline(always)]
-fn balance(a: &mut [f64], n: usize) {
+pub(crate) fn balance(a: &mut [f64], n: usize) {
     const RADIX: f64 = 2.0;
     let sqrdx = RADIX * RADIX;
     for _ in 0..100 {
@@ -527,6 +530,39 @@ pub(crate) fn eigen_checked(
             dim,
             max_iterations,
         });
+    }
+    Ok(())
+}
+
+/// Eigenvalues of a larger real matrix (the general path of the stability engine): the
+/// row-major `dim × dim` matrix `a` (overwritten) is balanced ([`balance`], exact), then faer's
+/// Hessenberg reduction and multishift QR with aggressive early deflation (`Mat::eigenvalues`,
+/// sequential) give its eigenvalues, real parts into `wr[..dim]` and imaginary parts into
+/// `wi[..dim]` (in faer's order).
+///
+/// # Errors
+/// [`AbbError::Eigen`] (`max_iterations` = 0: faer does not report its count) for a non-finite
+/// entry or if faer's QR iteration does not converge or gives a non-finite eigenvalue.
+pub(crate) fn eigen_faer(a: &mut [f64], dim: usize, wr: &mut [f64], wi: &mut [f64]) -> Result<()> {
+    let fail = AbbError::Eigen {
+        dim,
+        max_iterations: 0,
+    };
+    if a[..dim * dim].iter().any(|v| !v.is_finite()) {
+        return Err(fail);
+    }
+    balance(a, dim);
+    let m = faer::Mat::<f64>::from_fn(dim, dim, |i, j| a[i * dim + j]);
+    let ev = m.eigenvalues().map_err(|_| fail.clone())?;
+    if ev.len() != dim {
+        return Err(fail);
+    }
+    for (i, z) in ev.iter().enumerate() {
+        if !(z.re.is_finite() && z.im.is_finite()) {
+            return Err(fail);
+        }
+        wr[i] = z.re;
+        wi[i] = z.im;
     }
     Ok(())
 }

@@ -9,12 +9,58 @@ use super::detq::DetQRow;
 use super::structural::{Structural, race_structural_zeros, routh_verdict, verdict_from};
 use super::{DECISIVE_REL, FastVerdict, StabilityReport, Verdict, VerdictAbscissa};
 use crate::error::{AbbError, Result};
-use crate::linalg::eigen::{SMALL, eigen_checked};
+use crate::linalg::eigen::{SMALL, eigen_checked, eigen_faer};
 use crate::linalg::{charpoly, lu_factor};
 use crate::model::{Balance, Model, Scaled};
 
 /// Largest matrix on the stack: 2·ndof ≤ 12.
 const EIG_MAX: usize = SMALL;
+
+/// Largest state matrix whose characteristic polynomial is formed for the Routh–Hurwitz test
+/// (where the model has no structured one). Above it the polynomial is not formed: the
+/// coefficients of a degree-2·ndof polynomial of a finite-element spectrum leave the
+/// floating-point range (NaN at 100 rotor coordinates, measured) and the test was a tie in every
+/// case measured from 20 coordinates on; the verdict is then the eigenvalue verdict.
+pub const POLY_MAX_DIM: usize = 24;
+
+/// Memory budget of one stability problem, bytes: a model whose general path would need more
+/// ([`general_path_bytes`]) is refused up front with [`AbbError::InvalidOption`] naming its size.
+pub const MAX_PROBLEM_BYTES: usize = 1 << 30;
+
+/// The memory (bytes) the general path of a model with `ndof` coordinates needs: the five
+/// ω-coefficient matrices (ndof² each), the state matrix, faer's copy of it and its Hessenberg
+/// work ((2·ndof)² each), and the scaled copy of the model's matrices (about 8 ndof²).
+pub fn general_path_bytes(ndof: usize) -> usize {
+    let d = ndof.saturating_mul(ndof);
+    d.saturating_mul(5 + 3 * 4 + 8).saturating_mul(8)
+}
+
+/// Refuse, up front, a stability problem of `ndof` coordinates (rotor coordinates and ball
+/// angles) whose general path would need more than [`MAX_PROBLEM_BYTES`]
+/// ([`general_path_bytes`]).
+///
+/// # Errors
+/// [`AbbError::InvalidOption`] named `model size`, with the number of coordinates, the state
+/// matrix's size and the memory it would need.
+pub fn check_problem_size(ndof: usize) -> Result<()> {
+    let need = general_path_bytes(ndof);
+    if need <= MAX_PROBLEM_BYTES {
+        return Ok(());
+    }
+    let gib = |b: usize| b as f64 / (1u64 << 30) as f64;
+    Err(AbbError::option(
+        "model size",
+        format!("{ndof} coordinates"),
+        format!(
+            "the stability analysis would need about {:.1} GiB (state matrix {} x {}), more \
+             than its budget of {:.1} GiB",
+            gib(need),
+            2 * ndof,
+            2 * ndof,
+            gib(MAX_PROBLEM_BYTES)
+        ),
+    ))
+}
 
 /// A model's balanced state prepared for stability analyses at any spin speed (module docs).
 ///
@@ -42,11 +88,154 @@ struct Prepared {
     /// Per race with n ≥ 3 balls: (n − 2, −D/(mR²)): its analytic family roots (scaled).
     families: Vec<(usize, f64)>,
     conservative: bool,
+    /// The general path's first-order form, polynomial in ω (state dimension > 12).
+    general: Option<General>,
+}
+
+/// The state matrix of the general path as a polynomial in the scaled spin speed w: at the
+/// balanced state (q̇ = 0) the tangents are exactly `K(w) = K0 + w K1 + w² K2` and
+/// `C(w) = C0 + w C1` (ω enters the equations through ω and ω² only), so
+/// `A(w) = [[0, I], [−M⁻¹K(w), −M⁻¹C(w)]]` is assembled in O(nt²) per speed from the five
+/// matrices `−M⁻¹K0, −M⁻¹K1, −M⁻¹K2, −M⁻¹C0, −M⁻¹C1`, solved once through a Cholesky
+/// factorization of M (an LU where M is not symmetric), never an explicit inverse. They are
+/// found from the tangents at w = 0, 1, −1 and checked at w = 2 (1e-12 of the matrices' size);
+/// a model that failed the check would be evaluated directly at each speed.
+#[derive(Debug, Clone)]
+struct General {
+    /// Coordinates of the (reduced) pencil.
+    nt: usize,
+    /// `−M⁻¹K0, −M⁻¹K1, −M⁻¹K2, −M⁻¹C0, −M⁻¹C1`, row-major nt × nt each.
+    coef: [Vec<f64>; 5],
+}
+
+impl General {
+    /// The ω-independent preparation, or `None` where the tangents are not polynomial in ω as
+    /// stated (then the state matrix is built at each speed).
+    fn new(model: &Model, q: &[f64], t: Option<&DMatrix<f64>>) -> Result<Option<General>> {
+        let d = model.ndof();
+        let zero = vec![0.0; d];
+        let (mut m, mut f) = (vec![0.0; d * d], vec![0.0; d]);
+        model.mass_force_at(0.0, q, &zero, &mut m, &mut f);
+        let tangents = |w: f64| {
+            let (mut k, mut c) = (vec![0.0; d * d], vec![0.0; d * d]);
+            model.tangents_at(w, q, &zero, &zero, &mut k, &mut c);
+            (k, c)
+        };
+        let ((k0, c0), (kp, cp), (km, cm), (k2w, c2w)) =
+            (tangents(0.0), tangents(1.0), tangents(-1.0), tangents(2.0));
+        let n = d * d;
+        let k1: Vec<f64> = (0..n).map(|i| 0.5 * (kp[i] - km[i])).collect();
+        let k2: Vec<f64> = (0..n).map(|i| 0.5 * (kp[i] + km[i]) - k0[i]).collect();
+        let c1: Vec<f64> = (0..n).map(|i| 0.5 * (cp[i] - cm[i])).collect();
+        let max_abs = |v: &[f64]| v.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        let tol_k = 1e-12 * max_abs(&k2w).max(max_abs(&k0)).max(f64::MIN_POSITIVE);
+        let tol_c = 1e-12 * max_abs(&c2w).max(max_abs(&c0)).max(f64::MIN_POSITIVE);
+        let poly = (0..n).all(|i| {
+            (k0[i] + 2.0 * k1[i] + 4.0 * k2[i] - k2w[i]).abs() <= tol_k
+                && (c0[i] + 2.0 * c1[i] - c2w[i]).abs() <= tol_c
+                && (0.5 * (cp[i] + cm[i]) - c0[i]).abs() <= tol_c
+        });
+        if !poly {
+            return Ok(None);
+        }
+        let to_mat = |v: &[f64]| faer::Mat::<f64>::from_fn(d, d, |i, j| v[i * d + j]);
+        let project = |a: faer::Mat<f64>| -> faer::Mat<f64> {
+            match t {
+                None => a,
+                Some(t) => {
+                    let tf = faer::Mat::<f64>::from_fn(t.nrows(), t.ncols(), |i, j| t[(i, j)]);
+                    tf.transpose() * &a * &tf
+                }
+            }
+        };
+        let mr = project(to_mat(&m));
+        let nt = mr.nrows();
+        // the right-hand sides [K0 K1 K2 C0 C1], nt × 5nt
+        let parts = [&k0, &k1, &k2, &c0, &c1].map(|v| project(to_mat(v)));
+        let mut rhs = faer::Mat::<f64>::zeros(nt, 5 * nt);
+        for (b, part) in parts.iter().enumerate() {
+            rhs.as_mut()
+                .submatrix_mut(0, b * nt, nt, nt)
+                .copy_from(part.as_ref());
+        }
+        let symmetric = {
+            let scale = (0..nt).fold(0.0f64, |a, i| a.max(mr[(i, i)].abs()));
+            (0..nt).all(|i| (0..i).all(|j| (mr[(i, j)] - mr[(j, i)]).abs() <= 1e-14 * scale))
+        };
+        use faer::linalg::solvers::Solve;
+        let sol = match symmetric.then(|| mr.llt(faer::Side::Lower)) {
+            Some(Ok(llt)) => llt.solve(&rhs),
+            _ => mr.partial_piv_lu().solve(&rhs),
+        };
+        if (0..5 * nt).any(|j| (0..nt).any(|i| !sol[(i, j)].is_finite())) {
+            return Err(AbbError::option(
+                "q_eq",
+                "(balanced state)",
+                "mass matrix is singular to working precision",
+            ));
+        }
+        let coef = std::array::from_fn(|b| {
+            let mut v = vec![0.0; nt * nt];
+            for i in 0..nt {
+                for j in 0..nt {
+                    v[i * nt + j] = -sol[(i, b * nt + j)];
+                }
+            }
+            v
+        });
+        Ok(Some(General { nt, coef }))
+    }
+
+    /// The state matrix at the scaled speed `w` into the row-major buffer `a` (length ≥
+    /// (2·nt)²); returns its dimension.
+    fn fill(&self, w: f64, a: &mut [f64]) -> usize {
+        let nt = self.nt;
+        let n2 = 2 * nt;
+        let a = &mut a[..n2 * n2];
+        a[..nt * n2].fill(0.0);
+        for i in 0..nt {
+            a[i * n2 + nt + i] = 1.0;
+        }
+        let [k0, k1, k2, c0, c1] = &self.coef;
+        let w2 = w * w;
+        for i in 0..nt {
+            let row = &mut a[(nt + i) * n2..(nt + i + 1) * n2];
+            let r = i * nt..(i + 1) * nt;
+            let (rk, rc) = row.split_at_mut(nt);
+            for (((x, a0), a1), a2) in rk
+                .iter_mut()
+                .zip(&k0[r.clone()])
+                .zip(&k1[r.clone()])
+                .zip(&k2[r.clone()])
+            {
+                *x = a0 + w * a1 + w2 * a2;
+            }
+            for ((x, a0), a1) in rc.iter_mut().zip(&c0[r.clone()]).zip(&c1[r]) {
+                *x = a0 + w * a1;
+            }
+        }
+        n2
+    }
 }
 
 impl Problem {
     /// The problem of `model` (scaled with [`Model::scaled`]).
+    ///
+    /// A model too large for the memory budget ([`MAX_PROBLEM_BYTES`], [`general_path_bytes`])
+    /// is not scaled: every evaluation of its problem returns [`AbbError::InvalidOption`] naming
+    /// its size.
     pub fn new(model: &Model) -> Problem {
+        let d = model.ndof();
+        if let Err(err) = check_problem_size(d) {
+            return Problem {
+                scaled: Scaled {
+                    model: model.clone(),
+                    scales: crate::model::Scales::SI,
+                    coord_units: vec![1.0; d],
+                },
+                balance: Err(err),
+            };
+        }
         Problem::from_scaled(model.scaled())
     }
 
@@ -98,6 +287,20 @@ impl Problem {
         s
     }
 
+    /// Whether the Routh–Hurwitz test has a polynomial: the structured det Q, or the generic
+    /// polynomial of a state matrix up to [`POLY_MAX_DIM`].
+    fn has_polynomial(&self, p: &Prepared) -> bool {
+        p.detq.is_some() || self.state_dim(p) <= POLY_MAX_DIM
+    }
+
+    /// The dimension of the state matrix whose eigenvalues are computed.
+    fn state_dim(&self, p: &Prepared) -> usize {
+        2 * p
+            .reduction
+            .as_ref()
+            .map_or(self.scaled.model.ndof(), DMatrix::ncols)
+    }
+
     fn prepared(&self) -> Result<Option<&Prepared>> {
         match &self.balance {
             Ok(p) => Ok(Some(p)),
@@ -141,7 +344,7 @@ impl Problem {
                     fell_back: false,
                 });
             }
-        } else if many {
+        } else if many && self.has_polynomial(p) {
             let (c, e) = charpoly::generic(&self.state_matrix(p, w)?);
             if let Some(v) = routh_verdict(&c, &e, s.in_matrix, &s) {
                 return Ok(FastVerdict {
@@ -155,7 +358,7 @@ impl Problem {
         let eigen_verdict = verdict_from(sp.abscissa, sp.radius, &s);
         // one-ball races only: the generic polynomial's test where the eigenvalues are not
         // decisive, as in `analyze` (it can certify instability in the conservative case)
-        let verdict = if !many && !eigen_decisive(&sp, &s) {
+        let verdict = if !many && !eigen_decisive(&sp, &s) && self.has_polynomial(p) {
             self.routh(p, w, &s)?.unwrap_or(eigen_verdict)
         } else {
             eigen_verdict
@@ -211,28 +414,11 @@ impl Problem {
         let (abscissa, radius) = (sp.abscissa, sp.radius);
         let ev = all_eigenvalues(p, computed);
         let eigen_verdict = verdict_from(abscissa, radius, &s);
-        let (c, e) = self.polynomial(p, w)?;
-        let routh_hurwitz = routh_verdict(&c, &e, s.in_matrix, &s);
-        // monic factors: the computed polynomial / lead and, per family root, λ² + (D/mR²) λ
-        // (d^(n−2) itself would underflow for large n)
-        let lead = c[c.len() - 1];
-        let mut char_poly: Vec<f64> = c.iter().map(|v| v / lead).collect();
-        for v in char_poly.iter_mut().take(s.in_matrix) {
-            *v = 0.0;
-        }
-        for &(count, root) in &p.families {
-            let d = [0.0, -root, 1.0];
-            for _ in 0..count {
-                char_poly = poly_mul(&char_poly, &d);
-            }
-        }
-        let lead = char_poly.last().copied().unwrap_or(1.0);
-        for v in &mut char_poly {
-            *v /= lead;
-        }
-        for v in char_poly.iter_mut().take(s.total) {
-            *v = 0.0;
-        }
+        let (char_poly, routh_hurwitz) = if self.has_polynomial(p) {
+            self.char_poly(p, w, &s)?
+        } else {
+            (Vec::new(), None)
+        };
         let verdict = if eigen_decisive(&sp, &s) {
             eigen_verdict
         } else {
@@ -256,6 +442,62 @@ impl Problem {
         })
     }
 
+    /// The monic characteristic polynomial of the report (structural-zero coefficients exactly
+    /// 0, the family roots' factors included) and the Routh–Hurwitz verdict at `w` (scaled).
+    fn char_poly(
+        &self,
+        p: &Prepared,
+        w: f64,
+        s: &Structural,
+    ) -> Result<(Vec<f64>, Option<Verdict>)> {
+        let (c, e) = self.polynomial(p, w)?;
+        let routh_hurwitz = routh_verdict(&c, &e, s.in_matrix, s);
+        // monic factors: the computed polynomial / lead and, per family root, λ² + (D/mR²) λ
+        // (d^(n−2) itself would underflow for large n)
+        let lead = c[c.len() - 1];
+        let mut char_poly: Vec<f64> = c.iter().map(|v| v / lead).collect();
+        for v in char_poly.iter_mut().take(s.in_matrix) {
+            *v = 0.0;
+        }
+        for &(count, root) in &p.families {
+            let d = [0.0, -root, 1.0];
+            for _ in 0..count {
+                char_poly = poly_mul(&char_poly, &d);
+            }
+        }
+        let lead = char_poly.last().copied().unwrap_or(1.0);
+        for v in &mut char_poly {
+            *v /= lead;
+        }
+        for v in char_poly.iter_mut().take(s.total) {
+            *v = 0.0;
+        }
+        Ok((char_poly, routh_hurwitz))
+    }
+
+    /// The state matrix whose eigenvalues [`Problem::analyze`] computes at the spin speed
+    /// `omega` (rad/s), in the scaled units of [`Problem::scaled`] (its eigenvalues × ω0 are the
+    /// report's, before the structural zeros are set): `[[0, I], [−M⁻¹K, −M⁻¹C]]` of the
+    /// (reduced) pencil at the balanced state, before balancing. For benchmarks and
+    /// cross-checks.
+    ///
+    /// # Errors
+    /// As [`Problem::verdict_fast`]; [`AbbError::NoEquilibrium`] where there is no balanced
+    /// state.
+    pub fn state_matrix_at(&self, omega: f64) -> Result<DMatrix<f64>> {
+        let p = match &self.balance {
+            Ok(p) => p,
+            Err(e) => return Err(e.clone()),
+        };
+        let w = omega / self.omega0();
+        if let Some(g) = &p.general {
+            let mut a = vec![0.0; 4 * g.nt * g.nt];
+            let dim = g.fill(w, &mut a);
+            return Ok(DMatrix::from_row_slice(dim, dim, &a));
+        }
+        self.state_matrix(p, w)
+    }
+
     /// The polynomial the Routh–Hurwitz test examines at `w` (scaled): the structured det Q, or
     /// the generic polynomial of the (reduced) state matrix.
     fn polynomial(&self, p: &Prepared, w: f64) -> Result<(Vec<f64>, Vec<f64>)> {
@@ -269,6 +511,9 @@ impl Problem {
     }
 
     fn routh(&self, p: &Prepared, w: f64, s: &Structural) -> Result<Option<Verdict>> {
+        if !self.has_polynomial(p) {
+            return Ok(None);
+        }
         Ok(match &p.detq {
             Some(dq) => {
                 let (c, e) = dq.at(w);
@@ -307,7 +552,11 @@ impl Problem {
         let d = model.ndof();
         let mut stack = [0.0; EIG_MAX * EIG_MAX];
         let mut heap = Vec::new();
-        let (a, dim): (&mut [f64], usize) = if let Some(t) = &p.reduction {
+        let (a, dim): (&mut [f64], usize) = if let Some(g) = &p.general {
+            heap.resize(4 * g.nt * g.nt, 0.0);
+            let dim = g.fill(w, &mut heap);
+            (&mut heap[..], dim)
+        } else if let Some(t) = &p.reduction {
             let r = reduced_state_matrix(model, &p.q, t, w)?;
             let dim = r.nrows();
             let buf: &mut [f64] = if dim <= EIG_MAX {
@@ -351,6 +600,12 @@ fn prepare(model: &Model) -> Result<Prepared> {
     };
     let many = balance.races.iter().any(|r| r.n >= 3);
     let reduction = many.then(|| reduction(model, &q, &balance));
+    let nt = reduction.as_ref().map_or(model.ndof(), DMatrix::ncols);
+    let general = if 2 * nt > EIG_MAX {
+        General::new(model, &q, reduction.as_ref())?
+    } else {
+        None
+    };
     let families = model
         .races()
         .iter()
@@ -368,6 +623,7 @@ fn prepare(model: &Model) -> Result<Prepared> {
         reduction,
         families,
         conservative: model.is_conservative(),
+        general,
     })
 }
 
@@ -604,7 +860,11 @@ fn spectrum_in(
     keep: &mut [bool],
     out: Option<&mut Vec<Complex<f64>>>,
 ) -> Result<Spectrum> {
-    eigen_checked(a, dim, re, im)?;
+    if dim > EIG_MAX {
+        eigen_faer(a, dim, re, im)?;
+    } else {
+        eigen_checked(a, dim, re, im)?;
+    }
     for i in 0..dim {
         norm[i] = re[i].hypot(im[i]);
     }

@@ -102,7 +102,9 @@ mod routh;
 mod structural;
 
 pub use crate::linalg::eigen::eigenvalues_of;
-pub use engine::Problem;
+pub use engine::{
+    MAX_PROBLEM_BYTES, POLY_MAX_DIM, Problem, check_problem_size, general_path_bytes,
+};
 pub use onset::{
     ONSET_CANCEL_POLL, ONSET_SCAN_REL, ONSET_SCAN_STEP, onset_speeds, onset_speeds_with_cancel,
 };

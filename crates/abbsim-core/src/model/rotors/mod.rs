@@ -2,6 +2,7 @@
 //! rotor matrices, races and imbalance — not a parallel code path. [`Model::new`] is the door from
 //! a parameter set to the model every analysis takes.
 
+pub mod fe_beam;
 pub mod jeffcott;
 pub mod matrices;
 pub mod rigid_two_plane;

@@ -1,0 +1,111 @@
+//! Per-speed stability and the onset scan of a finite-element beam rotor with one balancer
+//! (issue 22, "Sizes that FE rotors have"): timings of abbsim's stability engine, and the
+//! assembled first-order state matrix written out so that `benches/python/fe_stability.py`
+//! can time `scipy.linalg.eigvals` on the very same matrix in the same run.
+//!
+//! `cargo bench -p abbsim-core --bench fe_stability -- [--dof N] [--out FILE] [--onset]`
+//! prints one JSON object; with `--out FILE` the state matrix at the benchmark speed is written
+//! as raw little-endian f64, row-major (its dimension in the JSON).
+#![allow(
+    missing_docs,
+    clippy::print_stdout,
+    clippy::print_stderr,
+    clippy::unwrap_used
+)]
+
+use std::io::Write;
+use std::time::Instant;
+
+use abbsim_core::model::rotors::fe_beam::FeBeam;
+use abbsim_core::stability::{Problem, onset_speeds};
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let arg = |name: &str| {
+        args.iter()
+            .position(|a| a == name)
+            .and_then(|i| args.get(i + 1).cloned())
+    };
+    let dof: usize = arg("--dof").map_or(100, |s| s.parse().expect("--dof N"));
+    let out = arg("--out");
+    let onset = args.iter().any(|a| a == "--onset");
+    let beam = FeBeam::steel_with_dof(dof);
+    let sys = beam.system(2, 5e-3, 400.0).expect("system");
+    let model = sys.model().expect("model");
+    let t = Instant::now();
+    let problem = Problem::new(&model);
+    let prepare = t.elapsed().as_secs_f64();
+    let w0 = problem.omega0();
+    // speeds spread over the first two criticals, as a map row or a scan visits them
+    let speeds: Vec<f64> = (1..=40).map(|i| w0 * 0.1 * i as f64).collect();
+    let time_each = |f: &dyn Fn(f64)| -> f64 {
+        for &w in &speeds[..3] {
+            f(w);
+        }
+        let mut ts = Vec::new();
+        for _ in 0..3 {
+            for &w in &speeds {
+                let t = Instant::now();
+                f(w);
+                ts.push(t.elapsed().as_secs_f64());
+            }
+        }
+        median(ts)
+    };
+    let lean = time_each(&|w| {
+        problem.abscissa_and_verdict(w).expect("verdict");
+    });
+    let fast = time_each(&|w| {
+        problem.verdict_fast(w).expect("verdict");
+    });
+    let full = time_each(&|w| {
+        problem.analyze(w).expect("analyze");
+    });
+    let a = problem
+        .state_matrix_at(model.omega())
+        .expect("state matrix");
+    let dim = a.nrows();
+    if let Some(path) = &out {
+        let mut f = std::fs::File::create(path).expect("create --out file");
+        let mut buf = Vec::with_capacity(dim * dim * 8);
+        for i in 0..dim {
+            for j in 0..dim {
+                buf.extend_from_slice(&a[(i, j)].to_le_bytes());
+            }
+        }
+        f.write_all(&buf).expect("write");
+    }
+    let (mut scan_s, mut scan_n, mut onsets) = (f64::NAN, 0usize, String::from("[]"));
+    if onset {
+        // the whole onset scan over (0, 3 ω0) in the model's unit
+        let t = Instant::now();
+        let found = onset_speeds(&model, 0.0, 3.0).expect("onset");
+        scan_s = t.elapsed().as_secs_f64();
+        // ~600 scan points + ~30 bisection steps per onset (ONSET_SCAN_STEP = 0.005)
+        scan_n = 600 + 30 * found.len();
+        onsets = format!(
+            "[{}]",
+            found
+                .iter()
+                .map(|o| format!(
+                    "{{\"omega\": {}, \"from\": \"{}\", \"to\": \"{}\"}}",
+                    o.omega, o.from, o.to
+                ))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    println!(
+        "{{\"rotor_dof\": {}, \"ndof\": {}, \"state_dim\": {dim}, \"omega0\": {w0}, \
+         \"prepare_s\": {prepare}, \"abscissa_and_verdict_s\": {lean}, \"verdict_fast_s\": {fast}, \
+         \"analyze_s\": {full}, \"onset_scan_s\": {scan_s}, \"onset_evaluations\": {scan_n}, \
+         \"onsets\": {onsets}}}",
+        model.rotor_ndof(),
+        model.ndof()
+    );
+}
