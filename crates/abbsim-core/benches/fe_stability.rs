@@ -24,6 +24,53 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
+/// Where faer overtakes the EISPACK QR of the small paths (`eigenvalues_of`, heap above 12):
+/// per size, the median time of each on the state matrices of the rigid two-plane rotor (16) and
+/// of FE rotors (20 … 204).
+fn crossover() {
+    use abbsim_core::linalg::eigen::eigenvalues_of;
+    let time = |f: &dyn Fn()| {
+        f();
+        let mut ts = Vec::new();
+        for _ in 0..21 {
+            let t = Instant::now();
+            f();
+            ts.push(t.elapsed().as_secs_f64());
+        }
+        median(ts)
+    };
+    let rigid = abbsim_core::Model::new(
+        &abbsim_core::Params::rodrigues_2011(0.01, 0.005, 0.004, 0.7, 0.05, 2.0).expect("valid"),
+    );
+    let mut models = vec![rigid];
+    for dof in [8usize, 12, 16, 20, 28, 40, 100] {
+        let beam = FeBeam::steel_with_dof(dof);
+        models.push(
+            beam.system(2, 5e-3, 400.0)
+                .expect("sys")
+                .model()
+                .expect("model"),
+        );
+    }
+    for model in models {
+        let problem = Problem::new(&model);
+        let a = problem.state_matrix_at(model.omega()).expect("a");
+        let n = a.nrows();
+        let own = time(&|| {
+            eigenvalues_of(&a).expect("own");
+        });
+        let fa = time(&|| {
+            let m = faer::Mat::<f64>::from_fn(n, n, |i, j| a[(i, j)]);
+            m.eigenvalues().expect("faer");
+        });
+        println!(
+            "{{\"state_dim\": {n}, \"eispack_us\": {:.2}, \"faer_us\": {:.2}}}",
+            own * 1e6,
+            fa * 1e6
+        );
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let arg = |name: &str| {
@@ -34,6 +81,10 @@ fn main() {
     let dof: usize = arg("--dof").map_or(100, |s| s.parse().expect("--dof N"));
     let out = arg("--out");
     let onset = args.iter().any(|a| a == "--onset");
+    if args.iter().any(|a| a == "--crossover") {
+        crossover();
+        return;
+    }
     let beam = FeBeam::steel_with_dof(dof);
     let sys = beam.system(2, 5e-3, 400.0).expect("system");
     let model = sys.model().expect("model");

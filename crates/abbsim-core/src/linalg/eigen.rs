@@ -536,8 +536,8 @@ pub(crate) fn eigen_checked(
 
 /// Eigenvalues of a larger real matrix (the general path of the stability engine): the
 /// row-major `dim × dim` matrix `a` (overwritten) is balanced ([`balance`], exact), then faer's
-/// Hessenberg reduction and multishift QR with aggressive early deflation (`Mat::eigenvalues`,
-/// sequential) give its eigenvalues, real parts into `wr[..dim]` and imaginary parts into
+/// Hessenberg reduction and multishift QR with aggressive early deflation (`evd_real` without
+/// eigenvectors, `Par::Seq`) give its eigenvalues, real parts into `wr[..dim]` and imaginary parts into
 /// `wi[..dim]` (in faer's order).
 ///
 /// # Errors
@@ -551,18 +551,37 @@ pub(crate) fn eigen_faer(a: &mut [f64], dim: usize, wr: &mut [f64], wi: &mut [f6
     if a[..dim * dim].iter().any(|v| !v.is_finite()) {
         return Err(fail);
     }
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::linalg::evd::{ComputeEigenvectors, evd_real, evd_scratch};
     balance(a, dim);
     let m = faer::Mat::<f64>::from_fn(dim, dim, |i, j| a[i * dim + j]);
-    let ev = m.eigenvalues().map_err(|_| fail.clone())?;
-    if ev.len() != dim {
-        return Err(fail);
-    }
-    for (i, z) in ev.iter().enumerate() {
-        if !(z.re.is_finite() && z.im.is_finite()) {
+    // sequential whatever faer's global setting (no threads inside a rayon sweep)
+    let par = faer::Par::Seq;
+    let params = Default::default();
+    let no = ComputeEigenvectors::No;
+    let mut mem = MemBuffer::new(evd_scratch::<f64>(dim, no, no, par, params));
+    let (mut re, mut im) = (
+        faer::diag::Diag::<f64>::zeros(dim),
+        faer::diag::Diag::<f64>::zeros(dim),
+    );
+    evd_real(
+        m.as_ref(),
+        re.as_mut(),
+        im.as_mut(),
+        None,
+        None,
+        par,
+        MemStack::new(&mut mem),
+        params,
+    )
+    .map_err(|_| fail.clone())?;
+    for i in 0..dim {
+        let (r, m) = (re[i], im[i]);
+        if !(r.is_finite() && m.is_finite()) {
             return Err(fail);
         }
-        wr[i] = z.re;
-        wi[i] = z.im;
+        wr[i] = r;
+        wi[i] = m;
     }
     Ok(())
 }

@@ -19,6 +19,23 @@
 //!   reduced to Hessenberg form, Francis double-shift QR with exceptional shifts and a cap of 60
 //!   sweeps per eigenvalue ([`eigenvalues_of`]; nalgebra's `Schur::try_new` has no exceptional
 //!   shifts and did not converge on the n ≥ 5 state matrices).
+//! * **Sizes of finite-element rotors** (state dimension above 12, e.g. 20–400 rotor
+//!   coordinates): the general path. Once per [`Problem`], the tangents at the balanced state
+//!   are split into their exact polynomial in ω (K0 + ωK1 + ω²K2, C0 + ωC1, checked at a fourth
+//!   speed) and `−M⁻¹` of each is solved through a Cholesky factorization of the (reduced) mass
+//!   matrix (LU where it is not symmetric), never an explicit inverse; per speed the state
+//!   matrix is assembled in O(N²), balanced (exactly, powers of 2) and its eigenvalues computed
+//!   by faer 0.24 (Hessenberg reduction, multishift QR with aggressive early deflation,
+//!   sequential): O(N³) time and O(N²) memory per solve. A problem whose general path would
+//!   need more than [`MAX_PROBLEM_BYTES`] = 1 GiB ([`general_path_bytes`], about 200 bytes ×
+//!   ndof², so above ≈ 2,300 coordinates) is refused up front ([`check_problem_size`]: an
+//!   [`crate::AbbError::InvalidOption`] named `model size`). One eigen-solve is not interruptible
+//!   (about 0.1 s at 400 rotor coordinates in a release build); the scans that make many
+//!   ([`onset_speeds_with_cancel`], the maps) poll their cancellation hook between solves. Above
+//!   [`POLY_MAX_DIM`] = 24 the characteristic polynomial is not formed (its coefficients leave
+//!   the floating-point range for an FE spectrum, and its Routh–Hurwitz test was a tie in every
+//!   case measured): [`StabilityReport::char_poly`] is empty, `routh_hurwitz` is `None`, and the
+//!   verdict is the eigenvalue verdict by the rules below.
 //! * **Characteristic polynomial** ([`StabilityReport::char_poly`]): where the model has the
 //!   disk-on-shaft structure ([`crate::model::DiskOnShaft`], detected from its matrices: the
 //!   paper's rotor) and one race of n ≥ 2 balls, the exact structured expansion
@@ -170,7 +187,8 @@ pub struct StabilityReport {
     pub routh_hurwitz: Option<Verdict>,
     /// det(λI − A) of the scaled problem (λ in units of the model's ω0, [`Model::scaled`]),
     /// ascending, monic, 2·ndof + 1 coefficients; `char_poly[0] = det(K)/det(M)`; the structural-zero coefficients
-    /// are exactly 0. Empty for `NoEquilibrium`.
+    /// are exactly 0. Empty for `NoEquilibrium`, and where the state matrix is larger than
+    /// [`POLY_MAX_DIM`] without a structured polynomial (finite-element sizes: not formed).
     pub char_poly: Vec<f64>,
     /// The balanced state q* = (0 … 0, φ*) (rotor coordinates, then the ball angles), SI;
     /// empty for `NoEquilibrium`.
@@ -203,7 +221,8 @@ pub struct FastVerdict {
     pub verdict: Verdict,
     /// Spectral abscissa in rad/s, only when the eigenvalue fallback ran.
     pub abscissa: Option<f64>,
-    /// Whether the Routh–Hurwitz test was a tie and eigenvalues decided.
+    /// Whether the Routh–Hurwitz test was a tie (or had no polynomial: above [`POLY_MAX_DIM`]) and
+    /// eigenvalues decided.
     pub fell_back: bool,
 }
 

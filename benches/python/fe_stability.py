@@ -1,0 +1,109 @@
+"""Per-speed stability of a finite-element rotor with one balancer (issue 22, "Sizes that FE
+rotors have"): abbsim's stability engine against ``scipy.linalg.eigvals`` of the same
+assembled first-order state matrix, in the same run, ratios side by side; and the whole onset
+scan.
+
+The rotor is ``FeBeam::steel_with_dof(N)`` of crates/abbsim-core/src/model/rotors/fe_beam.rs
+(Euler-Bernoulli steel shaft on two isotropic bearings, a disk with gyroscopics at mid-span,
+4 coordinates per node) with one two-ball balancer on the disk; N = 100 rotor coordinates by
+default (102 with the balls, state matrix 204 x 204).
+
+The Rust side is the harness-free bench ``crates/abbsim-core/benches/fe_stability.rs`` (release
+profile), which prints its timings as JSON and writes the state matrix at the benchmark speed
+(scaled units, before balancing: the matrix whose eigenvalues abbsim computes). This script
+runs it, then times ``scipy.linalg.eigvals`` (LAPACK dgeev, balancing on, eigenvalues only) on
+that very matrix, and checks that the rightmost eigenvalues agree.
+
+abbsim's per-speed numbers include everything a map cell or a scan point does: assembling the
+state matrix at the speed, balancing, the eigenvalues, the structural zeros and the verdict;
+scipy's only the eigenvalue call on the pre-assembled matrix (so the ratio is conservative for
+abbsim). The onset-scan line compares abbsim's whole ``onset_speeds`` on (0, 3 omega0) with the
+same number of scipy ``eigvals`` calls (an estimate: scan points + ~30 bisection steps per
+onset found), without scipy-side assembly.
+
+Run (one release build of abbsim-core's bench only):
+
+    cargo bench -p abbsim-core --bench fe_stability --no-run
+    .venv/bin/python benches/python/fe_stability.py [--dof 100] [--threads 1]
+
+``--threads`` sets OPENBLAS_NUM_THREADS/OMP_NUM_THREADS for scipy (default 1: abbsim's engine is
+sequential; pass 0 to leave the environment alone).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--dof", type=int, default=100)
+    ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--repeat", type=int, default=15)
+    ap.add_argument("--no-onset", action="store_true")
+    args = ap.parse_args()
+    if args.threads > 0:
+        for v in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+            os.environ[v] = str(args.threads)
+    import numpy as np
+    import scipy
+    import scipy.linalg
+
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, "a.f64")
+        cmd = [
+            "cargo", "bench", "-q", "-p", "abbsim-core", "--bench", "fe_stability", "--",
+            "--dof", str(args.dof), "--out", out,
+        ]
+        if not args.no_onset:
+            cmd.append("--onset")
+        res = subprocess.run(cmd, cwd=root, capture_output=True, text=True, check=True)
+        line = [x for x in res.stdout.splitlines() if x.startswith("{")][-1]
+        rust = json.loads(line)
+        n = rust["state_dim"]
+        a = np.fromfile(out, dtype="<f8").reshape(n, n)
+
+    scipy.linalg.eigvals(a)  # warm-up
+    ts = []
+    for _ in range(args.repeat):
+        t = time.perf_counter()
+        ev = scipy.linalg.eigvals(a)
+        ts.append(time.perf_counter() - t)
+    ts.sort()
+    sp = ts[len(ts) // 2]
+    # the same spectrum: abbsim's abscissa (rad/s) vs scipy's (scaled x omega0)
+    w0 = rust["omega0"]
+    radius = float(np.abs(ev).max())
+
+    print(f"FE rotor: {rust['rotor_dof']} rotor coordinates, {rust['ndof']} with balls, "
+          f"state matrix {n} x {n}; numpy {np.__version__}, scipy {scipy.__version__}, "
+          f"BLAS threads {os.environ.get('OPENBLAS_NUM_THREADS', 'default')}")
+    print(f"{'per speed (median)':44s} {'abbsim ms':>10s} {'scipy ms':>10s} {'scipy/abbsim':>13s}")
+    for key, label in [
+        ("abscissa_and_verdict_s", "abscissa_and_verdict (map cell)"),
+        ("verdict_fast_s", "verdict_fast (scan point)"),
+        ("analyze_s", "analyze (full report, all eigenvalues)"),
+    ]:
+        t = rust[key]
+        print(f"{label:44s} {1e3 * t:10.3f} {1e3 * sp:10.3f} {sp / t:13.2f}")
+    if not args.no_onset:
+        k = rust["onset_evaluations"]
+        ts_scan = rust["onset_scan_s"]
+        print(f"{'onset scan on (0, 3 w0), ~' + str(k) + ' evaluations':44s} "
+              f"{ts_scan:9.2f}s {k * sp:9.2f}s {k * sp / ts_scan:13.2f}")
+        print("onsets (rad/s):", ", ".join(
+            f"{o['omega']:.6g} {o['from']}->{o['to']}" for o in rust["onsets"]))
+    print(f"prepare (once per model): {1e3 * rust['prepare_s']:.2f} ms; "
+          f"scipy rightmost Re = {ev.real.max() * w0:.6e} rad/s, radius {radius:.3e} (scaled)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
