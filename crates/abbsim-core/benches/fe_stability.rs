@@ -43,7 +43,7 @@ fn crossover() {
         &abbsim_core::Params::rodrigues_2011(0.01, 0.005, 0.004, 0.7, 0.05, 2.0).expect("valid"),
     );
     let mut models = vec![rigid];
-    for dof in [8usize, 12, 16, 20, 28, 40, 100] {
+    for dof in [8usize, 12, 16, 20, 28, 40, 100, 200] {
         let beam = FeBeam::steel_with_dof(dof);
         models.push(
             beam.system(2, 5e-3, 400.0)
@@ -63,6 +63,38 @@ fn crossover() {
             let m = faer::Mat::<f64>::from_fn(n, n, |i, j| a[(i, j)]);
             m.eigenvalues().expect("faer");
         });
+        let tuned = |bt: usize| {
+            use faer::Auto;
+            use faer::dyn_stack::{MemBuffer, MemStack};
+            use faer::linalg::evd::{ComputeEigenvectors, EvdParams, evd_real, evd_scratch};
+            let mut params = <EvdParams as Auto<f64>>::auto();
+            params.schur.blocking_threshold = bt;
+            let params = faer::Spec::new(params);
+            let par = faer::Par::Seq;
+            let no = ComputeEigenvectors::No;
+            time(&|| {
+                let m = faer::Mat::<f64>::from_fn(n, n, |i, j| a[(i, j)]);
+                let mut mem = MemBuffer::new(evd_scratch::<f64>(n, no, no, par, params));
+                let mut re = faer::diag::Diag::<f64>::zeros(n);
+                let mut im = faer::diag::Diag::<f64>::zeros(n);
+                evd_real(
+                    m.as_ref(),
+                    re.as_mut(),
+                    im.as_mut(),
+                    None,
+                    None,
+                    par,
+                    MemStack::new(&mut mem),
+                    params,
+                )
+                .expect("faer");
+            })
+        };
+        println!(
+            "{{\"state_dim\": {n}, \"faer_unblocked_us\": {:.2}, \"faer_bt150_us\": {:.2}}}",
+            tuned(100_000) * 1e6,
+            tuned(150) * 1e6
+        );
         println!(
             "{{\"state_dim\": {n}, \"eispack_us\": {:.2}, \"faer_us\": {:.2}}}",
             own * 1e6,

@@ -3,9 +3,10 @@
 //! to 100 coordinates.
 //!
 //! * cross-method: its eigenvalues equal a reference dense solve of the first-order matrix
-//!   assembled independently (`linearize_at`: LU solves per column, then the EISPACK QR of
-//!   `eigenvalues_of`), to 1e-10 of the spectral radius, at 20 and 100 rotor coordinates; its
-//!   state matrix equals that assembly;
+//!   assembled independently (`linearize_at`: LU solves per column; then the EISPACK QR of
+//!   `eigenvalues_of`, and faer after nalgebra's balancing), to 1e-10 of the spectral radius, at 20 and
+//!   100 rotor coordinates (state dimensions 44 and 204: both eigenvalue kernels of the
+//!   engine); its state matrix equals that assembly;
 //! * analytic + cross-method: the built-in rotors as matrices with extra decoupled isotropic
 //!   oscillators (so the general path runs) give the verdicts of the small path on the rotor
 //!   alone, and the spectrum is the small path's plus the oscillators' analytic roots s ± iω;
@@ -48,9 +49,10 @@ fn radius(ev: &[Complex<f64>]) -> f64 {
 }
 
 /// Cross-method at 20 and 100 rotor coordinates, below, between and above the first
-/// criticals: the general path's eigenvalues (faer after balancing, the state matrix assembled
-/// from its ω-polynomial, M by Cholesky) equal those of the independently assembled state
-/// matrix by the EISPACK QR, to 1e-10 of the spectral radius; the verdict is that of the
+/// criticals: the general path's eigenvalues (the state matrix assembled from its ω-polynomial,
+/// M by Cholesky; balanced, then the EISPACK QR at 44 and faer at 204) equal those of the
+/// independently assembled state matrix by the EISPACK QR and by faer (after nalgebra's balancing), to 1e-10 of
+/// the spectral radius; the verdict is that of the
 /// eigenvalues (no polynomial above POLY_MAX_DIM: the Routh–Hurwitz test would be a tie); the
 /// assembled matrices agree to 1e-12.
 #[test]
@@ -84,12 +86,27 @@ fn cross_method_general_path_equals_reference_dense_solve() {
                 .into_iter()
                 .map(|z| z * w0)
                 .collect();
+            // a second reference: faer after nalgebra's Parlett–Reinsch balancing (without
+            // balancing faer's error is ε‖A‖, 6e-9 of the radius here); the engine uses the
+            // EISPACK QR or faer, by size, after its own assembly and EISPACK balancing
+            let n = lin.a.nrows();
+            let mut bal = lin.a.clone();
+            nalgebra::linalg::balancing::balance_parlett_reinsch(&mut bal);
+            let scaled = |i: usize, j: usize| bal[(i, j)];
+            let balanced: Vec<Complex<f64>> = faer::Mat::<f64>::from_fn(n, n, scaled)
+                .eigenvalues()
+                .expect("faer")
+                .into_iter()
+                .map(|z| Complex::new(z.re, z.im) * w0)
+                .collect();
             let r = radius(&reference);
-            let err = match_err(&reference, &rep.eigenvalues);
-            assert!(
-                err <= 1e-10 * r,
-                "dof {dof} w {ratio}: {err:e} of radius {r:e}"
-            );
+            for other in [&reference, &balanced] {
+                let err = match_err(other, &rep.eigenvalues);
+                assert!(
+                    err <= 1e-10 * r,
+                    "dof {dof} w {ratio}: {err:e} of radius {r:e}"
+                );
+            }
             let abscissa = reference.iter().fold(f64::NEG_INFINITY, |m, z| m.max(z.re));
             assert!((abscissa - rep.abscissa).abs() <= 1e-10 * r);
             let want = if abscissa > 0.0 {

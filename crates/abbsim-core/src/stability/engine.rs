@@ -23,6 +23,14 @@ const EIG_MAX: usize = SMALL;
 /// case measured from 20 coordinates on; the verdict is then the eigenvalue verdict.
 pub const POLY_MAX_DIM: usize = 24;
 
+/// Smallest state matrix whose eigenvalues are computed by faer ([`crate::linalg::eigen`]'s
+/// `eigen_faer`: exact balancing, then faer's blocked Hessenberg reduction and multishift QR);
+/// below it the EISPACK QR of the small paths runs on the heap. Measured (release, one core,
+/// `cargo bench -p abbsim-core --bench fe_stability -- --crossover`, the FE rotors' state
+/// matrices): EISPACK 22 µs vs faer 59 µs at 20, 0.35 vs 0.50 ms at 60, 0.88 vs 1.2 ms at 84,
+/// 21 vs 15 ms at 204, 119 vs 55 ms at 404.
+pub const FAER_MIN_DIM: usize = 128;
+
 /// Memory budget of one stability problem, bytes: a model whose general path would need more
 /// ([`general_path_bytes`]) is refused up front with [`AbbError::InvalidOption`] naming its size.
 pub const MAX_PROBLEM_BYTES: usize = 1 << 30;
@@ -860,7 +868,7 @@ fn spectrum_in(
     keep: &mut [bool],
     out: Option<&mut Vec<Complex<f64>>>,
 ) -> Result<Spectrum> {
-    if dim > EIG_MAX {
+    if dim >= FAER_MIN_DIM {
         eigen_faer(a, dim, re, im)?;
     } else {
         eigen_checked(a, dim, re, im)?;

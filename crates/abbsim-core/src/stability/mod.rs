@@ -26,7 +26,8 @@
 //!   matrix (LU where it is not symmetric), never an explicit inverse; per speed the state
 //!   matrix is assembled in O(N²), balanced (exactly, powers of 2) and its eigenvalues computed
 //!   by faer 0.24 (Hessenberg reduction, multishift QR with aggressive early deflation,
-//!   sequential): O(N³) time and O(N²) memory per solve. A problem whose general path would
+//!   sequential) from dimension [`FAER_MIN_DIM`] = 128 on, by the EISPACK QR below it (faster
+//!   there, measured): O(N³) time and O(N²) memory per solve. A problem whose general path would
 //!   need more than [`MAX_PROBLEM_BYTES`] = 1 GiB ([`general_path_bytes`], about 200 bytes ×
 //!   ndof², so above ≈ 2,300 coordinates) is refused up front ([`check_problem_size`]: an
 //!   [`crate::AbbError::InvalidOption`] named `model size`). One eigen-solve is not interruptible
@@ -120,7 +121,7 @@ mod structural;
 
 pub use crate::linalg::eigen::eigenvalues_of;
 pub use engine::{
-    MAX_PROBLEM_BYTES, POLY_MAX_DIM, Problem, check_problem_size, general_path_bytes,
+    FAER_MIN_DIM, MAX_PROBLEM_BYTES, POLY_MAX_DIM, Problem, check_problem_size, general_path_bytes,
 };
 pub use onset::{
     ONSET_CANCEL_POLL, ONSET_SCAN_REL, ONSET_SCAN_STEP, onset_speeds, onset_speeds_with_cancel,
