@@ -46,6 +46,7 @@ def main() -> int:
     ap.add_argument("--dof", type=int, default=100)
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--repeat", type=int, default=15)
+    ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--no-onset", action="store_true")
     args = ap.parse_args()
     if args.threads > 0:
@@ -56,52 +57,74 @@ def main() -> int:
     import scipy.linalg
 
     root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-    with tempfile.TemporaryDirectory() as tmp:
-        out = os.path.join(tmp, "a.f64")
+
+    def run_rust(extra: list[str], out: str) -> dict:
         cmd = [
             "cargo", "bench", "-q", "-p", "abbsim-core", "--bench", "fe_stability", "--",
-            "--dof", str(args.dof), "--out", out,
+            "--dof", str(args.dof), "--out", out, *extra,
         ]
-        if not args.no_onset:
-            cmd.append("--onset")
         res = subprocess.run(cmd, cwd=root, capture_output=True, text=True, check=True)
-        line = [x for x in res.stdout.splitlines() if x.startswith("{")][-1]
-        rust = json.loads(line)
-        n = rust["state_dim"]
-        a = np.fromfile(out, dtype="<f8").reshape(n, n)
+        return json.loads([x for x in res.stdout.splitlines() if x.startswith("{")][-1])
 
-    scipy.linalg.eigvals(a)  # warm-up
-    ts = []
-    for _ in range(args.repeat):
-        t = time.perf_counter()
-        ev = scipy.linalg.eigvals(a)
-        ts.append(time.perf_counter() - t)
-    ts.sort()
-    sp = ts[len(ts) // 2]
-    # the same spectrum: abbsim's abscissa (rad/s) vs scipy's (scaled x omega0)
-    w0 = rust["omega0"]
-    radius = float(np.abs(ev).max())
+    def time_scipy(a) -> tuple[float, object]:
+        ev = scipy.linalg.eigvals(a)  # warm-up
+        ts = []
+        for _ in range(args.repeat):
+            t = time.perf_counter()
+            ev = scipy.linalg.eigvals(a)
+            ts.append(time.perf_counter() - t)
+        ts.sort()
+        return ts[len(ts) // 2], ev
 
-    print(f"FE rotor: {rust['rotor_dof']} rotor coordinates, {rust['ndof']} with balls, "
-          f"state matrix {n} x {n}; numpy {np.__version__}, scipy {scipy.__version__}, "
-          f"BLAS threads {os.environ.get('OPENBLAS_NUM_THREADS', 'default')}")
-    print(f"{'per speed (median)':44s} {'abbsim ms':>10s} {'scipy ms':>10s} {'scipy/abbsim':>13s}")
-    for key, label in [
+    keys = [
         ("abscissa_and_verdict_s", "abscissa_and_verdict (map cell)"),
         ("verdict_fast_s", "verdict_fast (scan point)"),
         ("analyze_s", "analyze (full report, all eigenvalues)"),
-    ]:
-        t = rust[key]
-        print(f"{label:44s} {1e3 * t:10.3f} {1e3 * sp:10.3f} {sp / t:13.2f}")
+    ]
+    best = {k: float("inf") for k, _ in keys}
+    best_sp = float("inf")
+    rust = {}
+    ev = None
+    # rounds alternate abbsim and scipy (the machine is shared: the best round of each counts)
+    with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, "a.f64")
+        for r in range(args.rounds):
+            rust = run_rust([], out)
+            n = rust["state_dim"]
+            a = np.fromfile(out, dtype="<f8").reshape(n, n)
+            sp, ev = time_scipy(a)
+            best_sp = min(best_sp, sp)
+            for k, _ in keys:
+                best[k] = min(best[k], rust[k])
+            print(f"round {r}: " + ", ".join(
+                f"{k[:-2]} {1e3 * rust[k]:.2f} ms" for k, _ in keys)
+                + f", scipy eigvals {1e3 * sp:.2f} ms", flush=True)
+        if not args.no_onset:
+            scan = run_rust(["--onset"], out)
+            sp_scan, _ = time_scipy(a)
+
+    n = rust["state_dim"]
+    w0 = rust["omega0"]
+    radius = float(np.abs(ev).max())
+    print(f"FE rotor: {rust['rotor_dof']} rotor coordinates, {rust['ndof']} with balls, "
+          f"state matrix {n} x {n}; numpy {np.__version__}, scipy {scipy.__version__}, "
+          f"BLAS threads {os.environ.get('OPENBLAS_NUM_THREADS', 'default')}; "
+          f"best of {args.rounds} rounds")
+    print(f"{'per speed (median of 120 speeds; best round)':48s} {'abbsim ms':>10s} "
+          f"{'scipy ms':>10s} {'scipy/abbsim':>13s}")
+    for key, label in keys:
+        t = best[key]
+        print(f"{label:48s} {1e3 * t:10.3f} {1e3 * best_sp:10.3f} {best_sp / t:13.2f}")
     if not args.no_onset:
-        k = rust["onset_evaluations"]
-        ts_scan = rust["onset_scan_s"]
-        print(f"{'onset scan on (0, 3 w0), ~' + str(k) + ' evaluations':44s} "
-              f"{ts_scan:9.2f}s {k * sp:9.2f}s {k * sp / ts_scan:13.2f}")
+        k = scan["onset_evaluations"]
+        ts_scan = scan["onset_scan_s"]
+        print(f"{'onset scan on (0, 3 w0), ~' + str(k) + ' evaluations':48s} "
+              f"{ts_scan:9.2f}s {k * sp_scan:9.2f}s {k * sp_scan / ts_scan:13.2f}")
         print("onsets (rad/s):", ", ".join(
-            f"{o['omega']:.6g} {o['from']}->{o['to']}" for o in rust["onsets"]))
+            f"{o['omega']:.6g} {o['from']}->{o['to']}" for o in scan["onsets"]))
     print(f"prepare (once per model): {1e3 * rust['prepare_s']:.2f} ms; "
-          f"scipy rightmost Re = {ev.real.max() * w0:.6e} rad/s, radius {radius:.3e} (scaled)")
+          f"rightmost Re: abbsim {rust['abscissa']:.9e} rad/s ({rust['verdict']}), "
+          f"scipy {ev.real.max() * w0:.9e} rad/s; radius {radius:.3e} (scaled)")
     return 0
 
 

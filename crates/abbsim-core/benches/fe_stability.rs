@@ -153,6 +153,9 @@ fn main() {
         .state_matrix_at(model.omega())
         .expect("state matrix");
     let dim = a.nrows();
+    let here = problem
+        .abscissa_and_verdict(model.omega())
+        .expect("verdict");
     if let Some(path) = &out {
         let mut f = std::fs::File::create(path).expect("create --out file");
         let mut buf = Vec::with_capacity(dim * dim * 8);
@@ -187,8 +190,10 @@ fn main() {
         "{{\"rotor_dof\": {}, \"ndof\": {}, \"state_dim\": {dim}, \"omega0\": {w0}, \
          \"prepare_s\": {prepare}, \"abscissa_and_verdict_s\": {lean}, \"verdict_fast_s\": {fast}, \
          \"analyze_s\": {full}, \"onset_scan_s\": {scan_s}, \"onset_evaluations\": {scan_n}, \
-         \"onsets\": {onsets}}}",
+         \"onsets\": {onsets}, \"abscissa\": {}, \"verdict\": \"{}\"}}",
         model.rotor_ndof(),
-        model.ndof()
+        model.ndof(),
+        here.abscissa,
+        here.verdict
     );
 }
