@@ -250,7 +250,7 @@ impl Problem {
     /// The problem of a model already in scaled units (e.g. [`Model::scaled_preset`], which
     /// does not build the SI model).
     pub fn from_scaled(scaled: Scaled) -> Problem {
-        let balance = prepare(&scaled.model);
+        let balance = check_problem_size(scaled.model.ndof()).and_then(|()| prepare(&scaled.model));
         Problem { scaled, balance }
     }
 

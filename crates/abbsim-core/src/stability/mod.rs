@@ -184,7 +184,8 @@ pub struct StabilityReport {
     /// `NoEquilibrium`.
     pub eigenvalues: Vec<Complex<f64>>,
     /// The Routh–Hurwitz verdict on the characteristic polynomial (same rule for Marginal),
-    /// or None where it is a tie within the coefficient error bounds.
+    /// or None where it is a tie within the coefficient error bounds or no polynomial is formed
+    /// (state matrix above [`POLY_MAX_DIM`] without a structured polynomial).
     pub routh_hurwitz: Option<Verdict>,
     /// det(λI − A) of the scaled problem (λ in units of the model's ω0, [`Model::scaled`]),
     /// ascending, monic, 2·ndof + 1 coefficients; `char_poly[0] = det(K)/det(M)`; the structural-zero coefficients
