@@ -69,7 +69,8 @@ fn cross_method_general_path_equals_reference_dense_solve() {
         let b = problem.balance().expect("balanced");
         let mut q = b.rotor.clone();
         q.extend_from_slice(&b.phi);
-        for ratio in [0.3, 0.9, 1.7, 3.1] {
+        // 12: above the polynomial's speed range (tangents at the speed)
+        for ratio in [0.3, 0.9, 1.7, 3.1, 12.0] {
             let omega = ratio * w0;
             let rep = problem.analyze(omega).expect("analyze");
             let lin = linearize_at(&problem.scaled().model, &q, ratio).expect("lin");
@@ -221,6 +222,9 @@ fn cross_method_verdicts_equal_the_small_path() {
         (1.7, 1),
         (0.0, 2),
         (4.0, 2),
+        // above the ω-polynomial's range of the general path (tangents at the speed)
+        (12.0, 2),
+        (12.0, 4),
     ] {
         let p = Params::paper()
             .with(Param::OmegaRatio, w)

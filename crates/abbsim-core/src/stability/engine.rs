@@ -107,13 +107,59 @@ struct Prepared {
 /// matrices `−M⁻¹K0, −M⁻¹K1, −M⁻¹K2, −M⁻¹C0, −M⁻¹C1`, solved once through a Cholesky
 /// factorization of M (an LU where M is not symmetric), never an explicit inverse. They are
 /// found from the tangents at w = 0, 1, −1 and checked at w = 2 (1e-12 of the matrices' size);
-/// a model that failed the check would be evaluated directly at each speed.
+/// a model that failed the check would be evaluated directly at each speed, as is every model
+/// above |w| = [`POLY_MAX_SPEED`] (the tangents at the speed, solved with the same mass matrix).
 #[derive(Debug, Clone)]
 struct General {
     /// Coordinates of the (reduced) pencil.
     nt: usize,
     /// `−M⁻¹K0, −M⁻¹K1, −M⁻¹K2, −M⁻¹C0, −M⁻¹C1`, row-major nt × nt each.
     coef: [Vec<f64>; 5],
+    /// The (reduced) mass matrix, for the speeds above [`POLY_MAX_SPEED`].
+    mass: faer::Mat<f64>,
+    /// Whether it is symmetric (Cholesky) or not (LU).
+    symmetric: bool,
+}
+
+/// Largest |w| = |ω|/ω0 at which [`General`] assembles the state matrix from its ω-polynomial.
+/// The coefficients K1, K2 are differences of tangents, each entry rounded to ε of its K0 part,
+/// so the polynomial's entries carry an error of about ε(1 + w²)|K0|: ≤ 65ε here. Above it the
+/// tangents are evaluated at the speed and solved with the mass matrix (O(nt³), still small
+/// next to the eigen-solve).
+const POLY_MAX_SPEED: f64 = 8.0;
+
+/// `−M⁻¹ rhs` through the Cholesky factorization of M (LU where M is not symmetric or the
+/// Cholesky fails).
+fn solve_mass(
+    mr: &faer::Mat<f64>,
+    symmetric: bool,
+    rhs: &faer::Mat<f64>,
+) -> Result<faer::Mat<f64>> {
+    use faer::linalg::solvers::Solve;
+    let sol = match symmetric.then(|| mr.llt(faer::Side::Lower)) {
+        Some(Ok(llt)) => llt.solve(rhs),
+        _ => mr.partial_piv_lu().solve(rhs),
+    };
+    if (0..sol.ncols()).any(|j| (0..sol.nrows()).any(|i| !sol[(i, j)].is_finite())) {
+        return Err(AbbError::option(
+            "q_eq",
+            "(balanced state)",
+            "mass matrix is singular to working precision",
+        ));
+    }
+    Ok(-sol)
+}
+
+/// `a` as a faer matrix, projected by `t` (`tᵀ a t`) if given.
+fn project(a: &[f64], d: usize, t: Option<&DMatrix<f64>>) -> faer::Mat<f64> {
+    let m = faer::Mat::<f64>::from_fn(d, d, |i, j| a[i * d + j]);
+    match t {
+        None => m,
+        Some(t) => {
+            let tf = faer::Mat::<f64>::from_fn(t.nrows(), t.ncols(), |i, j| t[(i, j)]);
+            tf.transpose() * &m * &tf
+        }
+    }
 }
 
 impl General {
@@ -146,20 +192,10 @@ impl General {
         if !poly {
             return Ok(None);
         }
-        let to_mat = |v: &[f64]| faer::Mat::<f64>::from_fn(d, d, |i, j| v[i * d + j]);
-        let project = |a: faer::Mat<f64>| -> faer::Mat<f64> {
-            match t {
-                None => a,
-                Some(t) => {
-                    let tf = faer::Mat::<f64>::from_fn(t.nrows(), t.ncols(), |i, j| t[(i, j)]);
-                    tf.transpose() * &a * &tf
-                }
-            }
-        };
-        let mr = project(to_mat(&m));
+        let mr = project(&m, d, t);
         let nt = mr.nrows();
         // the right-hand sides [K0 K1 K2 C0 C1], nt × 5nt
-        let parts = [&k0, &k1, &k2, &c0, &c1].map(|v| project(to_mat(v)));
+        let parts = [&k0, &k1, &k2, &c0, &c1].map(|v| project(v, d, t));
         let mut rhs = faer::Mat::<f64>::zeros(nt, 5 * nt);
         for (b, part) in parts.iter().enumerate() {
             rhs.as_mut()
@@ -170,33 +206,65 @@ impl General {
             let scale = (0..nt).fold(0.0f64, |a, i| a.max(mr[(i, i)].abs()));
             (0..nt).all(|i| (0..i).all(|j| (mr[(i, j)] - mr[(j, i)]).abs() <= 1e-14 * scale))
         };
-        use faer::linalg::solvers::Solve;
-        let sol = match symmetric.then(|| mr.llt(faer::Side::Lower)) {
-            Some(Ok(llt)) => llt.solve(&rhs),
-            _ => mr.partial_piv_lu().solve(&rhs),
-        };
-        if (0..5 * nt).any(|j| (0..nt).any(|i| !sol[(i, j)].is_finite())) {
-            return Err(AbbError::option(
-                "q_eq",
-                "(balanced state)",
-                "mass matrix is singular to working precision",
-            ));
-        }
+        let sol = solve_mass(&mr, symmetric, &rhs)?;
         let coef = std::array::from_fn(|b| {
             let mut v = vec![0.0; nt * nt];
             for i in 0..nt {
                 for j in 0..nt {
-                    v[i * nt + j] = -sol[(i, b * nt + j)];
+                    v[i * nt + j] = sol[(i, b * nt + j)];
                 }
             }
             v
         });
-        Ok(Some(General { nt, coef }))
+        Ok(Some(General {
+            nt,
+            coef,
+            mass: mr,
+            symmetric,
+        }))
     }
 
     /// The state matrix at the scaled speed `w` into the row-major buffer `a` (length ≥
-    /// (2·nt)²); returns its dimension.
-    fn fill(&self, w: f64, a: &mut [f64]) -> usize {
+    /// (2·nt)²): from the ω-polynomial up to [`POLY_MAX_SPEED`], else from the tangents at `w`
+    /// (`model`, `q`, `t` those of the preparation); returns its dimension.
+    fn fill(
+        &self,
+        model: &Model,
+        q: &[f64],
+        t: Option<&DMatrix<f64>>,
+        w: f64,
+        a: &mut [f64],
+    ) -> Result<usize> {
+        if w.abs() <= POLY_MAX_SPEED {
+            return Ok(self.fill_poly(w, a));
+        }
+        let d = model.ndof();
+        let nt = self.nt;
+        let zero = vec![0.0; d];
+        let (mut k, mut c) = (vec![0.0; d * d], vec![0.0; d * d]);
+        model.tangents_at(w, q, &zero, &zero, &mut k, &mut c);
+        let mut rhs = faer::Mat::<f64>::zeros(nt, 2 * nt);
+        rhs.as_mut()
+            .submatrix_mut(0, 0, nt, nt)
+            .copy_from(project(&k, d, t).as_ref());
+        rhs.as_mut()
+            .submatrix_mut(0, nt, nt, nt)
+            .copy_from(project(&c, d, t).as_ref());
+        let sol = solve_mass(&self.mass, self.symmetric, &rhs)?;
+        let n2 = 2 * nt;
+        let a = &mut a[..n2 * n2];
+        a.fill(0.0);
+        for i in 0..nt {
+            a[i * n2 + nt + i] = 1.0;
+            for j in 0..n2 {
+                a[(nt + i) * n2 + j] = sol[(i, j)];
+            }
+        }
+        Ok(n2)
+    }
+
+    /// [`General::fill`] from the ω-polynomial.
+    fn fill_poly(&self, w: f64, a: &mut [f64]) -> usize {
         let nt = self.nt;
         let n2 = 2 * nt;
         let a = &mut a[..n2 * n2];
@@ -500,7 +568,7 @@ impl Problem {
         let w = omega / self.omega0();
         if let Some(g) = &p.general {
             let mut a = vec![0.0; 4 * g.nt * g.nt];
-            let dim = g.fill(w, &mut a);
+            let dim = g.fill(&self.scaled.model, &p.q, p.reduction.as_ref(), w, &mut a)?;
             return Ok(DMatrix::from_row_slice(dim, dim, &a));
         }
         self.state_matrix(p, w)
@@ -562,7 +630,7 @@ impl Problem {
         let mut heap = Vec::new();
         let (a, dim): (&mut [f64], usize) = if let Some(g) = &p.general {
             heap.resize(4 * g.nt * g.nt, 0.0);
-            let dim = g.fill(w, &mut heap);
+            let dim = g.fill(model, &p.q, p.reduction.as_ref(), w, &mut heap)?;
             (&mut heap[..], dim)
         } else if let Some(t) = &p.reduction {
             let r = reduced_state_matrix(model, &p.q, t, w)?;
