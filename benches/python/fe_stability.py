@@ -26,21 +26,24 @@ Run (one release build of abbsim-core's bench only):
     cargo bench -p abbsim-core --bench fe_stability --no-run
     .venv/bin/python benches/python/fe_stability.py [--dof 100] [--threads 1]
 
-Measured 2026-12-23 (release bench, shared 2-core machine at load ~8, OpenBLAS 1 thread, best
-of 3 alternating rounds, 100 rotor coordinates, state matrix 204 x 204):
+Measured 2026-12-23 23:51 UTC (release bench, shared 2-core machine at load ~7, OpenBLAS 1
+thread, best of 3 alternating rounds, 100 rotor coordinates, state matrix 204 x 204):
 
     per speed                                  abbsim ms   scipy ms   scipy/abbsim
-    abscissa_and_verdict (map cell)               15.9       21.5         1.35
-    verdict_fast (scan point)                     16.8       21.5         1.28
-    analyze (full report)                         16.3       21.5         1.32
-    onset scan (0, 3 w0), ~630 evaluations       14.9 s     15.2 s        1.02  (scipy: estimate)
+    abscissa_and_verdict (map cell)               11.8       15.2         1.30
+    verdict_fast (scan point)                     12.0       15.2         1.27
+    analyze (full report)                         11.8       15.2         1.29
+    onset scan (0, 3 w0), ~630 evaluations        9.1 s     11.2 s        1.23  (scipy: estimate)
+
+(an earlier run at load ~8: 1.28-1.35 per speed, 1.02 for the scan.) Both give the same
+rightmost eigenvalue, -4.4401e-02 rad/s (abbsim -4.440130299e-02, scipy -4.440129963e-02: 1.5e-15
+of the spectral radius), and the one onset at 283.587 rad/s (unstable -> stable).
 
 The target of the issue (>= 2x scipy per speed) is missed: both sides run the same dense
 Hessenberg reduction + multishift QR (O(n^3)) on the same 204 x 204 matrix, and faer 0.24 is
 about 1.3x OpenBLAS's dgeev on it; abbsim's own savings (state matrix assembled in O(n^2) per
 speed from an omega-polynomial solved once, no characteristic polynomial at these sizes) are
-small next to the eigen-solve. The onset line was measured later in the run under heavier
-load (23.6 ms per abbsim evaluation instead of 16).
+small next to the eigen-solve.
 
 ``--threads`` sets OPENBLAS_NUM_THREADS/OMP_NUM_THREADS for scipy (default 1: abbsim's engine is
 sequential; pass 0 to leave the environment alone).
