@@ -37,7 +37,7 @@ thread, best of 3 alternating rounds, 100 rotor coordinates, state matrix 204 x 
 
 (an earlier run at load ~8: 1.28-1.35 per speed, 1.02 for the scan.) Both give the same
 rightmost eigenvalue, -4.4401e-02 rad/s (abbsim -4.440130299e-02, scipy -4.440129963e-02: 1.5e-15
-of the spectral radius), and the one onset at 283.587 rad/s (unstable -> stable).
+of the spectral radius); abbsim's scan finds one onset, at 283.587 rad/s (unstable -> stable).
 
 The target of the issue (>= 2x scipy per speed) is missed: both sides run the same dense
 Hessenberg reduction + multishift QR (O(n^3)) on the same 204 x 204 matrix, and faer 0.24 is
