@@ -31,7 +31,8 @@
 //!   need more than [`MAX_PROBLEM_BYTES`] = 1 GiB ([`general_path_bytes`], about 200 bytes ×
 //!   ndof², so above ≈ 2,300 coordinates) is refused up front ([`check_problem_size`]: an
 //!   [`crate::AbbError::InvalidOption`] named `model size`). One eigen-solve is not interruptible
-//!   (about 0.1 s at 400 rotor coordinates in a release build); the scans that make many
+//!   (0.7 s at 400 rotor coordinates, state matrix 804 × 804, measured in a release build on a
+//!   loaded shared machine); the scans that make many
 //!   ([`onset_speeds_with_cancel`], the maps) poll their cancellation hook between solves. Above
 //!   [`POLY_MAX_DIM`] = 24 the characteristic polynomial is not formed (its coefficients leave
 //!   the floating-point range for an FE spectrum, and its Routh–Hurwitz test was a tie in every
