@@ -123,6 +123,10 @@ fn main() {
     let t = Instant::now();
     let problem = Problem::new(&model);
     let prepare = t.elapsed().as_secs_f64();
+    let t = Instant::now();
+    let again = Problem::new(&model);
+    let prepare_warm = t.elapsed().as_secs_f64();
+    drop(again);
     let w0 = problem.omega0();
     // speeds spread over the first two criticals, as a map row or a scan visits them
     let speeds: Vec<f64> = (1..=40).map(|i| w0 * 0.1 * i as f64).collect();
@@ -188,7 +192,7 @@ fn main() {
     }
     println!(
         "{{\"rotor_dof\": {}, \"ndof\": {}, \"state_dim\": {dim}, \"omega0\": {w0}, \
-         \"prepare_s\": {prepare}, \"abscissa_and_verdict_s\": {lean}, \"verdict_fast_s\": {fast}, \
+         \"prepare_s\": {prepare}, \"prepare_warm_s\": {prepare_warm}, \"abscissa_and_verdict_s\": {lean}, \"verdict_fast_s\": {fast}, \
          \"analyze_s\": {full}, \"onset_scan_s\": {scan_s}, \"onset_evaluations\": {scan_n}, \
          \"onsets\": {onsets}, \"abscissa\": {}, \"verdict\": \"{}\"}}",
         model.rotor_ndof(),
