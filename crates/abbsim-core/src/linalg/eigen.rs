@@ -121,8 +121,11 @@ fn attempts(a: &mut [f64], n: usize, orig: &[f64], wr: &mut [f64], wi: &mut [f64
     None
 }
 
+/// Balancing (EISPACK `balanc` without permutations): a diagonal similarity by powers of 2,
+/// exact in floating point, that makes the off-diagonal row and column norms of the row-major
+/// `n × n` matrix `a` nearly equal (in place).
 #[inline(always)]
-fn balance(a: &mut [f64], n: usize) {
+pub(crate) fn balance(a: &mut [f64], n: usize) {
     const RADIX: f64 = 2.0;
     let sqrdx = RADIX * RADIX;
     for _ in 0..100 {
@@ -527,6 +530,58 @@ pub(crate) fn eigen_checked(
             dim,
             max_iterations,
         });
+    }
+    Ok(())
+}
+
+/// Eigenvalues of a larger real matrix (the general path of the stability engine): the
+/// row-major `dim × dim` matrix `a` (overwritten) is balanced ([`balance`], exact), then faer's
+/// Hessenberg reduction and multishift QR with aggressive early deflation (`evd_real` without
+/// eigenvectors, `Par::Seq`) give its eigenvalues, real parts into `wr[..dim]` and imaginary parts into
+/// `wi[..dim]` (in faer's order).
+///
+/// # Errors
+/// [`AbbError::Eigen`] (`max_iterations` = 0: faer does not report its count) for a non-finite
+/// entry or if faer's QR iteration does not converge or gives a non-finite eigenvalue.
+pub(crate) fn eigen_faer(a: &mut [f64], dim: usize, wr: &mut [f64], wi: &mut [f64]) -> Result<()> {
+    let fail = AbbError::Eigen {
+        dim,
+        max_iterations: 0,
+    };
+    if a[..dim * dim].iter().any(|v| !v.is_finite()) {
+        return Err(fail);
+    }
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::linalg::evd::{ComputeEigenvectors, evd_real, evd_scratch};
+    balance(a, dim);
+    let m = faer::Mat::<f64>::from_fn(dim, dim, |i, j| a[i * dim + j]);
+    // sequential whatever faer's global setting (no threads inside a rayon sweep)
+    let par = faer::Par::Seq;
+    let params = Default::default();
+    let no = ComputeEigenvectors::No;
+    let mut mem = MemBuffer::new(evd_scratch::<f64>(dim, no, no, par, params));
+    let (mut re, mut im) = (
+        faer::diag::Diag::<f64>::zeros(dim),
+        faer::diag::Diag::<f64>::zeros(dim),
+    );
+    evd_real(
+        m.as_ref(),
+        re.as_mut(),
+        im.as_mut(),
+        None,
+        None,
+        par,
+        MemStack::new(&mut mem),
+        params,
+    )
+    .map_err(|_| fail.clone())?;
+    for i in 0..dim {
+        let (r, m) = (re[i], im[i]);
+        if !(r.is_finite() && m.is_finite()) {
+            return Err(fail);
+        }
+        wr[i] = r;
+        wi[i] = m;
     }
     Ok(())
 }
