@@ -26,6 +26,10 @@ from ._abbsim import (
     ParameterError,
     Params,
     Spin,
+    Rotor,
+    Balancer,
+    Imbalance,
+    System,
     __version__,
 )
 from ._continuation import Branch, SpecialPoint, continuation
@@ -35,6 +39,7 @@ from ._maps import BoundaryCurve, StabilityMap, stability_map
 from ._modal import Campbell, campbell, critical_speeds
 from ._orbits import CycleSpecialPoint, PeriodicOrbits, periodic_orbits
 from ._simulate import Solution, simulate, state_from_paper
+from ._system import BalancedState
 from ._stability import (
     StabilityResult,
     UnbalancedEquilibrium,
@@ -54,6 +59,11 @@ __all__ = [
     "ParameterError",
     "Params",
     "Spin",
+    "Rotor",
+    "Balancer",
+    "Imbalance",
+    "System",
+    "BalancedState",
     "__version__",
     "eom",
     "Branch",

@@ -16,13 +16,20 @@ from typing import Any
 
 import numpy as _np
 
-from ._abbsim import ParameterError, Params
+from ._abbsim import ParameterError, Params, System
 
 
 def params(p: object) -> Params:
     """``p`` itself if it is an ``abbsim.Params``, else ParameterError."""
     if not isinstance(p, Params):
         raise ParameterError(f"invalid option `p` = {p!r}: must be an abbsim.Params")
+    return p
+
+
+def system_or_params(p: object) -> "Params | System":
+    """``p`` itself if it is an ``abbsim.Params`` or an ``abbsim.System``, else ParameterError."""
+    if not isinstance(p, (Params, System)):
+        raise ParameterError(f"invalid option `p` = {p!r}: must be an abbsim.Params or an abbsim.System")
     return p
 
 

@@ -43,7 +43,7 @@ from typing import Any, Optional, Union
 import numpy as _np
 
 from . import _abbsim, _checks
-from ._abbsim import ParameterError, Params
+from ._abbsim import ParameterError, Params, System
 
 __all__ = ["Campbell", "WHIRLS", "campbell", "critical_speeds", "load_result", "save_result"]
 
@@ -70,6 +70,11 @@ def _params_json(p: Params) -> dict[str, Any]:
     parameters (e.g. ``couple``, ``imbalance_phase``, ``race_ratio`` of the rigid two-plane
     rotor), each by its ``Params`` name. Floats are written with ``repr`` by ``json``, so the
     values come back bit for bit."""
+    if isinstance(p, System):
+        raise ParameterError(
+            "invalid option `params`: a result of a System cannot be saved in the result format yet "
+            "(save the System itself with System.save; pickle the result)"
+        )
     d = p.to_dict()
     out: dict[str, Any] = {k: d[k] for k in _DIMENSIONAL}
     rotor = getattr(p, "rotor", None)
@@ -237,7 +242,7 @@ class Campbell:
 
     Attributes
     ----------
-    params : Params
+    params : Params or System
         The system (its own spin speed is not used).
     balancer : bool
         False: the rotor alone; True: the rotor with its balancer about the balanced state.
@@ -265,7 +270,7 @@ class Campbell:
         Forward synchronous critical speeds in the range of ``omega`` (rad/s), rotor alone.
     """
 
-    params: Params
+    params: Union[Params, System]
     balancer: bool
     omega: _np.ndarray
     frequency: _np.ndarray
@@ -526,7 +531,7 @@ def _as_ratio(exc: ParameterError, r: _np.ndarray) -> ParameterError:
     return ParameterError(f"invalid option `omega_ratio[{i}]` = {float(r[i])!r}: {m.group(2)}")
 
 
-def _critical(p: Params, lo: float, hi: float, ratio: tuple[float, float]) -> Any:
+def _critical(p: Union[Params, System], lo: float, hi: float, ratio: tuple[float, float]) -> Any:
     """``_abbsim._critical_speeds`` with the range errors named as the user gave them
     (``omega_ratio``, a ratio of omega0, not the core's ``lo``/``hi`` in rad/s)."""
     try:
@@ -540,16 +545,22 @@ def _critical(p: Params, lo: float, hi: float, ratio: tuple[float, float]) -> An
         raise
 
 
-def campbell(p: Params, omega_ratio: object = None, balancer: bool = False) -> Campbell:
+def campbell(
+    p: Union[Params, System], omega_ratio: object = None, balancer: bool = False, *, omega: object = None
+) -> Campbell:
     """Campbell diagram of ``p``: stationary-frame whirl frequencies, whirl direction and damping of
     every mode at each spin speed, tracked into lines.
 
     Parameters
     ----------
-    p : Params
-        The system (its rotor; with ``balancer=True`` also its balls).
+    p : Params or System
+        The system (its rotor; with ``balancer=True`` also its balls). For a System omega0 is
+        ``p.omega0`` (its lowest undamped natural frequency), and ``modes`` its rotor's
+        coordinates.
     omega_ratio : array_like, shape (k,), optional
         Spin speeds omega/omega0, finite, >= 0, strictly increasing. Default ``linspace(0, 3, 61)``.
+    omega : array_like, shape (k,), optional (keyword)
+        The spin speeds in rad/s instead of ``omega_ratio`` (not both): used as given.
     balancer : bool, optional
         False (default): the rotor alone, ``modes`` = its coordinates (4 for the paper's rotor).
         True: the rotor with its balls about the balanced state (needs ``n_balls >= 1``).
@@ -583,13 +594,23 @@ def campbell(p: Params, omega_ratio: object = None, balancer: bool = False) -> C
     >>> bool(np.allclose(cb.rotor_share + cb.ball_share, 1.0, equal_nan=True))
     True
     """
-    p = _checks.params(p)
-    r = _speeds(_np.linspace(0.0, 3.0, 61) if omega_ratio is None else omega_ratio)
+    p = _checks.system_or_params(p)
     if not isinstance(balancer, (bool, _np.bool_)):
         raise ParameterError(f"invalid option `balancer` = {balancer!r}: must be True or False")
     w0 = p.omega0
-    with _np.errstate(over="ignore"):
-        omega = r * w0
+    if omega is not None:
+        if omega_ratio is not None:
+            raise ParameterError("invalid option `omega`: give the speeds as `omega` (rad/s) or `omega_ratio`, not both")
+        try:
+            omega = _speeds(omega)
+        except ParameterError as exc:
+            raise ParameterError(str(exc).replace("`omega_ratio", "`omega")) from None
+        r = omega / w0
+    else:
+        r = _speeds(_np.linspace(0.0, 3.0, 61) if omega_ratio is None else omega_ratio)
+        with _np.errstate(over="ignore"):
+            omega = r * w0
+    assert isinstance(omega, _np.ndarray)
     if not _np.isfinite(omega).all():
         i = int(_np.argmax(~_np.isfinite(omega)))
         raise ParameterError(
@@ -623,15 +644,15 @@ def campbell(p: Params, omega_ratio: object = None, balancer: bool = False) -> C
     )
 
 
-def critical_speeds(p: Params, omega_ratio: Sequence[float] = (0.0, 5.0)) -> _np.ndarray:
+def critical_speeds(p: Union[Params, System], omega_ratio: Sequence[float] = (0.0, 5.0)) -> _np.ndarray:
     """Forward synchronous critical speeds of the rotor alone: where a forward whirl line
     crosses the 1x line (whirl frequency = spin speed), located by Brent's method to 1e-10
     relative.
 
     Parameters
     ----------
-    p : Params
-        The system (its rotor).
+    p : Params or System
+        The system (its rotor; for a System omega0 is ``p.omega0``).
     omega_ratio : (float, float), optional
         The range ``(lo, hi)`` of omega/omega0, ``0 <= lo < hi``. Default (0, 5). A range of
         up to 5 omega0 is scanned at 401 equally spaced speeds; a wider one as finely up to
@@ -652,7 +673,7 @@ def critical_speeds(p: Params, omega_ratio: Sequence[float] = (0.0, 5.0)) -> _np
     >>> len(w), bool(abbsim.natural_frequencies(p)[0] < w[0] < p.omega0)
     (1, True)
     """
-    p = _checks.params(p)
+    p = _checks.system_or_params(p)
     try:
         a, b = omega_ratio
     except (TypeError, ValueError):

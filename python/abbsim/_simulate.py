@@ -11,14 +11,14 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any, Optional
+from typing import Any, Optional, Union
 
 import numpy as _np
 import numpy.typing as npt
 
 from . import _abbsim, _value
 from . import _checks
-from ._abbsim import ParameterError, Params, Spin
+from ._abbsim import ParameterError, Params, Spin, System
 
 __all__ = ["Solution", "simulate", "state_from_paper"]
 
@@ -317,7 +317,7 @@ _METHODS = ("generalized-alpha", "dop853")
 
 
 def simulate(
-    p: Params,
+    p: Union[Params, System],
     t_end: float,
     y0: Optional[npt.ArrayLike] = None,
     *,
@@ -336,8 +336,14 @@ def simulate(
 
     Parameters
     ----------
-    p : Params
-        The system (constant spin speed ``p.omega``).
+    p : Params or System
+        The system (constant spin speed ``p.omega``). For a System the state is its model's
+        ``q = (rotor coordinates, ball angles)`` in the spinning frame (``p.rotor_ndof`` rotor
+        coordinates); the default start is the paper's placed on the first balancer's node
+        (x = 1 mm there, its tilts 18 deg where it tilts, phi_i = i * 45 deg); the Solution's
+        ``x``, ``y``, ``r``, ``psi`` are of coordinates 0 and 1, ``alpha``, ``beta`` of 2 and 3,
+        whatever node those belong to (use ``q`` and ``p.rotor.nodes``), and ``radius`` is the
+        first balancer's.
     t_end : float
         End time, s (> 0).
     y0 : array_like, shape (2 (n_balls + 4),), optional
@@ -407,7 +413,7 @@ def simulate(
     >>> (run.omega / w0).round(6).tolist()
     [0.2, 1.35, 2.5]
     """
-    p = _params(p)
+    p = _checks.system_or_params(p)
     if spin is not None and not isinstance(spin, Spin):
         raise ParameterError(f"invalid option `spin` = {spin!r}: must be an abbsim.Spin or None")
     if not isinstance(method, str) or method.lower() not in _METHODS:
@@ -432,8 +438,33 @@ def simulate(
     return _solution(raw, p, spin)
 
 
-def _solution(raw: _abbsim.RawSolution, p: Params, spin: Optional[Spin]) -> Solution:
+def _solution(raw: _abbsim.RawSolution, p: Union[Params, System], spin: Optional[Spin]) -> Solution:
     """The ``Solution`` of the typed raw result of ``_abbsim._simulate`` for ``p``."""
+    if isinstance(p, System):
+        radius = next((b.radius for b in p.balancers), math.nan)
+        w0 = float(p.omega0)
+        return Solution(
+            t=_frozen(raw.t),
+            q=_frozen(raw.q),
+            qdot=_frozen(raw.qdot),
+            success=raw.success,
+            message=raw.message,
+            method=raw.method,
+            nfev=raw.nfev,
+            njev=raw.njev,
+            nlu=raw.nlu,
+            steps=raw.steps,
+            rejected=raw.rejected,
+            newton_iterations=raw.newton_iterations,
+            newton_failures=raw.newton_failures,
+            omega=_frozen(raw.omega),
+            torque=_frozen(raw.torque),
+            radius=float(radius),
+            omega_ratio=float(p.omega) / w0,
+            omega0=w0,
+            spin=spin,
+            rotor_ndof=int(p.rotor_ndof),
+        )
     return Solution(
         t=_frozen(raw.t),
         q=_frozen(raw.q),

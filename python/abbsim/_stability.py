@@ -8,12 +8,14 @@ computed on the non-dimensional problem (mass M, length R, time 1/omega0) and re
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Union, overload
 
 import numpy as _np
 
 from . import _abbsim
 from . import _checks
-from ._abbsim import ParameterError, Params, StabilityResult, UnbalancedEquilibrium
+from ._abbsim import ParameterError, Params, StabilityResult, System, UnbalancedEquilibrium
+from ._system import BalancedState, balanced_state
 
 __all__ = [
     "StabilityResult",
@@ -28,9 +30,10 @@ __all__ = [
 
 
 _params = _checks.params
+_input = _checks.system_or_params
 
 
-def stability(p: Params) -> StabilityResult:
+def stability(p: Union[Params, System]) -> StabilityResult:
     """Linear stability of the balanced equilibrium (r = alpha = beta = 0, eq. 24).
 
     Eigenvalues of the (2n+8)-dimensional state matrix of the equations linearized about the
@@ -41,8 +44,10 @@ def stability(p: Params) -> StabilityResult:
 
     Parameters
     ----------
-    p : Params
-        The system, at its spin speed ``p.omega``.
+    p : Params or System
+        The system, at its spin speed ``p.omega``. For a :class:`System` the balanced state is
+        :func:`balanced_equilibrium`'s (with its residual whirl where there is one) and the
+        state matrix has ``2 ndof`` rows (``ndof = rotor_ndof + n_balls``).
 
     Returns
     -------
@@ -75,26 +80,38 @@ def stability(p: Params) -> StabilityResult:
     >>> abbsim.stability(abbsim.Params.paper().replace(eccentricity_ratio=0.03)).verdict
     'no_equilibrium'
     """
-    return _abbsim._stability(_params(p))
+    return _abbsim._stability(_input(p))
 
 
-def balanced_equilibrium(p: Params) -> _np.ndarray:
-    """Ball angles of the balanced equilibrium, rad, shape (n_balls,).
+@overload
+def balanced_equilibrium(p: Params) -> _np.ndarray: ...
+@overload
+def balanced_equilibrium(p: System) -> BalancedState: ...
+def balanced_equilibrium(p: Union[Params, System]) -> Union[_np.ndarray, BalancedState]:
+    """Ball angles of the balanced equilibrium, rad, shape (n_balls,); for a :class:`System`
+    its :class:`BalancedState` (ball angles and the residual whirl at every node).
 
     From eq. (24): for two balls ``phi_1 = -phi_2 = arccos(-M eps / (2 m R))`` (ERRATA 2); for
     n >= 3 balls the symmetric fan of the (n-2)-parameter family (balls evenly spaced about
     the direction opposite the mass centre); for one ball ``pi`` when ``m R = M eps``.
 
+    For a :class:`System` (any placement of balancers and imbalances): the spinning-frame
+    equilibrium with the balls at rest relative to the rotor and every race centre on the axis.
+    Where the balls cannot cancel the imbalance in every rotor row (a balancer off the
+    imbalance's plane, imbalance at several nodes of a flexible rotor), the rest of the rotor
+    keeps a residual synchronous whirl, reported per node.
+
     Parameters
     ----------
-    p : Params
+    p : Params or System
         The system.
 
     Returns
     -------
-    ndarray, shape (n_balls,)
-        Ball angles in (-pi, pi], rad, in the rotor-fixed frame from the direction of the mass
-        centre.
+    ndarray, shape (n_balls,), or BalancedState
+        For a Params: ball angles in (-pi, pi], rad, in the rotor-fixed frame from the
+        direction of the mass centre. For a System: a :class:`BalancedState` (``phi``, ``q``,
+        ``rotor``, per node ``whirl`` (m) and ``tilt`` (rad), ``loads``).
 
     Raises
     ------
@@ -112,10 +129,12 @@ def balanced_equilibrium(p: Params) -> _np.ndarray:
     ...
     abbsim.NoEquilibriumError: no balanced equilibrium: ...
     """
+    if isinstance(p, System):
+        return balanced_state(p)
     return _abbsim._balanced_equilibrium(_params(p))
 
 
-def unbalanced_equilibria(p: Params) -> list[UnbalancedEquilibrium]:
+def unbalanced_equilibria(p: Union[Params, System]) -> list[UnbalancedEquilibrium]:
     """The unbalanced equilibria (r != 0, constant in the rotor-fixed frame), with stability.
 
     Found by damped Newton on the non-linear equations from a fixed set of starting points
@@ -125,7 +144,7 @@ def unbalanced_equilibria(p: Params) -> list[UnbalancedEquilibrium]:
 
     Parameters
     ----------
-    p : Params
+    p : Params or System
         The system, at its spin speed; at most 50 balls.
 
     Returns
@@ -151,11 +170,20 @@ def unbalanced_equilibria(p: Params) -> list[UnbalancedEquilibrium]:
     >>> round(s.r / 0.1, 4), bool(abs(s.phi[0] - s.phi[1]) < 1e-9)
     (0.0612, True)
     """
-    return list(_abbsim._unbalanced_equilibria(_params(p)))
+    return list(_abbsim._unbalanced_equilibria(_input(p)))
 
 
-def natural_frequencies(p: Params) -> tuple[float, float]:
-    """Natural frequencies (omega_1, omega_2), rad/s, of the rotor without balls.
+@overload
+def natural_frequencies(p: Params) -> tuple[float, float]: ...
+@overload
+def natural_frequencies(p: System) -> _np.ndarray: ...
+def natural_frequencies(p: Union[Params, System]) -> Union[tuple[float, float], _np.ndarray]:
+    """Natural frequencies (omega_1, omega_2), rad/s, of the rotor without balls; for a
+    :class:`System` every one of its rotor's, each whirl pair once (ndarray, ascending).
+
+    For a System: the undamped rotor without balls at rest (``K phi = omega^2 M phi`` with the
+    rotor's own matrices, scales applied), each frequency of an axisymmetric rotor's pair of
+    directions once (``rotor_ndof / 2`` values).
 
     Eq. (37) with the stiffness matrix corrected by ERRATA 3:
     ``[[M, 0], [0, J]] (r'', alpha'') + [[12EI/L^3, -6EI/L^2], [-6EI/L^2, 4EI/L]] (r, alpha) = 0``.
@@ -178,6 +206,8 @@ def natural_frequencies(p: Params) -> tuple[float, float]:
     >>> round(w1 / p.omega0, 6), round(w2 / p.omega0, 6)
     (0.39099, 1.476638)
     """
+    if isinstance(p, System):
+        return _abbsim._natural_frequencies_all(p)
     return _abbsim._natural_frequencies(_params(p))
 
 
@@ -193,14 +223,16 @@ def _range(omega_ratio: Sequence[float]) -> tuple[float, float]:
 
 
 def onset_transitions(
-    p: Params, omega_ratio: Sequence[float] = (0.0, 5.0)
+    p: Union[Params, System], omega_ratio: Sequence[float] = (0.0, 5.0)
 ) -> list[tuple[float, str, str]]:
     """Every change of the stability verdict along omega/omega0, with its direction.
 
     Parameters
     ----------
-    p : Params
+    p : Params or System
         The system; every parameter but the speed is kept (ratios held, as in the paper's maps).
+        For a System, omega0 is ``p.omega0`` (its lowest undamped natural frequency without
+        balls at rest): multiply the results by it for rad/s.
     omega_ratio : (float, float), optional
         The range ``(lo, hi)`` of omega/omega0, ``0 <= lo < hi <= 1e4``. Default (0, 5).
 
@@ -226,18 +258,18 @@ def onset_transitions(
     [(1.083154, 'unstable', 'stable')]
     """
     lo, hi = _range(omega_ratio)
-    return list(_abbsim._onset_speeds(_params(p), lo, hi))
+    return list(_abbsim._onset_speeds(_input(p), lo, hi))
 
 
-def onset_speeds(p: Params, omega_ratio: Sequence[float] = (0.0, 5.0)) -> list[float]:
+def onset_speeds(p: Union[Params, System], omega_ratio: Sequence[float] = (0.0, 5.0)) -> list[float]:
     """Every unstable/stable transition along omega/omega0, as omega_ratio values.
 
     The speeds of :func:`onset_transitions` (which also gives the direction of each change).
 
     Parameters
     ----------
-    p : Params
-        The system.
+    p : Params or System
+        The system (for a System omega0 is ``p.omega0``).
     omega_ratio : (float, float), optional
         The range ``(lo, hi)`` of omega/omega0; default (0, 5).
 

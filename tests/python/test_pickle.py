@@ -84,6 +84,11 @@ INSTANCES: dict[str, Callable[[], object]] = {
     "MonteCarlo": lambda: abbsim.monte_carlo(
         abbsim.Params.paper(), {"drag_ratio": lambda rng, n: rng.normal(0.01, 0.02, n)}, 4, seed=3, t_end=0.002, samples=5
     ),
+    "Rotor": lambda: abbsim.System.paper().rotor,
+    "Balancer": lambda: abbsim.Balancer(0, 3, 0.01, 0.05, 1e-4, offset=0.01, tilt_terms=True),
+    "Imbalance": lambda: abbsim.Imbalance(0, 1e-4, phase=0.3, couple=2e-5, couple_phase=-1.0),
+    "System": lambda: abbsim.System.paper().replace(**{"rotor.K": 1.5, "omega": 123.0}),
+    "BalancedState": lambda: abbsim.balanced_equilibrium(abbsim.System.paper()),
     "AbbError": lambda: abbsim.AbbError("something failed"),
     "ParameterError": lambda: _raised(lambda: abbsim.Params.paper().replace(M=-1.0), abbsim.ParameterError),
     "NoEquilibriumError": lambda: _raised(

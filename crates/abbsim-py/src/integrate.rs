@@ -18,6 +18,7 @@ use crate::errors::{IntoPy, detach_with_signals, to_py};
 use crate::params::PyParams;
 use crate::raw;
 use crate::spin::PySpin;
+use crate::system::Input;
 
 /// How often the released integration re-attaches to look for signals.
 const SIGNAL_PERIOD: Duration = Duration::from_millis(50);
@@ -94,7 +95,7 @@ pub struct RawSolution {
 )]
 pub fn simulate_py<'py>(
     py: Python<'py>,
-    p: &PyParams,
+    p: Input<'py>,
     t_end: f64,
     y0: Option<PyReadonlyArray1<'py, f64>>,
     t_eval: Option<PyReadonlyArray1<'py, f64>>,
@@ -121,13 +122,13 @@ pub fn simulate_py<'py>(
         o.max_step = h;
     }
     o.max_steps = max_steps;
-    let params = p.inner;
+    let model = p.model()?;
     let spin = spin.map(|s| s.inner.clone());
+    let d = model.ndof();
     let sol = detach_with_signals(py, SIGNAL_PERIOD, |cancel| match &spin {
-        None => simulate_with_cancel(&Model::new(&params), &o, cancel),
-        Some(s) => simulate_spin(&Model::new(&params), s, &o, cancel),
+        None => simulate_with_cancel(&model, &o, cancel),
+        Some(s) => simulate_spin(&model, s, &o, cancel),
     })?;
-    let d = params.ndof();
     let k = sol.t.len();
     let s = sol.stats;
     Ok(RawSolution {

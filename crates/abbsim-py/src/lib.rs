@@ -13,6 +13,7 @@ mod raw;
 mod spin;
 mod stability;
 mod sweep;
+mod system;
 mod value;
 
 use pyo3::prelude::*;
@@ -21,6 +22,7 @@ use pyo3::prelude::*;
 fn _abbsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     m.add_class::<params::PyParams>()?;
+    system::register(m)?;
     m.add_function(wrap_pyfunction!(eom::eom_py, m)?)?;
     m.add_function(wrap_pyfunction!(errors::_panic_for_tests, m)?)?;
     // -- registrations of further areas go below, one block per file --
@@ -33,6 +35,8 @@ fn _abbsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(stability::balanced_py, m)?)?;
     m.add_function(wrap_pyfunction!(stability::unbalanced_py, m)?)?;
     m.add_function(wrap_pyfunction!(stability::natural_frequencies_py, m)?)?;
+    m.add_function(wrap_pyfunction!(stability::natural_frequencies_all_py, m)?)?;
+    m.add_function(wrap_pyfunction!(stability::balanced_state_py, m)?)?;
     m.add_function(wrap_pyfunction!(stability::onset_speeds_py, m)?)?;
     m.add_function(wrap_pyfunction!(bifurcation::continuation_py, m)?)?;
     m.add_function(wrap_pyfunction!(bifurcation::periodic_orbits_py, m)?)?;

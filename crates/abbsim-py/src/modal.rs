@@ -3,14 +3,13 @@
 
 use std::time::Duration;
 
-use abbsim_core::Model;
 use abbsim_core::modal::{self, Whirl};
 use numpy::{Complex64, PyArray1, PyArray2, ToPyArray};
 use pyo3::prelude::*;
 
 use crate::errors::IntoPy;
-use crate::params::PyParams;
 use crate::raw;
+use crate::system::Input;
 
 /// Whirl codes of `_campbell`: 0 forward, 1 backward, 2 mixed, 255 padding.
 fn code(w: Option<Whirl>) -> u8 {
@@ -74,14 +73,14 @@ pub struct RawCampbell {
 #[pyo3(name = "_campbell")]
 pub fn campbell_py(
     py: Python<'_>,
-    p: &PyParams,
+    p: Input<'_>,
     omega: Vec<f64>,
     balancer: bool,
 ) -> PyResult<RawCampbell> {
-    let inner = p.inner;
+    let model = p.model()?;
     // Ctrl-C (KeyboardInterrupt) between speeds, polled every 50 ms
     let c = crate::errors::detach_with_signals(py, Duration::from_millis(50), |hook| {
-        modal::campbell_with_cancel(&Model::new(&inner), &omega, balancer, hook)
+        modal::campbell_with_cancel(&model, &omega, balancer, hook)
     })?;
     let shape = [omega.len(), c.n_modes];
     let codes: Vec<u8> = c.whirl.iter().map(|w| code(*w)).collect();
@@ -110,13 +109,13 @@ pub fn campbell_py(
 #[pyo3(name = "_critical_speeds")]
 pub fn critical_speeds_py<'py>(
     py: Python<'py>,
-    p: &PyParams,
+    p: Input<'_>,
     lo: f64,
     hi: f64,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let inner = p.inner;
+    let model = p.model()?;
     let v = py
-        .detach(move || modal::critical_speeds(&Model::new(&inner), lo, hi))
+        .detach(move || modal::critical_speeds(&model, lo, hi))
         .py()?;
     Ok(v.to_pyarray(py))
 }

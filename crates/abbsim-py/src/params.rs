@@ -184,6 +184,14 @@ impl PyParams {
         })
     }
 
+    /// This built-in rotor as an ``abbsim.System``: its stationary-frame matrices, its
+    /// balancer(s) and imbalance at its spin speed (the paper's rotor: one balancer on the
+    /// disk; the rigid two-plane rotor: two races at +-z without the tilted-plane terms). Every
+    /// analysis gives the same results for both (to rounding).
+    fn to_system(&self) -> PyResult<crate::system::PySystem> {
+        crate::system::PySystem::from_core(&self.inner)
+    }
+
     /// Section 5 of the paper (m = 0.01 kg, ERRATA 1) at omega/omega0 = 1.
     #[staticmethod]
     fn paper() -> Self {

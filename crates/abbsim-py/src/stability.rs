@@ -12,6 +12,7 @@ use pyo3::prelude::*;
 
 use crate::errors::{IntoPy, ParameterError, detach_with_signals};
 use crate::params::PyParams;
+use crate::system::Input;
 use crate::value::{hash_values, same, same_all};
 
 fn fmt_float(v: f64) -> String {
@@ -363,19 +364,17 @@ impl PyUnbalanced {
 /// Linear stability of the balanced state (see abbsim.stability).
 #[pyfunction]
 #[pyo3(name = "_stability")]
-pub fn stability_py(py: Python<'_>, p: &PyParams) -> PyResult<PyStabilityResult> {
-    let inner = p.inner;
-    let rep = py
-        .detach(move || stability::analyze(&Model::new(&inner)))
-        .py()?;
+pub fn stability_py(py: Python<'_>, p: Input<'_>) -> PyResult<PyStabilityResult> {
+    let model = p.model()?;
+    let rep = py.detach(move || stability::analyze(&model)).py()?;
     Ok(PyStabilityResult { rep })
 }
 
 /// Fast verdict: (verdict, abscissa or None, fell_back).
 #[pyfunction]
 #[pyo3(name = "_verdict_fast")]
-pub fn verdict_fast_py(p: &PyParams) -> PyResult<(&'static str, Option<f64>, bool)> {
-    let f = stability::verdict_fast(&Model::new(&p.inner)).py()?;
+pub fn verdict_fast_py(p: Input<'_>) -> PyResult<(&'static str, Option<f64>, bool)> {
+    let f = stability::verdict_fast(&p.model()?).py()?;
     Ok((f.verdict.name(), f.abscissa, f.fell_back))
 }
 
@@ -390,11 +389,9 @@ pub fn balanced_py<'py>(py: Python<'py>, p: &PyParams) -> PyResult<Bound<'py, Py
 /// Unbalanced equilibria with their stability.
 #[pyfunction]
 #[pyo3(name = "_unbalanced_equilibria")]
-pub fn unbalanced_py(py: Python<'_>, p: &PyParams) -> PyResult<Vec<PyUnbalanced>> {
-    let inner = p.inner;
-    let v = py
-        .detach(move || equilibrium::unbalanced(&Model::new(&inner)))
-        .py()?;
+pub fn unbalanced_py(py: Python<'_>, p: Input<'_>) -> PyResult<Vec<PyUnbalanced>> {
+    let model = p.model()?;
+    let v = py.detach(move || equilibrium::unbalanced(&model)).py()?;
     Ok(v.into_iter().map(|e| PyUnbalanced { e }).collect())
 }
 
@@ -406,20 +403,54 @@ pub fn natural_frequencies_py(p: &PyParams) -> PyResult<(f64, f64)> {
     Ok((w[0], w.get(1).copied().unwrap_or(w[0])))
 }
 
+/// Every undamped natural frequency of a system's rotor without balls at rest, each whirl pair
+/// once, rad/s, ascending.
+#[pyfunction]
+#[pyo3(name = "_natural_frequencies_all")]
+pub fn natural_frequencies_all_py<'py>(
+    py: Python<'py>,
+    p: Input<'_>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let model = p.model()?;
+    let w = py
+        .detach(move || model.natural_frequencies_per_pair())
+        .py()?;
+    Ok(w.to_pyarray(py))
+}
+
+/// The balanced state of a system, raw: (ball angles, rotor part (the residual whirl in the
+/// spinning frame; zeros where the balls cancel the imbalance in every rotor row), loads per
+/// race (kg m, shape (k, 2))).
+#[pyfunction]
+#[pyo3(name = "_balanced_state")]
+#[allow(clippy::type_complexity)]
+pub fn balanced_state_py<'py>(
+    py: Python<'py>,
+    p: Input<'_>,
+) -> PyResult<(
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Vec<[f64; 2]>,
+)> {
+    let model = p.model()?;
+    let b = py.detach(move || model.balance()).py()?;
+    Ok((b.phi.to_pyarray(py), b.rotor.to_pyarray(py), b.loads))
+}
+
 /// Transitions as (omega_ratio, from, to).
 #[pyfunction]
 #[pyo3(name = "_onset_speeds")]
 pub fn onset_speeds_py(
     py: Python<'_>,
-    p: &PyParams,
+    p: Input<'_>,
     lo: f64,
     hi: f64,
 ) -> PyResult<Vec<(f64, &'static str, &'static str)>> {
-    let inner = p.inner;
+    let model = p.model()?;
     // the scan polls the hook at least every 0.01 s; the hook re-attaches and checks signals,
     // so Ctrl-C (KeyboardInterrupt) stops it
     let v = detach_with_signals(py, Duration::ZERO, |hook| {
-        stability::onset_speeds_with_cancel(&Model::new(&inner), lo, hi, hook)
+        stability::onset_speeds_with_cancel(&model, lo, hi, hook)
     })?;
     Ok(v.into_iter()
         .map(|o| (o.omega_ratio, o.from.name(), o.to.name()))
