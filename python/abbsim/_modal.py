@@ -65,7 +65,7 @@ def _frozen(a: _np.ndarray) -> _np.ndarray:
     return a
 
 
-def _params_json(p: Params) -> dict[str, Any]:
+def _params_json(p: Union[Params, System]) -> dict[str, Any]:
     """The parameters as JSON: the dimensional fields, the rotor, and the rotor's own
     parameters (e.g. ``couple``, ``imbalance_phase``, ``race_ratio`` of the rigid two-plane
     rotor), each by its ``Params`` name. Floats are written with ``repr`` by ``json``, so the

@@ -343,9 +343,9 @@ def ross_matrices(rotor: Any, speed: Optional[float] = None) -> dict[str, Any]:
     index = {(letter, node): i for i, (letter, node) in names.items()}
     for row, node in enumerate(node_numbers):
         for col, letter in enumerate(_LATERAL):
-            i = index.get((letter, node))
-            if i is not None:
-                layout[row, col] = position[i]
+            at = index.get((letter, node))
+            if at is not None:
+                layout[row, col] = position[at]
         if layout[row, 0] < 0 or layout[row, 1] < 0 or (layout[row, 2] < 0) != (layout[row, 3] < 0):
             raise ParameterError(
                 f"invalid ROSS rotor: node {node} has lateral DOFs {layout[row].tolist()} "

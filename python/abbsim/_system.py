@@ -150,8 +150,8 @@ def save_system(system: System, path: Union[str, PathLike[str]], matrices: Optio
     if rel.is_absolute():
         raise ParameterError(f"invalid option `matrices` = {str(rel)!r}: must be relative to the JSON file's directory")
     r = system.rotor
-    arrays = {k: _np.asarray(getattr(r, k), dtype=_np.float64) for k in _MATRICES}
-    arrays = {k: v for k, v in arrays.items() if k in ("M", "K") or v.any()}
+    every = {k: _np.asarray(getattr(r, k), dtype=_np.float64) for k in _MATRICES}
+    arrays: dict[str, Any] = {k: v for k, v in every.items() if k in ("M", "K") or v.any()}
     doc: dict[str, Any] = {
         "format": FORMAT,
         "matrices": rel.as_posix(),

@@ -343,7 +343,10 @@ impl Problem {
 /// The ω-independent preparation of the balanced state of the scaled model.
 fn prepare(model: &Model) -> Result<Prepared> {
     let balance = model.balance()?;
-    let mut q = vec![0.0; model.rotor_ndof()];
+    // the rotor part: 0, or the residual whirl where the balls cannot cancel the imbalance in
+    // every rotor row (the balanced state of `Model::balance`)
+    let mut q = balance.rotor.clone();
+    q.resize(model.rotor_ndof(), 0.0);
     q.extend_from_slice(&balance.phi);
     let detq = match (model.disk_on_shaft(), balance.races.as_slice()) {
         (Some(disk), [rb]) if rb.n >= 2 => Some(DetQRow::new(&disk, rb)),
