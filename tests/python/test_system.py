@@ -269,6 +269,8 @@ HOSTILE_ROTORS: list[tuple[str, dict[str, Any], str]] = [
     ("unknown node key", {"nodes": [{"translation": (0, 1), "tilts": (2, 3)}]}, r"unknown key"),
     ("polar inertia < 0", {"polar_inertia": -1.0}, r"`polar_inertia`"),
     ("coords of the wrong length", {"coords": ["x"]}, r"`coords`"),
+    ("coords as one string", {"coords": "xy"}, r"`coords`.*not one string"),
+    ("coords not names", {"coords": [1, 2]}, r"`coords`.*names"),
 ]
 
 

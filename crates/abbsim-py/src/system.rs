@@ -406,8 +406,22 @@ impl PyRotor {
         G: Option<&Bound<'_, PyAny>>,
         nodes: &Bound<'_, PyAny>,
         polar_inertia: Option<&Bound<'_, PyAny>>,
-        coords: Option<Vec<String>>,
+        coords: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PyRotor> {
+        let coords: Option<Vec<String>> = match coords.filter(|c| !c.is_none()) {
+            Some(c) if c.is_instance_of::<pyo3::types::PyString>() => {
+                return Err(bad(
+                    "coords",
+                    repr_of(c),
+                    "must be a sequence of names, not one string",
+                ));
+            }
+            Some(c) => Some(
+                c.extract()
+                    .map_err(|_| bad("coords", repr_of(c), "must be a sequence of names (str)"))?,
+            ),
+            None => None,
+        };
         let (n, m) = matrix(py, "M", M)?;
         let k = matrix_n(py, "K", Some(K), n)?;
         let c = matrix_n(py, "C", C, n)?;
