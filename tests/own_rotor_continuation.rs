@@ -6,7 +6,7 @@
 //!   in `omega` has the Hopf points of its parameter set continued in `omega_ratio` (1e-9);
 //! * physics: on a small finite-element rotor (a beam of two elements on two bearings with a disk
 //!   at mid-span, built here from its matrices) with a balancer at the disk, the onset speeds of
-//!   the stability scan are the Hopf points of the continuation in `omega` (1e-6);
+//!   the stability scan are the Hopf points of the continuation in `omega` (1e-8);
 //! * physics: continuation in a balancer's drag and in the stiffness scale `rotor.K`: the
 //!   verdict of `stability::analyze` changes across every special point and nowhere else;
 //! * hostile: an unknown quantity, a quantity beyond the system's balancers, a ball count, a
@@ -373,13 +373,20 @@ fn physics_fe_rotor_onset_speeds_are_hopf_points() {
 /// physics (b): the FE rotor with a second imbalance at a bearing node: the balanced state keeps
 /// a residual whirl that depends on ω. The Hopf points of the continuation are where the verdict
 /// of `analyze` on the model at that speed changes (at ±1e-6 relative), and the stability scan
-/// finds them to 1e-6. (The scan is only that close here — 3.4e-7 — while its bisection is
-/// 1e-9: `stability::Problem` prepares the balanced state once at the model's own speed, which
-/// is exact only when the balanced state does not depend on ω; see the report.) New code.
+/// finds them to 1e-8 from a model built at any nominal speed (200, 400 or 1000 rad/s): the
+/// stability engine solves an ω-dependent balanced state again at every speed it is asked. With
+/// the balanced state prepared once at the model's own speed (the engine before), the scan was
+/// off by up to 2e-5 (nominal 1000 rad/s: 377.44865 for 377.45475) and failed this test.
 #[test]
 fn physics_fe_rotor_with_residual_whirl_hopf_points_change_the_verdict() {
+    for nominal in [200.0, 400.0, 1000.0] {
+        residual_whirl_onsets_are_hopf_points(nominal);
+    }
+}
+
+fn residual_whirl_onsets_are_hopf_points(nominal: f64) {
     let sys = fe_rotor_two_imbalances(400.0);
-    let model = sys.model().expect("model");
+    let model = fe_rotor_two_imbalances(nominal).model().expect("model");
     let w0 = abbsim::stability::Problem::new(&model).omega0();
     let br = equilibrium_branch(
         &sys,
@@ -401,7 +408,11 @@ fn physics_fe_rotor_with_residual_whirl_hopf_points_change_the_verdict() {
         );
         assert_ne!(below, above, "at {x}");
         assert_eq!((below, above), (o.from, o.to));
-        assert!(rel(*x, o.omega) <= 1e-6, "{x} vs {}", o.omega);
+        assert!(
+            rel(*x, o.omega) <= 1e-8,
+            "nominal {nominal}: {x} vs {}",
+            o.omega
+        );
     }
 }
 

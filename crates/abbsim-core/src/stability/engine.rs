@@ -3,6 +3,8 @@
 //! structure, reduction of many-ball races — and evaluated at any spin speed (a map row varies
 //! only ω). See the module docs of [`crate::stability`] for the method and the verdict rules.
 
+use std::borrow::Cow;
+
 use nalgebra::{Complex, DMatrix};
 
 use super::detq::DetQRow;
@@ -72,9 +74,13 @@ pub fn check_problem_size(ndof: usize) -> Result<()> {
 
 /// A model's balanced state prepared for stability analyses at any spin speed (module docs).
 ///
-/// Everything here is independent of ω: the balanced state of an axisymmetric model does not
-/// depend on the spin speed (the imbalance and the balls' forces are both ∝ ω²), nor do the
-/// model's matrices (ω enters the evaluation explicitly). [`Problem::verdict_fast`],
+/// Prepared once, at the model's ω: when the balls cancel the imbalance in every rotor row, the
+/// balanced state of an axisymmetric model does not depend on the spin speed (the imbalance and
+/// the balls' forces are both ∝ ω²), nor do the model's matrices (ω enters the evaluation
+/// explicitly). A balanced state with a residual whirl (a balancer off the imbalance's plane,
+/// imbalance at several nodes) does depend on ω (the rotor's receptance): it is solved again at
+/// every other speed asked (a map row or onset scan of such a system pays one balanced-state
+/// solve per speed). [`Problem::verdict_fast`],
 /// [`Problem::abscissa_and_verdict`] and [`Problem::analyze`] take the spin speed.
 #[derive(Debug, Clone)]
 pub struct Problem {
@@ -85,6 +91,10 @@ pub struct Problem {
 
 #[derive(Debug, Clone)]
 struct Prepared {
+    /// The balanced state has a residual whirl (a balancer off the imbalance's plane): it depends
+    /// on ω (the receptance of the rotor rows the balls cannot reach), so it is solved again at
+    /// every other spin speed ([`Problem::prepared_at`]).
+    whirl: bool,
     balance: Balance,
     /// The balanced state q* of the scaled model.
     q: Vec<f64>,
@@ -385,6 +395,23 @@ impl Problem {
         }
     }
 
+    /// The prepared balanced state at the scaled spin speed `w`: the one prepared at the
+    /// model's ω, except for a balanced state with a residual whirl (ω-dependent), which is
+    /// solved again at `w` (`None` where there is none at `w`).
+    fn prepared_at(&self, w: f64) -> Result<Option<Cow<'_, Prepared>>> {
+        let Some(p) = self.prepared()? else {
+            return Ok(None);
+        };
+        if !p.whirl || w == self.scaled.model.omega() {
+            return Ok(Some(Cow::Borrowed(p)));
+        }
+        match prepare(&self.scaled.model.with_omega(w)) {
+            Ok(q) => Ok(Some(Cow::Owned(q))),
+            Err(AbbError::NoEquilibrium { .. }) => Ok(None),
+            Err(e) => Err(e),
+        }
+    }
+
     /// The fast verdict at the spin speed `omega` (rad/s): Routh–Hurwitz on the structured
     /// polynomial where the model has it, else on the polynomial of the (reduced) state matrix,
     /// falling back to eigenvalues when the test is a tie; for a model whose balls are all in
@@ -402,13 +429,14 @@ impl Problem {
     /// # Errors
     /// As [`Problem::verdict_fast`].
     pub fn verdict_fast_scaled(&self, w: f64) -> Result<FastVerdict> {
-        let Some(p) = self.prepared()? else {
+        let Some(p) = self.prepared_at(w)? else {
             return Ok(FastVerdict {
                 verdict: Verdict::NoEquilibrium,
                 abscissa: None,
                 fell_back: false,
             });
         };
+        let p: &Prepared = &p;
         let s = self.structural(p, w);
         let many = p.balance.races.iter().any(|r| r.n >= 2);
         if let Some(dq) = &p.detq {
@@ -453,13 +481,14 @@ impl Problem {
     /// # Errors
     /// As [`Problem::verdict_fast`].
     pub fn abscissa_and_verdict(&self, omega: f64) -> Result<VerdictAbscissa> {
-        let Some(p) = self.prepared()? else {
+        let w = omega / self.omega0();
+        let Some(p) = self.prepared_at(w)? else {
             return Ok(VerdictAbscissa {
                 verdict: Verdict::NoEquilibrium,
                 abscissa: f64::NAN,
             });
         };
-        let w = omega / self.omega0();
+        let p: &Prepared = &p;
         let s = self.structural(p, w);
         let sp = self.spectrum(p, w, &s, None)?;
         let eigen_verdict = verdict_from(sp.abscissa, sp.radius, &s);
@@ -480,10 +509,11 @@ impl Problem {
     /// # Errors
     /// As [`Problem::verdict_fast`].
     pub fn analyze(&self, omega: f64) -> Result<StabilityReport> {
-        let Some(p) = self.prepared()? else {
+        let w = omega / self.omega0();
+        let Some(p) = self.prepared_at(w)? else {
             return Ok(StabilityReport::no_equilibrium());
         };
-        let w = omega / self.omega0();
+        let p: &Prepared = &p;
         let s = self.structural(p, w);
         let mut computed = Vec::new();
         let sp = self.spectrum(p, w, &s, Some(&mut computed))?;
@@ -561,11 +591,18 @@ impl Problem {
     /// As [`Problem::verdict_fast`]; [`AbbError::NoEquilibrium`] where there is no balanced
     /// state.
     pub fn state_matrix_at(&self, omega: f64) -> Result<DMatrix<f64>> {
-        let p = match &self.balance {
-            Ok(p) => p,
-            Err(e) => return Err(e.clone()),
-        };
+        if let Err(e) = &self.balance {
+            return Err(e.clone());
+        }
         let w = omega / self.omega0();
+        let Some(p) = self.prepared_at(w)? else {
+            return Err(AbbError::option(
+                "omega",
+                omega,
+                "there is no balanced state at this spin speed",
+            ));
+        };
+        let p: &Prepared = &p;
         if let Some(g) = &p.general {
             let mut a = vec![0.0; 4 * g.nt * g.nt];
             let dim = g.fill(&self.scaled.model, &p.q, p.reduction.as_ref(), w, &mut a)?;
@@ -670,6 +707,7 @@ fn prepare(model: &Model) -> Result<Prepared> {
     let balance = model.balance()?;
     // the rotor part: 0, or the residual whirl where the balls cannot cancel the imbalance in
     // every rotor row (the balanced state of `Model::balance`)
+    let whirl = balance.rotor.iter().any(|&v| v != 0.0);
     let mut q = balance.rotor.clone();
     q.resize(model.rotor_ndof(), 0.0);
     q.extend_from_slice(&balance.phi);
@@ -696,6 +734,7 @@ fn prepare(model: &Model) -> Result<Prepared> {
         })
         .collect();
     Ok(Prepared {
+        whirl,
         balance,
         q,
         detq,
