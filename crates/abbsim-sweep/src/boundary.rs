@@ -14,10 +14,11 @@
 //! to the nearest one within a tenth of the bisected axis' span. Curves are polylines in axis
 //! units `(x, y)`; a curve ends where the next line has no matching crossing.
 
-use abbsim_core::{Params, Result};
+use abbsim_core::Result;
 use rayon::prelude::*;
 use serde::Serialize;
 
+use crate::base::MapBase;
 use crate::fill::{CellResult, CellVerdict, FillOptions, StabilityMap};
 
 /// Most halvings of one bracket.
@@ -121,15 +122,16 @@ fn bisect(
 /// # Errors
 /// [`abbsim_core::AbbError::InvalidOption`] for a `rel_tol` that is not in (0, 1) or invalid
 /// thread options. Evaluation failures inside a bracket count as Failed verdicts.
-pub fn trace<F>(
-    map: &StabilityMap,
+pub fn trace<B, F>(
+    map: &StabilityMap<B>,
     directions: &[Direction],
     rel_tol: f64,
     opts: &FillOptions,
     cell: F,
 ) -> Result<Boundary>
 where
-    F: Fn(&Params) -> Result<CellResult> + Sync,
+    B: MapBase,
+    F: Fn(&B) -> Result<CellResult> + Sync,
 {
     if rel_tol.is_nan() || rel_tol <= 0.0 || rel_tol >= 1.0 {
         return Err(abbsim_core::AbbError::option(

@@ -26,10 +26,11 @@
 //! assert_eq!(map.verdict_at(3, 9), CellVerdict::Stable);
 //! ```
 
-use abbsim_core::{AbbError, ParamSweep, Params, Result};
+use abbsim_core::{AbbError, Params, Result};
 use rayon::prelude::*;
 use serde::Serialize;
 
+use crate::base::MapBase;
 use crate::grid::Grid;
 
 /// Verdict of one map cell: the core's verdicts plus `Failed`.
@@ -198,9 +199,9 @@ impl FillOptions {
 /// `verdict` and `abscissa` are row-major with shape `(grid.y.len(), grid.x.len())`: the cell
 /// `(iy, ix)` (parameters `grid.cell_params(iy, ix)`) is at index `iy * grid.x.len() + ix`.
 #[derive(Debug, Clone, PartialEq)]
-pub struct StabilityMap {
+pub struct StabilityMap<B: MapBase = Params> {
     /// The grid.
-    pub grid: Grid,
+    pub grid: Grid<B>,
     /// Name of the per-cell method (`"fast"`, `"full"`, or the caller's label).
     pub method: String,
     /// Verdict per cell, row-major.
@@ -215,7 +216,7 @@ pub struct StabilityMap {
     pub fallbacks: usize,
 }
 
-impl StabilityMap {
+impl<B: MapBase> StabilityMap<B> {
     /// `(rows, columns)` = `(len(y), len(x))`.
     pub fn shape(&self) -> (usize, usize) {
         self.grid.shape()
@@ -258,15 +259,16 @@ fn cell_of(r: Result<CellResult>) -> (CellResult, bool) {
 /// # Errors
 /// [`AbbError::InvalidOption`] for invalid options, [`AbbError::Cancelled`] when the hook
 /// cancels. Cell failures are data, not errors.
-pub fn fill_with<F>(
-    grid: &Grid,
+pub fn fill_with<B, F>(
+    grid: &Grid<B>,
     opts: &FillOptions,
     method: &str,
     cell: F,
     hook: &mut dyn FnMut(usize, usize) -> bool,
-) -> Result<StabilityMap>
+) -> Result<StabilityMap<B>>
 where
-    F: Fn(&Params) -> Result<CellResult> + Sync,
+    B: MapBase,
+    F: Fn(&B) -> Result<CellResult> + Sync,
 {
     let nx = grid.x.len();
     let total = grid.cells();
@@ -278,22 +280,23 @@ where
     let mut fallbacks = 0;
     let mut first_failure = None;
     // each row's parameters once per chunk, with the x-independent work of `with` done once
-    // (`Params::sweep`: the same parameters and errors as `row.with(xp, x)`, bit for bit)
-    let rows_of = |start: usize, end: usize| -> (usize, Vec<Result<ParamSweep>>) {
+    // (`MapBase::row`, for parameters `Params::sweep`: the same parameters and errors as
+    // `row.with(xp, x)`, bit for bit)
+    let rows_of = |start: usize, end: usize| -> (usize, Vec<Result<B::Row>>) {
         let (iy0, iy1) = (start / nx, (end - 1) / nx);
         (
             iy0,
             (iy0..=iy1)
-                .map(|iy| grid.row_params(iy).map(|row| row.sweep(xp)))
+                .map(|iy| grid.row_params(iy).map(|row| row.row(xp)))
                 .collect(),
         )
     };
-    let eval = |(iy0, rows): &(usize, Vec<Result<ParamSweep>>), i: usize| {
+    let eval = |(iy0, rows): &(usize, Vec<Result<B::Row>>), i: usize| {
         let (iy, ix) = (i / nx, i % nx);
         let r = rows[iy - iy0]
             .as_ref()
             .map_err(Clone::clone)
-            .and_then(|row| row.at(xs[ix]))
+            .and_then(|row| B::row_at(row, xs[ix]))
             .and_then(|p| cell(&p));
         cell_of(r)
     };

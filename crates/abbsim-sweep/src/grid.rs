@@ -20,8 +20,11 @@
 //! assert!(Axis::parse("omega_ratiox=0:5:3").is_err());     // unknown name
 //! ```
 
+use abbsim_core::system::System;
 use abbsim_core::{AbbError, Param, Params, Result};
 use serde::Serialize;
+
+use crate::base::{AxisKey, MapBase};
 
 /// Largest number of cells (and of points on one axis) a grid may have: 50 million cells take
 /// 450 MB for the verdict (1 byte) and abscissa (8 bytes) arrays alone. Larger grids are
@@ -54,11 +57,12 @@ impl Scale {
     }
 }
 
-/// One axis of a grid: a parameter and its strictly monotonic values (units of the parameter:
-/// SI for dimensional fields, 1 for ratios).
+/// One axis of a grid: a key — a [`Param`] of a parameter set (the default) or a
+/// [`abbsim_core::system::Quantity`] of a system — and its strictly monotonic values (units of
+/// the key: SI for dimensional fields, 1 for ratios, counts and scale factors).
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Axis {
-    param: Param,
+pub struct Axis<K = Param> {
+    param: K,
     values: Vec<f64>,
     scale: Scale,
 }
@@ -93,15 +97,15 @@ fn check_finite(name: &str, what: &str, v: f64) -> Result<()> {
     }
 }
 
-impl Axis {
+impl<K: AxisKey> Axis<K> {
     /// `n` evenly spaced values from `lo` to `hi`, both included (`lo > hi` gives a decreasing
     /// axis). `n = 1` requires `lo == hi`.
     ///
     /// # Errors
     /// [`AbbError::InvalidOption`] (named after the parameter) for non-finite ends, `n = 0`,
     /// `n > MAX_CELLS`, or `lo == hi` with `n > 1`.
-    pub fn linear(param: Param, lo: f64, hi: f64, n: usize) -> Result<Self> {
-        let name = param.name();
+    pub fn linear(param: K, lo: f64, hi: f64, n: usize) -> Result<Self> {
+        let name = &param.key_name();
         check_finite(name, "start", lo)?;
         check_finite(name, "end", hi)?;
         check_len(name, n)?;
@@ -127,8 +131,8 @@ impl Axis {
     ///
     /// # Errors
     /// As [`Axis::linear`], and for `lo <= 0` or `hi <= 0`.
-    pub fn log(param: Param, lo: f64, hi: f64, n: usize) -> Result<Self> {
-        let name = param.name();
+    pub fn log(param: K, lo: f64, hi: f64, n: usize) -> Result<Self> {
+        let name = &param.key_name();
         check_finite(name, "start", lo)?;
         check_finite(name, "end", hi)?;
         for v in [lo, hi] {
@@ -163,12 +167,12 @@ impl Axis {
     /// # Errors
     /// [`AbbError::InvalidOption`] for an empty or too long list, a non-finite value, or a list
     /// that is not strictly monotonic (the message gives the first offending index).
-    pub fn from_values(param: Param, values: Vec<f64>) -> Result<Self> {
+    pub fn from_values(param: K, values: Vec<f64>) -> Result<Self> {
         Self::checked(param, values, Scale::Explicit)
     }
 
-    fn checked(param: Param, values: Vec<f64>, scale: Scale) -> Result<Self> {
-        let name = param.name();
+    fn checked(param: K, values: Vec<f64>, scale: Scale) -> Result<Self> {
+        let name = &param.key_name();
         check_len(name, values.len())?;
         for &v in &values {
             check_finite(name, "value", v)?;
@@ -197,12 +201,13 @@ impl Axis {
         })
     }
 
-    /// Parse the command-line form `NAME=LO:HI:N[:log]`, `NAME=V1,V2,...` or `NAME=V`.
+    /// Parse the command-line form `NAME=LO:HI:N[:log]`, `NAME=V1,V2,...` or `NAME=V`, the name
+    /// read by `key` (e.g. [`System::quantity`]).
     ///
     /// # Errors
-    /// [`AbbError::InvalidOption`] for an unknown name (listing the known ones), a malformed
-    /// range, or any rule of the constructors.
-    pub fn parse(spec: &str) -> Result<Self> {
+    /// `key`'s error for an unknown name, [`AbbError::InvalidOption`] for a malformed range, or
+    /// any rule of the constructors.
+    pub fn parse_with(spec: &str, key: impl FnOnce(&str) -> Result<K>) -> Result<Self> {
         let (name, range) = spec.split_once('=').ok_or_else(|| {
             AbbError::option(
                 "axis",
@@ -210,11 +215,12 @@ impl Axis {
                 "must be NAME=LO:HI:N, NAME=LO:HI:N:log, NAME=V1,V2,... or NAME=V",
             )
         })?;
-        let param: Param = name.trim().parse()?;
+        let param = key(name.trim())?;
+        let pname = param.key_name();
         let num = |s: &str| -> Result<f64> {
-            s.trim().parse::<f64>().map_err(|_| {
-                AbbError::option(param.name(), range, format!("`{s}` is not a number"))
-            })
+            s.trim()
+                .parse::<f64>()
+                .map_err(|_| AbbError::option(&pname, range, format!("`{s}` is not a number")))
         };
         let parts: Vec<&str> = range.split(':').collect();
         match parts.as_slice() {
@@ -226,7 +232,7 @@ impl Axis {
             [lo, hi, n] | [lo, hi, n, _] => {
                 let n: usize = n.trim().parse().map_err(|_| {
                     AbbError::option(
-                        param.name(),
+                        &pname,
                         range,
                         format!("the point count `{n}` is not a whole number >= 1"),
                     )
@@ -236,22 +242,22 @@ impl Axis {
                     None | Some("lin") | Some("linear") => Self::linear(param, lo, hi, n),
                     Some("log") => Self::log(param, lo, hi, n),
                     Some(other) => Err(AbbError::option(
-                        param.name(),
+                        &pname,
                         range,
                         format!("unknown axis scale `{other}`; use `log` or `linear`"),
                     )),
                 }
             }
             _ => Err(AbbError::option(
-                param.name(),
+                &pname,
                 range,
                 "a range must be LO:HI:N or LO:HI:N:log",
             )),
         }
     }
 
-    /// The parameter this axis varies.
-    pub fn param(&self) -> Param {
+    /// The key (parameter or quantity) this axis varies.
+    pub fn param(&self) -> K {
         self.param
     }
     /// The values, in the units of the parameter.
@@ -277,28 +283,56 @@ impl Axis {
     }
 }
 
-/// Two axes around a base parameter set: the grid of a stability map.
+impl Axis<Param> {
+    /// Parse the command-line form `NAME=LO:HI:N[:log]`, `NAME=V1,V2,...` or `NAME=V` of a
+    /// parameter axis ([`Axis::parse_with`] with [`Param`]'s names).
+    ///
+    /// # Errors
+    /// [`AbbError::InvalidOption`] for an unknown name (listing the known ones), a malformed
+    /// range, or any rule of the constructors.
+    pub fn parse(spec: &str) -> Result<Self> {
+        Self::parse_with(spec, |name| name.parse())
+    }
+}
+
+impl Axis<abbsim_core::system::Quantity> {
+    /// Parse the command-line form of an axis over a quantity of `system`
+    /// (`balancers[0].ball_mass=0.005:0.05:10`, `omega=100:2000:50`, `rotor.K=0.5:2:7:log`).
+    ///
+    /// # Errors
+    /// [`AbbError::InvalidOption`] naming `quantity` for a name the system does not have (the
+    /// message lists the known ones), and as [`Axis::parse_with`].
+    pub fn parse_for(system: &System, spec: &str) -> Result<Self> {
+        Self::parse_with(spec, |name| system.quantity(name))
+    }
+}
+
+/// Two axes around a base — a parameter set (the default) or a [`System`]: the grid of a
+/// stability map.
 ///
 /// Arrays over the grid are row-major with shape `(y.len(), x.len())`: cell `(iy, ix)` is at
 /// index `iy * x.len() + ix` and has the parameters `base.with(y, y[iy])` then `.with(x, x[ix])`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Grid {
-    /// Base parameters (SI); every cell changes only the two axis parameters.
-    pub base: Params,
+#[serde(bound(serialize = "B: Serialize, B::Key: Serialize"))]
+pub struct Grid<B: MapBase = Params> {
+    /// The base (SI); every cell changes only the two axis quantities.
+    pub base: B,
     /// The x axis (columns).
-    pub x: Axis,
+    pub x: Axis<B::Key>,
     /// The y axis (rows).
-    pub y: Axis,
+    pub y: Axis<B::Key>,
 }
 
-impl Grid {
+impl<B: MapBase> Grid<B> {
     /// A grid, checked: the two parameters differ and are independent (setting x keeps y's
-    /// value, checked at the corners), and the number of cells is at most [`MAX_CELLS`].
+    /// value, checked at the corners), the number of cells is at most [`MAX_CELLS`], and (for a
+    /// system) every axis value is in its quantity's domain ([`MapBase::check_axis`]).
     ///
     /// # Errors
+    /// [`AbbError::Parameter`] naming the quantity for an axis value a system refuses;
     /// [`AbbError::InvalidOption`] naming `grid` with the size in cells and bytes for a grid too
     /// large, or naming the axes when they are the same or coupled (e.g. `m` and `mass_ratio`).
-    pub fn new(base: Params, x: Axis, y: Axis) -> Result<Self> {
+    pub fn new(base: B, x: Axis<B::Key>, y: Axis<B::Key>) -> Result<Self> {
         let cells = x.len().saturating_mul(y.len());
         if cells > MAX_CELLS {
             return Err(AbbError::option(
@@ -319,10 +353,12 @@ impl Grid {
         if x.param == y.param {
             return Err(AbbError::option(
                 "grid",
-                format!("x = y = {}", x.param),
+                format!("x = y = {}", x.param.key_name()),
                 "the two axes must vary different parameters",
             ));
         }
+        base.check_axis(x.param, &x.values)?;
+        base.check_axis(y.param, &y.values)?;
         // Coupled parameters: setting x after y must keep y's value. Checked on the corners
         // whose parameters are valid (invalid cells become Failed cells later).
         let g = Grid { base, x, y };
@@ -337,10 +373,11 @@ impl Grid {
                     if (got - yv).abs() > 1e-9 * yv.abs().max(f64::MIN_POSITIVE) {
                         return Err(AbbError::option(
                             "grid",
-                            format!("x = {}, y = {}", g.x.param, g.y.param),
+                            format!("x = {}, y = {}", g.x.param.key_name(), g.y.param.key_name()),
                             format!(
                                 "the axes are coupled: setting {} = {xv} changes {} from {yv} to {got}",
-                                g.x.param, g.y.param
+                                g.x.param.key_name(),
+                                g.y.param.key_name()
                             ),
                         ));
                     }
@@ -361,12 +398,12 @@ impl Grid {
     }
 
     /// Parameters of the row `iy` (the base with y set), or the error that makes it invalid.
-    pub fn row_params(&self, iy: usize) -> Result<Params> {
+    pub fn row_params(&self, iy: usize) -> Result<B> {
         self.base.with(self.y.param, self.y.values[iy])
     }
 
     /// Parameters of cell `(iy, ix)`, or the error that makes it invalid.
-    pub fn cell_params(&self, iy: usize, ix: usize) -> Result<Params> {
+    pub fn cell_params(&self, iy: usize, ix: usize) -> Result<B> {
         self.row_params(iy)?.with(self.x.param, self.x.values[ix])
     }
 }

@@ -31,6 +31,7 @@
 //! # std::fs::remove_dir_all(&dir).ok();
 //! ```
 
+pub mod base;
 pub mod boundary;
 pub mod ensemble;
 pub mod fill;
@@ -39,6 +40,7 @@ pub mod method;
 pub mod plot;
 pub mod write;
 
+pub use base::{AxisKey, MapBase};
 pub use boundary::{Boundary, Crossing, Curve, Direction};
 pub use fill::{CellResult, CellVerdict, FillOptions, StabilityMap, fill_with};
 pub use grid::{Axis, Grid, Scale};

@@ -36,11 +36,10 @@
 
 use std::str::FromStr;
 
-use std::cell::RefCell;
+use abbsim_core::stability::Verdict;
+use abbsim_core::{AbbError, Result};
 
-use abbsim_core::stability::{Problem, Verdict};
-use abbsim_core::{AbbError, Model, Params, Result};
-
+use crate::base::MapBase;
 use crate::boundary::{self, Boundary, Direction};
 use crate::fill::{CellResult, CellVerdict, FillOptions, StabilityMap, fill_with};
 use crate::grid::Grid;
@@ -63,18 +62,20 @@ impl Method {
         }
     }
 
-    /// Evaluate one cell.
+    /// Evaluate one cell: a parameter set or a system (the stability problem from the per-thread
+    /// row cache, module docs).
     ///
     /// # Errors
     /// Whatever the core returns; [`fill_with`] turns it into a Failed (or NoEquilibrium) cell.
-    pub fn evaluate(self, p: &Params) -> Result<CellResult> {
-        with_problem(p, |problem| match self {
+    pub fn evaluate<B: MapBase>(self, p: &B) -> Result<CellResult> {
+        let omega = p.omega();
+        p.with_problem(|problem| match self {
             Method::Full => {
-                let r = problem.abscissa_and_verdict(p.omega())?;
+                let r = problem.abscissa_and_verdict(omega)?;
                 Ok(CellResult::new(cell_verdict(r.verdict), r.abscissa))
             }
             Method::Fast => {
-                let f = problem.verdict_fast(p.omega())?;
+                let f = problem.verdict_fast(omega)?;
                 Ok(CellResult {
                     verdict: cell_verdict(f.verdict),
                     abscissa: f.abscissa.unwrap_or(f64::NAN),
@@ -83,28 +84,6 @@ impl Method {
             }
         })
     }
-}
-
-thread_local! {
-    /// The stability problem of the last cell evaluated on this thread, with the parameters it
-    /// was built from (the key; see the module docs).
-    static ROW: RefCell<Option<(Params, Problem)>> = const { RefCell::new(None) };
-}
-
-/// `f(problem)` with the stability problem of `p`'s model (cached per thread, module docs).
-pub fn with_problem<R>(p: &Params, f: impl FnOnce(&Problem) -> R) -> R {
-    ROW.with(|cell| {
-        let mut slot = cell.borrow_mut();
-        let problem = match &mut *slot {
-            Some((k, pr)) if k.same_but_omega(p) => pr,
-            other => {
-                &mut other
-                    .insert((*p, Problem::from_scaled(Model::scaled_preset(p))))
-                    .1
-            }
-        };
-        f(problem)
-    })
 }
 
 impl FromStr for Method {
@@ -134,12 +113,12 @@ pub fn cell_verdict(v: Verdict) -> CellVerdict {
 ///
 /// # Errors
 /// As [`fill_with`].
-pub fn fill(
-    grid: &Grid,
+pub fn fill<B: MapBase>(
+    grid: &Grid<B>,
     method: Method,
     opts: &FillOptions,
     hook: &mut dyn FnMut(usize, usize) -> bool,
-) -> Result<StabilityMap> {
+) -> Result<StabilityMap<B>> {
     fill_with(grid, opts, method.name(), |p| method.evaluate(p), hook)
 }
 
@@ -147,8 +126,8 @@ pub fn fill(
 ///
 /// # Errors
 /// As [`boundary::trace`].
-pub fn trace(
-    map: &StabilityMap,
+pub fn trace<B: MapBase>(
+    map: &StabilityMap<B>,
     method: Method,
     directions: &[Direction],
     rel_tol: f64,
@@ -162,8 +141,8 @@ pub fn trace(
 ///
 /// # Errors
 /// As [`boundary::trace`].
-pub fn trace_both(
-    map: &StabilityMap,
+pub fn trace_both<B: MapBase>(
+    map: &StabilityMap<B>,
     method: Method,
     rel_tol: Option<f64>,
     opts: &FillOptions,
@@ -184,7 +163,8 @@ pub fn trace_both(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use abbsim_core::{Param, RotorKind};
+    use abbsim_core::stability::Problem;
+    use abbsim_core::{Model, Param, Params, RotorKind};
 
     /// What a cell gives without the cache: its own problem, built cold.
     fn cold(method: Method, p: &Params) -> CellResult {

@@ -15,6 +15,7 @@ use plotters::style::FontStyle;
 /// The colour type of the plots (plotters'), re-exported for callers that pick colours.
 pub use plotters::style::RGBColor;
 
+use crate::base::{AxisKey, MapBase};
 use crate::boundary::Boundary;
 use crate::fill::{CellVerdict, StabilityMap};
 use crate::grid::{Axis, Scale};
@@ -93,7 +94,7 @@ fn pe<E: std::fmt::Display>(path: &Path, e: E) -> WriteError {
 }
 
 /// Plot coordinate of an axis value (log10 on log axes).
-fn coord(a: &Axis, v: f64) -> f64 {
+fn coord<K: AxisKey>(a: &Axis<K>, v: f64) -> f64 {
     if a.scale() == Scale::Log {
         v.log10()
     } else {
@@ -103,7 +104,7 @@ fn coord(a: &Axis, v: f64) -> f64 {
 
 /// Cell edges of an axis in plot coordinates: midpoints between neighbours, half a step beyond
 /// the ends (a one-point axis gets a unit-wide cell).
-fn edges(a: &Axis) -> Vec<f64> {
+fn edges<K: AxisKey>(a: &Axis<K>) -> Vec<f64> {
     let c: Vec<f64> = a.values().iter().map(|&v| coord(a, v)).collect();
     let n = c.len();
     if n == 1 {
@@ -120,11 +121,11 @@ fn edges(a: &Axis) -> Vec<f64> {
 }
 
 /// The axis label of a map from its parameter (`log10 ...` on a log axis).
-pub fn axis_label(a: &Axis) -> String {
+pub fn axis_label<K: AxisKey>(a: &Axis<K>) -> String {
     if a.scale() == Scale::Log {
-        format!("log10 {}", a.param().label())
+        format!("log10 {}", a.param().key_label())
     } else {
-        a.param().label().to_string()
+        a.param().key_label()
     }
 }
 
@@ -136,8 +137,8 @@ pub fn axis_label(a: &Axis) -> String {
 /// # Errors
 /// [`WriteError`] if the file cannot be written or the size is below 200 × 150 or above
 /// 8000 × 8000 pixels.
-pub fn map_png(
-    map: &StabilityMap,
+pub fn map_png<B: MapBase>(
+    map: &StabilityMap<B>,
     boundary: Option<&Boundary>,
     title: &str,
     path: &Path,
@@ -151,8 +152,8 @@ pub fn map_png(
 ///
 /// # Errors
 /// As [`map_png`].
-pub fn map_png_labelled(
-    map: &StabilityMap,
+pub fn map_png_labelled<B: MapBase>(
+    map: &StabilityMap<B>,
     boundary: Option<&Boundary>,
     title: &str,
     (x_label, y_label): (&str, &str),

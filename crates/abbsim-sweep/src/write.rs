@@ -18,6 +18,7 @@ use std::path::{Path, PathBuf};
 use serde_json::json;
 use thiserror::Error;
 
+use crate::base::{AxisKey, MapBase};
 use crate::boundary::Boundary;
 use crate::fill::{CellVerdict, StabilityMap};
 
@@ -90,13 +91,16 @@ fn write_file(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
 }
 
 /// The JSON metadata of a map (see the module docs), with the boundary if given.
-pub fn metadata(map: &StabilityMap, boundary: Option<&Boundary>) -> serde_json::Value {
+pub fn metadata<B: MapBase>(
+    map: &StabilityMap<B>,
+    boundary: Option<&Boundary>,
+) -> serde_json::Value {
     let g = &map.grid;
-    let axis = |a: &crate::grid::Axis| {
+    let axis = |a: &crate::grid::Axis<B::Key>| {
         json!({
-            "name": a.param().name(),
-            "label": a.param().label(),
-            "unit": a.param().unit(),
+            "name": a.param().key_name(),
+            "label": a.param().key_label(),
+            "unit": a.param().key_unit(),
             "scale": a.scale().name(),
             "len": a.len(),
             "values": a.values(),
@@ -116,11 +120,7 @@ pub fn metadata(map: &StabilityMap, boundary: Option<&Boundary>) -> serde_json::
         "layout": "row-major: cell (iy, ix) at index iy * len(x) + ix; parameters base.with(y, y[iy]).with(x, x[ix])",
         "x": axis(&g.x),
         "y": axis(&g.y),
-        "base": {
-            "dimensional_si": g.base.dimensional(),
-            "ratios": g.base.ratios(),
-            "omega0_rad_s": g.base.omega0(),
-        },
+        "base": g.base.describe(),
         "abscissa_unit": "rad/s",
         "verdict_codes": codes,
         "counts": count_map,
@@ -144,8 +144,8 @@ pub fn metadata(map: &StabilityMap, boundary: Option<&Boundary>) -> serde_json::
 ///
 /// # Errors
 /// [`WriteError::Io`] naming the file that could not be written.
-pub fn write_map(
-    map: &StabilityMap,
+pub fn write_map<B: MapBase>(
+    map: &StabilityMap<B>,
     boundary: Option<&Boundary>,
     dir: &Path,
     stem: &str,
@@ -163,8 +163,8 @@ pub fn write_map(
         writeln!(
             w,
             "iy,ix,{},{},verdict,code,abscissa",
-            g.x.param().name(),
-            g.y.param().name()
+            g.x.param().key_name(),
+            g.y.param().key_name()
         )
         .map_err(&e)?;
         for iy in 0..ny {
