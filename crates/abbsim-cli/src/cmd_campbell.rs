@@ -18,7 +18,7 @@ use abbsim_core::{AbbError, Model};
 use abbsim_sweep::plot::{self, Panel};
 use abbsim_sweep::write::WriteError;
 
-use crate::{CliError, Host, cmd_params, interrupted};
+use crate::{CliError, Host, cmd_params, interrupted, system_arg};
 
 /// Options of `abbsim campbell`.
 #[derive(clap::Args)]
@@ -38,6 +38,11 @@ pub struct Args {
     /// Changes to the baseline, NAME=VALUE.
     #[arg(long = "set", value_name = "NAME=VALUE")]
     set: Vec<String>,
+    /// A system file (abbsim-system/1, JSON or TOML naming an .npz) instead of the built-in
+    /// rotors; --from and --to are then ratios of the system's omega0 and --set names its
+    /// quantities.
+    #[arg(long, value_name = "FILE")]
+    system: Option<PathBuf>,
     /// CSV output file.
     #[arg(long)]
     out: Option<PathBuf>,
@@ -54,7 +59,21 @@ pub fn run(a: Args, host: &Host<'_>) -> Result<i32, CliError> {
     if let Some(png) = &a.png {
         crate::check_output_file("png", png)?;
     }
-    let p = cmd_params::params_from_assignments(&a.set)?;
+    let (model, w0, what) = match &a.system {
+        Some(path) => {
+            let s = system_arg::load(path, &a.set)?;
+            let (w0, model) = system_arg::omega0(&s)?;
+            (model, w0, format!("system {}", path.display()))
+        }
+        None => {
+            let p = cmd_params::params_from_assignments(&a.set)?;
+            (
+                Model::new(&p),
+                p.omega0(),
+                format!("{} rotor", p.rotor().name()),
+            )
+        }
+    };
     if !(2..=100_000).contains(&a.points) {
         return Err(AbbError::option("points", a.points, "must be 2 to 100000").into());
     }
@@ -69,19 +88,17 @@ pub fn run(a: Args, host: &Host<'_>) -> Result<i32, CliError> {
         )
         .into());
     }
-    let w0 = p.omega0();
     let n = a.points;
     let omega: Vec<f64> = (0..n)
         .map(|i| w0 * (a.from + (a.to - a.from) * i as f64 / (n - 1) as f64))
         .collect();
-    let model = Model::new(&p);
     let c = modal::campbell_with_cancel(&model, &omega, a.balancer, &mut || host.cancelled())
         .map_err(interrupted)?;
     let crit = modal::critical_speeds(&model, omega[0], omega[n - 1])?;
     let m = c.n_modes;
     say!(
-        "Campbell diagram of the {} rotor{}: {} speeds, {} modes; omega0 = {:.6} rad/s",
-        p.rotor().name(),
+        "Campbell diagram of the {}{}: {} speeds, {} modes; omega0 = {:.6} rad/s",
+        what,
         if a.balancer { " with its balancer" } else { "" },
         n,
         m,

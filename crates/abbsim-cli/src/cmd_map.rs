@@ -6,16 +6,20 @@
 //! ```
 //! writes `DIR/map.csv`, `map_verdict.npy`, `map_abscissa.npy`, `map_x.npy`, `map_y.npy`,
 //! `map.json` and `map.png` (stem changed by `--name`).
+//!
+//! With `--system FILE` the map is drawn around that system and the axes (and `--set`) name its
+//! quantities: `--x omega=50:2000:200 --y balancers[0].ball_mass=0.002:0.05:50`, `rotor.K=...`.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use abbsim_core::Params;
 use abbsim_sweep::fill::{CellVerdict, FillOptions, StabilityMap};
 use abbsim_sweep::grid::{Axis, Grid};
 use abbsim_sweep::method::{self, Method};
-use abbsim_sweep::{plot, write};
+use abbsim_sweep::{AxisKey, MapBase, plot, write};
 
-use crate::{CliError, Host, cmd_params, interrupted, progress};
+use crate::{CliError, Host, cmd_params, interrupted, progress, system_arg};
 
 /// Options of `abbsim map`.
 #[derive(clap::Args)]
@@ -35,6 +39,11 @@ pub struct Args {
     /// Changes to the baseline, NAME=VALUE, applied in order before the axes.
     #[arg(long = "set", value_name = "NAME=VALUE")]
     set: Vec<String>,
+    /// A system file (abbsim-system/1, JSON or TOML naming an .npz) to map around instead of
+    /// the built-in rotors; the axes and --set then name its quantities (omega,
+    /// balancers[0].ball_mass, rotor.K, ...).
+    #[arg(long, value_name = "FILE")]
+    system: Option<PathBuf>,
     /// Relative tolerance of the boundary bisection (bracket width / axis span).
     #[arg(long, default_value_t = 1e-6)]
     rel_tol: f64,
@@ -56,9 +65,9 @@ pub struct Args {
 }
 
 /// What one map run produced.
-pub struct Produced {
+pub struct Produced<B: MapBase = Params> {
     /// The map.
-    pub map: StabilityMap,
+    pub map: StabilityMap<B>,
     /// Files written.
     pub files: Vec<PathBuf>,
     /// Wall time of the fill, s.
@@ -91,8 +100,8 @@ pub fn parse_size(s: &str) -> Result<(u32, u32), CliError> {
 
 /// Fill, trace, write and draw one map.
 #[allow(clippy::too_many_arguments)]
-pub fn produce(
-    grid: &Grid,
+pub fn produce<B: MapBase>(
+    grid: &Grid<B>,
     method: Method,
     threads: Option<usize>,
     rel_tol: Option<f64>,
@@ -103,7 +112,7 @@ pub fn produce(
     size: (u32, u32),
     show_progress: bool,
     host: &Host<'_>,
-) -> Result<Produced, CliError> {
+) -> Result<Produced<B>, CliError> {
     let opts = FillOptions::default().threads(threads);
     opts.resolved_threads()?;
     let mut pb = progress::Progress::new(grid.cells(), show_progress, stem);
@@ -128,7 +137,7 @@ pub fn produce(
 }
 
 /// One line summarising a map.
-pub fn summary(p: &Produced) -> String {
+pub fn summary<B: MapBase>(p: &Produced<B>) -> String {
     let c = p.map.counts();
     let (ny, nx) = p.map.shape();
     let parts: Vec<String> = CellVerdict::ALL
@@ -155,16 +164,34 @@ pub fn summary(p: &Produced) -> String {
 /// Run `abbsim map`.
 pub fn run(a: Args, host: &Host<'_>) -> Result<i32, CliError> {
     crate::check_output_dir("out", &a.out)?;
-    let base = cmd_params::params_from_assignments(&a.set)?;
-    let x = Axis::parse(&a.x)?;
-    let y = Axis::parse(&a.y)?;
+    match &a.system {
+        Some(path) => {
+            let base = system_arg::load(path, &a.set)?;
+            let x = Axis::parse_for(&base, &a.x)?;
+            let y = Axis::parse_for(&base, &a.y)?;
+            draw(Grid::new(base, x, y), &a, host)
+        }
+        None => {
+            let base = cmd_params::params_from_assignments(&a.set)?;
+            let x = Axis::parse(&a.x)?;
+            let y = Axis::parse(&a.y)?;
+            draw(Grid::new(base, x, y), &a, host)
+        }
+    }
+}
+
+fn draw<B: MapBase>(
+    grid: abbsim_core::Result<Grid<B>>,
+    a: &Args,
+    host: &Host<'_>,
+) -> Result<i32, CliError> {
     let method: Method = a.method.parse()?;
     let size = parse_size(&a.size)?;
-    let grid = Grid::new(base, x, y)?;
+    let grid = grid?;
     let title = format!(
         "{} vs {} ({})",
-        grid.y.param().label(),
-        grid.x.param().label(),
+        grid.y.param().key_label(),
+        grid.x.param().key_label(),
         method.name()
     );
     let rel_tol = if a.no_boundary { None } else { Some(a.rel_tol) };

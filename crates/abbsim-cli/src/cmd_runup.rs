@@ -4,6 +4,7 @@
 //! ```text
 //! abbsim runup [--from 0.2] [--to 2.5] [--duration 10] [--hold 4] [--set NAME=VALUE ...]
 //!              [--method generalized-alpha|dop853] [--points 2001] --out runup.csv [--png runup.png]
+//!              [--system rotor.toml]
 //! ```
 //! Speeds are ratios of ω0, times in s. The CSV is `simulate`'s with the `omega` (rad/s) and
 //! `torque` (N m, the drive torque the prescribed ramp needs) columns; `--set n_balls=0` gives
@@ -45,6 +46,10 @@ pub struct Args {
     /// PNG output file.
     #[arg(long)]
     png: Option<PathBuf>,
+    /// A system file (abbsim-system/1, JSON or TOML naming an .npz) instead of the built-in
+    /// rotors: --from and --to are ratios of the system's omega0, --set names its quantities.
+    #[arg(long, value_name = "FILE")]
+    system: Option<PathBuf>,
 }
 
 /// Run `abbsim runup`.
@@ -64,6 +69,7 @@ pub fn run(a: Args, host: &Host<'_>) -> Result<i32, CliError> {
         a.set,
         a.out,
         a.png,
+        a.system,
     );
     cmd_simulate::run(sim, host)
 }

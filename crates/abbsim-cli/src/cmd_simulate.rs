@@ -23,11 +23,12 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use abbsim_core::integrate::{self, SimOptions};
+use abbsim_core::system::Quantity;
 use abbsim_core::{AbbError, Model, Param, Params, Spin};
 use abbsim_sweep::plot::{self, Panel};
 use abbsim_sweep::write::WriteError;
 
-use crate::{CliError, Host, cmd_params, interrupted};
+use crate::{CliError, Host, cmd_params, interrupted, system_arg};
 
 /// Options of `abbsim simulate`.
 #[derive(clap::Args)]
@@ -73,6 +74,11 @@ pub struct Args {
     /// suffixed rad/s; times s, torque N m, inertia kg m^2.
     #[arg(long, allow_hyphen_values = true)]
     spin: Option<String>,
+    /// A system file (abbsim-system/1, JSON or TOML naming an .npz) instead of the built-in
+    /// rotors: --set names its quantities, ratios of omega0 use the system's omega0, and the CSV
+    /// has the rotor's coordinates by name (`t,<coords>,phi_1..,<coords>_dot,phi_1_dot..`).
+    #[arg(long, value_name = "FILE")]
+    system: Option<PathBuf>,
 }
 
 impl Args {
@@ -86,6 +92,7 @@ impl Args {
         set: Vec<String>,
         out: PathBuf,
         png: Option<PathBuf>,
+        system: Option<PathBuf>,
     ) -> Self {
         Args {
             omega_ratio: None,
@@ -101,6 +108,7 @@ impl Args {
             out,
             png,
             spin: Some(spin),
+            system,
         }
     }
 }
@@ -136,7 +144,11 @@ fn spin_number(field: &str, spec: &str) -> Result<f64, AbbError> {
 /// `motor:STALL_TORQUE:NO_LOAD[:START[:INERTIA]]`. Speeds are ratios of ω0 unless suffixed
 /// `rad/s`. The constructors' errors name the argument (e.g. `duration`).
 pub fn parse_spin(spec: &str, p: &Params) -> Result<Spin, AbbError> {
-    let w0 = p.omega0();
+    parse_spin_at(spec, p.omega0())
+}
+
+/// [`parse_spin`] with the frequency unit `w0` (rad/s) of the ratios.
+pub fn parse_spin_at(spec: &str, w0: f64) -> Result<Spin, AbbError> {
     let mut parts = spec.split(':');
     let kind = parts.next().unwrap_or_default().trim().to_ascii_lowercase();
     let f: Vec<&str> = parts.collect();
@@ -219,10 +231,25 @@ pub fn run(a: Args, host: &Host<'_>) -> Result<i32, CliError> {
     if let Some(png) = &a.png {
         crate::check_output_file("png", png)?;
     }
+    let o = options(&a)?;
+    if let Some(path) = &a.system {
+        return run_system(&a, path, &o, host);
+    }
     let mut p = cmd_params::params_from_assignments(&a.set)?;
     if let Some(w) = a.omega_ratio {
         p = p.with(Param::OmegaRatio, w)?;
     }
+    let spin = a.spin.as_deref().map(|s| parse_spin(s, &p)).transpose()?;
+    let sol = match &spin {
+        None => integrate::simulate_with_cancel(&Model::new(&p), &o, &mut || host.cancelled()),
+        Some(s) => integrate::simulate_spin(&Model::new(&p), s, &o, &mut || host.cancelled()),
+    }
+    .map_err(interrupted)?;
+    write_params(&a, &p, &o, spin.as_ref(), &sol)
+}
+
+/// The integration options of `a` (output times included), checked.
+fn options(a: &Args) -> Result<SimOptions, CliError> {
     let mut o = SimOptions::new(a.t_end);
     o.method = a.method.parse()?;
     if let Some(v) = a.rtol {
@@ -235,7 +262,7 @@ pub fn run(a: Args, host: &Host<'_>) -> Result<i32, CliError> {
         o.rho_inf = v;
     }
     o.dt = a.dt;
-    o.y0 = a.y0;
+    o.y0 = a.y0.clone();
     if a.points > integrate::MAX_OUTPUT_POINTS {
         return Err(AbbError::option(
             "points",
@@ -261,12 +288,17 @@ pub fn run(a: Args, host: &Host<'_>) -> Result<i32, CliError> {
                 .collect(),
         );
     }
-    let spin = a.spin.as_deref().map(|s| parse_spin(s, &p)).transpose()?;
-    let sol = match &spin {
-        None => integrate::simulate_with_cancel(&Model::new(&p), &o, &mut || host.cancelled()),
-        Some(s) => integrate::simulate_spin(&Model::new(&p), s, &o, &mut || host.cancelled()),
-    }
-    .map_err(interrupted)?;
+    Ok(o)
+}
+
+/// Write the CSV (and PNG) of a parameter set's response and print its summary.
+fn write_params(
+    a: &Args,
+    p: &Params,
+    o: &SimOptions,
+    spin: Option<&Spin>,
+    sol: &abbsim_core::Solution,
+) -> Result<i32, CliError> {
     let n = sol.n_balls;
     let mut head = String::from("t,x,y,r,psi,alpha,beta");
     for i in 1..=n {
@@ -386,6 +418,137 @@ pub fn run(a: Args, host: &Host<'_>) -> Result<i32, CliError> {
                 format!("time response, {s} ({})", o.method.name())
             }
         };
+        plot::lines_png(&title, "t [s]", &sol.t, &panels, png, 900)?;
+        say!("wrote {}", png.display());
+    }
+    Ok(0)
+}
+
+/// `abbsim simulate --system FILE`: the response of a system, its CSV by coordinate names.
+fn run_system(
+    a: &Args,
+    path: &std::path::Path,
+    o: &SimOptions,
+    host: &Host<'_>,
+) -> Result<i32, CliError> {
+    let mut sys = system_arg::load(path, &a.set)?;
+    let (w0, mut model) = system_arg::omega0(&sys)?;
+    if let Some(w) = a.omega_ratio {
+        sys = sys.with(Quantity::Omega, w * w0)?;
+        model = sys.model()?;
+    }
+    say!("{}", system_arg::omega0_line(path, w0));
+    let spin = a
+        .spin
+        .as_deref()
+        .map(|s| parse_spin_at(s, w0))
+        .transpose()?;
+    let sol = match &spin {
+        None => integrate::simulate_with_cancel(&model, o, &mut || host.cancelled()),
+        Some(s) => integrate::simulate_spin(&model, s, o, &mut || host.cancelled()),
+    }
+    .map_err(interrupted)?;
+    let nr = sol.rotor_ndof();
+    let n = sol.n_balls;
+    let names: Vec<String> = sys
+        .rotor
+        .coords
+        .iter()
+        .cloned()
+        .chain((1..=n).map(|i| format!("phi_{i}")))
+        .collect();
+    let mut text = String::from("t");
+    for nm in &names {
+        let _ = write!(text, ",{nm}");
+    }
+    for nm in &names {
+        let _ = write!(text, ",{nm}_dot");
+    }
+    if spin.is_some() {
+        text.push_str(",omega,torque");
+    }
+    text.push('\n');
+    for k in 0..sol.len() {
+        let _ = write!(text, "{:e}", sol.t[k]);
+        for v in sol.q[k].iter().chain(&sol.qdot[k]) {
+            let _ = write!(text, ",{v:e}");
+        }
+        if spin.is_some() {
+            let _ = write!(text, ",{:e},{:e}", sol.omega[k], sol.torque[k]);
+        }
+        text.push('\n');
+    }
+    std::fs::write(&a.out, text).map_err(|e| WriteError::Io {
+        path: a.out.clone(),
+        message: e.to_string(),
+    })?;
+    say!(
+        "{}: {} output points, {} steps ({} rejected), nfev {}, {}",
+        o.method.name(),
+        sol.len(),
+        sol.stats.steps,
+        sol.stats.rejected,
+        sol.stats.nfev,
+        sol.message
+    );
+    if let Some(k) = sol.len().checked_sub(1) {
+        let deg = 180.0 / std::f64::consts::PI;
+        let mut line = format!("at t = {} s:", sol.t[k]);
+        for (nm, v) in names.iter().zip(&sol.q[k]).take(nr) {
+            let _ = write!(line, " {nm} = {v:e},");
+        }
+        for i in 0..n {
+            let phi = sol.q[k][nr + i] * deg;
+            let wrapped = (phi + 180.0).rem_euclid(360.0) - 180.0;
+            let _ = write!(line, " phi_{} = {wrapped:.4} deg (mod 360),", i + 1);
+        }
+        if let Some(s) = &spin {
+            let _ = write!(
+                line,
+                " omega/omega0 = {:.6}, torque = {:e} N m ({s})",
+                sol.omega[k] / w0,
+                sol.torque[k]
+            );
+        }
+        say!("{}", line.trim_end_matches(','));
+    }
+    say!("wrote {}", a.out.display());
+    if let Some(png) = &a.png {
+        let deg = 180.0 / std::f64::consts::PI;
+        let cols: Vec<Vec<f64>> = (0..nr + n)
+            .map(|j| {
+                sol.q
+                    .iter()
+                    .map(|q| if j < nr { q[j] } else { q[j] * deg })
+                    .collect()
+            })
+            .collect();
+        let spin_ratio: Vec<f64> = sol.omega.iter().map(|w| w / w0).collect();
+        let mut panels = vec![
+            Panel {
+                label: "rotor coordinates [m, rad]",
+                series: names[..nr]
+                    .iter()
+                    .zip(&cols[..nr])
+                    .map(|(nm, v)| (nm.as_str(), &v[..]))
+                    .collect(),
+            },
+            Panel {
+                label: "phi [deg]",
+                series: names[nr..]
+                    .iter()
+                    .zip(&cols[nr..])
+                    .map(|(nm, v)| (nm.as_str(), &v[..]))
+                    .collect(),
+            },
+        ];
+        if spin.is_some() {
+            panels.push(Panel {
+                label: "omega/omega0",
+                series: vec![("omega/omega0", &spin_ratio[..])],
+            });
+        }
+        let title = format!("time response of {} ({})", path.display(), o.method.name());
         plot::lines_png(&title, "t [s]", &sol.t, &panels, png, 900)?;
         say!("wrote {}", png.display());
     }

@@ -2,14 +2,18 @@
 //!
 //! ```text
 //! abbsim stability --omega-ratio 3 [--set NAME=VALUE ...]
+//! abbsim stability --system rotor.toml [--omega-ratio 3] [--set QUANTITY=VALUE ...]
 //! ```
 //! prints the verdict, the spectral abscissa (rad/s and in units of ω0), the Routh–Hurwitz
 //! verdict and the eigenvalues (rad/s and λ/ω0), sorted by decreasing real part.
 
+use std::path::PathBuf;
+
 use abbsim_core::Param;
+use abbsim_core::system::Quantity;
 use abbsim_core::{Model, stability};
 
-use crate::{CliError, cmd_params};
+use crate::{CliError, cmd_params, system_arg};
 
 /// Options of `abbsim stability`.
 #[derive(clap::Args)]
@@ -17,20 +21,39 @@ pub struct Args {
     /// Spin speed ω/ω0 (applied after --set).
     #[arg(long, allow_negative_numbers = true)]
     omega_ratio: Option<f64>,
-    /// Changes to the baseline, NAME=VALUE.
+    /// Changes to the baseline, NAME=VALUE (with --system: the system's quantities).
     #[arg(long = "set", value_name = "NAME=VALUE")]
     set: Vec<String>,
+    /// A system file (abbsim-system/1, JSON or TOML naming an .npz) instead of the built-in
+    /// rotors; ratios of omega0 then use the system's omega0.
+    #[arg(long, value_name = "FILE")]
+    system: Option<PathBuf>,
 }
 
 /// Run `abbsim stability`.
 pub fn run(a: Args) -> Result<i32, CliError> {
-    let mut p = cmd_params::params_from_assignments(&a.set)?;
-    if let Some(w) = a.omega_ratio {
-        p = p.with(Param::OmegaRatio, w)?;
-    }
-    let w0 = p.omega0();
-    let rep = stability::analyze(&Model::new(&p))?;
-    say!("omega/omega0 = {}", p.ratios().omega_ratio);
+    let (w0, rep, ratio) = match &a.system {
+        Some(path) => {
+            let mut s = system_arg::load(path, &a.set)?;
+            let (w0, mut model) = system_arg::omega0(&s)?;
+            if let Some(w) = a.omega_ratio {
+                s = s.with(Quantity::Omega, w * w0)?;
+                model = s.model()?;
+            }
+            say!("{}", system_arg::omega0_line(path, w0));
+            say!("omega        = {:e} rad/s", s.omega);
+            (w0, stability::analyze(&model)?, s.omega / w0)
+        }
+        None => {
+            let mut p = cmd_params::params_from_assignments(&a.set)?;
+            if let Some(w) = a.omega_ratio {
+                p = p.with(Param::OmegaRatio, w)?;
+            }
+            let rep = stability::analyze(&Model::new(&p))?;
+            (p.omega0(), rep, p.ratios().omega_ratio)
+        }
+    };
+    say!("omega/omega0 = {}", ratio);
     say!("verdict      = {}", rep.verdict.name());
     say!(
         "abscissa     = {:e} rad/s ({:e} omega0)",

@@ -42,6 +42,7 @@ mod cmd_simulate;
 mod cmd_stability;
 pub mod figures;
 mod progress;
+mod system_arg;
 
 use std::ffi::OsString;
 use std::io::Write as _;

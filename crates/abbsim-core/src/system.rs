@@ -28,6 +28,9 @@
 
 use std::f64::consts::FRAC_PI_2;
 
+#[cfg(feature = "io")]
+pub mod io;
+
 use serde::{Deserialize, Serialize};
 
 use crate::error::{AbbError, Result};
