@@ -29,7 +29,7 @@ use abbsim_sweep::plot::{self, RGBColor};
 use abbsim_sweep::write::{self, WriteError};
 
 use crate::cmd_map::parse_size;
-use crate::{CliError, Host, cmd_params, interrupted, progress};
+use crate::{CliError, Host, cmd_params, interrupted, progress, system_arg};
 
 /// Options of `abbsim basin`.
 #[derive(clap::Args)]
@@ -76,6 +76,11 @@ pub struct Args {
     /// Output directory (created if missing).
     #[arg(long)]
     out: PathBuf,
+    /// A system file (abbsim-system/1, JSON or TOML naming an .npz) instead of the built-in
+    /// rotors: the axes name its coordinates (`coords` of the file, `phi_1` ..., each with
+    /// `_dot`), --set its quantities, --omega-ratio is a ratio of its omega0.
+    #[arg(long, value_name = "FILE")]
+    system: Option<PathBuf>,
 }
 
 /// Largest basin grid, starts.
@@ -135,6 +140,9 @@ fn outcome_colour(o: Outcome) -> RGBColor {
 /// Run `abbsim basin`.
 pub fn run(a: Args, host: &Host<'_>) -> Result<i32, CliError> {
     crate::check_output_dir("out", &a.out)?;
+    if let Some(path) = &a.system {
+        return run_system(&a, path, host);
+    }
     let mut p = cmd_params::params_from_assignments(&a.set)?;
     if let Some(w) = a.omega_ratio {
         p = p.with(Param::OmegaRatio, w)?;
@@ -175,6 +183,40 @@ pub fn run(a: Args, host: &Host<'_>) -> Result<i32, CliError> {
     let seconds = t0.elapsed().as_secs_f64();
     pb.finish();
 
+    let extra = serde_json::json!({
+        "params": Param::ALL.iter().map(|q| (q.name().to_string(), serde_json::json!(p.get(*q)))).collect::<serde_json::Map<_, _>>(),
+        "rotor": p.rotor().to_string(),
+    });
+    write_outputs(
+        &a,
+        (&xn, &xs),
+        (&yn, &ys),
+        &e,
+        &spec.base,
+        extra,
+        &format!(
+            "Basin of attraction, omega/omega0 = {}",
+            p.ratios().omega_ratio
+        ),
+        size,
+        seconds,
+    )
+}
+
+/// Write the CSV, NPY, JSON (with `extra`'s keys) and PNG of a basin and print its summary.
+#[allow(clippy::too_many_arguments)]
+fn write_outputs(
+    a: &Args,
+    (xn, xs): (&str, &[f64]),
+    (yn, ys): (&str, &[f64]),
+    e: &ensemble::Ensemble,
+    y0: &[f64],
+    extra: serde_json::Value,
+    title: &str,
+    size: (u32, u32),
+    seconds: f64,
+) -> Result<i32, CliError> {
+    let k = xs.len() * ys.len();
     std::fs::create_dir_all(&a.out).map_err(|e| WriteError::Io {
         path: a.out.clone(),
         message: e.to_string(),
@@ -217,11 +259,13 @@ pub fn run(a: Args, host: &Host<'_>) -> Result<i32, CliError> {
         "rtol": a.rtol,
         "atol": a.atol,
         "samples": a.samples,
-        "y0": spec.base,
-        "params": Param::ALL.iter().map(|q| (q.name().to_string(), serde_json::json!(p.get(*q)))).collect::<serde_json::Map<_, _>>(),
-        "rotor": p.rotor().to_string(),
+        "y0": y0,
         "failures": e.errors.iter().take(10).map(|(i, m)| serde_json::json!({"index": i, "error": m})).collect::<Vec<_>>(),
     });
+    let mut meta = meta;
+    if let (Some(m), serde_json::Value::Object(x)) = (meta.as_object_mut(), extra) {
+        m.extend(x);
+    }
     let json = serde_json::to_string_pretty(&meta).map_err(|err| WriteError::Io {
         path: a.out.join(format!("{stem}.json")),
         message: err.to_string(),
@@ -232,8 +276,8 @@ pub fn run(a: Args, host: &Host<'_>) -> Result<i32, CliError> {
             &format!("{stem}_outcome.npy"),
             &write::npy_u8(&[ys.len(), nx], &codes),
         )?,
-        put(&format!("{stem}_x.npy"), &write::npy_f64(&[nx], &xs))?,
-        put(&format!("{stem}_y.npy"), &write::npy_f64(&[ys.len()], &ys))?,
+        put(&format!("{stem}_x.npy"), &write::npy_f64(&[nx], xs))?,
+        put(&format!("{stem}_y.npy"), &write::npy_f64(&[ys.len()], ys))?,
         put(&format!("{stem}.json"), format!("{json}\n").as_bytes())?,
     ];
     let png = a.out.join(format!("{stem}.png"));
@@ -241,18 +285,7 @@ pub fn run(a: Args, host: &Host<'_>) -> Result<i32, CliError> {
         .iter()
         .map(|&o| (o.name(), outcome_colour(o)))
         .collect();
-    plot::category_png(
-        &format!(
-            "Basin of attraction, omega/omega0 = {}",
-            p.ratios().omega_ratio
-        ),
-        (&xn, &xs),
-        (&yn, &ys),
-        &codes,
-        &styles,
-        &png,
-        size,
-    )?;
+    plot::category_png(title, (xn, xs), (yn, ys), &codes, &styles, &png, size)?;
     files.push(png);
     let parts: Vec<String> = Outcome::ALL
         .iter()
@@ -270,4 +303,125 @@ pub fn run(a: Args, host: &Host<'_>) -> Result<i32, CliError> {
         say!("wrote {}", f.display());
     }
     Ok(0)
+}
+
+/// The index in the state `(q, q̇)` of a system's coordinate `name` (`coords` names and
+/// `phi_1` ..., each with `_dot` for its rate).
+fn system_coord(which: &str, names: &[String], name: &str) -> Result<usize, AbbError> {
+    let d = names.len();
+    let (base, rate) = match name.strip_suffix("_dot") {
+        Some(b) => (b, true),
+        None => (name, false),
+    };
+    names
+        .iter()
+        .position(|n| n == base)
+        .map(|i| if rate { d + i } else { i })
+        .ok_or_else(|| {
+            AbbError::option(
+                which,
+                format!("{name:?}"),
+                format!(
+                    "a coordinate of the system: {} (each also with _dot)",
+                    names.join(", ")
+                ),
+            )
+        })
+}
+
+/// `abbsim basin --system FILE`: the basin of a system's model, its starts the model's
+/// default start with two coordinates set by name (y first, then x).
+fn run_system(a: &Args, path: &std::path::Path, host: &Host<'_>) -> Result<i32, CliError> {
+    let mut sys = system_arg::load(path, &a.set)?;
+    let (w0, mut model) = system_arg::omega0(&sys)?;
+    if let Some(w) = a.omega_ratio {
+        sys = sys.with(abbsim_core::system::Quantity::Omega, w * w0)?;
+        model = sys.model()?;
+    }
+    let (xn, xs) = parse_axis("x", &a.x)?;
+    let (yn, ys) = parse_axis("y", &a.y)?;
+    let size = parse_size(&a.size)?;
+    let k = xs.len().saturating_mul(ys.len());
+    if k > MAX_STARTS {
+        return Err(AbbError::option(
+            "x",
+            format!("{} x {} starts", xs.len(), ys.len()),
+            format!("a basin may have at most {MAX_STARTS} starts"),
+        )
+        .into());
+    }
+    let names: Vec<String> = sys
+        .rotor
+        .coords
+        .iter()
+        .cloned()
+        .chain((1..=model.n_balls()).map(|i| format!("phi_{i}")))
+        .collect();
+    let (ix, iy) = (
+        system_coord("x", &names, &xn)?,
+        system_coord("y", &names, &yn)?,
+    );
+    if ix == iy {
+        return Err(AbbError::option(
+            "y",
+            format!("{yn:?} with x = {xn:?}"),
+            "the two coordinates must differ (both axes set the same one)",
+        )
+        .into());
+    }
+    for (which, name, vals) in [("x", &xn, &xs), ("y", &yn, &ys)] {
+        let up = vals.windows(2).all(|w| w[1] > w[0]);
+        let down = vals.windows(2).all(|w| w[1] < w[0]);
+        if !(up || down) {
+            return Err(AbbError::option(
+                which,
+                format!("{name:?}"),
+                "the values must be strictly monotonic (all increasing or all decreasing)",
+            )
+            .into());
+        }
+    }
+    let base = paper_initial_state(&model);
+    let nx = xs.len();
+    let start = |i: usize| -> Vec<f64> {
+        let mut y = base.clone();
+        y[iy] = ys[i / nx];
+        y[ix] = xs[i % nx];
+        y
+    };
+    let mut sim = SimOptions::new(a.t_end);
+    sim.method = a.method.parse()?;
+    sim.rtol = a.rtol;
+    sim.atol = a.atol;
+    let mut o = EnsembleOptions::new(sim);
+    o.samples = a.samples;
+    o.fill = FillOptions::default().threads(a.threads);
+    o.fill.resolved_threads()?;
+    let mut pb = progress::Progress::new(k, a.progress, &a.name);
+    let t0 = Instant::now();
+    let e = ensemble::run_model(&model, k, start, &o, &mut |done, total| {
+        pb.update(done, total);
+        host.cancelled()
+    })
+    .map_err(interrupted)?;
+    let seconds = t0.elapsed().as_secs_f64();
+    pb.finish();
+    say!("{}", system_arg::omega0_line(path, w0));
+    let meta_extra = serde_json::json!({
+        "system": path.display().to_string(),
+        "omega_rad_s": sys.omega,
+        "omega0_rad_s": w0,
+        "coordinates": names,
+    });
+    write_outputs(
+        a,
+        (&xn, &xs),
+        (&yn, &ys),
+        &e,
+        &base,
+        meta_extra,
+        &format!("Basin of attraction, omega = {:.6} rad/s", sys.omega),
+        size,
+        seconds,
+    )
 }

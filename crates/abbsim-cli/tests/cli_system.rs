@@ -525,3 +525,63 @@ fn hostile_system_files_name_the_file_and_the_field() {
     ]);
     assert!(e.contains("quantity") && e.contains("mass_ratio"), "{e}");
 }
+
+/// `basin --system` over the ball angles at the paper's speed gives the outcomes of `basin`
+/// (byte for byte) and their peak radii (1e-6 of the largest); coordinates are the system's.
+#[test]
+fn basin_with_a_system_equals_the_params_path() {
+    let (w0p, _) = omegas();
+    let (a, b) = (tmp("basin-a"), tmp("basin-b"));
+    let common = [
+        "--x",
+        "phi_1=0:6:3",
+        "--y",
+        "phi_2=0.5:5.5:3",
+        "--t-end",
+        "0.3",
+        "--samples",
+        "101",
+        "--threads",
+        "2",
+    ];
+    let mut pa = vec!["basin", "--omega-ratio", "3", "--out", s(&a)];
+    pa.extend(common);
+    ok(&pa);
+    let omega = format!("omega={:?}", 3.0 * w0p);
+    let file = paper_toml();
+    let mut pb = vec![
+        "basin",
+        "--system",
+        s(&file),
+        "--set",
+        &omega,
+        "--out",
+        s(&b),
+    ];
+    pb.extend(common);
+    ok(&pb);
+    let oa = std::fs::read(a.join("basin_outcome.npy")).expect("a");
+    let ob = std::fs::read(b.join("basin_outcome.npy")).expect("b");
+    assert_eq!(oa, ob);
+    let (ta, tb) = (csv(&a.join("basin.csv")), csv(&b.join("basin.csv")));
+    close(
+        &column(&ta, "peak_r"),
+        &column(&tb, "peak_r"),
+        1e-6,
+        "peak_r",
+    );
+    let e = fails(&[
+        "basin",
+        "--system",
+        s(&file),
+        "--x",
+        "theta=0:1:2",
+        "--y",
+        "phi_2=0:1:2",
+        "--t-end",
+        "0.1",
+        "--out",
+        s(&b),
+    ]);
+    assert!(e.contains("theta") && e.contains("alpha"), "{e}");
+}

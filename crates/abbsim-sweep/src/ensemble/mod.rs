@@ -66,4 +66,4 @@ pub use options::{
     Criteria, EnsembleOptions, MAX_ENSEMBLE_BYTES, MAX_ERROR_BYTES, MAX_SAMPLES, Outcome,
     bytes_per_member, check_size,
 };
-pub use run::{Ensemble, run, run_list};
+pub use run::{Ensemble, run, run_list, run_model};

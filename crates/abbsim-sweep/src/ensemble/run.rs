@@ -3,7 +3,7 @@
 use abbsim_core::integrate::paper_initial_state;
 use abbsim_core::{AbbError, Model, Params, Result};
 
-use super::classify::{Summary, failed, summarize};
+use super::classify::{Summary, failed, summarize, summarize_model};
 use super::options::{EnsembleOptions, Outcome, check_size};
 use crate::fill::run_chunked;
 
@@ -71,20 +71,7 @@ where
 {
     o.validate()?;
     let store = o.store_times.len();
-    check_size(k, ndof, store)?;
-    let mut e = Ensemble {
-        ndof,
-        outcome: Vec::with_capacity(k),
-        final_q: Vec::with_capacity(k * ndof),
-        final_qdot: Vec::with_capacity(k * ndof),
-        peak_r: Vec::with_capacity(k),
-        late_peak_r: Vec::with_capacity(k),
-        settle_time: Vec::with_capacity(k),
-        errors: Vec::new(),
-        store_times: o.store_times.clone(),
-        stored: Vec::with_capacity(k * store * 2 * ndof),
-    };
-    let eval = |_: &(), i: usize| -> Result<Summary> {
+    let eval = |i: usize| -> Result<Summary> {
         let (p, y0) = match member(i) {
             Ok(m) => m,
             Err(err) => return Ok(failed(ndof, store, &err)),
@@ -104,6 +91,69 @@ where
         }
         summarize(&p, &y0, o, &mut || false)
     };
+    run_members(k, ndof, eval, o, hook)
+}
+
+/// Run `k` members of one model (a system's, [`abbsim_core::System::model`]) from the starts
+/// `start(i)` (`(q, q̇)`, 2 ndof values; a start of another length makes its member Failed).
+/// As [`run`] otherwise.
+///
+/// # Errors
+/// As [`run`].
+pub fn run_model<S>(
+    model: &Model,
+    k: usize,
+    start: S,
+    o: &EnsembleOptions,
+    hook: &mut dyn FnMut(usize, usize) -> bool,
+) -> Result<Ensemble>
+where
+    S: Fn(usize) -> Vec<f64> + Sync,
+{
+    o.validate()?;
+    let ndof = model.ndof();
+    let store = o.store_times.len();
+    let eval = |i: usize| -> Result<Summary> {
+        let y0 = start(i);
+        if y0.len() != 2 * ndof {
+            let err = AbbError::option(
+                "y0",
+                format!("length {}", y0.len()),
+                format!("every member must have 2 ndof = {} values", 2 * ndof),
+            );
+            return Ok(failed(ndof, store, &err));
+        }
+        summarize_model(model, &y0, o, &mut || false)
+    };
+    run_members(k, ndof, eval, o, hook)
+}
+
+/// The chunked run of `k` member summaries `eval(i)` into an [`Ensemble`].
+fn run_members<E>(
+    k: usize,
+    ndof: usize,
+    eval: E,
+    o: &EnsembleOptions,
+    hook: &mut dyn FnMut(usize, usize) -> bool,
+) -> Result<Ensemble>
+where
+    E: Fn(usize) -> Result<Summary> + Sync,
+{
+    let store = o.store_times.len();
+    check_size(k, ndof, store)?;
+    let mut e = Ensemble {
+        ndof,
+        outcome: Vec::with_capacity(k),
+        final_q: Vec::with_capacity(k * ndof),
+        final_qdot: Vec::with_capacity(k * ndof),
+        peak_r: Vec::with_capacity(k),
+        late_peak_r: Vec::with_capacity(k),
+        settle_time: Vec::with_capacity(k),
+        errors: Vec::new(),
+        store_times: o.store_times.clone(),
+        stored: Vec::with_capacity(k * store * 2 * ndof),
+    };
+    let eval = |_: &(), i: usize| eval(i);
     let mut cancelled = false;
     let mut sink = |start: usize, buf: &mut Vec<Result<Summary>>| {
         for (j, s) in buf.drain(..).enumerate() {
