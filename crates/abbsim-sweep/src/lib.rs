@@ -4,13 +4,18 @@
 //! and the `abbsim` command-line tool.
 //!
 //! * [`grid`]: axes over any named [`abbsim_core::Param`] (linear, log, explicit) and the grid
-//!   around a base parameter set; row-major layout of shape `(len(y), len(x))`.
+//!   around a base parameter set — or over any two named quantities of a machine of one's own,
+//!   [`abbsim_core::system::System`] (`omega`, `balancers[0].ball_mass`, `rotor.K`, …; its
+//!   axes by [`grid::Axis::parse_for`]); row-major layout of shape `(len(y), len(x))`.
+//! * [`base`]: what a map is drawn around ([`MapBase`]: parameters or a system).
 //! * [`fill`]: the parallel fill over a per-cell function, bit-identical for any thread count,
 //!   cancellable between chunks; failed cells are data.
 //! * [`method`]: the two per-cell methods (`fast`: Routh–Hurwitz with eigenvalue fallback;
 //!   `full`: eigenvalues and abscissa) and their fill and trace.
 //! * [`boundary`]: verdict changes located by bracketing and bisection, linked into curves.
 //! * [`write`]: CSV, NPY and JSON metadata; [`plot`]: PNG maps and line plots.
+//! * [`ensemble`]: ensembles and basins of attraction of parameter sets, or of one model from
+//!   given starts ([`ensemble::run_model`], e.g. a system's).
 //!
 //! ```
 //! use abbsim_core::{Param, Params};

@@ -1,9 +1,9 @@
 //! The two per-cell methods of a stability map, on top of [`abbsim_core::stability`].
 //!
-//! * [`Method::Full`]: [`Problem::abscissa_and_verdict`] in every cell: the eigenvalue solve of
+//! * [`Method::Full`]: [`Problem::abscissa_and_verdict`](abbsim_core::stability::Problem::abscissa_and_verdict) in every cell: the eigenvalue solve of
 //!   [`abbsim_core::stability::analyze`], its verdict and spectral abscissa (rad/s), bit for bit,
 //!   without the eigenvalue list and characteristic polynomial.
-//! * [`Method::Fast`]: [`Problem::verdict_fast`]: the verdict from Routh–Hurwitz on the
+//! * [`Method::Fast`]: [`Problem::verdict_fast`](abbsim_core::stability::Problem::verdict_fast): the verdict from Routh–Hurwitz on the
 //!   characteristic polynomial, falling back to eigenvalues near a tie or a structural zero
 //!   root; the abscissa is NaN where Routh–Hurwitz decided alone.
 //!
@@ -12,14 +12,21 @@
 //! # One model per row
 //!
 //! A cell's parameter set is turned into a model here, at the entry of the analysis, and the
-//! stability problem of that model ([`Problem`]: the scaled model, its balanced state, the
+//! stability problem of that model ([`Problem`](abbsim_core::stability::Problem): the scaled model, its balanced state, the
 //! structured polynomial's ω-independent part) is kept per thread while the next cell differs
 //! from it in ω only (compared bit for bit in every other field, the rotor and its
-//! rotor-specific slots: [`Params::same_but_omega`]). Along a row of ω/ω0 — the x axis of every
+//! rotor-specific slots: [`Params::same_but_omega`](abbsim_core::Params::same_but_omega)). Along a row of ω/ω0 — the x axis of every
 //! figure of the paper — it is built once per row and thread instead of once per cell. The
 //! results do not depend on it: the problem of a key evaluated at a cell's ω is the problem of
 //! the cell, bit for bit (the problem does not depend on ω, and the cell's scaled speed is its
 //! ω divided by the ω0 that the key and the cell share).
+//!
+//! A map around a [`abbsim_core::system::System`] keeps the same per-thread cache keyed by the
+//! system bit for bit but ω ([`crate::base::system_same_but_omega`]), with one more condition:
+//! the cached problem is reused at another ω only if its balanced state does not depend on ω —
+//! the balls cancel the imbalance in every rotor row. A balanced state with a residual whirl
+//! (a balancer off the imbalance's plane, imbalances at several nodes) changes with ω, and such
+//! cells get their own problem ([`crate::base::MapBase::with_problem`]).
 //!
 //! ```
 //! use abbsim_core::{Param, Params};
