@@ -585,3 +585,25 @@ fn basin_with_a_system_equals_the_params_path() {
     ]);
     assert!(e.contains("theta") && e.contains("alpha"), "{e}");
 }
+
+/// A file written by Python (the JSON form; the `.npz` by numpy's `np.savez_compressed`, with
+/// `M` and `G` in Fortran order) from the example: it loads to the same system, and
+/// `stability --system` on it prints what the TOML example prints.
+#[test]
+fn a_numpy_written_file_loads_to_the_same_system() {
+    let fixture = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/paper_numpy.json");
+    assert_eq!(
+        io::load(&fixture).expect("load"),
+        io::load(&paper_toml()).expect("load")
+    );
+    let a = ok(&[
+        "stability",
+        "--system",
+        s(&paper_toml()),
+        "--omega-ratio",
+        "2",
+    ]);
+    let b = ok(&["stability", "--system", s(&fixture), "--omega-ratio", "2"]);
+    let tail = |o: &str| o.lines().skip(1).collect::<Vec<_>>().join("\n");
+    assert_eq!(tail(&a), tail(&b));
+}
