@@ -28,6 +28,9 @@
 
 use std::f64::consts::FRAC_PI_2;
 
+#[cfg(feature = "io")]
+pub mod io;
+
 use serde::{Deserialize, Serialize};
 
 use crate::error::{AbbError, Result};
@@ -813,5 +816,35 @@ impl ModelFamily for System {
             }
             _ => None,
         }
+    }
+}
+
+/// The FE beam rotor with a balancer (here: the model layer does not know systems).
+impl crate::model::rotors::fe_beam::FeBeam {
+    /// The rotor with one balancer of `n_balls` balls on the disk node (in its plane) and a
+    /// static imbalance `me` (kg·m) on the disk, at the spin speed `omega` (rad/s): ball mass
+    /// 50 g on a pitch radius of 150 mm, drag 3·10⁻³ N·m·s per ball.
+    ///
+    /// # Errors
+    /// Those of [`FeBeam::rotor`](crate::model::rotors::fe_beam::FeBeam::rotor) and [`System::new`].
+    pub fn system(&self, n_balls: usize, me: f64, omega: f64) -> Result<System> {
+        let balancer = Balancer {
+            node: self.disk_node,
+            n_balls,
+            ball_mass: 0.05,
+            radius: 0.15,
+            drag: 3e-3,
+            offset: 0.0,
+            tilt_terms: None,
+        };
+        let imbalance = Imbalance {
+            node: self.disk_node,
+            me,
+            phase: 0.0,
+            couple: 0.0,
+            couple_phase: 0.0,
+            polar_inertia: 0.0,
+        };
+        System::new(self.rotor()?, vec![balancer], vec![imbalance], omega)
     }
 }

@@ -1,9 +1,9 @@
 //! The two per-cell methods of a stability map, on top of [`abbsim_core::stability`].
 //!
-//! * [`Method::Full`]: [`Problem::abscissa_and_verdict`] in every cell: the eigenvalue solve of
+//! * [`Method::Full`]: [`Problem::abscissa_and_verdict`](abbsim_core::stability::Problem::abscissa_and_verdict) in every cell: the eigenvalue solve of
 //!   [`abbsim_core::stability::analyze`], its verdict and spectral abscissa (rad/s), bit for bit,
 //!   without the eigenvalue list and characteristic polynomial.
-//! * [`Method::Fast`]: [`Problem::verdict_fast`]: the verdict from Routh–Hurwitz on the
+//! * [`Method::Fast`]: [`Problem::verdict_fast`](abbsim_core::stability::Problem::verdict_fast): the verdict from Routh–Hurwitz on the
 //!   characteristic polynomial, falling back to eigenvalues near a tie or a structural zero
 //!   root; the abscissa is NaN where Routh–Hurwitz decided alone.
 //!
@@ -12,14 +12,21 @@
 //! # One model per row
 //!
 //! A cell's parameter set is turned into a model here, at the entry of the analysis, and the
-//! stability problem of that model ([`Problem`]: the scaled model, its balanced state, the
+//! stability problem of that model ([`Problem`](abbsim_core::stability::Problem): the scaled model, its balanced state, the
 //! structured polynomial's ω-independent part) is kept per thread while the next cell differs
 //! from it in ω only (compared bit for bit in every other field, the rotor and its
-//! rotor-specific slots: [`Params::same_but_omega`]). Along a row of ω/ω0 — the x axis of every
+//! rotor-specific slots: [`Params::same_but_omega`](abbsim_core::Params::same_but_omega)). Along a row of ω/ω0 — the x axis of every
 //! figure of the paper — it is built once per row and thread instead of once per cell. The
 //! results do not depend on it: the problem of a key evaluated at a cell's ω is the problem of
 //! the cell, bit for bit (the problem does not depend on ω, and the cell's scaled speed is its
 //! ω divided by the ω0 that the key and the cell share).
+//!
+//! A map around a [`abbsim_core::system::System`] keeps the same per-thread cache keyed by the
+//! system bit for bit but ω ([`crate::base::system_same_but_omega`]), with one more condition:
+//! the cached problem is reused at another ω only if its balanced state does not depend on ω —
+//! the balls cancel the imbalance in every rotor row. A balanced state with a residual whirl
+//! (a balancer off the imbalance's plane, imbalances at several nodes) changes with ω, and such
+//! cells get their own problem ([`crate::base::MapBase::with_problem`]).
 //!
 //! ```
 //! use abbsim_core::{Param, Params};
@@ -36,11 +43,10 @@
 
 use std::str::FromStr;
 
-use std::cell::RefCell;
+use abbsim_core::stability::Verdict;
+use abbsim_core::{AbbError, Result};
 
-use abbsim_core::stability::{Problem, Verdict};
-use abbsim_core::{AbbError, Model, Params, Result};
-
+use crate::base::MapBase;
 use crate::boundary::{self, Boundary, Direction};
 use crate::fill::{CellResult, CellVerdict, FillOptions, StabilityMap, fill_with};
 use crate::grid::Grid;
@@ -63,18 +69,20 @@ impl Method {
         }
     }
 
-    /// Evaluate one cell.
+    /// Evaluate one cell: a parameter set or a system (the stability problem from the per-thread
+    /// row cache, module docs).
     ///
     /// # Errors
     /// Whatever the core returns; [`fill_with`] turns it into a Failed (or NoEquilibrium) cell.
-    pub fn evaluate(self, p: &Params) -> Result<CellResult> {
-        with_problem(p, |problem| match self {
+    pub fn evaluate<B: MapBase>(self, p: &B) -> Result<CellResult> {
+        let omega = p.omega();
+        p.with_problem(|problem| match self {
             Method::Full => {
-                let r = problem.abscissa_and_verdict(p.omega())?;
+                let r = problem.abscissa_and_verdict(omega)?;
                 Ok(CellResult::new(cell_verdict(r.verdict), r.abscissa))
             }
             Method::Fast => {
-                let f = problem.verdict_fast(p.omega())?;
+                let f = problem.verdict_fast(omega)?;
                 Ok(CellResult {
                     verdict: cell_verdict(f.verdict),
                     abscissa: f.abscissa.unwrap_or(f64::NAN),
@@ -83,28 +91,6 @@ impl Method {
             }
         })
     }
-}
-
-thread_local! {
-    /// The stability problem of the last cell evaluated on this thread, with the parameters it
-    /// was built from (the key; see the module docs).
-    static ROW: RefCell<Option<(Params, Problem)>> = const { RefCell::new(None) };
-}
-
-/// `f(problem)` with the stability problem of `p`'s model (cached per thread, module docs).
-pub fn with_problem<R>(p: &Params, f: impl FnOnce(&Problem) -> R) -> R {
-    ROW.with(|cell| {
-        let mut slot = cell.borrow_mut();
-        let problem = match &mut *slot {
-            Some((k, pr)) if k.same_but_omega(p) => pr,
-            other => {
-                &mut other
-                    .insert((*p, Problem::from_scaled(Model::scaled_preset(p))))
-                    .1
-            }
-        };
-        f(problem)
-    })
 }
 
 impl FromStr for Method {
@@ -134,12 +120,12 @@ pub fn cell_verdict(v: Verdict) -> CellVerdict {
 ///
 /// # Errors
 /// As [`fill_with`].
-pub fn fill(
-    grid: &Grid,
+pub fn fill<B: MapBase>(
+    grid: &Grid<B>,
     method: Method,
     opts: &FillOptions,
     hook: &mut dyn FnMut(usize, usize) -> bool,
-) -> Result<StabilityMap> {
+) -> Result<StabilityMap<B>> {
     fill_with(grid, opts, method.name(), |p| method.evaluate(p), hook)
 }
 
@@ -147,8 +133,8 @@ pub fn fill(
 ///
 /// # Errors
 /// As [`boundary::trace`].
-pub fn trace(
-    map: &StabilityMap,
+pub fn trace<B: MapBase>(
+    map: &StabilityMap<B>,
     method: Method,
     directions: &[Direction],
     rel_tol: f64,
@@ -162,8 +148,8 @@ pub fn trace(
 ///
 /// # Errors
 /// As [`boundary::trace`].
-pub fn trace_both(
-    map: &StabilityMap,
+pub fn trace_both<B: MapBase>(
+    map: &StabilityMap<B>,
     method: Method,
     rel_tol: Option<f64>,
     opts: &FillOptions,
@@ -184,7 +170,8 @@ pub fn trace_both(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use abbsim_core::{Param, RotorKind};
+    use abbsim_core::stability::Problem;
+    use abbsim_core::{Model, Param, Params, RotorKind};
 
     /// What a cell gives without the cache: its own problem, built cold.
     fn cold(method: Method, p: &Params) -> CellResult {

@@ -116,14 +116,14 @@
 
 mod detq;
 mod engine;
+mod general;
 mod onset;
 mod routh;
 mod structural;
 
 pub use crate::linalg::eigen::eigenvalues_of;
-pub use engine::{
-    FAER_MIN_DIM, MAX_PROBLEM_BYTES, POLY_MAX_DIM, Problem, check_problem_size, general_path_bytes,
-};
+pub use engine::{POLY_MAX_DIM, Problem};
+pub use general::{FAER_MIN_DIM, MAX_PROBLEM_BYTES, check_problem_size, general_path_bytes};
 pub use onset::{
     ONSET_CANCEL_POLL, ONSET_SCAN_REL, ONSET_SCAN_STEP, onset_speeds, onset_speeds_with_cancel,
 };

@@ -30,7 +30,6 @@
 use super::stationary::StationaryRotor;
 use crate::error::{AbbError, Result};
 use crate::model::rotor::Node;
-use crate::system::{Balancer, Imbalance, System};
 
 /// A finite-element beam rotor (module docs). SI units.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -224,33 +223,6 @@ impl FeBeam {
             .collect();
         let polar = self.disk_polar + rho_a * self.length * self.diameter * self.diameter / 8.0;
         StationaryRotor::new(coords, m, k, c, c_rot, g, nodes, Some(polar))
-    }
-
-    /// The rotor with one balancer of `n_balls` balls on the disk node (in its plane) and a
-    /// static imbalance `me` (kg·m) on the disk, at the spin speed `omega` (rad/s): ball mass
-    /// 50 g on a pitch radius of 150 mm, drag 3·10⁻³ N·m·s per ball.
-    ///
-    /// # Errors
-    /// Those of [`FeBeam::rotor`] and [`System::new`].
-    pub fn system(&self, n_balls: usize, me: f64, omega: f64) -> Result<System> {
-        let balancer = Balancer {
-            node: self.disk_node,
-            n_balls,
-            ball_mass: 0.05,
-            radius: 0.15,
-            drag: 3e-3,
-            offset: 0.0,
-            tilt_terms: None,
-        };
-        let imbalance = Imbalance {
-            node: self.disk_node,
-            me,
-            phase: 0.0,
-            couple: 0.0,
-            couple_phase: 0.0,
-            polar_inertia: 0.0,
-        };
-        System::new(self.rotor()?, vec![balancer], vec![imbalance], omega)
     }
 }
 
