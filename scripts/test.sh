@@ -2,7 +2,8 @@
 # Sets up and runs every test of abbsim: formatting, lints, Rust tests (doctests included),
 # the Python extension built into a virtual environment, pytest (with doctests), stubtest, the
 # documentation site (warnings are errors, internal links checked) and the release abi3 wheel
-# with its sdist, smoke-tested on every CPython >= 3.9 found (scripts/wheel_smoke.sh).
+# with its sdist, smoke-tested on every CPython >= 3.9 found (scripts/wheel_smoke.sh), and the
+# ROSS cross-checks under a CPython >= 3.13 with ROSS where one is found (scripts/test_ross.sh).
 # Usage: bash scripts/test.sh        (from the repository root; needs only cargo and python3)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -50,5 +51,8 @@ rm -rf docs/_build docs/auto_gallery docs/api docs/_generated docs/sg_execution_
 
 step "release abi3 wheel + sdist, smoke test on every CPython found"
 bash scripts/wheel_smoke.sh "$VENV/bin/python"
+
+step "ROSS cross-checks (tests/python/test_ross.py against live ROSS; skipped, saying why, without a CPython >= 3.13)"
+ABBSIM_TEST_VENV="$VENV" bash scripts/test_ross.sh "$(ls "${CARGO_TARGET_DIR:-$PWD/target}"/wheel-smoke/dist/abbsim-*.whl | head -1)"
 
 printf '\nall tests passed in %d s\n' "$SECONDS"

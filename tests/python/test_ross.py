@@ -39,13 +39,6 @@ ROOT = Path(__file__).resolve().parents[2]
 FIXTURE = ROOT / "tests" / "fixtures" / "ross_rotor.npz"
 GENERATOR = ROOT / "tests" / "fixtures" / "make_ross_fixture.py"
 RTOL = 1e-6  # the issue's tolerance against ROSS (agreement found: ~2e-12)
-CAMPBELL_LOG_DEC = (
-    "core defect, not fixed here: abbsim.campbell's complex eigen-solve (faer, "
-    "abbsim_core::modal::frames::state_matrix + eigenpairs_complex) loses digits on this FE "
-    "rotor (entries of M^-1 K from ~1e4 to ~3e9): log decrements off ROSS by up to 3e-5 "
-    "relative (2 modes with log dec ~4e-6 by up to 0.3), frequencies by up to 3.3e-7, where "
-    "numpy's eig of the same stationary first-order matrix agrees with ROSS to 5e-12"
-)
 NO_ROSS = "ROSS (ross-rotordynamics, CPython >= 3.13) is not importable here: scripts/test_ross.sh runs these"
 
 
@@ -435,8 +428,9 @@ def test_core_from_matrices_campbell_frequencies_equal_ross(fx: dict[str, Any]) 
     _assert_campbell_equals_ross(c, fx["modal_wd"], fx["modal_log_dec"], fx["modal_whirl"], log_dec=False)
 
 
-@pytest.mark.xfail(strict=True, reason=CAMPBELL_LOG_DEC)
 def test_core_from_matrices_campbell_log_dec_equals_ross(fx: dict[str, Any]) -> None:
+    """Log decrements and frequencies as ROSS's (1e-6): the eigen-solve balances the state matrix
+    first (its entries span 1e4 ... 3e9; unbalanced, log decrements of ~4e-6 were off by 0.3)."""
     c = _core_campbell(_core_rotor_from_fixture(fx), fx["speeds"])
     _assert_campbell_equals_ross(c, fx["modal_wd"], fx["modal_log_dec"], fx["modal_whirl"])
 
@@ -477,7 +471,6 @@ def test_core_from_ross_campbell_frequencies_equal_live_ross(build: Any) -> None
     _assert_campbell_equals_ross(c, lam.imag, _log_dec(lam), whirl, log_dec=False)
 
 
-@pytest.mark.xfail(strict=True, reason=CAMPBELL_LOG_DEC)
 def test_core_from_ross_campbell_log_dec_equals_live_ross(build: Any) -> None:
     rotor, speeds, lam, whirl = _live(build)
     c = _core_campbell(abbsim.Rotor.from_ross(rotor), speeds)

@@ -38,13 +38,76 @@ fn check_square<T: nalgebra::Scalar>(a: &DMatrix<T>, finite: impl Fn(&T) -> bool
     Ok(())
 }
 
-fn collect(e: &faer::linalg::solvers::Eigen<f64>, n: usize) -> Eigenpairs {
+/// The diagonal scaling `d` (powers of 2) that balances a matrix whose entries have the moduli
+/// `abs` (row-major n × n): `D⁻¹ A D` has rows and columns of comparable norms (Parlett and
+/// Reinsch, as LAPACK's xGEBAL without permutations). Exact in floating point (powers of 2), it
+/// leaves the eigenvalues unchanged and makes them as accurate as the matrix's norm allows: a
+/// state matrix `[[0, I], [−M⁻¹K, −M⁻¹C]]` of a finite-element rotor has entries from 1 to
+/// 1e12, and without it the small damping of its lower modes (log decrements ~1e-6) is lost.
+fn balancing(abs: &[f64], n: usize) -> Vec<f64> {
+    const RADIX: f64 = 2.0;
+    let mut a = abs.to_vec();
+    let mut d = vec![1.0; n];
+    for _ in 0..100 {
+        let mut done = true;
+        for i in 0..n {
+            let (mut r, mut c) = (0.0, 0.0);
+            for j in 0..n {
+                if j != i {
+                    c += a[j * n + i];
+                    r += a[i * n + j];
+                }
+            }
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            let s = c + r;
+            let mut f = 1.0;
+            let mut g = r / RADIX;
+            let mut guard = 0;
+            while c < g && guard < 2000 {
+                f *= RADIX;
+                c *= RADIX * RADIX;
+                guard += 1;
+            }
+            g = r * RADIX;
+            while c > g && guard < 4000 {
+                f /= RADIX;
+                c /= RADIX * RADIX;
+                guard += 1;
+            }
+            if (c + r) / f < 0.95 * s {
+                done = false;
+                d[i] *= f;
+                for j in 0..n {
+                    a[i * n + j] /= f;
+                    a[j * n + i] *= f;
+                }
+            }
+        }
+        if done {
+            break;
+        }
+    }
+    d
+}
+
+/// `D⁻¹ A D` for the diagonal `d`.
+fn scaled<T>(a: &DMatrix<T>, d: &[f64], mul: impl Fn(&T, f64) -> T) -> DMatrix<T>
+where
+    T: nalgebra::Scalar,
+{
+    DMatrix::from_fn(a.nrows(), a.ncols(), |i, j| mul(&a[(i, j)], d[j] / d[i]))
+}
+
+fn collect(e: &faer::linalg::solvers::Eigen<f64>, n: usize, d: &[f64]) -> Eigenpairs {
     let s = e.S().column_vector();
     let u = e.U();
     let values = (0..n).map(|j| s[j]).collect();
     let vectors = (0..n)
         .map(|j| {
-            let v: Vec<Complex<f64>> = (0..n).map(|i| u[(i, j)]).collect();
+            // the eigenvector of A is D times that of D⁻¹ A D
+            let v: Vec<Complex<f64>> = (0..n).map(|i| u[(i, j)] * d[i]).collect();
             let norm = v.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
             if norm > 0.0 {
                 v.into_iter().map(|z| z / norm).collect()
@@ -65,12 +128,17 @@ fn collect(e: &faer::linalg::solvers::Eigen<f64>, n: usize) -> Eigenpairs {
 pub fn eigenpairs_real(a: &DMatrix<f64>) -> Result<Eigenpairs> {
     check_square(a, |v| v.is_finite())?;
     let n = a.nrows();
-    let m = Mat::<f64>::from_fn(n, n, |i, j| a[(i, j)]);
+    let d = balancing(
+        &a.transpose().iter().map(|v| v.abs()).collect::<Vec<_>>(),
+        n,
+    );
+    let b = scaled(a, &d, |v, f| v * f);
+    let m = Mat::<f64>::from_fn(n, n, |i, j| b[(i, j)]);
     let e = m.eigen().map_err(|_| AbbError::Eigen {
         dim: n,
         max_iterations: 0,
     })?;
-    Ok(collect(&e, n))
+    Ok(collect(&e, n, &d))
 }
 
 /// Eigenpairs of a complex square matrix.
@@ -80,12 +148,17 @@ pub fn eigenpairs_real(a: &DMatrix<f64>) -> Result<Eigenpairs> {
 pub fn eigenpairs_complex(a: &DMatrix<Complex<f64>>) -> Result<Eigenpairs> {
     check_square(a, |v| v.re.is_finite() && v.im.is_finite())?;
     let n = a.nrows();
-    let m = Mat::<Complex<f64>>::from_fn(n, n, |i, j| a[(i, j)]);
+    let d = balancing(
+        &a.transpose().iter().map(|v| v.norm()).collect::<Vec<_>>(),
+        n,
+    );
+    let b = scaled(a, &d, |v, f| v * f);
+    let m = Mat::<Complex<f64>>::from_fn(n, n, |i, j| b[(i, j)]);
     let e = m.eigen().map_err(|_| AbbError::Eigen {
         dim: n,
         max_iterations: 0,
     })?;
-    Ok(collect(&e, n))
+    Ok(collect(&e, n, &d))
 }
 
 #[cfg(test)]
