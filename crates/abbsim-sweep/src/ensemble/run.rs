@@ -1,13 +1,20 @@
 //! The ensemble run: members in parallel chunks ([`run`], [`run_list`]) into an [`Ensemble`].
 
+use std::cell::RefCell;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use abbsim_core::integrate::paper_initial_state;
 use abbsim_core::{AbbError, Model, Params, Result};
 
-use super::classify::{Summary, failed, summarize, summarize_model};
+use super::classify::{Summary, failed, summarize_model};
 use super::options::{EnsembleOptions, Outcome, check_size};
 use crate::fill::run_streamed;
+
+thread_local! {
+    /// The model of the previous member run on this thread, with its parameters (the key,
+    /// compared bit for bit, so the results do not depend on which thread ran which member).
+    static MEMBER_MODEL: RefCell<Option<(Params, Model)>> = const { RefCell::new(None) };
+}
 
 /// The result of an ensemble of `k` members with `ndof` degrees of freedom each.
 /// Arrays are member-major: `final_q[i * ndof + j]`.
@@ -92,8 +99,22 @@ where
             );
             return Ok(failed(ndof, store, &err));
         }
-        // a cancelled run stops its running members too (within one integrator step)
-        summarize(&p, &y0, o, &mut || stop.load(Ordering::Relaxed))
+        // a cancelled run stops its running members too (within one integrator step); members
+        // with the parameters of the thread's previous member share its model (a basin's or
+        // a one-parameter-set list's members all do): the model and its lazily compiled tape
+        // are built once per thread, not per member
+        MEMBER_MODEL.with(|cell| {
+            let mut slot = cell.borrow_mut();
+            let model = match &mut *slot {
+                Some((k, m))
+                    if k.same_but_omega(&p) && k.omega().to_bits() == p.omega().to_bits() =>
+                {
+                    m
+                }
+                other => &mut other.insert((p, Model::new(&p))).1,
+            };
+            summarize_model(model, &y0, o, &mut || stop.load(Ordering::Relaxed))
+        })
     };
     run_members(k, ndof, eval, o, hook)
 }
