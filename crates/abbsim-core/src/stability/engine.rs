@@ -3,8 +3,6 @@
 //! structure, reduction of many-ball races — and evaluated at any spin speed (a map row varies
 //! only ω). See the module docs of [`crate::stability`] for the method and the verdict rules.
 
-use std::borrow::Cow;
-
 use nalgebra::{Complex, DMatrix};
 
 use super::detq::DetQRow;
@@ -158,15 +156,15 @@ impl Problem {
     /// The prepared balanced state at the scaled spin speed `w`: the one prepared at the
     /// model's ω, except for a balanced state with a residual whirl (ω-dependent), which is
     /// solved again at `w` (`None` where there is none at `w`).
-    fn prepared_at(&self, w: f64) -> Result<Option<Cow<'_, Prepared>>> {
+    fn prepared_at(&self, w: f64) -> Result<Option<PreparedAt<'_>>> {
         let Some(p) = self.prepared()? else {
             return Ok(None);
         };
         if !p.whirl || w == self.scaled.model.omega() {
-            return Ok(Some(Cow::Borrowed(p)));
+            return Ok(Some(PreparedAt::Borrowed(p)));
         }
         match prepare(&self.scaled.model.with_omega(w)) {
-            Ok(q) => Ok(Some(Cow::Owned(q))),
+            Ok(q) => Ok(Some(PreparedAt::Owned(Box::new(q)))),
             Err(AbbError::NoEquilibrium { .. }) => Ok(None),
             Err(e) => Err(e),
         }
@@ -459,6 +457,24 @@ impl Problem {
             (&mut heap[..], dim)
         };
         Spectrum::of(a, dim, s.in_matrix, &p.families, out)
+    }
+}
+
+/// The prepared balanced state at one speed: the problem's own, or one solved at that speed
+/// (boxed: a `Cow<Prepared>` holds a whole `Prepared` and was copied on every fast-map cell,
+/// 280 instructions of memcpy per cell, callgrind).
+enum PreparedAt<'a> {
+    Borrowed(&'a Prepared),
+    Owned(Box<Prepared>),
+}
+
+impl std::ops::Deref for PreparedAt<'_> {
+    type Target = Prepared;
+    fn deref(&self) -> &Prepared {
+        match self {
+            PreparedAt::Borrowed(p) => p,
+            PreparedAt::Owned(p) => p,
+        }
     }
 }
 
