@@ -240,6 +240,7 @@ impl<B: MapBase> StabilityMap<B> {
 }
 
 /// Map a per-cell error to a cell: `NoEquilibrium` is a verdict, everything else is Failed.
+#[inline(always)]
 fn cell_of(r: Result<CellResult>) -> (CellResult, bool) {
     match r {
         Ok(c) => (c, c.verdict == CellVerdict::Failed),

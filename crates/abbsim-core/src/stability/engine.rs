@@ -156,12 +156,23 @@ impl Problem {
     /// The prepared balanced state at the scaled spin speed `w`: the one prepared at the
     /// model's ω, except for a balanced state with a residual whirl (ω-dependent), which is
     /// solved again at `w` (`None` where there is none at `w`).
+    #[inline(always)]
     fn prepared_at(&self, w: f64) -> Result<Option<PreparedAt<'_>>> {
-        let Some(p) = self.prepared()? else {
+        match &self.balance {
+            Ok(p) if !p.whirl || w == self.scaled.model.omega() => {
+                Ok(Some(PreparedAt::Borrowed(p)))
+            }
+            _ => self.prepared_at_again(w),
+        }
+    }
+
+    /// [`Problem::prepared_at`] off its fast path: no balanced state, or one with a residual
+    /// whirl solved again at `w`.
+    #[cold]
+    #[inline(never)]
+    fn prepared_at_again(&self, w: f64) -> Result<Option<PreparedAt<'_>>> {
+        if self.prepared()?.is_none() {
             return Ok(None);
-        };
-        if !p.whirl || w == self.scaled.model.omega() {
-            return Ok(Some(PreparedAt::Borrowed(p)));
         }
         match prepare(&self.scaled.model.with_omega(w)) {
             Ok(q) => Ok(Some(PreparedAt::Owned(Box::new(q)))),
