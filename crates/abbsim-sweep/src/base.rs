@@ -11,7 +11,7 @@ use std::cell::RefCell;
 use std::fmt::Debug;
 
 use abbsim_core::stability::Problem;
-use abbsim_core::system::{BalancerField, ImbalanceField, MatrixName, Quantity, System};
+use abbsim_core::system::{Quantity, System};
 use abbsim_core::{Model, Param, ParamSweep, Params, Result};
 use serde_json::json;
 
@@ -37,52 +37,16 @@ impl AxisKey for Param {
     }
 }
 
-/// The name of a system quantity, as [`System::quantity`] reads it.
-pub fn quantity_name(q: Quantity) -> String {
-    match q {
-        Quantity::Omega => "omega".into(),
-        Quantity::Balancer(k, f) => format!(
-            "balancers[{k}].{}",
-            match f {
-                BalancerField::BallMass => "ball_mass",
-                BalancerField::Radius => "radius",
-                BalancerField::Drag => "drag",
-                BalancerField::NBalls => "n_balls",
-                BalancerField::Offset => "offset",
-            }
-        ),
-        Quantity::Imbalance(k, f) => format!(
-            "imbalances[{k}].{}",
-            match f {
-                ImbalanceField::Me => "me",
-                ImbalanceField::Phase => "phase",
-                ImbalanceField::Couple => "couple",
-                ImbalanceField::CouplePhase => "couple_phase",
-            }
-        ),
-        Quantity::Matrix(m) => format!(
-            "rotor.{}",
-            match m {
-                MatrixName::M => "M",
-                MatrixName::K => "K",
-                MatrixName::C => "C",
-                MatrixName::CRot => "C_rot",
-                MatrixName::G => "G",
-            }
-        ),
-    }
-}
-
 impl AxisKey for Quantity {
     fn key_name(&self) -> String {
-        quantity_name(*self)
+        self.name()
     }
     fn key_label(&self) -> String {
         let u = self.unit();
         if u == "1" {
-            quantity_name(*self)
+            self.name()
         } else {
-            format!("{} [{u}]", quantity_name(*self))
+            format!("{} [{u}]", self.name())
         }
     }
     fn key_unit(&self) -> &'static str {
