@@ -112,12 +112,17 @@ impl Scaled {
 }
 
 /// Per rotor coordinate, `l0` for a translation ([`LinearRotor::translation_coords`]), else 1.
-fn coord_units(rotor: &LinearRotor, l0: f64) -> Vec<f64> {
-    rotor
-        .translation_coords()
-        .into_iter()
-        .map(|t| if t { l0 } else { 1.0 })
-        .collect()
+/// The unit of each rotor coordinate, in a vector with room for `len` entries (the model's
+/// coordinates: the caller appends the balls' units).
+fn coord_units(rotor: &LinearRotor, l0: f64, len: usize) -> Vec<f64> {
+    let mut units = Vec::with_capacity(len);
+    units.extend(
+        rotor
+            .translation_coords()
+            .into_iter()
+            .map(|t| if t { l0 } else { 1.0 }),
+    );
+    units
 }
 
 impl Model {
@@ -137,7 +142,7 @@ impl Model {
             return Model::scaled_preset(p);
         }
         let s = Scales::of(self);
-        let mut units = coord_units(self.rotor(), s.length);
+        let mut units = coord_units(self.rotor(), s.length, self.ndof());
         units.resize(self.ndof(), 1.0);
         let model = match self.transformed(&s, &units) {
             Ok(m) => m,
@@ -156,7 +161,7 @@ impl Model {
     pub fn scaled_preset(p: &Params) -> Scaled {
         let model = Model::new(&p.nondimensional());
         let s = Scales::of_params(p);
-        let mut units = coord_units(model.rotor(), s.length);
+        let mut units = coord_units(model.rotor(), s.length, model.ndof());
         units.resize(model.ndof(), 1.0);
         Scaled {
             model,

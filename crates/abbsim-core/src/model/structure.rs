@@ -64,27 +64,33 @@ impl DiskOnShaft {
         if race.axial != 0.0 || !race.tilt_terms {
             return None;
         }
-        let only =
-            |v: &[f64], allowed: &[usize]| (0..16).all(|i| allowed.contains(&i) || v[i] == 0.0);
+        // `allowed`: a bit per entry of the row-major 4 x 4 matrix that may be nonzero
+        let only = |v: &[f64], allowed: u16| {
+            v.len() == 16
+                && v.iter()
+                    .enumerate()
+                    .all(|(i, x)| allowed & (1 << i) != 0 || *x == 0.0)
+        };
+        let bits = |entries: &[usize]| entries.iter().fold(0u16, |m, &i| m | (1 << i));
         let mass = m.mass_r;
         let k = &r.stiffness;
-        let ok = only(mass, &[0, 5, 10, 15])
+        let ok = only(mass, bits(&[0, 5, 10, 15]))
             && mass[0] == mass[5]
             && mass[10] == mass[15]
-            && only(&r.damping_stationary, &[0, 5])
+            && only(&r.damping_stationary, bits(&[0, 5]))
             && r.damping_stationary[0] == r.damping_stationary[5]
-            && only(&r.damping, &[10, 15])
+            && only(&r.damping, bits(&[10, 15]))
             && r.damping[10] == r.damping[15]
-            && only(&r.gyroscopic, &[11, 14])
+            && only(&r.gyroscopic, bits(&[11, 14]))
             && r.gyroscopic[14] == -r.gyroscopic[11]
-            && only(k, &[0, 3, 5, 6, 9, 10, 12, 15])
+            && only(k, bits(&[0, 3, 5, 6, 9, 10, 12, 15]))
             && k[5] == k[0]
             && k[9] == k[6]
             && k[3] == -k[6]
             && k[12] == k[3]
             && k[15] == k[10]
-            && only(&r.stiffness_omega, &[])
-            && only(&r.stiffness_omega2, &[10, 15])
+            && only(&r.stiffness_omega, bits(&[]))
+            && only(&r.stiffness_omega2, bits(&[10, 15]))
             && r.stiffness_omega2[10] == r.stiffness_omega2[15];
         ok.then(|| DiskOnShaft {
             mt: mass[0],

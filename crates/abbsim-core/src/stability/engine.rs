@@ -495,7 +495,8 @@ fn prepare(model: &Model) -> Result<Prepared> {
     // the rotor part: 0, or the residual whirl where the balls cannot cancel the imbalance in
     // every rotor row (the balanced state of `Model::balance`)
     let whirl = balance.rotor.iter().any(|&v| v != 0.0);
-    let mut q = balance.rotor.clone();
+    let mut q = Vec::with_capacity(model.ndof());
+    q.extend_from_slice(&balance.rotor);
     q.resize(model.rotor_ndof(), 0.0);
     q.extend_from_slice(&balance.phi);
     let detq = match (model.disk_on_shaft(), balance.races.as_slice()) {

@@ -50,6 +50,11 @@ fn certified(v: f64, e: f64) -> bool {
 /// the same order, as the textbook loop over full-width rows (kept as the test reference
 /// `routh_reference`; the tests compare the two verdicts on random and adversarial
 /// polynomials).
+///
+/// Never inlined: inlined into its caller it ran 2 % slower (the fast 128 × 128 map of
+/// examples/map_profile.rs: 21.15M against 20.78M instructions in `routh`), and whether the
+/// compiler inlined it changed with unrelated edits elsewhere.
+#[inline(never)]
 pub(crate) fn routh(c: &[f64], e: &[f64]) -> Routh {
     // degree 12 (det Q of the paper's rotor away from the structural zeros) is the map's case:
     // a copy of the same code with the degree a constant, its loops unrolled

@@ -22,7 +22,7 @@ pub fn stationary(p: &Params) -> StationaryRotor {
     let k = 12.0 * p.ei() / (l * l * l);
     let mm = p.mass_rotor();
     StationaryRotor {
-        coords: ["x", "y"].map(String::from).to_vec(),
+        coords: ["x", "y"].into_iter().map(String::from).collect(),
         mass: vec![mm, 0.0, 0.0, mm],
         stiffness: vec![k, 0.0, 0.0, k],
         damping: vec![p.c_t(), 0.0, 0.0, p.c_t()],
@@ -77,7 +77,7 @@ pub(crate) fn rotor_reference(p: &Params) -> LinearRotor {
     let z = vec![0.0; 4];
     LinearRotor {
         name: RotorKind::Jeffcott.name().into(),
-        coords: ["x", "y"].map(String::from).to_vec(),
+        coords: ["x", "y"].into_iter().map(String::from).collect(),
         mass: vec![mm, 0.0, 0.0, mm],
         frame_pairs: vec![[0, 1]],
         damping_stationary: vec![p.c_t(), 0.0, 0.0, p.c_t()],

@@ -163,7 +163,10 @@ pub fn stationary(r: &TwoPlaneRotor) -> StationaryRotor {
     g[at(a, b)] = r.jp;
     g[at(b, a)] = -r.jp;
     StationaryRotor {
-        coords: ["x", "y", "phi_x", "phi_y"].map(String::from).to_vec(),
+        coords: ["x", "y", "phi_x", "phi_y"]
+            .into_iter()
+            .map(String::from)
+            .collect(),
         mass,
         stiffness: bearing(k11, k12, k22),
         damping: bearing(c11, c12, c22),
@@ -315,7 +318,10 @@ pub(crate) fn linear_rotor_reference(r: &TwoPlaneRotor) -> LinearRotor {
     e[at(a, b)] = -ej;
     LinearRotor {
         name: RotorKind::RigidTwoPlane.name().into(),
-        coords: ["x", "y", "phi_x", "phi_y"].map(String::from).to_vec(),
+        coords: ["x", "y", "phi_x", "phi_y"]
+            .into_iter()
+            .map(String::from)
+            .collect(),
         mass,
         frame_pairs: vec![[x, y]],
         damping_stationary: cs,

@@ -305,9 +305,7 @@ impl StationaryRotor {
     fn generator(&self) -> Vec<Option<(usize, f64)>> {
         let mut s = vec![None; self.ndof()];
         for node in &self.nodes {
-            let mut pairs = vec![node.translation];
-            pairs.extend(node.tilt);
-            for [u, v] in pairs {
+            for [u, v] in std::iter::once(node.translation).chain(node.tilt) {
                 s[u] = Some((v, -1.0));
                 s[v] = Some((u, 1.0));
             }
@@ -350,45 +348,64 @@ impl StationaryRotor {
     /// instead of being copied: the built-in rotors are converted once per parameter set, a
     /// map row) and without the final validation, which [`crate::Model`]'s constructor does.
     pub fn into_spinning(self) -> LinearRotor {
+        self.into_spinning_named("matrices")
+    }
+
+    /// [`StationaryRotor::into_spinning`] with the rotor's name (the built-in rotors' names).
+    /// Written for the per-row cost of a map (a built-in rotor is converted once per row): the
+    /// generator is applied as the signed permutation it is, into five new matrices, with no
+    /// intermediate product kept.
+    pub(crate) fn into_spinning_named(mut self, name: &str) -> LinearRotor {
         let n = self.ndof();
         let frame = self.frame_pairs();
         let s = self.generator();
         let in_frame = |k: usize| frame.iter().any(|p| p.contains(&k));
-        let s_o: Vec<Option<(usize, f64)>> = (0..n)
-            .map(|k| if in_frame(k) { None } else { s[k] })
-            .collect();
-        // A S: (A S)_ij = Σ_k A_ik S_kj, S_kj = c where s[k] = (j, c)
-        let times = |a: &[f64], s: &[Option<(usize, f64)>]| -> Vec<f64> {
-            let mut out = vec![0.0; n * n];
-            for i in 0..n {
-                for (k, sk) in s.iter().enumerate() {
-                    if let Some((j, c)) = sk {
+        // S_o: S without the frame pairs' entries
+        let s_o = |k: usize| if in_frame(k) { None } else { s[k] };
+        // out (+)= A T for the signed permutation T (row k of T: one entry (j, c)): column j of
+        // A T is c times column k of A
+        let apply = |a: &[f64], t: &dyn Fn(usize) -> Option<(usize, f64)>, out: &mut [f64]| {
+            for k in 0..n {
+                if let Some((j, c)) = t(k) {
+                    for i in 0..n {
                         out[i * n + j] += a[i * n + k] * c;
                     }
                 }
             }
-            out
         };
-        let add = |a: &[f64], b: &[f64], fa: f64, fb: f64| -> Vec<f64> {
-            a.iter().zip(b).map(|(x, y)| fa * x + fb * y).collect()
+        let zeros = || {
+            let mut v = Vec::with_capacity(n * n);
+            v.resize(n * n, 0.0);
+            v
         };
-        let ms = times(&self.mass, &s_o);
-        let mss = times(&ms, &s_o);
-        let gs = times(&self.gyroscopic, &s);
-        let gyroscopic = add(&ms, &self.gyroscopic, 2.0, 1.0);
-        let stiffness_omega = times(&self.damping, &s_o);
-        let euler = add(&ms, &self.gyroscopic, 1.0, 0.5);
+        let mut ms = zeros();
+        apply(&self.mass, &s_o, &mut ms);
+        // K2 = M S_o² + G S
+        let mut k2 = zeros();
+        apply(&self.gyroscopic, &|k| s[k], &mut k2);
+        apply(&ms, &s_o, &mut k2);
+        let mut stiffness_omega = zeros();
+        apply(&self.damping, &s_o, &mut stiffness_omega);
+        // E = M S_o + G/2, C1 = 2 M S_o + G (into G's own storage)
+        let euler: Vec<f64> = ms
+            .iter()
+            .zip(&self.gyroscopic)
+            .map(|(x, g)| x + 0.5 * g)
+            .collect();
+        for (g, x) in self.gyroscopic.iter_mut().zip(&ms) {
+            *g += 2.0 * x;
+        }
         LinearRotor {
-            name: "matrices".into(),
+            name: name.into(),
             coords: self.coords,
             mass: self.mass,
             frame_pairs: frame,
             damping_stationary: self.damping,
             damping: self.damping_rotating,
-            gyroscopic,
+            gyroscopic: self.gyroscopic,
             stiffness: self.stiffness,
             stiffness_omega,
-            stiffness_omega2: add(&mss, &gs, 1.0, 1.0),
+            stiffness_omega2: k2,
             euler,
             nodes: self.nodes,
             polar_inertia: self.polar_inertia,

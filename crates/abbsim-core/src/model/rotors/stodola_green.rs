@@ -51,7 +51,10 @@ pub fn stationary(p: &Params) -> StationaryRotor {
         k, 0.0, 0.0, -kc, 0.0, k, kc, 0.0, 0.0, kc, kr, 0.0, -kc, 0.0, 0.0, kr,
     ];
     StationaryRotor {
-        coords: ["x", "y", "alpha", "beta"].map(String::from).to_vec(),
+        coords: ["x", "y", "alpha", "beta"]
+            .into_iter()
+            .map(String::from)
+            .collect(),
         mass,
         stiffness: k0,
         damping: c,
@@ -96,9 +99,7 @@ pub fn rotor(p: &Params) -> LinearRotor {
 /// (The built-in rotors are valid by construction, checked by the unit tests; the model's
 /// constructor validates the result.)
 pub(super) fn spinning(r: StationaryRotor, kind: RotorKind) -> LinearRotor {
-    let mut lr = r.into_spinning();
-    lr.name = kind.name().into();
-    lr
+    r.into_spinning_named(kind.name())
 }
 
 /// The rotor part of the paper's model (hand-written spinning-frame matrices; kept to check
@@ -137,7 +138,10 @@ pub(crate) fn rotor_reference(p: &Params) -> LinearRotor {
     e[14] = j - 0.5 * jz;
     LinearRotor {
         name: RotorKind::StodolaGreen.name().into(),
-        coords: ["x", "y", "alpha", "beta"].map(String::from).to_vec(),
+        coords: ["x", "y", "alpha", "beta"]
+            .into_iter()
+            .map(String::from)
+            .collect(),
         mass,
         frame_pairs: vec![[0, 1]],
         damping_stationary: cs,
