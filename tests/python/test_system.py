@@ -309,6 +309,9 @@ def test_hostile_systems_balancers_imbalances() -> None:
         (lambda: abbsim.Imbalance(0, 1e-3, phase=float("nan")), r"`Imbalance.phase`"),
         (lambda: abbsim.System.paper().get("balancers[1].ball_mass"), r"`quantity` = balancers\[1\]"),
         (lambda: abbsim.System.paper().with_("balancers[0].n_balls", 2.5), r"`balancers\[0\]\.n_balls`"),
+        # the value given, not the 1.8e19 of a saturated cast to an integer
+        (lambda: abbsim.System.paper().with_("balancers[0].n_balls", 1e20), r"`balancers\[0\]\.n_balls` = 1e\+?20"),
+        (lambda: abbsim.System.paper().with_("balancers[0].n_balls", 201.0), r"`balancers\[0\]\.n_balls` = 201.*0 to 200"),
         (lambda: abbsim.System.paper().replace(omega=-3.0), r"`omega`"),
         (lambda: abbsim.System.paper().replace(nonsense=1.0), r"`quantity` = nonsense.*known: omega"),
         (lambda: abbsim.stability("paper"), r"`p`.*Params or an abbsim.System"),  # type: ignore[arg-type]

@@ -592,14 +592,20 @@ impl System {
                     BalancerField::Radius => b.radius = value,
                     BalancerField::Drag => b.drag = value,
                     BalancerField::NBalls => {
-                        if !(value.is_finite() && value >= 0.0 && value.fract() == 0.0) {
+                        // checked before the conversion, so the error names the value given
+                        // (1e20 balls, not the 1.8e19 of a saturated cast)
+                        if !(value.is_finite()
+                            && value >= 0.0
+                            && value.fract() == 0.0
+                            && value <= MAX_BALLS as f64)
+                        {
                             return Err(AbbError::parameter(
                                 format!("balancers[{k}].n_balls"),
                                 value,
                                 format!("must be an integer from 0 to {MAX_BALLS}"),
                             ));
                         }
-                        b.n_balls = value.min(usize::MAX as f64) as usize;
+                        b.n_balls = value as usize;
                     }
                     BalancerField::Offset => b.offset = value,
                 }
