@@ -291,6 +291,30 @@ fn options(a: &Args) -> Result<SimOptions, CliError> {
     Ok(o)
 }
 
+/// Write the CSV text of a response to `out` and print the integrator's summary line (the same
+/// for a parameter set and a system).
+fn write_csv(
+    out: &std::path::Path,
+    text: String,
+    o: &SimOptions,
+    sol: &abbsim_core::Solution,
+) -> Result<(), CliError> {
+    std::fs::write(out, text).map_err(|e| WriteError::Io {
+        path: out.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    say!(
+        "{}: {} output points, {} steps ({} rejected), nfev {}, {}",
+        o.method.name(),
+        sol.len(),
+        sol.stats.steps,
+        sol.stats.rejected,
+        sol.stats.nfev,
+        sol.message
+    );
+    Ok(())
+}
+
 /// Write the CSV (and PNG) of a parameter set's response and print its summary.
 fn write_params(
     a: &Args,
@@ -335,19 +359,7 @@ fn write_params(
         }
         text.push('\n');
     }
-    std::fs::write(&a.out, text).map_err(|e| WriteError::Io {
-        path: a.out.clone(),
-        message: e.to_string(),
-    })?;
-    say!(
-        "{}: {} output points, {} steps ({} rejected), nfev {}, {}",
-        o.method.name(),
-        sol.len(),
-        sol.stats.steps,
-        sol.stats.rejected,
-        sol.stats.nfev,
-        sol.message
-    );
+    write_csv(&a.out, text, o, sol)?;
     if let Some(k) = sol.len().checked_sub(1) {
         let deg = 180.0 / std::f64::consts::PI;
         let mut line = format!(
@@ -478,19 +490,7 @@ fn run_system(
         }
         text.push('\n');
     }
-    std::fs::write(&a.out, text).map_err(|e| WriteError::Io {
-        path: a.out.clone(),
-        message: e.to_string(),
-    })?;
-    say!(
-        "{}: {} output points, {} steps ({} rejected), nfev {}, {}",
-        o.method.name(),
-        sol.len(),
-        sol.stats.steps,
-        sol.stats.rejected,
-        sol.stats.nfev,
-        sol.message
-    );
+    write_csv(&a.out, text, o, &sol)?;
     if let Some(k) = sol.len().checked_sub(1) {
         let deg = 180.0 / std::f64::consts::PI;
         let mut line = format!("at t = {} s:", sol.t[k]);
