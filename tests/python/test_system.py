@@ -313,6 +313,8 @@ def test_hostile_systems_balancers_imbalances() -> None:
         (lambda: abbsim.System.paper().with_("balancers[0].n_balls", 1e20), r"`balancers\[0\]\.n_balls` = 1e\+?20"),
         (lambda: abbsim.System.paper().with_("balancers[0].n_balls", 201.0), r"`balancers\[0\]\.n_balls` = 201.*0 to 200"),
         (lambda: abbsim.System.paper().replace(omega=-3.0), r"`omega`"),
+        # was "`q_eq` = (balanced state): mass matrix is singular" from the solve of infinities
+        (lambda: abbsim.System.paper().with_("omega", 1e300), r"`omega` = 1e\+?300: is too large: omega\^2"),
         (lambda: abbsim.System.paper().replace(nonsense=1.0), r"`quantity` = nonsense.*known: omega"),
         (lambda: abbsim.stability("paper"), r"`p`.*Params or an abbsim.System"),  # type: ignore[arg-type]
     ]

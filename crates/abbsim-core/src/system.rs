@@ -256,6 +256,37 @@ impl System {
         check("rotor.C", s.damping, false)?;
         check("rotor.C_rot", s.damping_rotating, false)?;
         check("rotor.G", s.gyroscopic, false)?;
+        // the spinning-frame terms grow as omega and omega^2: refuse a speed at which they
+        // overflow (else a solve far below reports a "singular" matrix full of infinities)
+        let top = |v: &[f64], scale: f64| v.iter().fold(0.0f64, |a, x| a.max(x.abs())) * scale;
+        let w = self.omega;
+        let ball = self
+            .balancers
+            .iter()
+            .map(|b| b.ball_mass * b.radius.max(b.radius * b.radius))
+            .fold(0.0, f64::max);
+        let unbalance = self
+            .imbalances
+            .iter()
+            .map(|m| m.me.max(m.couple.abs()))
+            .fold(0.0, f64::max);
+        for (what, v) in [
+            ("omega^2 times the largest entry of M", w * w * top(&self.rotor.mass, s.mass)),
+            (
+                "omega times the largest entry of G",
+                w * top(&self.rotor.gyroscopic, s.gyroscopic),
+            ),
+            ("omega^2 m R of a balancer", w * w * ball),
+            ("omega^2 me of an imbalance", w * w * unbalance),
+        ] {
+            if !v.is_finite() {
+                return Err(AbbError::parameter(
+                    "omega",
+                    w,
+                    format!("is too large: {what} overflows"),
+                ));
+            }
+        }
         Ok(())
     }
 
