@@ -582,10 +582,10 @@ def _onset_speeds(p: Params | System, lo: float, hi: float) -> list[tuple[float,
 def _campbell(p: Params | System, omega: list[float], balancer: bool) -> RawCampbell: ...
 def _critical_speeds(p: Params | System, lo: float, hi: float) -> npt.NDArray[np.float64]: ...
 def _continuation(
-    p: Params, param: str, lo: float, hi: float, start: list[float] | None = None
+    p: Params | System, param: str, lo: float, hi: float, start: list[float] | None = None
 ) -> RawBranch: ...
 def _bifurcation_curve(
-    p: Params,
+    p: Params | System,
     kind: str,
     x: str,
     x0: float,
@@ -599,7 +599,7 @@ def _bifurcation_curve(
 ) -> RawCurve: ...
 
 def _periodic_orbits(
-    p: Params,
+    p: Params | System,
     param: str,
     lo: float,
     hi: float,

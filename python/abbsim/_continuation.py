@@ -1,5 +1,7 @@
 """Continuation of the balancer's equilibria: ``continuation``, ``Branch``, ``SpecialPoint``
-(issue 13; the ``contract`` of DESIGN.md, section "Bifurcation analysis")."""
+(issue 13; the ``contract`` of DESIGN.md, section "Bifurcation analysis"), for a ``Params``
+(a parameter by its table name) or an ``abbsim.System`` (a parameter by one of its quantities,
+SI units; issue 22 item 4)."""
 
 from __future__ import annotations
 
@@ -9,7 +11,7 @@ from typing import Any, Optional, Sequence, Tuple, Union
 import numpy as _np
 
 from . import _abbsim, _checks, _value
-from ._abbsim import Params, UnbalancedEquilibrium
+from ._abbsim import Params, System, UnbalancedEquilibrium
 
 __all__ = ["Branch", "SpecialPoint", "continuation"]
 
@@ -46,6 +48,12 @@ def _count(option: str, value: object, least: int) -> int:
     return v
 
 
+def _input(p: object) -> None:
+    """``p`` must be a ``Params`` or a ``System`` (TypeError otherwise)."""
+    if not isinstance(p, (Params, System)):
+        raise TypeError(f"p must be a Params or a System, not {type(p).__name__}")
+
+
 def _state(option: str, value: object) -> list[float]:
     """An equilibrium or state given as an ``UnbalancedEquilibrium`` or an array of reals."""
     if isinstance(value, UnbalancedEquilibrium):
@@ -62,9 +70,11 @@ class SpecialPoint:
     kind : str
         ``"hopf"``, ``"fold"`` or ``"branch_point"``.
     parameter : float
-        The continued parameter's value there (its own units; 1 for ratios).
+        The continued parameter's value there (its own units; 1 for ratios; for a ``System``
+        the quantity's SI unit, e.g. rad/s for ``omega``).
     q : ndarray, shape (ndof,)
-        The equilibrium there, SI units (m, rad).
+        The equilibrium there, SI units (m, rad): the rotor's coordinates, then the ball
+        angles.
     frequency : float or None
         Hopf points: the imaginary part of the critical eigenvalue pair, rad/s, in the frame
         spinning with the rotor; ``None`` otherwise.
@@ -105,9 +115,11 @@ class Branch(_value.Saved):
     Attributes
     ----------
     name : str
-        The continued parameter (a ``Params`` table name, e.g. ``"omega_ratio"``).
+        The continued parameter (a ``Params`` table name, e.g. ``"omega_ratio"``, or a
+        ``System`` quantity, e.g. ``"omega"``, ``"balancers[0].drag"``).
     parameter : ndarray, shape (k,)
-        Its values along the branch, in branch (arclength) order.
+        Its values along the branch, in branch (arclength) order, in its units (for a
+        ``System`` SI: ``System.unit(name)``).
     q : ndarray, shape (k, ndof)
         The equilibria, SI units (m, rad).
     stable : ndarray of bool, shape (k,)
@@ -196,7 +208,7 @@ class Branch(_value.Saved):
 
 
 def continuation(
-    p: Params,
+    p: Union[Params, System],
     name: str,
     range: Tuple[float, float],
     start: Union[None, UnbalancedEquilibrium, Sequence[float], _np.ndarray] = None,
@@ -218,11 +230,20 @@ def continuation(
 
     Parameters
     ----------
-    p : Params
+    p : Params or System
         The system; the start lies at ``p``'s value of the parameter (for the balanced state:
-        that value clamped into ``range``).
+        that value clamped into ``range``). For a ``System`` the balanced state is its
+        spinning-frame equilibrium with the balls at rest relative to the rotor (its residual
+        whirl included), and the scaled system's units are its own (lengths in the pitch
+        radius of its first race with balls, time in 1/``p.omega0``).
     name : str
-        The parameter, by its table name (``"omega_ratio"``, ``"mass_ratio"``, ...).
+        The parameter. For a ``Params``: its table name (``"omega_ratio"``,
+        ``"mass_ratio"``, ...). For a ``System``: one of its quantities (``p.quantities()``),
+        in SI units: ``"omega"`` (rad/s), ``"balancers[k].ball_mass"`` (kg), ``.radius`` (m),
+        ``.drag`` (N m s), ``.offset`` (m), ``"imbalances[k].me"`` (kg m), ``.phase`` (rad),
+        ``.couple`` (kg m^2), ``.couple_phase`` (rad), or a matrix scale factor ``"rotor.M"``,
+        ``"rotor.K"``, ``"rotor.C"``, ``"rotor.C_rot"``, ``"rotor.G"`` (1 as given). A ball count
+        (``"balancers[k].n_balls"``) is not continuous and is refused.
     range : (float, float)
         ``(lo, hi)``, ``lo < hi``, in the parameter's units, inside its domain (real numbers by
         the rule of ``Params``: no strings, no booleans).
@@ -236,11 +257,13 @@ def continuation(
     Raises
     ------
     TypeError
-        ``p`` is not a ``Params``.
+        ``p`` is neither a ``Params`` nor a ``System``.
     ParameterError
-        Unknown parameter; an empty, reversed, non-finite range or one outside the parameter's
-        domain; a start of the wrong length, at a degenerate value or that is not an
-        equilibrium; ``n_balls``; an option that is not a number (a string, a boolean).
+        Unknown parameter (for a ``System``: an unknown quantity, a ``Params`` table name such
+        as ``"omega_ratio"``, an index beyond its balancers or imbalances); an empty, reversed,
+        non-finite range or one outside the parameter's domain (or a value the system refuses
+        at its ends); a start of the wrong length, at a degenerate value or that is not an
+        equilibrium; a ball count; an option that is not a number (a string, a boolean).
     NoEquilibriumError
         No balanced state at the start.
     ConvergenceError
@@ -256,9 +279,15 @@ def continuation(
     (True, False)
     >>> br.stops
     (('parameter_bound', 0.9), ('parameter_bound', 1.3))
+
+    The same rotor as a ``System``, continued in its spin speed (rad/s):
+
+    >>> s = abbsim.System.paper()
+    >>> bs = abbsim.continuation(s, "omega", (300.0, 450.0))
+    >>> [(h.kind, round(h.parameter / abbsim.Params.paper().omega0, 9)) for h in bs.special_points]
+    [('hopf', 1.083154293)]
     """
-    if not isinstance(p, Params):
-        raise TypeError(f"p must be a Params, not {type(p).__name__}")
+    _input(p)
     pname = _name("name", name)
     lo, hi = _pair("range", range)
     q0 = None if start is None else _state("start", start)

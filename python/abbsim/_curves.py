@@ -1,5 +1,6 @@
 """Two-parameter curves of Hopf points and folds: ``bifurcation_curve``, ``BifurcationCurve``
-(issue 13, item 3; the ``contract`` of DESIGN.md, section "Bifurcation analysis")."""
+(issue 13, item 3; the ``contract`` of DESIGN.md, section "Bifurcation analysis"), for a
+``Params`` or an ``abbsim.System`` (its quantities, SI units; issue 22 item 4)."""
 
 from __future__ import annotations
 
@@ -9,8 +10,8 @@ from typing import Any, Optional, Sequence, Tuple, Union
 import numpy as _np
 
 from . import _abbsim, _checks, _value
-from ._abbsim import Params, UnbalancedEquilibrium
-from ._continuation import _name, _pair, _state
+from ._abbsim import Params, System, UnbalancedEquilibrium
+from ._continuation import _input, _name, _pair, _state
 
 __all__ = ["BifurcationCurve", "bifurcation_curve"]
 
@@ -24,10 +25,12 @@ class BifurcationCurve(_value.Saved):
     kind : str
         ``"hopf"`` or ``"fold"``.
     x_name, y_name : str
-        The two parameters (``Params`` table names); the curve was started along ``x`` and is
+        The two parameters (``Params`` table names, or ``System`` quantities such as
+        ``"omega"`` and ``"balancers[0].ball_mass"``); the curve was started along ``x`` and is
         continued in ``y``.
     x, y : ndarray, shape (k,)
-        Points on the curve, in curve (arclength) order, in the parameters' units.
+        Points on the curve, in curve (arclength) order, in the parameters' units (for a
+        ``System`` SI: ``System.unit(name)``).
     q : ndarray, shape (k, ndof)
         The equilibrium at each point, SI units (m, rad).
     frequency : ndarray, shape (k,)
@@ -108,7 +111,7 @@ class BifurcationCurve(_value.Saved):
 
 
 def bifurcation_curve(
-    p: Params,
+    p: Union[Params, System],
     kind: str,
     x: Tuple[str, float],
     y: Tuple[str, Tuple[float, float]],
@@ -133,14 +136,18 @@ def bifurcation_curve(
 
     Parameters
     ----------
-    p : Params
+    p : Params or System
         The system.
     kind : str
         ``"hopf"`` or ``"fold"``.
     x : (str, float)
-        The first parameter and a value near the special point to start from.
+        The first parameter and a value near the special point to start from. For a
+        ``Params`` a table name; for a ``System`` one of its continuous quantities in SI units
+        (``"omega"`` in rad/s, ``"balancers[k].ball_mass"`` in kg, ``"balancers[k].drag"`` in
+        N m s, ``"imbalances[k].me"`` in kg m, a matrix scale ``"rotor.K"``, ...; see
+        ``continuation``; not a ball count).
     y : (str, (float, float))
-        The second parameter and its range ``(lo, hi)``, ``lo < hi``.
+        The second parameter (named as ``x``) and its range ``(lo, hi)``, ``lo < hi``.
     start : None, UnbalancedEquilibrium or array_like, shape (ndof,)
         ``None``: the balanced state; otherwise an equilibrium of ``p`` (SI units), e.g. from
         ``unbalanced_equilibria`` (its branch carries the folds).
@@ -158,9 +165,10 @@ def bifurcation_curve(
     Raises
     ------
     TypeError
-        ``p`` is not a ``Params``.
+        ``p`` is neither a ``Params`` nor a ``System``.
     ParameterError
-        Unknown kind or parameter names, equal parameters, an empty, reversed or non-finite
+        Unknown kind or parameter names (for a ``System``: not one of its quantities, or a
+        ``Params`` table name such as ``"omega_ratio"``), a ball count, equal parameters, an empty, reversed or non-finite
         range or window (``y``, ``x_window``), a range outside the parameter's domain, bounds
         ``x_bounds`` not increasing or not containing the start, no special point of ``kind``
         in the window, a bad start, an option that is not a number (a string, a boolean).
@@ -175,8 +183,7 @@ def bifurcation_curve(
     >>> round(float(cv.x[cv.start]), 9), float(cv.y[cv.start])
     (1.083154293, 0.01)
     """
-    if not isinstance(p, Params):
-        raise TypeError(f"p must be a Params, not {type(p).__name__}")
+    _input(p)
     kname = _name("kind", kind)
     try:
         if isinstance(x, (str, bytes)) or isinstance(y, (str, bytes)):

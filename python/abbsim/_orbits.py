@@ -1,6 +1,6 @@
 """Branches of periodic orbits of the balancer: ``periodic_orbits``, ``PeriodicOrbits``,
 ``CycleSpecialPoint`` (issue 13 item 4; the ``contract`` of DESIGN.md, section "Bifurcation
-analysis")."""
+analysis"), for a ``Params`` or an ``abbsim.System`` (its quantities, SI units; issue 22 item 4)."""
 
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ from typing import Any, Optional, Sequence, Tuple, Union
 import numpy as _np
 
 from . import _abbsim, _checks, _value
-from ._abbsim import Params
-from ._continuation import SpecialPoint, _count, _name, _pair
+from ._abbsim import Params, System
+from ._continuation import SpecialPoint, _count, _input, _name, _pair
 
 __all__ = ["CycleSpecialPoint", "PeriodicOrbits", "periodic_orbits"]
 
@@ -141,7 +141,7 @@ class PeriodicOrbits(_value.Saved):
 
 
 def periodic_orbits(
-    p: Params,
+    p: Union[Params, System],
     sp: Optional[SpecialPoint],
     name: str,
     range: Tuple[float, float],
@@ -177,13 +177,18 @@ def periodic_orbits(
 
     Parameters
     ----------
-    p : Params
-        The system (for ``start``: the start lies at ``p``'s value of the parameter).
+    p : Params or System
+        The system (for ``start``: the start lies at ``p``'s value of the parameter). For a
+        ``System`` the scaled state's units are its own (lengths in the pitch radius of its
+        first race with balls, time in 1/``p.omega0``).
     sp : SpecialPoint or None
         A Hopf point of a ``Branch`` of the same ``p`` and parameter (``kind == "hopf"``);
         ``None`` with ``start``.
     name : str
-        The parameter, by its table name (``"omega_ratio"``, ...).
+        The parameter: for a ``Params`` its table name (``"omega_ratio"``, ...); for a
+        ``System`` one of its continuous quantities in SI units (``"omega"`` in rad/s,
+        ``"balancers[k].drag"`` in N m s, ``"imbalances[k].me"`` in kg m, a matrix scale
+        ``"rotor.K"``, ...; see ``continuation``; not a ball count).
     range : (float, float)
         ``(lo, hi)``, ``lo < hi``, in the parameter's units.
     start : ((q, qdot), period) or None
@@ -205,9 +210,10 @@ def periodic_orbits(
     Raises
     ------
     TypeError
-        ``p`` is not a ``Params``, or ``sp`` not a ``SpecialPoint``.
+        ``p`` is neither a ``Params`` nor a ``System``, or ``sp`` not a ``SpecialPoint``.
     ParameterError
-        Unknown parameter; empty, reversed or non-finite range; ``sp`` not a Hopf point (or
+        Unknown parameter (for a ``System``: not one of its quantities, or a ``Params`` table
+        name such as ``"omega_ratio"``), a ball count; empty, reversed or non-finite range; ``sp`` not a Hopf point (or
         neither/both of ``sp`` and ``start``); a start of the wrong length or non-finite; the
         normal form putting the cycles outside ``range``; an option that is not a number of its
         kind or out of its domain; a request that would not fit the memory cap (the size in
@@ -225,8 +231,7 @@ def periodic_orbits(
     >>> bool(ob.parameter.max() < h.parameter), bool(ob.stable.all())   # supercritical
     (True, True)
     """
-    if not isinstance(p, Params):
-        raise TypeError(f"p must be a Params, not {type(p).__name__}")
+    _input(p)
     pname = _name("name", name)
     lo, hi = _pair("range", range)
     hopf = None

@@ -607,3 +607,109 @@ fn a_numpy_written_file_loads_to_the_same_system() {
     let tail = |o: &str| o.lines().skip(1).collect::<Vec<_>>().join("\n");
     assert_eq!(tail(&a), tail(&b));
 }
+
+/// The special points of a `continue` JSON: (kind, parameter, frequency).
+fn special_points(dir: &Path) -> (Vec<(String, f64, f64)>, serde_json::Value) {
+    let text = std::fs::read_to_string(dir.join("branch.json")).expect("branch.json");
+    let v: serde_json::Value = serde_json::from_str(&text).expect("json");
+    let sp = v["special_points"]
+        .as_array()
+        .expect("special points")
+        .iter()
+        .map(|s| {
+            (
+                s["kind"].as_str().expect("kind").to_string(),
+                s["parameter"].as_f64().expect("parameter"),
+                s["frequency"].as_f64().unwrap_or(f64::NAN),
+            )
+        })
+        .collect();
+    (sp, v)
+}
+
+/// `continue --system` in `omega` (rad/s) over the paper range times ω0 finds the Hopf points of
+/// `continue --param omega_ratio` times ω0 (1e-9 relative), with the same frequencies (1e-8),
+/// for two and three balls; its CSV names the rotor's coordinates; a parameter-table name, a
+/// ball count and an absent balancer are refused naming them.
+#[test]
+fn continue_with_a_system_equals_the_params_path() {
+    let (w0p, _) = omegas();
+    let file = paper_toml();
+    let dir = tmp("continue");
+    for (set_p, set_s) in [
+        ("n_balls=2", "balancers[0].n_balls=2"),
+        ("n_balls=3", "balancers[0].n_balls=3"),
+    ] {
+        let (a, b) = (
+            dir.join(format!("p-{set_p}")),
+            dir.join(format!("s-{set_p}")),
+        );
+        ok(&[
+            "continue",
+            "--param",
+            "omega_ratio",
+            "--from",
+            "0.5",
+            "--to",
+            "1.5",
+            "--set",
+            set_p,
+            "--out",
+            s(&a),
+        ]);
+        let out = ok(&[
+            "continue",
+            "--system",
+            s(&file),
+            "--param",
+            "omega",
+            "--from",
+            &format!("{:?}", 0.5 * w0p),
+            "--to",
+            &format!("{:?}", 1.5 * w0p),
+            "--set",
+            set_s,
+            "--out",
+            s(&b),
+        ]);
+        assert!(out.contains("hopf at omega = "), "{out}");
+        let ((pa, _), (pb, meta)) = (special_points(&a), special_points(&b));
+        assert!(!pa.is_empty());
+        assert_eq!(pa.len(), pb.len(), "{pa:?} vs {pb:?}");
+        for (x, y) in pa.iter().zip(&pb) {
+            assert_eq!(x.0, y.0);
+            assert!((y.1 - x.1 * w0p).abs() <= 1e-9 * y.1, "{x:?} vs {y:?}");
+            if x.0 == "hopf" {
+                assert!((y.2 - x.2).abs() <= 1e-8 * x.2, "{x:?} vs {y:?}");
+            }
+        }
+        assert_eq!(meta["param"], "omega");
+        assert_eq!(meta["unit"], "rad/s");
+        let header = std::fs::read_to_string(b.join("branch.csv")).expect("csv");
+        let header = header.lines().next().expect("header");
+        assert!(
+            header.starts_with("omega,stable,r,x,y,alpha,beta,phi_1,phi_2"),
+            "{header}"
+        );
+    }
+    for (param, what) in [
+        ("omega_ratio", "parameter-table name"),
+        ("balancers[0].n_balls", "not a continuous quantity"),
+        ("balancers[1].drag", "unknown quantity"),
+    ] {
+        let e = fails(&[
+            "continue",
+            "--system",
+            s(&file),
+            "--param",
+            param,
+            "--from",
+            "1",
+            "--to",
+            "2",
+            "--out",
+            s(&dir.join("bad")),
+        ]);
+        assert!(e.contains(param) && e.contains(what), "{param}: {e}");
+    }
+}

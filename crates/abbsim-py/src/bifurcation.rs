@@ -1,5 +1,6 @@
 //! `abbsim.continuation`, `abbsim.periodic_orbits`, `abbsim.bifurcation_curve`: thin wrappers
-//! over `abbsim_core::bifurcation`. The GIL is released; the cancel hook re-attaches and checks
+//! over `abbsim_core::bifurcation`, for a `Params` (a parameter named by its table name) or a
+//! `System` (a parameter named by one of its quantities, `omega`, `balancers[0].drag`, ...). The GIL is released; the cancel hook re-attaches and checks
 //! signals (before every step of a branch or curve; for periodic orbits, polled before every
 //! RK4 step and checking signals at most every 20 ms), so Ctrl-C (KeyboardInterrupt) stops the
 //! call.
@@ -7,17 +8,21 @@
 use std::time::Duration;
 
 use abbsim_core::AbbError;
-use abbsim_core::bifurcation::{self, DEFAULT_MAX_STEP, Start};
+use abbsim_core::bifurcation::{
+    self, BifurcationCurve, DEFAULT_MAX_STEP, EquilibriumBranch, OrbitBranch, Start,
+};
 use abbsim_core::continuation::Options;
+use abbsim_core::model::ModelFamily;
 use abbsim_core::params::Param;
+use abbsim_core::system::{Quantity, System};
 use pyo3::prelude::*;
 
 use numpy::{Complex64, PyArray1, PyArray2};
 use pyo3::types::PyTuple;
 
 use crate::errors::{IntoPy, detach_with_signals, to_py};
-use crate::params::PyParams;
 use crate::raw::{shaped, vector};
+use crate::system::Input;
 
 /// A special point of an equilibrium branch, from which ``abbsim.SpecialPoint`` is built
 /// (frozen; arrays read-only).
@@ -75,22 +80,52 @@ fn matrix(py: Python<'_>, rows: Vec<Vec<f64>>, width: usize) -> PyResult<Py<PyAr
 /// How often the periodic-orbit hook, polled before every RK4 step, checks Python's signals.
 const ORBIT_SIGNAL_PERIOD: Duration = Duration::from_millis(20);
 
-/// Equilibrium branch of `p` in the parameter named `param` on (lo, hi), from the balanced
-/// state (`start` None) or from the equilibrium `start` (q, SI units).
-#[pyfunction]
-#[pyo3(name = "_continuation", signature = (p, param, lo, hi, start=None))]
-pub fn continuation_py(
+/// The quantity of `sys` named `name` for the option `option`; a table name of `Params` that
+/// is not a quantity (`omega_ratio`, `mass_ratio`, ...) is refused with the hint that a
+/// `System` is continued in its own quantities (SI units).
+fn quantity_of(sys: &System, option: &str, name: &str) -> PyResult<Quantity> {
+    sys.quantity(name).map_err(|e| {
+        if name.parse::<Param>().is_ok() {
+            to_py(AbbError::option(
+                option,
+                name,
+                format!(
+                    "is a Params table name; a System is continued in one of its quantities \
+                     (SI units: omega in rad/s, not omega_ratio): {}",
+                    Quantity::names(sys.balancers.len(), sys.imbalances.len()).join(", ")
+                ),
+            ))
+        } else if option == "quantity" {
+            to_py(e)
+        } else {
+            match e {
+                AbbError::InvalidOption { value, rule, .. } => {
+                    to_py(AbbError::option(option, value, rule))
+                }
+                other => to_py(other),
+            }
+        }
+    })
+}
+
+/// Number of coordinates of the model of `sys`: the rotor's, then every ball angle.
+fn system_ndof(sys: &System) -> usize {
+    sys.rotor.ndof() + sys.balancers.iter().map(|b| b.n_balls).sum::<usize>()
+}
+
+/// The equilibrium branch of the description `p` in `key` on (lo, hi) (GIL released).
+fn branch_of<F: ModelFamily + Send + Sync>(
     py: Python<'_>,
-    p: &PyParams,
-    param: &str,
-    lo: f64,
-    hi: f64,
-    start: Option<Vec<f64>>,
-) -> PyResult<RawBranch> {
-    let inner = p.inner;
-    let param: Param = param.parse::<Param>().py()?;
-    let br = detach_with_signals(py, Duration::ZERO, |hook| {
-        let s = match &start {
+    p: &F,
+    key: F::Key,
+    (lo, hi): (f64, f64),
+    start: Option<&[f64]>,
+) -> PyResult<EquilibriumBranch<F::Key>>
+where
+    F::Key: Send + Sync,
+{
+    detach_with_signals(py, Duration::ZERO, |hook| {
+        let s = match start {
             None => Start::Balanced,
             Some(q) => Start::State(q),
         };
@@ -98,9 +133,41 @@ pub fn continuation_py(
             max_step: DEFAULT_MAX_STEP,
             ..Options::default()
         };
-        bifurcation::equilibrium_branch(&inner, param, (lo, hi), s, &opts, hook)
-    })?;
-    let ndof = inner.ndof();
+        bifurcation::equilibrium_branch(p, key, (lo, hi), s, &opts, hook)
+    })
+}
+
+/// Equilibrium branch of `p` (a `Params` or a `System`) in the parameter named `param` (a
+/// table name, or a quantity of the system) on (lo, hi), from the balanced state (`start`
+/// None) or from the equilibrium `start` (q, SI units).
+#[pyfunction]
+#[pyo3(name = "_continuation", signature = (p, param, lo, hi, start=None))]
+pub fn continuation_py(
+    py: Python<'_>,
+    p: Input<'_>,
+    param: &str,
+    lo: f64,
+    hi: f64,
+    start: Option<Vec<f64>>,
+) -> PyResult<RawBranch> {
+    match p {
+        Input::Params(p) => {
+            let inner = p.inner;
+            let key: Param = param.parse::<Param>().py()?;
+            let br = branch_of(py, &inner, key, (lo, hi), start.as_deref())?;
+            raw_branch(py, br, inner.ndof())
+        }
+        Input::System(s) => {
+            let sys = s.inner.clone();
+            let key = quantity_of(&sys, "quantity", param)?;
+            let br = branch_of(py, &sys, key, (lo, hi), start.as_deref())?;
+            raw_branch(py, br, system_ndof(&sys))
+        }
+    }
+}
+
+/// The Python face of a core branch with `ndof` coordinates.
+fn raw_branch<K>(py: Python<'_>, br: EquilibriumBranch<K>, ndof: usize) -> PyResult<RawBranch> {
     let sp = br
         .special_points
         .into_iter()
@@ -196,8 +263,9 @@ pub struct RawOrbitBranch {
     stops: Vec<&'static str>,
 }
 
-/// Branch of periodic orbits of `p` in `param` on (lo, hi): from the Hopf point `hopf` =
-/// (parameter, q) or through the orbit near `start` = ((q, qdot), period guess in s).
+/// Branch of periodic orbits of `p` (a `Params` or a `System`) in `param` (a table name, or a
+/// quantity of the system) on (lo, hi): from the Hopf point `hopf` = (parameter, q) or through
+/// the orbit near `start` = ((q, qdot), period guess in s).
 #[pyfunction]
 #[pyo3(name = "_periodic_orbits", signature = (
     p, param, lo, hi, hopf=None, start=None, rotation=None, max_points=200,
@@ -206,7 +274,7 @@ pub struct RawOrbitBranch {
 #[allow(clippy::too_many_arguments)]
 pub fn periodic_orbits_py(
     py: Python<'_>,
-    p: &PyParams,
+    p: Input<'_>,
     param: &str,
     lo: f64,
     hi: f64,
@@ -219,11 +287,61 @@ pub fn periodic_orbits_py(
     step: f64,
     max_step: f64,
 ) -> PyResult<RawOrbitBranch> {
-    use abbsim_core::continuation::{CycleBranchOptions, CycleStop};
-    let inner = p.inner;
-    let param: Param = param.parse::<Param>().py()?;
-    let br = detach_with_signals(py, ORBIT_SIGNAL_PERIOD, |hook| {
-        let s = match (&hopf, &start) {
+    use abbsim_core::continuation::CycleBranchOptions;
+    let opts = CycleBranchOptions {
+        max_points,
+        segments,
+        steps_per_segment,
+        step,
+        max_step,
+        min_step: CycleBranchOptions::default().min_step.min(step),
+        ..CycleBranchOptions::default()
+    };
+    let req = OrbitRequest {
+        range: (lo, hi),
+        hopf: hopf.as_ref(),
+        start: start.as_ref(),
+        rotation: rotation.as_deref(),
+        opts: &opts,
+    };
+    match p {
+        Input::Params(p) => {
+            let inner = p.inner;
+            let key: Param = param.parse::<Param>().py()?;
+            let br = orbits_of(py, &inner, key, &req)?;
+            raw_orbits(py, br, 2 * inner.ndof())
+        }
+        Input::System(s) => {
+            let sys = s.inner.clone();
+            let key = quantity_of(&sys, "quantity", param)?;
+            let br = orbits_of(py, &sys, key, &req)?;
+            raw_orbits(py, br, 2 * system_ndof(&sys))
+        }
+    }
+}
+
+/// The arguments of a cycle branch but the description and its parameter.
+struct OrbitRequest<'a> {
+    range: (f64, f64),
+    hopf: Option<&'a (f64, Vec<f64>)>,
+    start: Option<&'a (Vec<f64>, f64)>,
+    rotation: Option<&'a [i32]>,
+    opts: &'a abbsim_core::continuation::CycleBranchOptions,
+}
+
+/// The cycle branch of the description `p` in `key` (GIL released, signals polled every
+/// [`ORBIT_SIGNAL_PERIOD`]).
+fn orbits_of<F: ModelFamily + Send + Sync>(
+    py: Python<'_>,
+    p: &F,
+    key: F::Key,
+    req: &OrbitRequest<'_>,
+) -> PyResult<OrbitBranch<F::Key>>
+where
+    F::Key: Send + Sync,
+{
+    detach_with_signals(py, ORBIT_SIGNAL_PERIOD, |hook| {
+        let s = match (req.hopf, req.start) {
             (Some((parameter, q)), None) => bifurcation::CycleStart::Hopf {
                 parameter: *parameter,
                 q,
@@ -237,18 +355,13 @@ pub fn periodic_orbits_py(
                 ));
             }
         };
-        let opts = CycleBranchOptions {
-            max_points,
-            segments,
-            steps_per_segment,
-            step,
-            max_step,
-            min_step: CycleBranchOptions::default().min_step.min(step),
-            ..CycleBranchOptions::default()
-        };
-        bifurcation::cycle_branch(&inner, param, (lo, hi), s, rotation.as_deref(), &opts, hook)
-    })?;
-    let width = 2 * inner.ndof();
+        bifurcation::cycle_branch(p, key, req.range, s, req.rotation, req.opts, hook)
+    })
+}
+
+/// The Python face of a core cycle branch with states of `width` = 2 ndof values.
+fn raw_orbits<K>(py: Python<'_>, br: OrbitBranch<K>, width: usize) -> PyResult<RawOrbitBranch> {
+    use abbsim_core::continuation::CycleStop;
     let sp = br
         .special_points
         .iter()
@@ -330,9 +443,10 @@ pub struct RawCurve {
     structural_zeros: usize,
 }
 
-/// Two-parameter curve of `kind` ("hopf" | "fold") of `p` in the plane (x, y): from the special
-/// point nearest x0 on the branch through the balanced state (`start` None) or the equilibrium
-/// `start`, y in (lo, hi).
+/// Two-parameter curve of `kind` ("hopf" | "fold") of `p` (a `Params` or a `System`) in the
+/// plane (x, y) (table names, or quantities of the system): from the special point nearest x0
+/// on the branch through the balanced state (`start` None) or the equilibrium `start`, y in
+/// (lo, hi).
 #[pyfunction]
 #[pyo3(
     name = "_bifurcation_curve",
@@ -341,7 +455,7 @@ pub struct RawCurve {
 #[allow(clippy::too_many_arguments)]
 pub fn bifurcation_curve_py(
     py: Python<'_>,
-    p: &PyParams,
+    p: Input<'_>,
     kind: &str,
     x: &str,
     x0: f64,
@@ -353,8 +467,7 @@ pub fn bifurcation_curve_py(
     x_bounds: Option<(f64, f64)>,
     max_step: Option<f64>,
 ) -> PyResult<RawCurve> {
-    use abbsim_core::continuation::{CurveKind, CurveStop};
-    let inner = p.inner;
+    use abbsim_core::continuation::CurveKind;
     let kind = match kind {
         "hopf" => CurveKind::Hopf,
         "fold" => CurveKind::Fold,
@@ -366,8 +479,6 @@ pub fn bifurcation_curve_py(
             )));
         }
     };
-    let xp: Param = x.parse::<Param>().py()?;
-    let yp: Param = y.parse::<Param>().py()?;
     let min_step = Options::default().min_step;
     if let Some(v) = max_step
         && !(v.is_finite() && v >= min_step)
@@ -378,28 +489,81 @@ pub fn bifurcation_curve_py(
             format!("must be finite and at least the smallest step, {min_step:e}"),
         )));
     }
-    let cv = detach_with_signals(py, Duration::ZERO, |hook| {
-        let s = match &start {
+    let req = CurveRequest {
+        kind,
+        x0,
+        range: (lo, hi),
+        start: start.as_deref(),
+        x_window,
+        x_bounds,
+        max_step,
+    };
+    match p {
+        Input::Params(p) => {
+            let inner = p.inner;
+            let xp: Param = x.parse::<Param>().py()?;
+            let yp: Param = y.parse::<Param>().py()?;
+            let cv = curve_of(py, &inner, (xp, yp), &req)?;
+            raw_curve(py, cv, inner.ndof())
+        }
+        Input::System(s) => {
+            let sys = s.inner.clone();
+            let xq = quantity_of(&sys, "x", x)?;
+            let yq = quantity_of(&sys, "y", y)?;
+            let cv = curve_of(py, &sys, (xq, yq), &req)?;
+            raw_curve(py, cv, system_ndof(&sys))
+        }
+    }
+}
+
+/// The arguments of a two-parameter curve but the description and its parameters.
+struct CurveRequest<'a> {
+    kind: abbsim_core::continuation::CurveKind,
+    x0: f64,
+    range: (f64, f64),
+    start: Option<&'a [f64]>,
+    x_window: Option<(f64, f64)>,
+    x_bounds: Option<(f64, f64)>,
+    max_step: Option<f64>,
+}
+
+/// The curve of the description `p` in the plane `(x, y)` (GIL released).
+fn curve_of<F: ModelFamily + Send + Sync>(
+    py: Python<'_>,
+    p: &F,
+    (x, y): (F::Key, F::Key),
+    req: &CurveRequest<'_>,
+) -> PyResult<BifurcationCurve<F::Key>>
+where
+    F::Key: Send + Sync,
+{
+    detach_with_signals(py, Duration::ZERO, |hook| {
+        let s = match req.start {
             None => Start::Balanced,
             Some(q) => Start::State(q),
         };
         let opts = Options {
-            max_step: max_step.unwrap_or(5.0 * DEFAULT_MAX_STEP),
-            step: 0.01f64.min(max_step.unwrap_or(1.0)),
+            max_step: req.max_step.unwrap_or(5.0 * DEFAULT_MAX_STEP),
+            step: 0.01f64.min(req.max_step.unwrap_or(1.0)),
             ..Options::default()
         };
         bifurcation::bifurcation_curve(
-            &inner,
-            kind,
-            (xp, x0),
-            (yp, (lo, hi)),
+            p,
+            req.kind,
+            (x, req.x0),
+            (y, req.range),
             s,
-            x_window,
-            x_bounds,
+            req.x_window,
+            req.x_bounds,
             &opts,
             hook,
         )
-    })?;
+    })
+}
+
+/// The Python face of a core curve with `ndof` coordinates.
+fn raw_curve<K>(py: Python<'_>, cv: BifurcationCurve<K>, ndof: usize) -> PyResult<RawCurve> {
+    use abbsim_core::continuation::CurveStop;
     // the y of the last point of each direction (backward first), for a fold of equilibria
     let ends = [
         cv.y.first().copied().unwrap_or(f64::NAN),
@@ -421,7 +585,7 @@ pub fn bifurcation_curve_py(
     Ok(RawCurve {
         x: vector(py, cv.x)?,
         y: vector(py, cv.y)?,
-        q: matrix(py, cv.q, inner.ndof())?,
+        q: matrix(py, cv.q, ndof)?,
         frequency: vector(py, cv.frequency)?,
         lyapunov: vector(py, cv.lyapunov)?,
         lyapunov_error: vector(py, cv.lyapunov_error)?,
