@@ -81,6 +81,7 @@ def test_cross_method_hopf_points_of_the_preset_as_a_system(n_balls: int) -> Non
     assert len(ha) == len(hb) >= 1, (a, b)
     for x, y in zip(ha, hb):
         assert _rel(y.parameter, x.parameter * W0) <= 1e-9, (x, y)
+        assert x.frequency is not None and y.frequency is not None
         assert _rel(y.frequency, x.frequency) <= 1e-8, (x, y)
         assert y.located and y.q.shape == (s.ndof,)
     assert a.structural_zeros == b.structural_zeros
@@ -125,6 +126,7 @@ def test_cross_method_periodic_orbits_of_the_preset_as_a_system() -> None:
     obp = abbsim.periodic_orbits(P, hp, "omega_ratio", (1.07, 1.1), max_points=5)
     assert obs.name == "omega" and len(obs.parameter) >= 3
     assert obs.y0.shape == (len(obs.parameter), 2 * s.ndof)
+    assert hs.frequency is not None and hp.frequency is not None
     assert _rel(obs.period[0], 2 * np.pi / hs.frequency) <= 1e-3
     assert _rel(obp.period[0], 2 * np.pi / hp.frequency) <= 1e-3
     assert bool((obs.parameter < hs.parameter).all()) and bool((obp.parameter < hp.parameter).all())
