@@ -246,7 +246,8 @@ pub struct RawOrbitBranch {
     /// Stability of each orbit (structural multipliers set aside), shape (k,).
     #[pyo3(get)]
     stable: Py<PyArray1<bool>>,
-    /// Amplitude of each orbit (max r over the period), m, shape (k,).
+    /// Amplitude of each orbit: max over the period and the rotor's nodes of r/R (dimensionless;
+    /// r the node's radial displacement, R the race radius), shape (k,).
     #[pyo3(get)]
     amplitude: Py<PyArray1<f64>>,
     /// The state (q, q̇) at each orbit's phase point, shape (k, 2 ndof).
