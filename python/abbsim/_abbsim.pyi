@@ -504,7 +504,7 @@ def _eom(
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
 
 def _stability_map(
-    p: Params,
+    p: Params | System,
     x_name: str,
     x_values: npt.NDArray[np.float64],
     y_name: str,
@@ -516,7 +516,7 @@ def _stability_map(
     progress: Any = None,
 ) -> RawStabilityMap: ...
 def _map_check(
-    p: Params,
+    p: Params | System,
     x_name: str,
     x_values: npt.NDArray[np.float64],
     y_name: str,
@@ -641,7 +641,7 @@ def _state_from_paper(
     beta_dot: float,
     phi_dot: npt.NDArray[np.float64],
 ) -> npt.NDArray[np.float64]: ...
-def _paper_initial_state(p: Params) -> npt.NDArray[np.float64]: ...
+def _paper_initial_state(p: Params | System) -> npt.NDArray[np.float64]: ...
 
 def _panic_for_tests(message: str) -> None: ...
 def _params_from_state(
@@ -651,7 +651,7 @@ def _stability_result_from_state(state: tuple[Any, ...]) -> StabilityResult: ...
 def _unbalanced_from_state(state: tuple[Any, ...]) -> UnbalancedEquilibrium: ...
 
 def _trace_map(
-    p: Params,
+    p: Params | System,
     x_name: str,
     x_values: npt.NDArray[np.float64],
     y_name: str,
@@ -663,7 +663,7 @@ def _trace_map(
     rel_tol: float = 1e-6,
 ) -> RawStabilityMap: ...
 def _ensemble(
-    params: list[Params],
+    params: list[Params] | list[System],
     y0: npt.NDArray[np.float64] | None,
     k: int,
     t_end: float,
@@ -682,7 +682,7 @@ def _ensemble(
     progress: Any = None,
 ) -> RawEnsemble: ...
 def _basin(
-    p: Params,
+    p: Params | System,
     y0: npt.NDArray[np.float64],
     x_name: str,
     x_values: npt.NDArray[np.float64],
@@ -722,7 +722,7 @@ def _ensemble_check(
     chunk: int | None = None,
 ) -> None: ...
 def _basin_check(
-    p: Params,
+    p: Params | System,
     y0: npt.NDArray[np.float64],
     x_name: str,
     x_values: npt.NDArray[np.float64],
@@ -742,7 +742,7 @@ def _basin_check(
     chunk: int | None = None,
 ) -> None: ...
 def _basin_starts(
-    p: Params,
+    p: Params | System,
     y0: npt.NDArray[np.float64],
     x_name: str,
     x_values: npt.NDArray[np.float64],

@@ -41,7 +41,7 @@ import numpy as _np
 import numpy.typing as npt
 
 from . import _abbsim, _checks, _value
-from ._abbsim import ParameterError, Params
+from ._abbsim import ParameterError, Params, System
 
 __all__ = ["OUTCOMES", "Ensemble", "BasinMap", "MonteCarlo", "ensemble", "basin_map", "monte_carlo"]
 
@@ -69,6 +69,9 @@ def _code(outcome: str) -> int:
     if outcome not in OUTCOMES:
         raise ParameterError(f"invalid option `outcome` = {outcome!r}: must be one of {', '.join(OUTCOMES)}")
     return OUTCOMES.index(outcome)
+
+
+Input = Union[Params, System]
 
 
 def _dof_names(ndof: int, n_balls: int) -> tuple[str, ...]:
@@ -291,19 +294,26 @@ def _run_options(
 
 
 def _members(
-    p: Optional[Params], y0: Optional[npt.ArrayLike], params: Optional[Sequence[Params]]
-) -> tuple[list[Params], Optional[_np.ndarray], int]:
-    """The parameter list (1 or k entries), the starts (k, 2 ndof) or None, and k."""
+    p: Optional[Input], y0: Optional[npt.ArrayLike], params: Optional[Sequence[Input]]
+) -> tuple[list[Input], Optional[_np.ndarray], int]:
+    """The input list (1 or k entries, all Params or all System), the starts (k, 2 ndof) or
+    None, and k."""
     if (p is None) == (params is None):
         raise ParameterError("invalid option `params`: give either `p` (with `y0`) or `params`, not both or neither")
     if params is not None:
-        if isinstance(params, Params) or not isinstance(params, Sequence):
-            raise ParameterError(f"invalid option `params` of type {type(params).__name__}: must be a list of Params")
-        plist = [_checks.params(q) for q in params]
+        if isinstance(params, (Params, System)) or not isinstance(params, Sequence):
+            raise ParameterError(
+                f"invalid option `params` of type {type(params).__name__}: must be a list of Params or of System"
+            )
+        plist = [_checks.system_or_params(q) for q in params]
         if not plist:
             raise ParameterError("invalid option `params` = []: needs at least one parameter set")
+        if len({type(q) for q in plist}) > 1:
+            raise ParameterError(
+                "invalid option `params`: a list mixing Params and System (every member a Params, or every member a System)"
+            )
     else:
-        plist = [_checks.params(p)]
+        plist = [_checks.system_or_params(p)]
     ndof = plist[0].ndof
     if y0 is None:
         if params is None:
@@ -328,10 +338,10 @@ def _members(
 
 
 def ensemble(
-    p: Optional[Params] = None,
+    p: Optional[Input] = None,
     y0: Optional[npt.ArrayLike] = None,
     *,
-    params: Optional[Sequence[Params]] = None,
+    params: Optional[Sequence[Input]] = None,
     t_end: float,
     method: str = "dop853",
     rtol: float = 1e-8,
@@ -355,18 +365,23 @@ def ensemble(
     outcomes).
 
     Member ``i`` is ``abbsim.simulate(params[i] or p, t_end, y0[i], method=..., rtol=...,
-    atol=...)``, bit for bit: its final state equals that run's last state.
+    atol=...)``, bit for bit: its final state equals that run's last state. The outcome is
+    judged at the first balancer's node of a System (its r, the misfit of every balancer's
+    balls to the balanced state's resultants; module docs).
 
     Parameters
     ----------
-    p : Params, optional
-        Parameters shared by every member; give the starts ``y0``.
+    p : Params or System, optional
+        Parameters (or a system of one's own) shared by every member; give the starts ``y0``.
     y0 : array_like, shape (k, 2 ndof) or (2 ndof,), optional
         Initial states ``(q, qdot)`` (see ``state_from_paper``). With ``params`` it may be
-        omitted (each member's paper start) or one row shared by all.
-    params : sequence of Params, optional
-        One parameter set per member (all with the same ndof), or one shared by every row of
-        ``y0``, instead of ``p``.
+        omitted (each member's paper start; for a System the paper's start placed on its
+        first balancer's node, the default start of ``simulate``) or one row shared by all.
+        For a System the state is its model's, in the spinning frame: ``q = (rotor
+        coordinates, ball angles)`` (m, rad), ``p.rotor_ndof`` rotor coordinates.
+    params : sequence of Params, or of System, optional
+        One parameter set (or system) per member (all with the same ndof, all of one type),
+        or one shared by every row of ``y0``, instead of ``p``.
     t_end : float
         End time of every run, s.
     method, rtol, atol, rho_inf, first_step, max_step, max_steps
@@ -461,7 +476,7 @@ def _check_members(ndof: int, k: int, o: dict[str, Any], store: Optional[_np.nda
     )  # fmt: skip
 
 
-def _check_basin(p: Params, a: dict[str, Any]) -> tuple[str, _np.ndarray, str, _np.ndarray, _np.ndarray]:
+def _check_basin(p: Input, a: dict[str, Any]) -> tuple[str, _np.ndarray, str, _np.ndarray, _np.ndarray]:
     """The checked axes and base start of a ``basin_map`` call bound by ``_checked_options``, the
     whole grid refused as the run would refuse it (spec, options, memory cap)."""
     xn, xs = _basin_axis("x", a["x"])
@@ -599,7 +614,7 @@ def _basin_axis(which: str, spec: object) -> tuple[str, _np.ndarray]:
 
 
 def basin_map(
-    p: Params,
+    p: Input,
     x: tuple[str, npt.ArrayLike],
     y: tuple[str, npt.ArrayLike],
     *,
@@ -631,18 +646,23 @@ def basin_map(
 
     Parameters
     ----------
-    p : Params
+    p : Params or System
         The system.
     x, y : (str, array_like)
         A coordinate and its values: ``"x"``, ``"y"``, ``"alpha"``, ``"beta"``, ``"phi_1"`` ..
         ``"phi_n"`` (m, rad), each also with ``_dot`` for its rate (``"phi_2_dot"``), or the
         polar ``"r0"`` (m), ``"psi0"`` (rad), ``"r_dot"``, ``"psi_dot"`` (which keep the other
-        polar values, and may not be paired with x, y or their rates).
+        polar values, and may not be paired with x, y or their rates). For a System the
+        names are those of its ``Ensemble.dof_names``, in its spinning frame: ``"x"``,
+        ``"y"`` are rotor coordinates 0 and 1 (whatever node they belong to; see
+        ``p.rotor.nodes``), ``"alpha"``, ``"beta"`` 2 and 3 where the rotor has 4
+        coordinates, ``"q0"`` .. ``"q{rotor_ndof-1}"`` any rotor coordinate, ``"phi_1"`` ..
+        the ball angles of all balancers in order; the polar names are of coordinates 0 and 1.
     t_end : float
         End time of every run, s.
     y0 : array_like, shape (2 ndof,), optional
         The base start; default ``state_from_paper(p)`` (r = 1 mm, alpha = beta = 18 deg,
-        phi_i = i * 45 deg, zero rates).
+        phi_i = i * 45 deg, zero rates); for a System the default start of ``simulate``.
     method, rtol, atol, ..., progress
         As for ``abbsim.ensemble``.
 
@@ -658,7 +678,7 @@ def basin_map(
     >>> b.shape, b.outcome[0].tolist(), b.fraction("balanced")
     ((2, 2), ['balanced', 'balanced'], 1.0)
     """
-    p = _checks.params(p)
+    p = _checks.system_or_params(p)
     xn, xs = _basin_axis("x", x)
     yn, ys = _basin_axis("y", y)
     base = _np.asarray(_abbsim._paper_initial_state(p)) if y0 is None else _checks.vector("y0", y0)
@@ -678,10 +698,10 @@ def basin_map(
     return BasinMap(x_name=xn, y_name=yn, x=_frozen(xs), y=_frozen(ys), y0=_frozen(base), ensemble=e)
 
 
-def basin_starts(p: Params, bm: BasinMap) -> _np.ndarray:
+def basin_starts(p: Input, bm: BasinMap) -> _np.ndarray:
     """The initial states of every cell of ``bm``, shape ``(len(y) * len(x), 2 ndof)``, row-major."""
     n = len(bm.x) * len(bm.y)
-    return _np.asarray(_abbsim._basin_starts(_checks.params(p), bm.y0, bm.x_name, bm.x, bm.y_name, bm.y, 0, n))
+    return _np.asarray(_abbsim._basin_starts(_checks.system_or_params(p), bm.y0, bm.x_name, bm.x, bm.y_name, bm.y, 0, n))
 
 
 def wilson_interval(successes: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
@@ -769,7 +789,7 @@ def _draw(dist: Any, rng: _np.random.Generator, n: int, name: str) -> _np.ndarra
 
 
 def monte_carlo(
-    p: Params,
+    p: Input,
     distributions: Mapping[str, Any],
     n: int,
     *,
@@ -790,11 +810,16 @@ def monte_carlo(
 
     Parameters
     ----------
-    p : Params
-        Base parameters.
+    p : Params or System
+        Base parameters, or a system of one's own (then member ``i`` is
+        ``p.with_(name, value)`` applied name by name).
     distributions : mapping of str to distribution
-        A ``scipy.stats`` frozen distribution (anything with ``rvs(size=, random_state=)``) or
-        a callable ``f(rng, n) -> array of n values``.
+        Keys: ``Params`` field or ratio names for a Params; for a System its quantity names
+        (``p.quantities()``: ``"omega"`` in rad/s, ``"balancers[0].ball_mass"`` in kg,
+        ``"balancers[0].drag"`` in N m s, ``"imbalances[0].me"`` in kg m, ``"rotor.K"`` a
+        scale factor, ...; not ``.n_balls``, which changes ndof). Values: a ``scipy.stats``
+        frozen distribution (anything with ``rvs(size=, random_state=)``) or a callable
+        ``f(rng, n) -> array of n values``.
     n : int
         Number of draws (>= 1).
     seed : int
@@ -833,7 +858,7 @@ def monte_carlo(
     >>> mc.draws.shape, mc.probability("balanced"), [round(v, 3) for v in mc.interval("balanced")]
     ((4, 1), 1.0, [0.51, 1.0])
     """
-    p = _checks.params(p)
+    p = _checks.system_or_params(p)
     k = _checks.integer("n", n)
     if k < 1:
         raise ParameterError(f"invalid option `n` = {n!r}: must be an integer >= 1")
@@ -848,7 +873,9 @@ def monte_carlo(
     if "rotor" in distributions:
         raise ParameterError("invalid option `distributions`: `rotor` is a name, not a number that can be drawn")
     names = tuple(distributions)
-    for nm in names:
+    if isinstance(p, System):
+        _system_names(p, names)
+    for nm in names if isinstance(p, Params) else ():
         if not isinstance(nm, str):
             raise ParameterError(
                 f"invalid option `distributions`: key {nm!r} must be a parameter name (str), e.g. \"mass_ratio\""
@@ -868,13 +895,14 @@ def monte_carlo(
     _check_members(p.ndof, k, a["options"], a["store"])
     rng = _np.random.default_rng(s)
     draws = _np.column_stack([_draw(distributions[nm], rng, k, nm) for nm in names])
-    plist: list[Params] = []
+    plist: list[Input] = []
     bad: dict[int, str] = {}
     for i in range(k):
         q = p
         try:
             for j, nm in enumerate(names):
-                q = q.replace(**{nm: float(draws[i, j])})
+                v = float(draws[i, j])
+                q = q.with_(nm, v) if isinstance(q, System) else q.replace(**{nm: v})
         except ParameterError as exc:
             bad[i] = str(exc)
             q = p
@@ -887,7 +915,26 @@ def monte_carlo(
     return MonteCarlo(names=names, draws=_frozen(draws), seed=s, confidence=conf, ensemble=e)
 
 
-def _with_failures(e: Optional[Ensemble], good: list[int], bad: dict[int, str], k: int, p: Params) -> Ensemble:
+def _system_names(p: System, names: tuple[str, ...]) -> None:
+    """Refuse, before any draw, a name of ``distributions`` that is not a quantity of the
+    system ``p`` or that changes its ndof (a ball count)."""
+    for nm in names:
+        if not isinstance(nm, str):
+            raise ParameterError(
+                f"invalid option `distributions`: key {nm!r} must be a quantity name (str), e.g. "
+                "\"balancers[0].ball_mass\""
+            )
+        if nm.endswith(".n_balls"):
+            raise ParameterError(f"invalid option `distributions`: `{nm}` changes ndof and cannot be drawn")
+        try:
+            p.get(nm)
+        except ParameterError as exc:
+            raise ParameterError(
+                f"invalid option `distributions`: unknown quantity {nm!r} of this System ({exc})"
+            ) from None
+
+
+def _with_failures(e: Optional[Ensemble], good: list[int], bad: dict[int, str], k: int, p: Input) -> Ensemble:
     """The ensemble of ``good`` members widened to ``k`` members, ``bad`` ones failed."""
     d = p.ndof
     codes = _np.full(k, OUTCOMES.index("failed"), dtype=_np.uint8)

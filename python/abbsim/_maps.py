@@ -4,12 +4,12 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any, Optional
+from typing import Any, Optional, Union
 
 import numpy as _np
 
 from . import _abbsim, _checks, _value
-from ._abbsim import ParameterError, Params
+from ._abbsim import ParameterError, Params, System
 
 __all__ = ["BoundaryCurve", "StabilityMap", "VERDICTS", "stability_map"]
 
@@ -67,9 +67,12 @@ class StabilityMap(_value.Saved):
     Attributes
     ----------
     x_name, y_name : str
-        The parameters on the axes (names as in ``Params``).
+        The parameters on the axes: names as in ``Params`` for a map around a ``Params``,
+        quantity names of ``System.quantity`` (``"omega"``, ``"balancers[0].ball_mass"``,
+        ``"rotor.K"``, ...) for a map around a ``System``.
     x, y : ndarray
-        Axis values (SI units for dimensional parameters, 1 for ratios).
+        Axis values (SI units for dimensional parameters and for every quantity of a System,
+        1 for ratios, counts and matrix scale factors).
     verdict : ndarray of str
         ``"stable"``, ``"unstable"``, ``"marginal"``, ``"no_equilibrium"`` or ``"failed"``:
         ``VERDICTS[codes]``, a read-only array built on each access (56 bytes per cell; the
@@ -212,7 +215,7 @@ def _axis(which: str, spec: object) -> tuple[str, _np.ndarray]:
 
 
 def stability_map(
-    p: Params,
+    p: Union[Params, System],
     x: tuple[str, Sequence[float] | _np.ndarray],
     y: tuple[str, Sequence[float] | _np.ndarray],
     method: str = "fast",
@@ -224,16 +227,29 @@ def stability_map(
 ) -> StabilityMap:
     """Stability of the balanced state over a grid of two parameters, filled in parallel.
 
-    Each cell is ``p.replace(y_name=y[iy]).replace(x_name=x[ix])`` (setting a ratio keeps the
-    other ratios). Runs with the GIL released; Ctrl-C interrupts it between chunks of cells.
+    Each cell is ``p.replace(y_name=y[iy]).replace(x_name=x[ix])`` for a ``Params`` (setting a
+    ratio keeps the other ratios), ``p.with_(y_name, y[iy]).with_(x_name, x[ix])`` for a
+    ``System``: its verdict and abscissa are those of ``abbsim.stability`` of that cell.
+    Runs with the GIL released; Ctrl-C interrupts it between chunks of cells.
 
     Parameters
     ----------
-    p : Params
-        Base parameters.
+    p : Params or System
+        The base. A ``System`` (a rotor of one's own with its balancers and imbalances) is
+        analysed in its spinning frame, as ``abbsim.stability`` does: the balanced state is
+        the equilibrium with the balls at rest relative to the rotor (with a residual whirl
+        where the balls cannot bring every node to rest).
     x, y : (str, array_like)
-        Parameter name (any ``Params`` field or ratio) and its values, finite and strictly
-        monotonic.
+        Axis name and its values, finite and strictly monotonic. For a ``Params``: any
+        ``Params`` field or ratio (``"omega_ratio"``, ``"mass_ratio"``, ...; SI units for
+        fields, 1 for ratios). For a ``System``: any name of ``p.quantities()`` --
+        ``"omega"`` (rad/s; ``omega_ratio`` is a ``Params`` name only: give
+        ``omega = ratio * p.omega0``), ``"balancers[k].ball_mass"`` (kg), ``.radius`` (m),
+        ``.drag`` (N m s), ``.n_balls`` (whole numbers), ``.offset`` (m),
+        ``"imbalances[k].me"`` (kg m), ``.phase`` (rad), ``.couple`` (kg m^2),
+        ``.couple_phase`` (rad), and the matrix scale factors ``"rotor.M"``, ``"rotor.K"``,
+        ``"rotor.C"``, ``"rotor.C_rot"``, ``"rotor.G"`` (1 = as given). Every value must be
+        one ``System.with_`` accepts (checked before any cell is filled).
     method : {"fast", "full"}
         ``"fast"``: Routh-Hurwitz verdict, eigenvalues only where the test is close to a tie;
         ``"full"``: eigenvalues and abscissa in every cell. Both give the same verdicts.
@@ -256,8 +272,10 @@ def stability_map(
     Raises
     ------
     ParameterError
-        Unknown names, empty or non-monotonic axes, coupled or identical axes, grids larger
-        than 50 million cells, bad ``method`` or ``n_threads``.
+        Unknown names (for a System: a name it has no quantity of, e.g. a balancer index it
+        does not have, or a ``Params``-only name such as ``"omega_ratio"``), a value of a
+        System quantity out of its domain, empty or non-monotonic axes, coupled or identical
+        axes, grids larger than 50 million cells, bad ``method`` or ``n_threads``.
     KeyboardInterrupt
         On Ctrl-C.
 
@@ -268,9 +286,19 @@ def stability_map(
     ...                          y=("mass_ratio", [0.01, 0.02]))
     >>> m.shape, m.verdict[0].tolist()
     ((2, 3), ['unstable', 'unstable', 'stable'])
+
+    The same map around the paper's rotor as a ``System``, over its quantities:
+
+    >>> s = abbsim.Params.paper().to_system()
+    >>> ms = abbsim.stability_map(s, x=("omega", np.array([0.5, 1.0, 3.0]) * s.omega0),
+    ...                           y=("balancers[0].ball_mass", [0.01, 0.02]))
+    >>> ms.verdict[0].tolist()
+    ['unstable', 'unstable', 'stable']
     """
-    if not isinstance(p, Params):
-        raise ParameterError(f"invalid option `p` of type {type(p).__name__}: must be abbsim.Params")
+    if not isinstance(p, (Params, System)):
+        raise ParameterError(
+            f"invalid option `p` of type {type(p).__name__}: must be abbsim.Params or abbsim.System"
+        )
     xn, xs = _axis("x", x)
     yn, ys = _axis("y", y)
     if not isinstance(method, str):

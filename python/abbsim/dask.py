@@ -38,7 +38,7 @@ assembled summaries; each task holds one chunk. Chunks below about 32 members of
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any, Optional
+from typing import Any, Optional, Union
 
 import numpy as _np
 import numpy.typing as npt
@@ -46,7 +46,7 @@ import numpy.typing as npt
 from . import _abbsim, _checks
 from . import _ensemble as _ens
 from . import _maps
-from ._abbsim import ParameterError, Params
+from ._abbsim import ParameterError, Params, System
 
 __all__ = ["stability_map", "ensemble", "basin_map"]
 
@@ -91,10 +91,10 @@ def _gather(client: Any, futures: list[Any]) -> list[Any]:
 
 
 def ensemble(
-    p: Optional[Params] = None,
+    p: Optional[Union[Params, System]] = None,
     y0: Optional[npt.ArrayLike] = None,
     *,
-    params: Optional[Sequence[Params]] = None,
+    params: Optional[Sequence[Union[Params, System]]] = None,
     t_end: float,
     chunk: int = 256,
     client: Any = None,
@@ -106,8 +106,8 @@ def ensemble(
     Parameters
     ----------
     p, y0, params, t_end, **options
-        As for ``abbsim.ensemble`` (method, tolerances, thresholds, ``samples``,
-        ``store_times``).
+        As for ``abbsim.ensemble`` (a Params or a System; method, tolerances, thresholds,
+        ``samples``, ``store_times``).
     chunk : int
         Members per task.
     client : distributed.Client, optional
@@ -151,7 +151,7 @@ def ensemble(
 
 
 def basin_map(
-    p: Params,
+    p: Union[Params, System],
     x: tuple[str, npt.ArrayLike],
     y: tuple[str, npt.ArrayLike],
     *,
@@ -167,7 +167,8 @@ def basin_map(
     Parameters
     ----------
     p, x, y, t_end, **options
-        As for ``abbsim.basin_map`` (``y0``, method, tolerances, thresholds).
+        As for ``abbsim.basin_map`` (a Params or a System, with its coordinate names;
+        ``y0``, method, tolerances, thresholds).
     chunk, client, n_threads
         As for ``abbsim.dask.ensemble``.
 
@@ -187,7 +188,7 @@ def basin_map(
     size = _size("chunk", chunk)
     # the grid, every option and the memory of the whole map checked on the client first
     a = _ens._checked_options(_ens.basin_map, p, x, y, t_end=t_end, n_threads=n_threads, **options)
-    xn, xs, yn, ys, _base = _ens._check_basin(_checks.params(p), a)
+    xn, xs, yn, ys, _base = _ens._check_basin(_checks.system_or_params(p), a)
     c = _client(client)
     k = len(xs) * len(ys)
     futures = [
@@ -217,13 +218,13 @@ def basin_map(
 
 
 def _tile(
-    p: Params, xn: str, xs: _np.ndarray, yn: str, ys: _np.ndarray, method: str, n_threads: int
+    p: Union[Params, System], xn: str, xs: _np.ndarray, yn: str, ys: _np.ndarray, method: str, n_threads: int
 ) -> _maps.StabilityMap:
     return _maps.stability_map(p, (xn, xs), (yn, ys), method, n_threads, boundary=False)
 
 
 def stability_map(
-    p: Params,
+    p: Union[Params, System],
     x: tuple[str, npt.ArrayLike],
     y: tuple[str, npt.ArrayLike],
     method: str = "fast",
@@ -237,6 +238,10 @@ def stability_map(
     """``abbsim.stability_map`` filled in tiles of ``chunks = (rows, columns)`` cells on the
     cluster (== the local call bit for bit). The boundary is then traced on the client from the
     assembled map (bisection evaluations, with ``n_threads`` local threads).
+
+    ``p`` is a ``Params`` (axes named by its fields and ratios) or a ``System`` (axes named by
+    its quantities, ``"omega"`` in rad/s, ``"balancers[0].ball_mass"`` in kg, ``"rotor.K"``,
+    ...: as ``abbsim.stability_map``); a System travels to the workers pickled.
 
     Returns
     -------
@@ -254,8 +259,10 @@ def stability_map(
     if not isinstance(chunks, (tuple, list)) or len(chunks) != 2:
         raise ParameterError(f"invalid option `chunks` = {chunks!r}: must be a pair (rows, columns)")
     cy, cx = _size("chunks[0]", chunks[0]), _size("chunks[1]", chunks[1])
-    if not isinstance(p, Params):
-        raise ParameterError(f"invalid option `p` of type {type(p).__name__}: must be abbsim.Params")
+    if not isinstance(p, (Params, System)):
+        raise ParameterError(
+            f"invalid option `p` of type {type(p).__name__}: must be abbsim.Params or abbsim.System"
+        )
     xn, xs = _maps._axis("x", x)
     yn, ys = _maps._axis("y", y)
     if not isinstance(method, str):

@@ -3,19 +3,150 @@
 //! The runs happen with the GIL released; as members complete and at least every 50 ms the hook
 //! re-attaches to call the optional progress callback and `check_signals`, so Ctrl-C interrupts
 //! within about 50 ms (the running members stop within one integrator step).
+//!
+//! Every entry takes `Params` or `System` ([`Input`]): a parameter set runs the parameter-set
+//! path of abbsim-sweep (`run_list`, `basin`), a system its model (`run_model_list`,
+//! `ModelBasin`), each member the `simulate` of its model, bit for bit.
 
 use abbsim_core::integrate::{Method, SimOptions};
-use abbsim_core::{AbbError, Params};
+use abbsim_core::{AbbError, Model, Params};
 use abbsim_sweep::ensemble::{
-    self, BasinSpec, Criteria, Ensemble, EnsembleOptions, Outcome, StartCoord,
+    self, BasinSpec, Criteria, Ensemble, EnsembleOptions, ModelBasin, Outcome, StartCoord,
 };
 use abbsim_sweep::fill::FillOptions;
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
 
 use crate::errors::{IntoPy, to_py};
-use crate::params::PyParams;
 use crate::raw;
+use crate::system::Input;
+
+/// The members' inputs: all parameter sets or all systems (their models).
+enum Members {
+    Params(Vec<Params>),
+    Models(Vec<Model>),
+}
+
+fn members(inputs: &[Input<'_>]) -> PyResult<Members> {
+    if inputs.iter().all(|i| matches!(i, Input::Params(_))) {
+        return Ok(Members::Params(
+            inputs
+                .iter()
+                .filter_map(|i| match i {
+                    Input::Params(p) => Some(p.inner),
+                    Input::System(_) => None,
+                })
+                .collect(),
+        ));
+    }
+    if inputs.iter().all(|i| matches!(i, Input::System(_))) {
+        return inputs
+            .iter()
+            .map(Input::model)
+            .collect::<PyResult<Vec<Model>>>()
+            .map(Members::Models);
+    }
+    Err(to_py(AbbError::option(
+        "params",
+        "a list mixing Params and System",
+        "every member must be a Params, or every member a System",
+    )))
+}
+
+/// A start coordinate of a system's model, by the names of its ``Ensemble.dof_names``:
+/// ``x``, ``y`` (coordinates 0 and 1), ``alpha``, ``beta`` (2 and 3, for 4 rotor coordinates),
+/// ``q0`` .. ``q{rotor_ndof - 1}``, ``phi_1`` .. ``phi_n``, each with ``_dot`` for its rate;
+/// polar ``r0``, ``psi0``, ``r_dot``, ``psi_dot`` of coordinates 0 and 1.
+fn model_coord(name: &str, m: &Model) -> abbsim_core::Result<StartCoord> {
+    let (d, n) = (m.ndof(), m.n_balls());
+    let b0 = d - n;
+    let (base, rate) = match name.strip_suffix("_dot") {
+        Some(b) => (b, true),
+        None => (name, false),
+    };
+    let idx = match base {
+        "x" if b0 >= 2 => Some(0),
+        "y" if b0 >= 2 => Some(1),
+        "alpha" if b0 == 4 => Some(2),
+        "beta" if b0 == 4 => Some(3),
+        _ => base
+            .strip_prefix("phi_")
+            .and_then(|s| s.parse::<usize>().ok())
+            .filter(|&i| (1..=n).contains(&i))
+            .map(|i| b0 + i - 1)
+            .or_else(|| {
+                base.strip_prefix('q')
+                    .and_then(|s| s.parse::<usize>().ok())
+                    .filter(|&i| i < b0)
+            }),
+    };
+    match (idx, base, rate) {
+        (Some(i), _, false) => Ok(StartCoord::Q(i)),
+        (Some(i), _, true) => Ok(StartCoord::Qdot(i)),
+        (None, "r0" | "r", false) if b0 >= 2 => Ok(StartCoord::R),
+        (None, "psi0" | "psi", false) if b0 >= 2 => Ok(StartCoord::Psi),
+        (None, "r", true) if b0 >= 2 => Ok(StartCoord::RDot),
+        (None, "psi", true) if b0 >= 2 => Ok(StartCoord::PsiDot),
+        _ => Err(AbbError::option(
+            "coordinate",
+            format!("{name:?}"),
+            format!(
+                "must be x, y{}, q0 .. q{}, phi_1 .. phi_{n} (each also with _dot), r0, psi0, \
+                 r_dot or psi_dot (a system's coordinates: {b0} rotor coordinates, {n} balls)",
+                if b0 == 4 { ", alpha, beta" } else { "" },
+                b0.saturating_sub(1)
+            ),
+        )),
+    }
+}
+
+/// The name of a start coordinate of a system's model, as [`model_coord`] reads it.
+fn model_coord_name(c: StartCoord, m: &Model) -> String {
+    let b0 = m.ndof() - m.n_balls();
+    let q = |i: usize| -> String {
+        match i {
+            0 => "x".into(),
+            1 => "y".into(),
+            2 if b0 == 4 => "alpha".into(),
+            3 if b0 == 4 => "beta".into(),
+            _ if i >= b0 => format!("phi_{}", i - b0 + 1),
+            _ => format!("q{i}"),
+        }
+    };
+    match c {
+        StartCoord::Q(i) => q(i),
+        StartCoord::Qdot(i) => format!("{}_dot", q(i)),
+        StartCoord::R => "r0".into(),
+        StartCoord::Psi => "psi0".into(),
+        StartCoord::RDot => "r_dot".into(),
+        StartCoord::PsiDot => "psi_dot".into(),
+    }
+}
+
+/// A basin of a system: its model and the checked grid of starts.
+fn model_basin<'m>(
+    model: &'m Model,
+    y0: PyReadonlyArray1<'_, f64>,
+    x_name: &str,
+    x_values: PyReadonlyArray1<'_, f64>,
+    y_name: &str,
+    y_values: PyReadonlyArray1<'_, f64>,
+) -> PyResult<ModelBasin<'m>> {
+    let b = ModelBasin {
+        model,
+        base: y0.as_array().iter().copied().collect(),
+        x: (
+            model_coord(x_name, model).py()?,
+            x_values.as_array().iter().copied().collect(),
+        ),
+        y: (
+            model_coord(y_name, model).py()?,
+            y_values.as_array().iter().copied().collect(),
+        ),
+    };
+    b.validate(&|c| model_coord_name(c, model)).py()?;
+    Ok(b)
+}
 
 /// The ensemble options from the binding's arguments.
 #[allow(clippy::too_many_arguments)]
@@ -176,7 +307,7 @@ pub fn outcome_names() -> Vec<&'static str> {
 
 /// Ensemble over lists (see ``abbsim.ensemble`` for the documented wrapper).
 ///
-/// ``params``: a list of 1 or k Params; ``y0``: float64 (k * 2 ndof,) member-major or None
+/// ``params``: a list of 1 or k Params, or of 1 or k System; ``y0``: float64 (k * 2 ndof,) member-major or None
 /// (each member's paper start). ``criteria``: (r_tol, imbalance_tol, rate_tol,
 /// circulating_tol, late_fraction). Returns a ``RawEnsemble``.
 #[pyfunction]
@@ -189,7 +320,7 @@ pub fn outcome_names() -> Vec<&'static str> {
 #[allow(clippy::too_many_arguments)]
 pub fn ensemble_py<'py>(
     py: Python<'py>,
-    params: Vec<PyRef<'py, PyParams>>,
+    params: Vec<Input<'py>>,
     y0: Option<PyReadonlyArray1<'py, f64>>,
     k: usize,
     t_end: f64,
@@ -222,10 +353,11 @@ pub fn ensemble_py<'py>(
         n_threads,
         chunk,
     )?;
-    let ps: Vec<Params> = params.iter().map(|p| p.inner).collect();
+    let ms = members(&params)?;
     let y: Option<Vec<f64>> = y0.map(|a| a.as_array().iter().copied().collect());
-    let e = detached(py, progress, |hook| {
-        ensemble::run_list(&ps, y.as_deref(), k, &o, hook)
+    let e = detached(py, progress, |hook| match &ms {
+        Members::Params(ps) => ensemble::run_list(ps, y.as_deref(), k, &o, hook),
+        Members::Models(ms) => ensemble::run_model_list(ms, y.as_deref(), k, &o, hook),
     })?;
     to_raw(py, e, &o)
 }
@@ -242,7 +374,7 @@ pub fn ensemble_py<'py>(
 #[allow(clippy::too_many_arguments)]
 pub fn basin_py<'py>(
     py: Python<'py>,
-    p: &PyParams,
+    p: Input<'py>,
     y0: PyReadonlyArray1<'py, f64>,
     x_name: &str,
     x_values: PyReadonlyArray1<'py, f64>,
@@ -268,10 +400,19 @@ pub fn basin_py<'py>(
         t_end, method, rtol, atol, rho_inf, first_step, max_step, max_steps, samples, None,
         criteria, n_threads, chunk,
     )?;
-    let spec = basin_spec(p, y0, x_name, x_values, y_name, y_values)?;
-    let e = detached(py, progress, |hook| {
-        ensemble::basin(&spec, start..end, &o, hook)
-    })?;
+    let e = match &p {
+        Input::Params(p) => {
+            let spec = basin_spec(p.inner, y0, x_name, x_values, y_name, y_values)?;
+            detached(py, progress, |hook| {
+                ensemble::basin(&spec, start..end, &o, hook)
+            })?
+        }
+        Input::System(s) => {
+            let model = s.model()?;
+            let b = model_basin(&model, y0, x_name, x_values, y_name, y_values)?;
+            detached(py, progress, |hook| b.run(start..end, &o, hook))?
+        }
+    };
     to_raw(py, e, &o)
 }
 
@@ -333,7 +474,7 @@ pub fn ensemble_check_py(
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn basin_check_py(
-    p: &PyParams,
+    p: Input<'_>,
     y0: PyReadonlyArray1<'_, f64>,
     x_name: &str,
     x_values: PyReadonlyArray1<'_, f64>,
@@ -356,22 +497,31 @@ pub fn basin_check_py(
         t_end, method, rtol, atol, rho_inf, first_step, max_step, max_steps, samples, None,
         criteria, n_threads, chunk,
     )?;
-    let spec = basin_spec(p, y0, x_name, x_values, y_name, y_values)?;
-    spec.validate().py()?;
+    let (k, ndof) = match &p {
+        Input::Params(p) => {
+            let spec = basin_spec(p.inner, y0, x_name, x_values, y_name, y_values)?;
+            spec.validate().py()?;
+            (spec.len(), p.inner.ndof())
+        }
+        Input::System(s) => {
+            let model = s.model()?;
+            let b = model_basin(&model, y0, x_name, x_values, y_name, y_values)?;
+            (b.len(), model.ndof())
+        }
+    };
     o.validate().py()?;
-    ensemble::check_size(spec.len(), p.inner.ndof(), 0).py()
+    ensemble::check_size(k, ndof, 0).py()
 }
 
 /// The basin spec of the bindings' arguments (coordinate names parsed, values copied).
 fn basin_spec(
-    p: &PyParams,
+    params: Params,
     y0: PyReadonlyArray1<'_, f64>,
     x_name: &str,
     x_values: PyReadonlyArray1<'_, f64>,
     y_name: &str,
     y_values: PyReadonlyArray1<'_, f64>,
 ) -> PyResult<BasinSpec> {
-    let params = p.inner;
     Ok(BasinSpec {
         params,
         base: y0.as_array().iter().copied().collect(),
@@ -392,7 +542,7 @@ fn basin_spec(
 #[allow(clippy::too_many_arguments)]
 pub fn basin_starts_py<'py>(
     py: Python<'py>,
-    p: &PyParams,
+    p: Input<'py>,
     y0: PyReadonlyArray1<'py, f64>,
     x_name: &str,
     x_values: PyReadonlyArray1<'py, f64>,
@@ -401,17 +551,30 @@ pub fn basin_starts_py<'py>(
     start: usize,
     end: usize,
 ) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
-    let params = p.inner;
-    let spec = basin_spec(p, y0, x_name, x_values, y_name, y_values)?;
-    spec.validate().py()?;
-    if start > end || end > spec.len() {
+    let model;
+    let (len, d, starts): (usize, usize, Box<dyn Fn(usize) -> Vec<f64> + '_>) = match &p {
+        Input::Params(p) => {
+            let spec = basin_spec(p.inner, y0, x_name, x_values, y_name, y_values)?;
+            spec.validate().py()?;
+            (
+                spec.len(),
+                2 * p.inner.ndof(),
+                Box::new(move |i| spec.start(i)),
+            )
+        }
+        Input::System(s) => {
+            model = s.model()?;
+            let b = model_basin(&model, y0, x_name, x_values, y_name, y_values)?;
+            (b.len(), 2 * model.ndof(), Box::new(move |i| b.start(i)))
+        }
+    };
+    if start > end || end > len {
         return Err(to_py(AbbError::option(
             "range",
             format!("{start}..{end}"),
-            format!("must lie within 0..{}", spec.len()),
+            format!("must lie within 0..{len}"),
         )));
     }
-    let d = 2 * params.ndof();
-    let flat: Vec<f64> = (start..end).flat_map(|i| spec.start(i)).collect();
+    let flat: Vec<f64> = (start..end).flat_map(starts).collect();
     PyArray1::from_vec(py, flat).reshape([end - start, d])
 }

@@ -6,11 +6,11 @@
 
 use std::time::Duration;
 
+use abbsim_core::AbbError;
 use abbsim_core::eom::PolarState;
 use abbsim_core::integrate::{
     Method, SimOptions, paper_initial_state, simulate_spin, simulate_with_cancel,
 };
-use abbsim_core::{AbbError, Model};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1};
 use pyo3::prelude::*;
 
@@ -250,9 +250,13 @@ pub fn state_from_paper_py<'py>(
 }
 
 /// The paper's initial state (r = 1 mm, psi = 0, alpha = beta = 18 deg, phi_i = i * 45 deg,
-/// zero rates) as a regular state of shape (2 (n_balls + 4),).
+/// zero rates) as a regular state of shape (2 ndof,); for a System placed on its first
+/// balancer's node (the default start of ``simulate``).
 #[pyfunction]
 #[pyo3(name = "_paper_initial_state")]
-pub fn paper_initial_state_py<'py>(py: Python<'py>, p: &PyParams) -> Bound<'py, PyArray1<f64>> {
-    paper_initial_state(&Model::new(&p.inner)).into_pyarray(py)
+pub fn paper_initial_state_py<'py>(
+    py: Python<'py>,
+    p: Input<'py>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    Ok(paper_initial_state(&p.model()?).into_pyarray(py))
 }

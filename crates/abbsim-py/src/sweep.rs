@@ -3,8 +3,14 @@
 //! The fill runs with the GIL released; between chunks the hook re-attaches to call the
 //! optional progress callback and `check_signals`, so Ctrl-C (or any pending signal handler
 //! that raises) interrupts the fill within one chunk.
+//!
+//! The base of a map is an [`Input`]: a `Params` (axes named by `Params` fields and ratios) or
+//! a `System` (axes named by its quantities, `System::quantity`: `omega`,
+//! `balancers[0].ball_mass`, `rotor.K`, ...), through abbsim-sweep's generic [`MapBase`].
 
-use abbsim_core::{AbbError, Param};
+use abbsim_core::system::System;
+use abbsim_core::{AbbError, Param, Params};
+use abbsim_sweep::base::MapBase;
 use abbsim_sweep::boundary::Direction;
 use abbsim_sweep::fill::{CellVerdict, FillOptions, StabilityMap};
 use abbsim_sweep::grid::{Axis, Grid};
@@ -14,18 +20,49 @@ use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
 use crate::errors::{IntoPy, to_py};
-use crate::params::PyParams;
 use crate::raw;
+use crate::system::Input;
+
+/// What a map needs of its base beyond [`MapBase`]: reading an axis name.
+trait Base: MapBase {
+    /// The axis key called `name` on this base.
+    ///
+    /// # Errors
+    /// [`AbbError::InvalidOption`] naming the unknown name.
+    fn key(&self, name: &str) -> abbsim_core::Result<Self::Key>;
+}
+
+impl Base for Params {
+    fn key(&self, name: &str) -> abbsim_core::Result<Param> {
+        name.parse()
+    }
+}
+
+impl Base for System {
+    fn key(&self, name: &str) -> abbsim_core::Result<abbsim_core::system::Quantity> {
+        self.quantity(name)
+    }
+}
+
+/// Call `$f` (a generic function over [`Base`]) with the core base of the input `$p` first.
+macro_rules! with_base {
+    ($p:expr, $f:ident ( $($arg:expr),* $(,)? )) => {
+        match &$p {
+            Input::Params(p) => $f(p.inner, $($arg),*),
+            Input::System(s) => $f(s.inner.clone(), $($arg),*),
+        }
+    };
+}
 
 /// The map and (optionally) its boundary, computed without the GIL.
-fn compute(
+fn compute<B: MapBase>(
     py: Python<'_>,
-    grid: &Grid,
+    grid: &Grid<B>,
     method: Method,
     opts: &FillOptions,
     rel_tol: Option<f64>,
     progress: Option<Py<PyAny>>,
-) -> PyResult<(StabilityMap, Option<abbsim_sweep::Boundary>)> {
+) -> PyResult<(StabilityMap<B>, Option<abbsim_sweep::Boundary>)> {
     let mut stop: Option<PyErr> = None;
     let result = py.detach(|| {
         let mut hook = |done: usize, total: usize| -> bool {
@@ -64,7 +101,7 @@ fn compute(
 )]
 pub fn stability_map_py<'py>(
     py: Python<'py>,
-    p: &PyParams,
+    p: Input<'py>,
     x_name: &str,
     x_values: PyReadonlyArray1<'py, f64>,
     y_name: &str,
@@ -75,31 +112,53 @@ pub fn stability_map_py<'py>(
     rel_tol: f64,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<RawStabilityMap> {
-    let (grid, method, opts) =
-        checked_grid(p, x_name, x_values, y_name, y_values, method, n_threads)?;
     let rel_tol = boundary.then_some(rel_tol);
-    let (map, boundary) = compute(py, &grid, method, &opts, rel_tol, progress)?;
-
-    map_raw(py, &grid, &map, boundary.as_ref(), method)
+    with_base!(
+        p,
+        map_of(
+            py, x_name, x_values, y_name, y_values, method, n_threads, rel_tol, progress
+        )
+    )
 }
 
-/// The grid, method and fill options of a map, checked in the order of ``_stability_map``
-/// (names, axes, method, grid and its cell cap, threads).
-fn checked_grid(
-    p: &PyParams,
+/// The map of `base` (see `stability_map_py`).
+#[allow(clippy::too_many_arguments)]
+fn map_of<B: Base>(
+    base: B,
+    py: Python<'_>,
     x_name: &str,
     x_values: PyReadonlyArray1<'_, f64>,
     y_name: &str,
     y_values: PyReadonlyArray1<'_, f64>,
     method: &str,
     n_threads: Option<usize>,
-) -> PyResult<(Grid, Method, FillOptions)> {
-    let xp: Param = x_name.parse().py()?;
-    let yp: Param = y_name.parse().py()?;
+    rel_tol: Option<f64>,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<RawStabilityMap> {
+    let (grid, method, opts) =
+        checked_grid(base, x_name, x_values, y_name, y_values, method, n_threads)?;
+    let (map, boundary) = compute(py, &grid, method, &opts, rel_tol, progress)?;
+    map_raw(py, &grid, &map, boundary.as_ref(), method)
+}
+
+/// The grid, method and fill options of a map, checked in the order of ``_stability_map``
+/// (names, axes, method, grid and its cell cap, for a system every axis value in its
+/// quantity's domain, threads).
+fn checked_grid<B: Base>(
+    base: B,
+    x_name: &str,
+    x_values: PyReadonlyArray1<'_, f64>,
+    y_name: &str,
+    y_values: PyReadonlyArray1<'_, f64>,
+    method: &str,
+    n_threads: Option<usize>,
+) -> PyResult<(Grid<B>, Method, FillOptions)> {
+    let xp = base.key(x_name).py()?;
+    let yp = base.key(y_name).py()?;
     let x = Axis::from_values(xp, x_values.as_array().iter().copied().collect()).py()?;
     let y = Axis::from_values(yp, y_values.as_array().iter().copied().collect()).py()?;
     let method: Method = method.parse().py()?;
-    let grid = Grid::new(p.inner, x, y).py()?;
+    let grid = Grid::new(base, x, y).py()?;
     let opts = FillOptions::default().threads(n_threads);
     opts.resolved_threads().py()?;
     Ok((grid, method, opts))
@@ -114,7 +173,7 @@ fn checked_grid(
     signature = (p, x_name, x_values, y_name, y_values, method = "fast", n_threads = None)
 )]
 pub fn map_check_py(
-    p: &PyParams,
+    p: Input<'_>,
     x_name: &str,
     x_values: PyReadonlyArray1<'_, f64>,
     y_name: &str,
@@ -122,7 +181,21 @@ pub fn map_check_py(
     method: &str,
     n_threads: Option<usize>,
 ) -> PyResult<()> {
-    checked_grid(p, x_name, x_values, y_name, y_values, method, n_threads).map(|_| ())
+    fn check<B: Base>(
+        base: B,
+        x_name: &str,
+        x_values: PyReadonlyArray1<'_, f64>,
+        y_name: &str,
+        y_values: PyReadonlyArray1<'_, f64>,
+        method: &str,
+        n_threads: Option<usize>,
+    ) -> PyResult<()> {
+        checked_grid(base, x_name, x_values, y_name, y_values, method, n_threads).map(|_| ())
+    }
+    with_base!(
+        p,
+        check(x_name, x_values, y_name, y_values, method, n_threads)
+    )
 }
 
 /// One traced stability boundary of a ``RawStabilityMap`` (frozen; read-only arrays), from
@@ -192,10 +265,10 @@ pub fn verdict_names() -> Vec<&'static str> {
 }
 
 /// The typed raw result of a map and its boundary (see `stability_map_py`).
-fn map_raw(
+fn map_raw<B: MapBase>(
     py: Python<'_>,
-    grid: &Grid,
-    map: &StabilityMap,
+    grid: &Grid<B>,
+    map: &StabilityMap<B>,
     boundary: Option<&abbsim_sweep::Boundary>,
     method: Method,
 ) -> PyResult<RawStabilityMap> {
@@ -256,7 +329,7 @@ fn map_raw(
 #[allow(clippy::too_many_arguments)]
 pub fn trace_map_py<'py>(
     py: Python<'py>,
-    p: &PyParams,
+    p: Input<'py>,
     x_name: &str,
     x_values: PyReadonlyArray1<'py, f64>,
     y_name: &str,
@@ -267,14 +340,31 @@ pub fn trace_map_py<'py>(
     n_threads: Option<usize>,
     rel_tol: f64,
 ) -> PyResult<RawStabilityMap> {
-    let xp: Param = x_name.parse().py()?;
-    let yp: Param = y_name.parse().py()?;
-    let x = Axis::from_values(xp, x_values.as_array().iter().copied().collect()).py()?;
-    let y = Axis::from_values(yp, y_values.as_array().iter().copied().collect()).py()?;
-    let method: Method = method.parse().py()?;
-    let grid = Grid::new(p.inner, x, y).py()?;
-    let opts = FillOptions::default().threads(n_threads);
-    opts.resolved_threads().py()?;
+    with_base!(
+        p,
+        trace_of(
+            py, x_name, x_values, y_name, y_values, codes, abscissa, method, n_threads, rel_tol
+        )
+    )
+}
+
+/// The boundary of an assembled map around `base` (see `trace_map_py`).
+#[allow(clippy::too_many_arguments)]
+fn trace_of<B: Base>(
+    base: B,
+    py: Python<'_>,
+    x_name: &str,
+    x_values: PyReadonlyArray1<'_, f64>,
+    y_name: &str,
+    y_values: PyReadonlyArray1<'_, f64>,
+    codes: PyReadonlyArray1<'_, u8>,
+    abscissa: PyReadonlyArray1<'_, f64>,
+    method: &str,
+    n_threads: Option<usize>,
+    rel_tol: f64,
+) -> PyResult<RawStabilityMap> {
+    let (grid, method, opts) =
+        checked_grid(base, x_name, x_values, y_name, y_values, method, n_threads)?;
     let cells = grid.cells();
     let verdict: Option<Vec<CellVerdict>> = codes
         .as_array()

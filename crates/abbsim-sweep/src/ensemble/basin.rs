@@ -4,7 +4,7 @@
 use abbsim_core::{AbbError, Params, Result};
 
 use super::options::EnsembleOptions;
-use super::run::{Ensemble, run};
+use super::run::{Ensemble, run, run_model};
 
 /// An initial coordinate that a basin map sets (see [`StartCoord::parse`] for the names).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -155,67 +155,8 @@ impl BasinSpec {
     /// # Errors
     /// [`AbbError::InvalidOption`] naming `y0`, `x` or `y` (and the coordinates by their names).
     pub fn validate(&self) -> Result<()> {
-        let d = self.params.ndof();
-        if self.base.len() != 2 * d || self.base.iter().any(|v| !v.is_finite()) {
-            return Err(AbbError::option(
-                "y0",
-                format!("{} values", self.base.len()),
-                format!("must be 2 ndof = {} finite values", 2 * d),
-            ));
-        }
-        for (name, (coord, vals)) in [("x", &self.x), ("y", &self.y)] {
-            let cname = coord.name(&self.params);
-            if vals.is_empty() || vals.iter().any(|v| !v.is_finite()) {
-                return Err(AbbError::option(
-                    name,
-                    format!("{cname:?} with {} values", vals.len()),
-                    "must be a non-empty list of finite values",
-                ));
-            }
-            let up = vals.windows(2).all(|w| w[1] > w[0]);
-            let down = vals.windows(2).all(|w| w[1] < w[0]);
-            if !(up || down) {
-                let i = vals
-                    .windows(2)
-                    .position(|w| (w[1] - w[0]) * (vals[1] - vals[0]) <= 0.0)
-                    .map_or(1, |i| i + 1);
-                return Err(AbbError::option(
-                    name,
-                    format!(
-                        "{cname:?} with values[{i}] = {} after {}",
-                        vals[i],
-                        vals[i - 1]
-                    ),
-                    "the values must be strictly monotonic (all increasing or all decreasing)",
-                ));
-            }
-            if *coord == StartCoord::R
-                && let Some(v) = vals.iter().find(|v| **v < 0.0)
-            {
-                return Err(AbbError::option(
-                    name,
-                    format!("\"r0\" with a value {v}"),
-                    "the radius r0 must be >= 0 m (turn the start with psi0 instead)",
-                ));
-            }
-        }
-        let (a, b) = (self.x.0, self.y.0);
-        let cartesian = |c: StartCoord| matches!(c, StartCoord::Q(0 | 1) | StartCoord::Qdot(0 | 1));
-        if a == b || (a.is_polar() && cartesian(b)) || (b.is_polar() && cartesian(a)) {
-            let (an, bn) = (a.name(&self.params), b.name(&self.params));
-            let why = if a == b {
-                "the two coordinates must differ (both axes set the same one)"
-            } else {
-                "the polar coordinates (r0, psi0, r_dot, psi_dot) cannot be paired with x, y or \
-                 their rates (both set the centroid)"
-            };
-            return Err(AbbError::option(
-                "y",
-                format!("{bn:?} with x = {an:?}"),
-                why,
-            ));
-        }
-        Ok(())
+        let p = self.params;
+        check_grid(p.ndof(), &self.base, &self.x, &self.y, &|c| c.name(&p))
     }
 
     /// Number of members len(x) · len(y).
@@ -230,13 +171,94 @@ impl BasinSpec {
 
     /// The start of member `i` (row-major).
     pub fn start(&self, i: usize) -> Vec<f64> {
-        let d = self.params.ndof();
-        let nx = self.x.1.len();
-        let mut y = self.base.clone();
-        self.y.0.apply(&mut y, d, self.y.1[i / nx]);
-        self.x.0.apply(&mut y, d, self.x.1[i % nx]);
-        y
+        start_of(self.params.ndof(), &self.base, &self.x, &self.y, i)
     }
+}
+
+/// The start of member `i` (row-major) of the basin grid `x`, `y` around `base`.
+fn start_of(
+    d: usize,
+    base: &[f64],
+    x: &(StartCoord, Vec<f64>),
+    y: &(StartCoord, Vec<f64>),
+    i: usize,
+) -> Vec<f64> {
+    let nx = x.1.len();
+    let mut s = base.to_vec();
+    y.0.apply(&mut s, d, y.1[i / nx]);
+    x.0.apply(&mut s, d, x.1[i % nx]);
+    s
+}
+
+/// The checks of [`BasinSpec::validate`] for `d` degrees of freedom, the coordinates named by
+/// `cname` in the messages.
+fn check_grid(
+    d: usize,
+    base: &[f64],
+    x: &(StartCoord, Vec<f64>),
+    y: &(StartCoord, Vec<f64>),
+    cname_of: &dyn Fn(StartCoord) -> String,
+) -> Result<()> {
+    if base.len() != 2 * d || base.iter().any(|v| !v.is_finite()) {
+        return Err(AbbError::option(
+            "y0",
+            format!("{} values", base.len()),
+            format!("must be 2 ndof = {} finite values", 2 * d),
+        ));
+    }
+    for (name, (coord, vals)) in [("x", x), ("y", y)] {
+        let cname = cname_of(*coord);
+        if vals.is_empty() || vals.iter().any(|v| !v.is_finite()) {
+            return Err(AbbError::option(
+                name,
+                format!("{cname:?} with {} values", vals.len()),
+                "must be a non-empty list of finite values",
+            ));
+        }
+        let up = vals.windows(2).all(|w| w[1] > w[0]);
+        let down = vals.windows(2).all(|w| w[1] < w[0]);
+        if !(up || down) {
+            let i = vals
+                .windows(2)
+                .position(|w| (w[1] - w[0]) * (vals[1] - vals[0]) <= 0.0)
+                .map_or(1, |i| i + 1);
+            return Err(AbbError::option(
+                name,
+                format!(
+                    "{cname:?} with values[{i}] = {} after {}",
+                    vals[i],
+                    vals[i - 1]
+                ),
+                "the values must be strictly monotonic (all increasing or all decreasing)",
+            ));
+        }
+        if *coord == StartCoord::R
+            && let Some(v) = vals.iter().find(|v| **v < 0.0)
+        {
+            return Err(AbbError::option(
+                name,
+                format!("\"r0\" with a value {v}"),
+                "the radius r0 must be >= 0 m (turn the start with psi0 instead)",
+            ));
+        }
+    }
+    let (a, b) = (x.0, y.0);
+    let cartesian = |c: StartCoord| matches!(c, StartCoord::Q(0 | 1) | StartCoord::Qdot(0 | 1));
+    if a == b || (a.is_polar() && cartesian(b)) || (b.is_polar() && cartesian(a)) {
+        let (an, bn) = (cname_of(a), cname_of(b));
+        let why = if a == b {
+            "the two coordinates must differ (both axes set the same one)"
+        } else {
+            "the polar coordinates (r0, psi0, r_dot, psi_dot) cannot be paired with x, y or \
+                 their rates (both set the centroid)"
+        };
+        return Err(AbbError::option(
+            "y",
+            format!("{bn:?} with x = {an:?}"),
+            why,
+        ));
+    }
+    Ok(())
 }
 
 /// The basin ensemble over `spec`, members `range` of its row-major order (all members for
@@ -267,4 +289,65 @@ pub fn basin(
         o,
         hook,
     )
+}
+
+/// A basin of one model (a system's, [`abbsim_core::System::model`]): the starts `base` with
+/// coordinate `y.0` set to `y.1[iy]` and then `x.0` to `x.1[ix]`, member `iy · len(x) + ix`,
+/// as [`BasinSpec`] for a parameter set; the coordinates are named by `cname` in messages.
+#[derive(Debug, Clone)]
+pub struct ModelBasin<'a> {
+    /// The model of every member.
+    pub model: &'a abbsim_core::Model,
+    /// The base start `(q, q̇)`, 2 ndof values.
+    pub base: Vec<f64>,
+    /// Coordinate and values along x (columns).
+    pub x: (StartCoord, Vec<f64>),
+    /// Coordinate and values along y (rows).
+    pub y: (StartCoord, Vec<f64>),
+}
+
+impl ModelBasin<'_> {
+    /// The checks of [`BasinSpec::validate`], the coordinates named by `cname`.
+    ///
+    /// # Errors
+    /// As [`BasinSpec::validate`].
+    pub fn validate(&self, cname: &dyn Fn(StartCoord) -> String) -> Result<()> {
+        check_grid(self.model.ndof(), &self.base, &self.x, &self.y, cname)
+    }
+
+    /// Number of members len(x) · len(y).
+    pub fn len(&self) -> usize {
+        self.x.1.len() * self.y.1.len()
+    }
+
+    /// `true` for an empty grid.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The start of member `i` (row-major).
+    pub fn start(&self, i: usize) -> Vec<f64> {
+        start_of(self.model.ndof(), &self.base, &self.x, &self.y, i)
+    }
+
+    /// The basin ensemble, members `range` of the row-major order (as [`basin`]).
+    ///
+    /// # Errors
+    /// As [`basin`] (call [`ModelBasin::validate`] first).
+    pub fn run(
+        &self,
+        range: std::ops::Range<usize>,
+        o: &EnsembleOptions,
+        hook: &mut dyn FnMut(usize, usize) -> bool,
+    ) -> Result<Ensemble> {
+        if range.start > range.end || range.end > self.len() {
+            return Err(AbbError::option(
+                "range",
+                format!("{}..{}", range.start, range.end),
+                format!("must lie within 0..{}", self.len()),
+            ));
+        }
+        let start = range.start;
+        run_model(self.model, range.len(), |i| self.start(start + i), o, hook)
+    }
 }

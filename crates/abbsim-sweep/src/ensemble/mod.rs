@@ -62,10 +62,10 @@ mod classify;
 mod options;
 mod run;
 
-pub use basin::{BasinSpec, StartCoord, basin};
+pub use basin::{BasinSpec, ModelBasin, StartCoord, basin};
 pub use classify::{Summary, summarize, summarize_model};
 pub use options::{
     Criteria, EnsembleOptions, MAX_ENSEMBLE_BYTES, MAX_ERROR_BYTES, MAX_SAMPLES, Outcome,
     bytes_per_member, check_size,
 };
-pub use run::{Ensemble, run, run_list, run_model};
+pub use run::{Ensemble, run, run_list, run_model, run_model_list};

@@ -275,3 +275,63 @@ pub fn run_list(
     };
     run(k, ndof, member, o, hook)
 }
+
+/// Members from a list of models (systems' models, [`abbsim_core::System::model`]), as
+/// [`run_list`] for parameter sets: `models` (1 entry shared by all, or `k`) and starts `y0`
+/// (`k × 2 ndof` values, member-major; `None`: each member's [`paper_initial_state`], the
+/// paper's start placed on the model's first race node). Member `i` is
+/// `simulate(models[i], y0[i])`, bit for bit.
+///
+/// # Errors
+/// As [`run_list`], naming `params` for an empty list, a wrong count or mixed ndof.
+pub fn run_model_list(
+    models: &[Model],
+    y0: Option<&[f64]>,
+    k: usize,
+    o: &EnsembleOptions,
+    hook: &mut dyn FnMut(usize, usize) -> bool,
+) -> Result<Ensemble> {
+    let Some(first) = models.first() else {
+        return Err(AbbError::option(
+            "params",
+            "an empty list",
+            "needs at least one system",
+        ));
+    };
+    if models.len() != 1 && models.len() != k {
+        return Err(AbbError::option(
+            "params",
+            format!("{} entries", models.len()),
+            format!("must have 1 or k = {k} entries"),
+        ));
+    }
+    let ndof = first.ndof();
+    if let Some(m) = models.iter().find(|m| m.ndof() != ndof) {
+        return Err(AbbError::option(
+            "params",
+            format!("ndof {}", m.ndof()),
+            format!("every system must have the same ndof as the first ({ndof})"),
+        ));
+    }
+    if let Some(y) = y0
+        && y.len() != k * 2 * ndof
+    {
+        return Err(AbbError::option(
+            "y0",
+            format!("{} values", y.len()),
+            format!("must hold k x 2 ndof = {k} x {} values", 2 * ndof),
+        ));
+    }
+    o.validate()?;
+    check_size(k, ndof, o.store_times.len())?;
+    let model_of = |i: usize| if models.len() == 1 { first } else { &models[i] };
+    let eval = |i: usize, stop: &AtomicBool| -> Result<Summary> {
+        let model = model_of(i);
+        let y = match y0 {
+            Some(y) => y[i * 2 * ndof..(i + 1) * 2 * ndof].to_vec(),
+            None => paper_initial_state(model),
+        };
+        summarize_model(model, &y, o, &mut || stop.load(Ordering::Relaxed))
+    };
+    run_members(k, ndof, eval, o, hook)
+}
