@@ -663,7 +663,7 @@ def _trace_map(
     rel_tol: float = 1e-6,
 ) -> RawStabilityMap: ...
 def _ensemble(
-    params: list[Params] | list[System],
+    params: list[Params | System],
     y0: npt.NDArray[np.float64] | None,
     k: int,
     t_end: float,

@@ -244,7 +244,9 @@ def stability_map(
         ``Params`` field or ratio (``"omega_ratio"``, ``"mass_ratio"``, ...; SI units for
         fields, 1 for ratios). For a ``System``: any name of ``p.quantities()`` --
         ``"omega"`` (rad/s; ``omega_ratio`` is a ``Params`` name only: give
-        ``omega = ratio * p.omega0``), ``"balancers[k].ball_mass"`` (kg), ``.radius`` (m),
+        ``omega = ratio * omega0`` in the unit you mean -- ``System.omega0`` is the system's
+        lowest undamped natural frequency without balls, which for the paper's tilting rotor
+        is not ``Params.omega0``), ``"balancers[k].ball_mass"`` (kg), ``.radius`` (m),
         ``.drag`` (N m s), ``.n_balls`` (whole numbers), ``.offset`` (m),
         ``"imbalances[k].me"`` (kg m), ``.phase`` (rad), ``.couple`` (kg m^2),
         ``.couple_phase`` (rad), and the matrix scale factors ``"rotor.M"``, ``"rotor.K"``,
@@ -287,13 +289,14 @@ def stability_map(
     >>> m.shape, m.verdict[0].tolist()
     ((2, 3), ['unstable', 'unstable', 'stable'])
 
-    The same map around the paper's rotor as a ``System``, over its quantities:
+    The paper's rotor as a ``System``, over its quantities (spin in rad/s, ball mass in kg;
+    the Params' ``omega0`` turns the ratios into speeds):
 
-    >>> s = abbsim.Params.paper().to_system()
-    >>> ms = abbsim.stability_map(s, x=("omega", np.array([0.5, 1.0, 3.0]) * s.omega0),
+    >>> p = abbsim.Params.paper()
+    >>> ms = abbsim.stability_map(p.to_system(), x=("omega", np.array([0.5, 1.0, 3.0]) * p.omega0),
     ...                           y=("balancers[0].ball_mass", [0.01, 0.02]))
-    >>> ms.verdict[0].tolist()
-    ['unstable', 'unstable', 'stable']
+    >>> ms.x_name, ms.verdict.tolist()
+    ('omega', [['unstable', 'unstable', 'stable'], ['unstable', 'unstable', 'stable']])
     """
     if not isinstance(p, (Params, System)):
         raise ParameterError(
