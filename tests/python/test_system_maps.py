@@ -405,3 +405,22 @@ def test_cross_method_dask_system_ensemble_and_basin_equal_local(client: Any) ->
     assert abbsim.dask.ensemble(params=ss, t_end=0.05, chunk=2, client=client) == abbsim.ensemble(params=ss, t_end=0.05)
     kw: dict[str, Any] = dict(x=("phi_1", [0.0, 1.0, 2.0]), y=("phi_2", [0.5, 2.5]), t_end=0.05)
     assert abbsim.dask.basin_map(s, chunk=4, client=client, **kw) == abbsim.basin_map(s, **kw)
+
+
+def test_hostile_system_ensemble_and_basin_ctrl_c_is_honoured() -> None:
+    """The same polling as for a Params (every 50 ms; running members stop within a step)."""
+    s = _ross_system()
+    y0 = np.array([abbsim._abbsim._paper_initial_state(s)] * 4)
+    for call in (
+        lambda: abbsim.ensemble(s, y0, t_end=1e4, n_threads=1),
+        lambda: abbsim.basin_map(s, x=("phi_1", [0.0, 1.0]), y=("phi_2", [0.0, 1.0]), t_end=1e4, n_threads=1),
+    ):
+        timer = threading.Timer(0.5, _thread.interrupt_main)
+        t0 = time.perf_counter()
+        timer.start()
+        try:
+            with pytest.raises(KeyboardInterrupt):
+                call()
+        finally:
+            timer.cancel()
+        assert time.perf_counter() - t0 < 5.0
