@@ -3,11 +3,14 @@
 
 * cross-method: each preset given as a System (``Params.to_system()``: paper, Jeffcott, the
   rigid two-plane rotor) gives the Params route's verdicts over corresponding axes
-  (``omega_ratio`` against ``omega = ratio * p.omega0``, ``m`` against
-  ``balancers[0].ball_mass``); the abscissae agree to 1e-10 of the cell's spectral radius, not
-  bit for bit, because the System route is other arithmetic (the stationary-frame matrices
-  through the general path, as ``abbsim.stability(system)``; test_system.py holds its
-  eigenvalues to the same 1e-10);
+  (``omega_ratio`` against ``omega`` in rad/s, ``m`` against ``balancers[0].ball_mass``,
+  ``imbalance_phase`` against ``imbalances[0].phase``; every cell the same system); the
+  abscissae agree to 1e-12 of the cell's spectral radius (measured: at most 5.5e-16), not bit
+  for bit and not to 1e-12 of the abscissa itself, because the System route is other
+  arithmetic (the stationary-frame matrices turned into the spinning frame and the general
+  eigen-solve, as ``abbsim.stability(system)``): an abscissa near 0 (a cell near the
+  boundary) carries the eigen-solve's absolute error over its own small size. Ensembles:
+  the same outcomes, final states to 1e-12 relative (measured: bit for bit);
 * a map around the ROSS fixture rotor equals ``abbsim.stability(system.with_(...))`` cell by
   cell, bit for bit (the same arithmetic); an ensemble on it classifies a start at its stable
   balanced state as ``"balanced"``;
@@ -105,10 +108,10 @@ def test_cross_method_preset_map_as_system_equals_params_map(name: str) -> None:
         assert len(set(a.verdict.ravel())) >= 2  # both stable and unstable cells
         full[method] = (a, b)
     a, b = full["full"]
-    # abscissae: 1e-10 of each cell's spectral radius (other arithmetic, see the module docs)
+    # abscissae: 1e-12 of each cell's spectral radius (other arithmetic, see the module docs)
     for iy, v in enumerate(ys):
         for ix, w in enumerate(omegas):
-            tol = 1e-10 * _spectral_radius(s.with_(qname, float(v)).with_("omega", float(w)))
+            tol = 1e-12 * _spectral_radius(s.with_(qname, float(v)).with_("omega", float(w)))
             assert abs(a.abscissa[iy, ix] - b.abscissa[iy, ix]) <= tol, (iy, ix)
 
 
@@ -258,8 +261,9 @@ def test_system_ensemble_members_equal_simulate_of_the_system() -> None:
 
 @pytest.mark.parametrize("name", list(PRESETS))
 def test_cross_method_preset_ensemble_as_system(name: str) -> None:
-    """Outcomes equal; final states to 1e-8 relative (+1e-12 absolute): the System's right-hand
-    side is the general path's arithmetic (test_system.py holds simulations to the same)."""
+    """Outcomes equal; final states to 1e-12 relative (measured: bit for bit, the model of a
+    preset's System integrates with the preset's arithmetic; 1e-12 leaves the core room to
+    reorder sums without making this a different claim)."""
     # a stable speed of each preset, and a t_end of a few thousand rotor periods (the
     # two-plane preset is dimensionless, omega0 = 1 rad/s)
     ratio, t_end = (4.5, 1000.0) if name == "rigid-two-plane" else (3.0, 6.0)
@@ -271,7 +275,8 @@ def test_cross_method_preset_ensemble_as_system(name: str) -> None:
     b = abbsim.ensemble(s, y0, t_end=t_end)
     assert a.outcome.tolist() == b.outcome.tolist(), (a.outcome, b.outcome)
     assert "balanced" in a.outcome.tolist()
-    np.testing.assert_allclose(b.final_q, a.final_q, rtol=1e-8, atol=1e-12)
+    np.testing.assert_allclose(b.final_q, a.final_q, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(b.final_qdot, a.final_qdot, rtol=1e-12, atol=1e-12)
 
 
 def test_ross_ensemble_start_at_balanced_state_is_balanced() -> None:
