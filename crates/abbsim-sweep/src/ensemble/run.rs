@@ -335,3 +335,126 @@ pub fn run_model_list(
     };
     run_members(k, ndof, eval, o, hook)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use abbsim_core::integrate::{Method, SimOptions};
+    use abbsim_core::system::System;
+    use abbsim_core::{Param, integrate::simulate_with_cancel};
+
+    fn opts() -> EnsembleOptions {
+        let mut sim = SimOptions::new(0.01);
+        sim.method = Method::Dop853;
+        let mut o = EnsembleOptions::new(sim);
+        o.samples = 11;
+        o
+    }
+
+    /// A list of systems' models: member i is the simulation of model i from its default start,
+    /// bit for bit, whatever the thread count; a shared model with given starts equals
+    /// `run_model`; a wrong count, mixed ndof and a wrong start length are refused by name.
+    #[test]
+    fn cross_method_model_list_members_are_simulations() {
+        let p = Params::paper().with(Param::OmegaRatio, 3.0).unwrap();
+        let models: Vec<Model> = [0.008, 0.01, 0.012]
+            .iter()
+            .map(|m| {
+                let q = p.with(Param::MassBall, *m).unwrap();
+                System::from_params(&q).unwrap().model().unwrap()
+            })
+            .collect();
+        let o = opts();
+        let e = run_model_list(&models, None, 3, &o, &mut |_, _| false).unwrap();
+        for (i, m) in models.iter().enumerate() {
+            let mut so = o.sim.clone();
+            so.y0 = Some(paper_initial_state(m));
+            let sol = simulate_with_cancel(m, &so, &mut || false).unwrap();
+            let d = m.ndof();
+            assert_eq!(
+                &e.final_q[i * d..(i + 1) * d],
+                sol.q.last().unwrap().as_slice()
+            );
+        }
+        // bit for bit (Debug prints every f64 exactly; NaN settle times compare equal there)
+        let bits = |e: &Ensemble| format!("{e:?}");
+        let mut o1 = o.clone();
+        o1.fill = o1.fill.threads(Some(1));
+        assert_eq!(
+            bits(&run_model_list(&models, None, 3, &o1, &mut |_, _| false).unwrap()),
+            bits(&e)
+        );
+        let starts: Vec<f64> = (0..2)
+            .flat_map(|_| paper_initial_state(&models[1]))
+            .collect();
+        let shared = run_model_list(&models[1..2], Some(&starts), 2, &o, &mut |_, _| false);
+        let one = run_model(
+            &models[1],
+            2,
+            |i| starts[i * 12..(i + 1) * 12].to_vec(),
+            &o,
+            &mut |_, _| false,
+        );
+        assert_eq!(bits(&shared.unwrap()), bits(&one.unwrap()));
+        let err = |r: Result<Ensemble>| r.unwrap_err().to_string();
+        assert!(err(run_model_list(&[], None, 1, &o, &mut |_, _| false)).contains("params"));
+        assert!(
+            err(run_model_list(&models[..2], None, 3, &o, &mut |_, _| false)).contains("2 entries")
+        );
+        assert!(
+            err(run_model_list(
+                &models,
+                Some(&[0.0; 5]),
+                3,
+                &o,
+                &mut |_, _| false
+            ))
+            .contains("y0")
+        );
+    }
+
+    /// A basin of a preset's system model has the starts of the preset's basin, and outcomes
+    /// equal to it; its checks refuse what `BasinSpec::validate` refuses.
+    #[test]
+    fn cross_method_model_basin_equals_params_basin() {
+        use crate::ensemble::{BasinSpec, ModelBasin, StartCoord, basin};
+        let p = Params::paper().with(Param::OmegaRatio, 3.0).unwrap();
+        let model = System::from_params(&p).unwrap().model().unwrap();
+        let base = paper_initial_state(&model);
+        let x = (StartCoord::Q(4), vec![0.0, 2.0]);
+        let y = (StartCoord::Q(5), vec![1.0, 3.0]);
+        let mb = ModelBasin {
+            model: &model,
+            base: base.clone(),
+            x: x.clone(),
+            y: y.clone(),
+        };
+        let spec = BasinSpec {
+            params: p,
+            base,
+            x,
+            y,
+        };
+        let name = |c: StartCoord| c.name(&p);
+        mb.validate(&name).unwrap();
+        assert_eq!(mb.len(), 4);
+        for i in 0..4 {
+            assert_eq!(mb.start(i), spec.start(i));
+        }
+        let o = opts();
+        let a = mb.run(0..4, &o, &mut |_, _| false).unwrap();
+        let b = basin(&spec, 0..4, &o, &mut |_, _| false).unwrap();
+        assert_eq!(a.outcome, b.outcome);
+        assert!(mb.run(2..5, &o, &mut |_, _| false).is_err());
+        let same = ModelBasin {
+            y: (StartCoord::Q(4), vec![1.0, 3.0]),
+            ..mb.clone()
+        };
+        assert!(
+            same.validate(&name)
+                .unwrap_err()
+                .to_string()
+                .contains("must differ")
+        );
+    }
+}
