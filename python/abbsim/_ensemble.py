@@ -842,7 +842,9 @@ def monte_carlo(
     ------
     ParameterError
         Before any parameter set is drawn: a name of ``distributions`` that is not a
-        ``Params`` field or ratio (or ``n_balls``, ``rotor``), an invalid option (the rules of
+        ``Params`` field or ratio (or ``n_balls``, ``rotor``) -- for a System, not one of its
+        quantities (a Params name such as ``"mass_ratio"``, a balancer it does not have) or a
+        ball count ``.n_balls`` --, an invalid option (the rules of
         ``abbsim.ensemble`` and ``simulate``), or ``n`` members larger than the 1 GiB cap of
         the summaries (the size is in the message).
     TypeError
