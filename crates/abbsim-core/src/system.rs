@@ -271,7 +271,10 @@ impl System {
             .map(|m| m.me.max(m.couple.abs()))
             .fold(0.0, f64::max);
         for (what, v) in [
-            ("omega^2 times the largest entry of M", w * w * top(&self.rotor.mass, s.mass)),
+            (
+                "omega^2 times the largest entry of M",
+                w * w * top(&self.rotor.mass, s.mass),
+            ),
             (
                 "omega times the largest entry of G",
                 w * top(&self.rotor.gyroscopic, s.gyroscopic),
