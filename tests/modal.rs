@@ -10,7 +10,10 @@
 //! * hostile input: typed errors.
 #![allow(clippy::unwrap_used)]
 
-use abbsim::modal::{Whirl, campbell, campbell_with_cancel, critical_speeds, modes};
+use abbsim::modal::track::mac;
+use abbsim::modal::{
+    Whirl, campbell, campbell_with_cancel, critical_speeds, modes, modes_rotor_eigenpairs,
+};
 use abbsim::model::{Imbalance, Model};
 use abbsim::stability::{analyze, eigenvalues_of};
 use abbsim::{AbbError, Param, Params, RotorKind, linearize};
@@ -314,6 +317,49 @@ fn cross_method_faer_stationary_vs_own_solver_rotating() {
             );
         }
     }
+}
+
+/// Cross-method: the rotor-alone modes of the eigenvalue-only solve (shapes from the null
+/// vector of the stationary pencil) against faer's eigenpairs of the same first-order matrix
+/// (the path before): the same eigenvalues to 1e-10 of the spectral radius, and every shape the
+/// displacement part of faer's eigenvector (MAC ≥ 1 − 1e-9), for the three built-in rotors,
+/// damped and undamped, at rest and spinning (whirl and stability flags equal too).
+#[test]
+fn cross_method_eigenvalue_only_modes_vs_faer_eigenpairs() {
+    let mut checked = 0;
+    for p in [
+        Params::paper(),
+        Params::paper().with_rotor(RotorKind::Jeffcott),
+        undamped(&Params::paper()),
+        Params::rodrigues_2011(0.01, 0.005, 0.004, 0.7, 0.05, 2.0).unwrap(),
+    ] {
+        let model = Model::new(&p);
+        for ratio in [0.0, 0.45, 1.0, 2.5, 7.0] {
+            let w = ratio * p.omega0();
+            let new = modes(&model, w, false).unwrap();
+            let old = modes_rotor_eigenpairs(&model, w).unwrap();
+            assert_eq!(new.len(), old.len());
+            let radius = old.iter().map(|m| m.eigenvalue.norm()).fold(0.0, f64::max);
+            for (a, b) in new.iter().zip(&old) {
+                let tag = format!(
+                    "{} at {ratio}: {} vs {}",
+                    p.rotor().name(),
+                    a.eigenvalue,
+                    b.eigenvalue
+                );
+                assert!(
+                    (a.eigenvalue - b.eigenvalue).norm() <= 1e-10 * radius,
+                    "{tag}"
+                );
+                assert_eq!(a.whirl, b.whirl, "{tag}");
+                assert_eq!(a.stable, b.stable, "{tag}");
+                let m = mac(&a.shape, &b.shape);
+                assert!(m >= 1.0 - 1e-9, "{tag}: MAC {m}");
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked >= 60, "{checked}");
 }
 
 /// Cross-method: with the balancer, the rotating-frame eigenvalues of the modes (with their

@@ -200,3 +200,44 @@ def test_ctrl_c_interrupts_a_long_campbell(paper: abbsim.Params) -> None:
     assert len(sent) == 1 and caught - sent[0] < 2.5, (caught - t0, sent)
     # and the same call runs to the end when nobody interrupts it (a short one)
     assert abbsim.campbell(paper, omega_ratio=w[:50], balancer=True).omega.shape == (50,)
+
+
+def _fe_fixture_rotor() -> tuple[abbsim.Rotor, dict[str, np.ndarray]]:
+    """The ROSS fixture rotor (tests/fixtures/ross_rotor.npz, 28 lateral DOFs) from its matrices."""
+    from pathlib import Path
+
+    with np.load(Path(__file__).resolve().parents[1] / "fixtures" / "ross_rotor.npz", allow_pickle=False) as z:
+        fx = {k: z[k] for k in ("M", "K", "C", "G", "nodes", "layout")}
+    nodes = [{"name": f"node {n}", "translation": row[:2].tolist(), "tilt": row[2:].tolist()} for n, row in zip(fx["nodes"], fx["layout"])]
+    return abbsim.Rotor.from_matrices(fx["M"], fx["K"], fx["C"], None, fx["G"], nodes=nodes), fx
+
+
+def test_cross_method_fe_rotor_campbell_vs_real_first_order_eigenvalues() -> None:
+    """Cross-method: the Campbell eigenvalues of the ROSS fixture rotor (28 DOFs; abbsim's complex
+    stationary pencil, eigenvalues only) are, with their conjugates, numpy's eigenvalues of the
+    real 56 x 56 stationary first-order matrix ``[[0, I], [-M^-1 K, -M^-1 (C + w G)]]`` to 1e-10
+    of its spectral radius, at rest and at five speeds; every line keeps one whirl over the
+    speeds and no line starts or ends inside the range."""
+    rotor, fx = _fe_fixture_rotor()
+    system = abbsim.System(rotor, [], [])
+    speeds = np.array([0.0, 50.0, 200.0, 400.0, 700.0, 1000.0])
+    c = abbsim.campbell(system, omega=speeds)
+    M, K, C, G = fx["M"], fx["K"], fx["C"], fx["G"]
+    n = M.shape[0]
+    for i, w in enumerate(speeds):
+        a = np.zeros((2 * n, 2 * n))
+        a[:n, n:] = np.eye(n)
+        a[n:, :n] = -np.linalg.solve(M, K)
+        a[n:, n:] = -np.linalg.solve(M, C + w * G)
+        ref = np.linalg.eigvals(a)
+        s = np.asarray(c.eigenvalue[i])
+        assert s.shape == (n,)
+        radius = float(np.max(np.abs(ref)))
+        got = np.concatenate([s, np.conj(s)])
+        assert _matched(got, ref, 1e-10 * radius / max(1.0, radius)), w
+    lines = np.asarray(abbsim.campbell(system, omega=np.linspace(0.0, 1000.0, 101)).line)
+    c = abbsim.campbell(system, omega=np.linspace(0.0, 1000.0, 101))
+    for j in np.unique(c.line):
+        assert (c.line == j).sum() == len(c.omega), j
+        assert len(set(c.whirl[c.line == j])) == 1, j
+    assert np.array_equal(lines, c.line)

@@ -161,6 +161,26 @@ pub fn eigenpairs_complex(a: &DMatrix<Complex<f64>>) -> Result<Eigenpairs> {
     Ok(collect(&e, n, &d))
 }
 
+/// Eigenvalues only of a complex square matrix, balanced as [`eigenpairs_complex`] (the same
+/// exact diagonal scaling), by faer's Hessenberg reduction and QR without accumulating the
+/// Schur vectors: about a third of the flops of [`eigenpairs_complex`] (no eigenvectors).
+///
+/// # Errors
+/// As [`eigenpairs_real`].
+pub fn eigenvalues_complex(a: &DMatrix<Complex<f64>>) -> Result<Vec<Complex<f64>>> {
+    check_square(a, |v| v.re.is_finite() && v.im.is_finite())?;
+    let n = a.nrows();
+    let d = balancing(
+        &a.transpose().iter().map(|v| v.norm()).collect::<Vec<_>>(),
+        n,
+    );
+    let m = Mat::<Complex<f64>>::from_fn(n, n, |i, j| a[(i, j)] * (d[j] / d[i]));
+    m.eigenvalues().map_err(|_| AbbError::Eigen {
+        dim: n,
+        max_iterations: 0,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -166,3 +166,94 @@ pub fn state_matrix(
     }
     Ok(a)
 }
+
+/// A unit-norm null vector of the quadratic pencil `P(s) = s² M + s C + K` (complex `p × p`)
+/// at one of its eigenvalues `s`: the displacement part `Z` of the first-order eigenvector of
+/// [`state_matrix`] for `s`, up to a complex factor. Two steps of inverse iteration on `P(s)`
+/// (LU with partial pivoting; a pivot below `ε ‖P(s)‖_∞` is replaced by that size, as in
+/// Wilkinson's inverse iteration, since `P(s)` is singular to working precision): O(p³/3)
+/// complex operations, against O(p³) per vector for the Schur vectors of the 2p × 2p
+/// first-order matrix. The start vector is `U x = (1, …, 1)` (Wilkinson's choice).
+pub fn null_vector(
+    m: &DMatrix<Complex<f64>>,
+    c: &DMatrix<Complex<f64>>,
+    k: &DMatrix<Complex<f64>>,
+    s: Complex<f64>,
+) -> Vec<Complex<f64>> {
+    let p = m.nrows();
+    let s2 = s * s;
+    // row-major P(s)
+    let mut a: Vec<Complex<f64>> = vec![Complex::new(0.0, 0.0); p * p];
+    let mut norm = 0.0f64;
+    for i in 0..p {
+        let mut row = 0.0;
+        for j in 0..p {
+            let v = m[(i, j)] * s2 + c[(i, j)] * s + k[(i, j)];
+            a[i * p + j] = v;
+            row += v.norm();
+        }
+        norm = norm.max(row);
+    }
+    let tiny = (f64::EPSILON * norm).max(f64::MIN_POSITIVE);
+    let mut piv: Vec<usize> = (0..p).collect();
+    for col in 0..p {
+        let (mut best, mut at) = (-1.0, col);
+        for r in col..p {
+            let v = a[r * p + col].norm();
+            if v > best {
+                best = v;
+                at = r;
+            }
+        }
+        if at != col {
+            for j in 0..p {
+                a.swap(col * p + j, at * p + j);
+            }
+            piv.swap(col, at);
+        }
+        if a[col * p + col].norm() < tiny {
+            a[col * p + col] = Complex::new(tiny, 0.0);
+        }
+        let d = a[col * p + col];
+        for r in col + 1..p {
+            let f = a[r * p + col] / d;
+            a[r * p + col] = f;
+            if f != Complex::new(0.0, 0.0) {
+                for j in col + 1..p {
+                    let u = a[col * p + j];
+                    a[r * p + j] -= f * u;
+                }
+            }
+        }
+    }
+    let back = |x: &mut [Complex<f64>]| {
+        for i in (0..p).rev() {
+            let mut v = x[i];
+            for j in i + 1..p {
+                v -= a[i * p + j] * x[j];
+            }
+            x[i] = v / a[i * p + i];
+        }
+    };
+    let unit = |x: &mut [Complex<f64>]| {
+        let n = x.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+        if n > 0.0 && n.is_finite() {
+            x.iter_mut().for_each(|z| *z /= n);
+        }
+    };
+    let mut x = vec![Complex::new(1.0, 0.0); p];
+    back(&mut x);
+    unit(&mut x);
+    // second step: P x' = x (permute, forward with L, back with U)
+    let mut y: Vec<Complex<f64>> = piv.iter().map(|&r| x[r]).collect();
+    for i in 0..p {
+        let mut v = y[i];
+        for j in 0..i {
+            v -= a[i * p + j] * y[j];
+        }
+        y[i] = v;
+    }
+    back(&mut y);
+    unit(&mut y);
+    y
+}

@@ -68,7 +68,7 @@ use nalgebra::Complex;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{AbbError, Result};
-use crate::linalg::eigenpairs::{eigenpairs_complex, eigenpairs_real};
+use crate::linalg::eigenpairs::{eigenpairs_complex, eigenpairs_real, eigenvalues_complex};
 use crate::linearize::linearize_model;
 use crate::model::{Imbalance, LinearRotor, Model};
 use track::Tracked;
@@ -295,53 +295,97 @@ fn whirl_of(dirs: &[(f64, i8)]) -> Whirl {
     }
 }
 
-fn modes_rotor(bare: &Model, pairs: &[[usize; 2]], omega: f64) -> Result<Vec<Mode>> {
+/// The stationary-frame pencil `(M_s, C_s, K_s)` of the rotor alone at `omega` and its
+/// first-order matrix (complex, `2p × 2p`, p = the number of planar pairs).
+fn stationary_at(
+    bare: &Model,
+    pairs: &[[usize; 2]],
+    omega: f64,
+) -> Result<(
+    [nalgebra::DMatrix<Complex<f64>>; 3],
+    nalgebra::DMatrix<Complex<f64>>,
+)> {
     let nr = bare.ndof();
     let lin = linearize_model(&bare.with_omega(omega), &vec![0.0; nr])?;
-    let [ms, cs, ks] = frames::stationary(&lin.m, &lin.c, &lin.k, pairs, omega)?;
-    let a = frames::state_matrix(&ms, &cs, &ks)?;
+    let pencil = frames::stationary(&lin.m, &lin.c, &lin.k, pairs, omega)?;
+    let a = frames::state_matrix(&pencil[0], &pencil[1], &pencil[2])?;
+    Ok((pencil, a))
+}
+
+/// The modes of the rotor alone at `omega`: the eigenvalues of the complex first-order matrix
+/// only (faer, balanced), each mode's shape `Z` the null vector of the pencil
+/// `s² M_s + s C_s + K_s` ([`frames::null_vector`]), which is the displacement part of the
+/// first-order eigenvector; [`modes_rotor_eigenpairs`] is the same from faer's eigenvectors.
+fn modes_rotor(bare: &Model, pairs: &[[usize; 2]], omega: f64) -> Result<Vec<Mode>> {
+    let ([ms, cs, ks], a) = stationary_at(bare, pairs, omega)?;
+    let values = eigenvalues_complex(&a)?;
+    let radius = values.iter().map(|s| s.norm()).fold(0.0, f64::max);
+    Ok(values
+        .iter()
+        .map(|s| rotor_mode(*s, frames::null_vector(&ms, &cs, &ks, *s), omega, radius))
+        .collect())
+}
+
+/// [`modes_rotor`] with the shapes from faer's eigenvectors of the first-order matrix (the
+/// path before the eigenvalue-only solve; kept for the cross-method test).
+#[doc(hidden)]
+pub fn modes_rotor_eigenpairs(model: &Model, omega: f64) -> Result<Vec<Mode>> {
+    check_speed("omega", omega)?;
+    let rotor: &LinearRotor = model.rotor();
+    let pairs = frames::planar_pairs(rotor)?;
+    let nr = rotor.ndof();
+    let bare = Model::from_parts(rotor.clone(), vec![], Imbalance::none(nr), model.omega())?;
+    let (_, a) = stationary_at(&bare, &pairs, omega)?;
     let e = eigenpairs_complex(&a)?;
     let np = pairs.len();
     let radius = e.values.iter().map(|s| s.norm()).fold(0.0, f64::max);
-    let mut modes = Vec::with_capacity(e.values.len());
-    for (s, v) in e.values.iter().zip(&e.vectors) {
-        let z = &v[..np];
-        let norm = z.iter().map(|c| c.norm_sqr()).sum::<f64>().sqrt();
-        let shape: Vec<Complex<f64>> = z.iter().map(|c| c / norm.max(f64::MIN_POSITIVE)).collect();
-        // positive-frequency real-coordinate vector per pair: (Z, −iZ) for Im s > 0 (forward
-        // circle 2|Z|, backward 0); its conjugate for Im s < 0 (forward 0, backward 2|Z|)
-        let zero_freq = s.im.abs() <= 1e-12 * s.norm();
-        let whirl = if zero_freq {
-            Whirl::Mixed
-        } else {
-            let dirs: Vec<(f64, i8)> = z
-                .iter()
-                .map(|c| {
-                    let (fwd, bwd) = if s.im > 0.0 {
-                        (2.0 * c.norm(), 0.0)
-                    } else {
-                        (0.0, 2.0 * c.norm())
-                    };
-                    (fwd + bwd, if fwd > bwd { 1 } else { -1 })
-                })
-                .collect();
-            whirl_of(&dirs)
-        };
-        let (log_dec, damping_ratio) = damping_of(*s);
-        modes.push(Mode {
-            eigenvalue: *s,
-            eigenvalue_rotating: s - Complex::new(0.0, omega),
-            frequency: s.im.abs(),
-            whirl,
-            log_dec,
-            damping_ratio,
-            rotor_share: 1.0,
-            ball_share: 0.0,
-            stable: s.re < -STABLE_REL * radius,
-            shape,
-        });
+    let mut m: Vec<Mode> = e
+        .values
+        .iter()
+        .zip(&e.vectors)
+        .map(|(s, v)| rotor_mode(*s, v[..np].to_vec(), omega, radius))
+        .collect();
+    sort_modes(&mut m);
+    Ok(m)
+}
+
+/// One mode of the rotor alone from its stationary eigenvalue `s` and displacement part `z`
+/// (any scale); `radius` the largest |s| at this speed.
+fn rotor_mode(s: Complex<f64>, z: Vec<Complex<f64>>, omega: f64, radius: f64) -> Mode {
+    let norm = z.iter().map(|c| c.norm_sqr()).sum::<f64>().sqrt();
+    let shape: Vec<Complex<f64>> = z.iter().map(|c| c / norm.max(f64::MIN_POSITIVE)).collect();
+    // positive-frequency real-coordinate vector per pair: (Z, −iZ) for Im s > 0 (forward
+    // circle 2|Z|, backward 0); its conjugate for Im s < 0 (forward 0, backward 2|Z|)
+    let zero_freq = s.im.abs() <= 1e-12 * s.norm();
+    let whirl = if zero_freq {
+        Whirl::Mixed
+    } else {
+        let dirs: Vec<(f64, i8)> = shape
+            .iter()
+            .map(|c| {
+                let (fwd, bwd) = if s.im > 0.0 {
+                    (2.0 * c.norm(), 0.0)
+                } else {
+                    (0.0, 2.0 * c.norm())
+                };
+                (fwd + bwd, if fwd > bwd { 1 } else { -1 })
+            })
+            .collect();
+        whirl_of(&dirs)
+    };
+    let (log_dec, damping_ratio) = damping_of(s);
+    Mode {
+        eigenvalue: s,
+        eigenvalue_rotating: s - Complex::new(0.0, omega),
+        frequency: s.im.abs(),
+        whirl,
+        log_dec,
+        damping_ratio,
+        rotor_share: 1.0,
+        ball_share: 0.0,
+        stable: s.re < -STABLE_REL * radius,
+        shape,
     }
-    Ok(modes)
 }
 
 fn modes_balancer(
@@ -429,6 +473,12 @@ fn modes_at(setup: &Setup, omega: f64) -> Result<Vec<Mode>> {
         Setup::Rotor { bare, pairs } => modes_rotor(bare, pairs, omega)?,
         Setup::Balancer { model, q_eq, pairs } => modes_balancer(model, q_eq, pairs, omega)?,
     };
+    sort_modes(&mut m);
+    Ok(m)
+}
+
+/// Ascending in frequency, backward before mixed before forward at equal frequency.
+fn sort_modes(m: &mut [Mode]) {
     let rank = |w: Whirl| match w {
         Whirl::Backward => 0,
         Whirl::Mixed => 1,
@@ -439,7 +489,6 @@ fn modes_at(setup: &Setup, omega: f64) -> Result<Vec<Mode>> {
             .total_cmp(&b.frequency)
             .then(rank(a.whirl).cmp(&rank(b.whirl)))
     });
-    Ok(m)
 }
 
 /// The modes of `model` at one spin speed `omega` (rad/s, ≥ 0), ascending in frequency (see the
