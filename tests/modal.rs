@@ -334,7 +334,7 @@ fn cross_method_eigenvalue_only_modes_vs_faer_eigenpairs() {
         Params::rodrigues_2011(0.01, 0.005, 0.004, 0.7, 0.05, 2.0).unwrap(),
     ] {
         let model = Model::new(&p);
-        for ratio in [0.0, 0.45, 1.0, 2.5, 7.0] {
+        for ratio in [0.0, 0.45, 1.0, 2.5, 7.0, 9.5] {
             let w = ratio * p.omega0();
             let new = modes(&model, w, false).unwrap();
             let old = modes_rotor_eigenpairs(&model, w).unwrap();

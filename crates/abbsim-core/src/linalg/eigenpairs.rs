@@ -2,8 +2,9 @@
 //! (`Mat::eigen`, sequential: the workspace enables faer without its `rayon` feature, so it
 //! never starts threads inside a rayon sweep).
 //!
-//! This is the eigenvector path of the modal analysis. The stability maps keep their own
-//! eigenvalue-only QR ([`crate::linalg::eigen::eigenvalues_of`]), which is faster on the 12 × 12
+//! This is the eigenvector path of the modal analysis with the balancer ([`eigenpairs_real`]);
+//! the rotor alone takes [`eigenvalues_complex`] (its shapes come from the pencil's null
+//! vectors). The stability maps keep their own eigenvalue-only QR ([`crate::linalg::eigen::eigenvalues_of`]), which is faster on the 12 × 12
 //! state matrices (see `benches/modal.rs` for both on the same matrices).
 
 use faer::Mat;

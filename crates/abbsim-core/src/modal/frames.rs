@@ -167,39 +167,46 @@ pub fn state_matrix(
     Ok(a)
 }
 
+/// `|re| + |im|`: LAPACK's `cabs1`, the modulus used for pivoting (no `hypot`).
+fn cabs1(z: Complex<f64>) -> f64 {
+    z.re.abs() + z.im.abs()
+}
+
 /// A unit-norm null vector of the quadratic pencil `P(s) = s² M + s C + K` (complex `p × p`)
 /// at one of its eigenvalues `s`: the displacement part `Z` of the first-order eigenvector of
 /// [`state_matrix`] for `s`, up to a complex factor. Two steps of inverse iteration on `P(s)`
-/// (LU with partial pivoting; a pivot below `ε ‖P(s)‖_∞` is replaced by that size, as in
-/// Wilkinson's inverse iteration, since `P(s)` is singular to working precision): O(p³/3)
-/// complex operations, against O(p³) per vector for the Schur vectors of the 2p × 2p
-/// first-order matrix. The start vector is `U x = (1, …, 1)` (Wilkinson's choice).
+/// (LU with partial pivoting by `|re| + |im|`; a pivot below `ε ‖P(s)‖_∞` is replaced by that
+/// size, as in Wilkinson's inverse iteration, since `P(s)` is singular to working precision):
+/// O(p³/3) complex operations, against O(p³) per vector for the Schur vectors of the 2p × 2p
+/// first-order matrix. The start vector is `U x = (1, …, 1)` (Wilkinson's choice). `work` is
+/// scratch (resized to p², its contents overwritten).
 pub fn null_vector(
     m: &DMatrix<Complex<f64>>,
     c: &DMatrix<Complex<f64>>,
     k: &DMatrix<Complex<f64>>,
     s: Complex<f64>,
+    work: &mut Vec<Complex<f64>>,
 ) -> Vec<Complex<f64>> {
     let p = m.nrows();
     let s2 = s * s;
     // row-major P(s)
-    let mut a: Vec<Complex<f64>> = vec![Complex::new(0.0, 0.0); p * p];
-    let mut norm = 0.0f64;
-    for i in 0..p {
-        let mut row = 0.0;
-        for j in 0..p {
-            let v = m[(i, j)] * s2 + c[(i, j)] * s + k[(i, j)];
-            a[i * p + j] = v;
-            row += v.norm();
+    work.clear();
+    work.resize(p * p, Complex::new(0.0, 0.0));
+    let a = work;
+    for j in 0..p {
+        for i in 0..p {
+            a[i * p + j] = m[(i, j)] * s2 + c[(i, j)] * s + k[(i, j)];
         }
-        norm = norm.max(row);
     }
+    let norm = (0..p)
+        .map(|i| a[i * p..(i + 1) * p].iter().map(|z| cabs1(*z)).sum::<f64>())
+        .fold(0.0f64, f64::max);
     let tiny = (f64::EPSILON * norm).max(f64::MIN_POSITIVE);
     let mut piv: Vec<usize> = (0..p).collect();
     for col in 0..p {
         let (mut best, mut at) = (-1.0, col);
         for r in col..p {
-            let v = a[r * p + col].norm();
+            let v = cabs1(a[r * p + col]);
             if v > best {
                 best = v;
                 at = r;
@@ -211,21 +218,24 @@ pub fn null_vector(
             }
             piv.swap(col, at);
         }
-        if a[col * p + col].norm() < tiny {
+        if cabs1(a[col * p + col]) < tiny {
             a[col * p + col] = Complex::new(tiny, 0.0);
         }
-        let d = a[col * p + col];
-        for r in col + 1..p {
-            let f = a[r * p + col] / d;
-            a[r * p + col] = f;
+        let inv = Complex::new(1.0, 0.0) / a[col * p + col];
+        let (top, rest) = a.split_at_mut((col + 1) * p);
+        let urow = &top[col * p + col + 1..col * p + p];
+        for r in 0..p - col - 1 {
+            let row = &mut rest[r * p..(r + 1) * p];
+            let f = row[col] * inv;
+            row[col] = f;
             if f != Complex::new(0.0, 0.0) {
-                for j in col + 1..p {
-                    let u = a[col * p + j];
-                    a[r * p + j] -= f * u;
+                for (x, u) in row[col + 1..].iter_mut().zip(urow) {
+                    *x -= f * u;
                 }
             }
         }
     }
+    let a = &*a;
     let back = |x: &mut [Complex<f64>]| {
         for i in (0..p).rev() {
             let mut v = x[i];

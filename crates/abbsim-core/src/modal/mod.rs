@@ -11,11 +11,13 @@
 //! The spinning-frame matrices are taken to the stationary frame through the circular
 //! coordinates of [`frames`] (`z = u + iv = Z e^{−iωt}` per translation/tilt pair): for an
 //! axisymmetric rotor this gives time-invariant complex stationary-frame matrices
-//! `M_z Z̈ + (C_z − 2iωM_z) Ż + (K_z − iωC_z − ω²M_z) Z = 0`, whose `nr` eigenvalues `s`
-//! (faer, with eigenvectors) are the modes. Convention: `Z = U + iV`; `Im s > 0` is forward
-//! whirl (the orbit turns with the spin, from x towards y), `Im s < 0` backward; the
-//! frequency is `|Im s|` (rad/s). Every rotating-frame eigenvalue is `s − iω` or its conjugate
-//! (`λ_stat = λ_rot ± iω` per whirl component).
+//! `M_z Z̈ + (C_z − 2iωM_z) Ż + (K_z − iωC_z − ω²M_z) Z = 0`, whose `nr` eigenvalues `s` are
+//! the modes: faer's eigenvalues (only) of the complex first-order matrix, assembled per speed
+//! from the pencil's polynomial in ω (up to [`POLY_MAX_SPEED`] ω0), each mode's shape `Z` the
+//! null vector of `s² M_s + s C_s + K_s` ([`frames::null_vector`]). Convention: `Z = U + iV`;
+//! `Im s > 0` is forward whirl (the orbit turns with the spin, from x towards y), `Im s < 0`
+//! backward; the frequency is `|Im s|` (rad/s). Every rotating-frame eigenvalue is `s − iω` or
+//! its conjugate (`λ_stat = λ_rot ± iω` per whirl component).
 //!
 //! # With the balancer (`balancer = true`)
 //!
@@ -234,6 +236,7 @@ enum Setup {
     Rotor {
         bare: Model,
         pairs: Vec<[usize; 2]>,
+        poly: Option<Pencil>,
     },
     Balancer {
         model: Model,
@@ -248,7 +251,8 @@ fn setup(model: &Model, balancer: bool) -> Result<Setup> {
     if !balancer {
         let nr = rotor.ndof();
         let bare = Model::from_parts(rotor.clone(), vec![], Imbalance::none(nr), model.omega())?;
-        return Ok(Setup::Rotor { bare, pairs });
+        let poly = Pencil::new(&bare, &pairs);
+        return Ok(Setup::Rotor { bare, pairs, poly });
     }
     if model.n_balls() == 0 {
         return Err(AbbError::option(
@@ -316,14 +320,132 @@ fn stationary_at(
 /// only (faer, balanced), each mode's shape `Z` the null vector of the pencil
 /// `s² M_s + s C_s + K_s` ([`frames::null_vector`]), which is the displacement part of the
 /// first-order eigenvector; [`modes_rotor_eigenpairs`] is the same from faer's eigenvectors.
-fn modes_rotor(bare: &Model, pairs: &[[usize; 2]], omega: f64) -> Result<Vec<Mode>> {
-    let ([ms, cs, ks], a) = stationary_at(bare, pairs, omega)?;
+fn modes_rotor(
+    bare: &Model,
+    pairs: &[[usize; 2]],
+    poly: Option<&Pencil>,
+    omega: f64,
+) -> Result<Vec<Mode>> {
+    let ([ms, cs, ks], a) = match poly.filter(|p| omega.abs() <= POLY_MAX_SPEED * p.scale) {
+        Some(p) => p.at(omega),
+        None => stationary_at(bare, pairs, omega)?,
+    };
     let values = eigenvalues_complex(&a)?;
     let radius = values.iter().map(|s| s.norm()).fold(0.0, f64::max);
+    let mut work = Vec::new();
     Ok(values
         .iter()
-        .map(|s| rotor_mode(*s, frames::null_vector(&ms, &cs, &ks, *s), omega, radius))
+        .map(|s| {
+            let z = frames::null_vector(&ms, &cs, &ks, *s, &mut work);
+            rotor_mode(*s, z, omega, radius)
+        })
         .collect())
+}
+
+/// Largest |ω| / ω0 at which the rotor-alone modes are assembled from the stationary pencil's
+/// ω-polynomial ([`Pencil`]); above it the spinning-frame linearization is taken to the
+/// stationary frame at the speed itself. The polynomial's coefficients are differences of
+/// pencils at ±ω0, each rounded to ε of its size, so its entries carry an error of about
+/// ε (1 + |w| + w²) ‖K‖ at w = ω/ω0: ≤ 73 ε here.
+pub const POLY_MAX_SPEED: f64 = 8.0;
+
+type CMat = nalgebra::DMatrix<Complex<f64>>;
+
+/// The stationary-frame pencil of the rotor alone as a polynomial in w = ω/ω0, prepared once per
+/// diagram: `M_s` (constant), `C_s = C0 + w C1`, `K_s = K0 + w K1 + w² K2` (the spinning-frame
+/// tangents are exactly `K0 + ωK1 + ω²K2` and `C0 + ωC1`, and the frame map adds `−2iωM`,
+/// `−iωC`, `−ω²M`), with `−M_s⁻¹` times each (one LU of `M_s`): the first-order matrix at a speed is
+/// then assembled in O(p²) instead of a linearization, two frame maps and two solves. Fitted
+/// from the pencils at w = 0, ±1 and checked at w = 2 (1e-12 of the matrices' size); `None`
+/// where the check fails or any of those pencils cannot be formed (the direct path then runs,
+/// and reports its own errors, at every speed).
+struct Pencil {
+    scale: f64,
+    m: CMat,
+    c: [CMat; 2],
+    k: [CMat; 3],
+    mc: [CMat; 2],
+    mk: [CMat; 3],
+}
+
+impl Pencil {
+    fn new(bare: &Model, pairs: &[[usize; 2]]) -> Option<Pencil> {
+        let scale = bare.scales().omega0;
+        if !(scale.is_finite() && scale > 0.0) {
+            return None;
+        }
+        let at = |w: f64| {
+            stationary_at(bare, pairs, w * scale)
+                .ok()
+                .map(|(pen, _)| pen)
+        };
+        let [m0, c0, k0] = at(0.0)?;
+        let [mp, cp, kp] = at(1.0)?;
+        let [mm, cm, km] = at(-1.0)?;
+        let [m2, c2, k2w] = at(2.0)?;
+        let k1 = (&kp - &km) * Complex::new(0.5, 0.0);
+        let k2 = (&kp + &km) * Complex::new(0.5, 0.0) - &k0;
+        let c1 = (&cp - &cm) * Complex::new(0.5, 0.0);
+        let big = |x: &CMat| x.iter().fold(0.0f64, |a, z| a.max(z.norm()));
+        let tol_m = 1e-12 * big(&m0).max(f64::MIN_POSITIVE);
+        let tol_k = 1e-12 * big(&k0).max(big(&k2w)).max(f64::MIN_POSITIVE);
+        let tol_c = 1e-12 * big(&c0).max(big(&c2)).max(f64::MIN_POSITIVE);
+        let close = |a: &CMat, b: &CMat, tol: f64| {
+            a.iter().zip(b.iter()).all(|(x, y)| (x - y).norm() <= tol)
+        };
+        let two = Complex::new(2.0, 0.0);
+        let poly = close(&mp, &m0, tol_m)
+            && close(&mm, &m0, tol_m)
+            && close(&m2, &m0, tol_m)
+            && close(
+                &(&k0 + &k1 * two + &k2 * Complex::new(4.0, 0.0)),
+                &k2w,
+                tol_k,
+            )
+            && close(&(&c0 + &c1 * two), &c2, tol_c)
+            && close(&((&cp + &cm) * Complex::new(0.5, 0.0)), &c0, tol_c);
+        if !poly {
+            return None;
+        }
+        let lu = m0.clone().lu();
+        let neg = |x: &CMat| lu.solve(x).map(|v| -v);
+        let mk = [neg(&k0)?, neg(&k1)?, neg(&k2)?];
+        let mc = [neg(&c0)?, neg(&c1)?];
+        if mk
+            .iter()
+            .chain(&mc)
+            .any(|x| x.iter().any(|z| !(z.re.is_finite() && z.im.is_finite())))
+        {
+            return None;
+        }
+        Some(Pencil {
+            scale,
+            m: m0,
+            c: [c0, c1],
+            k: [k0, k1, k2],
+            mc,
+            mk,
+        })
+    }
+
+    /// The pencil `(M_s, C_s, K_s)` and the first-order matrix at `omega` (rad/s).
+    fn at(&self, omega: f64) -> ([CMat; 3], CMat) {
+        let w = omega / self.scale;
+        let (cw, cw2) = (Complex::new(w, 0.0), Complex::new(w * w, 0.0));
+        let p = self.m.nrows();
+        let cs = &self.c[0] + &self.c[1] * cw;
+        let ks = &self.k[0] + &self.k[1] * cw + &self.k[2] * cw2;
+        let mut a = CMat::zeros(2 * p, 2 * p);
+        for j in 0..p {
+            a[(j, p + j)] = Complex::new(1.0, 0.0);
+            for i in 0..p {
+                a[(p + i, j)] =
+                    self.mk[0][(i, j)] + self.mk[1][(i, j)] * cw + self.mk[2][(i, j)] * cw2;
+                a[(p + i, p + j)] = self.mc[0][(i, j)] + self.mc[1][(i, j)] * cw;
+            }
+        }
+        ([self.m.clone(), cs, ks], a)
+    }
 }
 
 /// [`modes_rotor`] with the shapes from faer's eigenvectors of the first-order matrix (the
@@ -470,7 +592,7 @@ fn modes_balancer(
 
 fn modes_at(setup: &Setup, omega: f64) -> Result<Vec<Mode>> {
     let mut m = match setup {
-        Setup::Rotor { bare, pairs } => modes_rotor(bare, pairs, omega)?,
+        Setup::Rotor { bare, pairs, poly } => modes_rotor(bare, pairs, poly.as_ref(), omega)?,
         Setup::Balancer { model, q_eq, pairs } => modes_balancer(model, q_eq, pairs, omega)?,
     };
     sort_modes(&mut m);
