@@ -117,6 +117,18 @@ def main() -> None:
         f"ROSS / abbsim = {t_ross / t_abb:.1f} (target >= 20); abbsim / numpy = {t_abb / t_np:.2f}; "
         f"abbsim vs numpy frequencies: max rel diff {diff:.1e}"
     )
+    # the two parts of abbsim.campbell: the diagram at the given speeds (what run_campbell
+    # computes) and the forward critical speeds on the speeds' range, which abbsim.campbell adds
+    # (a scan of 401 or more speeds of the same eigen-solve, then Brent's method per crossing)
+    from abbsim import _abbsim
+
+    t_diag, _ = best_of(args.repeat, lambda: _abbsim._campbell(system, speeds.tolist(), False))
+    t_crit, crit = best_of(args.repeat, lambda: _abbsim._critical_speeds(system, float(speeds[0]), float(speeds[-1])))
+    print(
+        f"  of it: the diagram {t_diag * 1e3:7.2f} ms (ROSS / diagram = {t_ross / t_diag:.1f}; diagram / numpy = "
+        f"{t_diag / t_np:.2f}), the critical speeds {t_crit * 1e3:7.2f} ms ({len(crit)} found: "
+        f"{', '.join(f'{w:.2f}' for w in crit)} rad/s)"
+    )
 
 
 if __name__ == "__main__":

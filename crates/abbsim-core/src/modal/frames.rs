@@ -175,9 +175,9 @@ fn cabs1(z: Complex<f64>) -> f64 {
 /// A unit-norm null vector of the quadratic pencil `P(s) = s² M + s C + K` (complex `p × p`)
 /// at one of its eigenvalues `s`: the displacement part `Z` of the first-order eigenvector of
 /// [`state_matrix`] for `s`, up to a complex factor. Two steps of inverse iteration on `P(s)`
-/// (LU with partial pivoting by `|re| + |im|`; a pivot below `ε ‖P(s)‖_∞` is replaced by that
-/// size, as in Wilkinson's inverse iteration, since `P(s)` is singular to working precision):
-/// O(p³/3) complex operations, against O(p³) per vector for the Schur vectors of the 2p × 2p
+/// (LU with partial pivoting by `|re| + |im|`; a pivot below `ε (|s|²‖M‖ + |s|‖C‖ + ‖K‖)_∞` is
+/// replaced by that size, as in Wilkinson's inverse iteration, since `P(s)` is singular to
+/// working precision): O(p³/3) complex operations, against O(p³) per vector for the Schur vectors of the 2p × 2p
 /// first-order matrix. The start vector is `U x = (1, …, 1)` (Wilkinson's choice). `work` is
 /// scratch (resized to p², its contents overwritten).
 pub fn null_vector(
@@ -198,8 +198,15 @@ pub fn null_vector(
             a[i * p + j] = m[(i, j)] * s2 + c[(i, j)] * s + k[(i, j)];
         }
     }
+    // the size of the pencil's terms at s (not of P(s) itself, which is singular: exactly 0
+    // for p = 1)
+    let (a2, a1) = (cabs1(s2), cabs1(s));
     let norm = (0..p)
-        .map(|i| a[i * p..(i + 1) * p].iter().map(|z| cabs1(*z)).sum::<f64>())
+        .map(|i| {
+            (0..p)
+                .map(|j| a2 * cabs1(m[(i, j)]) + a1 * cabs1(c[(i, j)]) + cabs1(k[(i, j)]))
+                .sum::<f64>()
+        })
         .fold(0.0f64, f64::max);
     let tiny = (f64::EPSILON * norm).max(f64::MIN_POSITIVE);
     let mut piv: Vec<usize> = (0..p).collect();

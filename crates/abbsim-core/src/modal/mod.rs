@@ -325,6 +325,7 @@ fn modes_rotor(
     pairs: &[[usize; 2]],
     poly: Option<&Pencil>,
     omega: f64,
+    backward_shapes: bool,
 ) -> Result<Vec<Mode>> {
     let ([ms, cs, ks], a) = match poly.filter(|p| omega.abs() <= POLY_MAX_SPEED * p.scale) {
         Some(p) => p.at(omega),
@@ -336,6 +337,14 @@ fn modes_rotor(
     Ok(values
         .iter()
         .map(|s| {
+            let zero_freq = s.im.abs() <= 1e-12 * s.norm();
+            if !backward_shapes && s.im < 0.0 && !zero_freq {
+                // a backward mode (every pair of a rotor-alone mode whirls with the sign of
+                // Im s) whose shape the caller does not track
+                let mut m = rotor_mode(*s, Vec::new(), omega, radius);
+                m.whirl = Whirl::Backward;
+                return m;
+            }
             let z = frames::null_vector(&ms, &cs, &ks, *s, &mut work);
             rotor_mode(*s, z, omega, radius)
         })
@@ -591,8 +600,16 @@ fn modes_balancer(
 }
 
 fn modes_at(setup: &Setup, omega: f64) -> Result<Vec<Mode>> {
+    modes_at_with(setup, omega, true)
+}
+
+/// [`modes_at`]; with `backward_shapes = false` the rotor-alone backward modes come without
+/// their shape (empty; whirl `Backward`), for the forward lines of [`critical_speeds`].
+fn modes_at_with(setup: &Setup, omega: f64, backward_shapes: bool) -> Result<Vec<Mode>> {
     let mut m = match setup {
-        Setup::Rotor { bare, pairs, poly } => modes_rotor(bare, pairs, poly.as_ref(), omega)?,
+        Setup::Rotor { bare, pairs, poly } => {
+            modes_rotor(bare, pairs, poly.as_ref(), omega, backward_shapes)?
+        }
         Setup::Balancer { model, q_eq, pairs } => modes_balancer(model, q_eq, pairs, omega)?,
     };
     sort_modes(&mut m);
@@ -926,8 +943,45 @@ pub fn critical_speeds(model: &Model, lo: f64, hi: f64) -> Result<Vec<f64>> {
     }
     for w in speeds.windows(2) {
         let (wa, wb) = (w[0], w[1]);
-        let cur = modes_at(&st, wb)?;
-        let ids = track::assign(&tracked(&prev), &prev_ids, &tracked(&cur), &mut next_id);
+        // Only the forward lines matter here. Where neither speed has a mode of undetermined
+        // whirl (zero frequency), forward modes can only continue forward lines (track::assign
+        // never pairs opposite whirls), so the backward modes are left out of the tracking and
+        // their shapes are not computed: the forward lines' assignment is the one of the full
+        // tracking. Otherwise both speeds are tracked with every shape.
+        let mut cur = modes_at_with(&st, wb, false)?;
+        let mixed = |m: &[Mode]| m.iter().any(|m| m.whirl == Whirl::Mixed);
+        let ids = if mixed(&prev) || mixed(&cur) {
+            if prev.iter().any(|m| m.shape.is_empty()) {
+                prev = modes_at(&st, wa)?;
+            }
+            if cur.iter().any(|m| m.shape.is_empty()) {
+                cur = modes_at(&st, wb)?;
+            }
+            track::assign(&tracked(&prev), &prev_ids, &tracked(&cur), &mut next_id)
+        } else {
+            let fwd = |m: &[Mode]| -> Vec<usize> {
+                (0..m.len())
+                    .filter(|&j| m[j].whirl == Whirl::Forward)
+                    .collect()
+            };
+            let (pf, cf) = (fwd(&prev), fwd(&cur));
+            let pick = |m: &[Mode], at: &[usize]| -> Vec<Mode> {
+                at.iter().map(|&j| m[j].clone()).collect()
+            };
+            let (pm, cm) = (pick(&prev, &pf), pick(&cur, &cf));
+            let pids: Vec<usize> = pf.iter().map(|&j| prev_ids[j]).collect();
+            let sub = track::assign(&tracked(&pm), &pids, &tracked(&cm), &mut next_id);
+            // backward modes: lines of their own (never compared with forward ones below)
+            let mut ids = vec![usize::MAX; cur.len()];
+            for (k, &j) in cf.iter().enumerate() {
+                ids[j] = sub[k];
+            }
+            for id in ids.iter_mut().filter(|id| **id == usize::MAX) {
+                *id = next_id;
+                next_id += 1;
+            }
+            ids
+        };
         for (j, mb) in cur.iter().enumerate() {
             if mb.whirl != Whirl::Forward {
                 continue;
@@ -949,7 +1003,7 @@ pub fn critical_speeds(model: &Model, lo: f64, hi: f64) -> Result<Vec<f64>> {
             }
             let shape = ma.shape.clone();
             let g = |x: f64| -> Result<f64> {
-                let ms = modes_at(&st, x)?;
+                let ms = modes_at_with(&st, x, false)?;
                 let best = ms
                     .iter()
                     .filter(|m| m.whirl == Whirl::Forward)
