@@ -16,6 +16,25 @@ abbsim into the ROSS venv)::
 While ``abbsim.Rotor`` does not exist (before the core of issue 22 lands) the abbsim side is
 skipped and said so; the ROSS side and the numpy floor still run. The target of issue 22:
 abbsim's diagram >= 20x faster than ROSS's.
+
+``abbsim.campbell`` is two computations: the diagram at the given speeds (what ``run_campbell``
+computes; ``_abbsim._campbell``) and the forward critical speeds on the speeds' range, which it
+adds (``_abbsim._critical_speeds``: here 475 scan speeds, the range being wider than 5 omega0 =
+481 rad/s, then Brent's method on each of the 3 crossings, about 600 eigen-solves in all against
+the diagram's 100). The last line prints the two apart. Each speed of either is one
+eigenvalue-only solve of the 28 x 28 complex first-order matrix (the 14 complex coordinates of
+the axisymmetric rotor), assembled from an omega-polynomial, and one null vector of the 14 x 14
+pencil per tracked mode.
+
+Measured 2026-12-24 (perf branch, release, the shared 2-core machine at load ~4-7; see the
+report of that branch for the before numbers and the commands): ROSS 190-270 ms, abbsim.campbell
+175-250 ms (ROSS / abbsim 0.9-1.3; it was 0.6 before), of it the diagram 42-50 ms (ROSS /
+diagram 3.8-5.4, diagram / numpy's eigvals floor 0.83), the critical speeds the rest. The 20x
+target is not reached: it would need the diagram at ~70 us per speed (ROSS's 139 ms of a quiet
+run / 20 / 100 speeds), 6x below numpy's eigenvalue-only solve of the real 56 x 56 first-order
+matrix (~10 n^3 = 1.8e6 multiply-adds) and 3x below any of the 28 x 28 complex one (~10 (n/2)^3
+complex = 0.9e6 real multiply-adds, half of it), which abbsim already solves; and the critical
+speeds add ~6 diagrams' worth of solves on top.
 """
 
 from __future__ import annotations
