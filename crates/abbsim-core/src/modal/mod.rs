@@ -236,7 +236,7 @@ enum Setup {
     Rotor {
         bare: Model,
         pairs: Vec<[usize; 2]>,
-        poly: Option<Pencil>,
+        poly: Option<Box<Pencil>>,
     },
     Balancer {
         model: Model,
@@ -251,7 +251,7 @@ fn setup(model: &Model, balancer: bool) -> Result<Setup> {
     if !balancer {
         let nr = rotor.ndof();
         let bare = Model::from_parts(rotor.clone(), vec![], Imbalance::none(nr), model.omega())?;
-        let poly = Pencil::new(&bare, &pairs);
+        let poly = Pencil::new(&bare, &pairs).map(Box::new);
         return Ok(Setup::Rotor { bare, pairs, poly });
     }
     if model.n_balls() == 0 {
@@ -608,7 +608,7 @@ fn modes_at(setup: &Setup, omega: f64) -> Result<Vec<Mode>> {
 fn modes_at_with(setup: &Setup, omega: f64, backward_shapes: bool) -> Result<Vec<Mode>> {
     let mut m = match setup {
         Setup::Rotor { bare, pairs, poly } => {
-            modes_rotor(bare, pairs, poly.as_ref(), omega, backward_shapes)?
+            modes_rotor(bare, pairs, poly.as_deref(), omega, backward_shapes)?
         }
         Setup::Balancer { model, q_eq, pairs } => modes_balancer(model, q_eq, pairs, omega)?,
     };
