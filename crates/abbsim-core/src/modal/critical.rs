@@ -1,0 +1,244 @@
+//! The forward synchronous critical speeds of the rotor alone (where a forward whirl line of
+//! the Campbell diagram crosses the 1× line): a scan of the speeds and Brent's method on each
+//! sign change.
+
+use crate::error::{AbbError, Result};
+use crate::model::Model;
+
+use super::{
+    CRITICAL_RTOL, CRITICAL_SCAN_MAX, CRITICAL_SCAN_POINTS, CRITICAL_SCAN_REL, CRITICAL_SCAN_SPAN,
+    Mode, Whirl, check_speed, modes_at, modes_at_with, setup, track, tracked,
+};
+
+/// Brent's method (Brent 1973, *Algorithms for Minimization without Derivatives*, ch. 4; as in
+/// Press et al. §9.3) for a root of `f` in `[a, b]` with `f(a)·f(b) < 0`, to `|bracket| ≤ xtol`,
+/// at most `max_iter` iterations.
+fn brent(
+    mut f: impl FnMut(f64) -> Result<f64>,
+    a0: f64,
+    b0: f64,
+    fa0: f64,
+    fb0: f64,
+    xtol: f64,
+    max_iter: usize,
+) -> Result<f64> {
+    let (mut a, mut b, mut fa, mut fb) = (a0, b0, fa0, fb0);
+    let (mut c, mut fc) = (b, fb);
+    let (mut d, mut e) = (b - a, b - a);
+    for _ in 0..max_iter {
+        if (fb > 0.0 && fc > 0.0) || (fb < 0.0 && fc < 0.0) {
+            c = a;
+            fc = fa;
+            d = b - a;
+            e = d;
+        }
+        if fc.abs() < fb.abs() {
+            a = b;
+            b = c;
+            c = a;
+            fa = fb;
+            fb = fc;
+            fc = fa;
+        }
+        let tol1 = 2.0 * f64::EPSILON * b.abs() + 0.5 * xtol;
+        let xm = 0.5 * (c - b);
+        if xm.abs() <= tol1 || fb == 0.0 {
+            return Ok(b);
+        }
+        if e.abs() >= tol1 && fa.abs() > fb.abs() {
+            let s = fb / fa;
+            let (mut p, mut q);
+            if a == c {
+                p = 2.0 * xm * s;
+                q = 1.0 - s;
+            } else {
+                let qq = fa / fc;
+                let r = fb / fc;
+                p = s * (2.0 * xm * qq * (qq - r) - (b - a) * (r - 1.0));
+                q = (qq - 1.0) * (r - 1.0) * (s - 1.0);
+            }
+            if p > 0.0 {
+                q = -q;
+            }
+            p = p.abs();
+            let min1 = 3.0 * xm * q - (tol1 * q).abs();
+            let min2 = (e * q).abs();
+            if 2.0 * p < min1.min(min2) {
+                e = d;
+                d = p / q;
+            } else {
+                d = xm;
+                e = d;
+            }
+        } else {
+            d = xm;
+            e = d;
+        }
+        a = b;
+        fa = fb;
+        b += if d.abs() > tol1 { d } else { tol1.copysign(xm) };
+        fb = f(b)?;
+    }
+    Err(AbbError::Convergence {
+        t: b,
+        h: (c - b).abs(),
+        iterations: max_iter,
+        residual: fb.abs(),
+        reason: "critical speed: Brent iteration cap reached".into(),
+    })
+}
+
+/// The speeds at which [`critical_speeds`] scans `[lo, hi]` (rad/s) for `omega0` (rad/s): see
+/// [`CRITICAL_SCAN_SPAN`].
+fn critical_scan(lo: f64, hi: f64, omega0: f64) -> Result<Vec<f64>> {
+    let n = CRITICAL_SCAN_POINTS;
+    let h_lin = (hi - lo) / (n - 1) as f64;
+    let h_floor = CRITICAL_SCAN_SPAN * omega0 / (n - 1) as f64;
+    if h_lin.is_nan() || h_floor.is_nan() || h_lin <= h_floor {
+        // a range of up to 5 omega0 (or a degenerate omega0): the equally spaced scan
+        return Ok((0..n)
+            .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
+            .collect());
+    }
+    let mut speeds = vec![lo];
+    let mut w = lo;
+    while w < hi {
+        let h = h_lin.min(h_floor.max(CRITICAL_SCAN_REL * w));
+        w = (w + h).min(hi);
+        speeds.push(w);
+        if speeds.len() > CRITICAL_SCAN_MAX {
+            return Err(AbbError::option(
+                "hi",
+                hi,
+                format!(
+                    "a scan from {:e} to {:e} omega0 (omega0 = {omega0} rad/s) would take more \
+                     than {CRITICAL_SCAN_MAX} speeds at 1 % steps; give a narrower range",
+                    lo / omega0,
+                    hi / omega0
+                ),
+            ));
+        }
+    }
+    Ok(speeds)
+}
+
+/// Forward synchronous critical speeds of the rotor alone in `[lo, hi]` (rad/s), ascending: the
+/// speeds where a forward whirl line crosses the 1× line, `frequency(ω) = ω`.
+///
+/// The range is scanned at [`CRITICAL_SCAN_POINTS`] equally spaced speeds with mode tracking
+/// (a range wider than [`CRITICAL_SCAN_SPAN`] ω0 at steps that grow geometrically above it);
+/// every sign change of `g(ω) = frequency − ω` along a forward line is solved by Brent's method
+/// on `g`, the line followed by MAC against the bracket's left end, to a bracket of
+/// [`CRITICAL_RTOL`] · ω. Crossings closer together than the scan spacing can be missed; a
+/// tangency (touching the 1× line without crossing) is not reported.
+///
+/// # Errors
+/// [`AbbError::InvalidOption`] unless 0 ≤ lo < hi (finite), or for a range that would take
+/// more than [`CRITICAL_SCAN_MAX`] speeds to scan; errors of [`super::campbell`].
+pub fn critical_speeds(model: &Model, lo: f64, hi: f64) -> Result<Vec<f64>> {
+    check_speed("lo", lo)?;
+    if !(hi.is_finite() && hi > lo) {
+        return Err(AbbError::option(
+            "hi",
+            hi,
+            format!("must be finite and greater than lo = {lo}"),
+        ));
+    }
+    let st = setup(model, false)?;
+    let speeds = critical_scan(lo, hi, model.scales().omega0)?;
+    let mut roots: Vec<f64> = Vec::new();
+    let mut prev = modes_at(&st, speeds[0])?;
+    let mut prev_ids: Vec<usize> = (0..prev.len()).collect();
+    let mut next_id = prev.len();
+    if prev
+        .iter()
+        .any(|m| m.whirl == Whirl::Forward && m.frequency == speeds[0])
+    {
+        roots.push(speeds[0]);
+    }
+    for w in speeds.windows(2) {
+        let (wa, wb) = (w[0], w[1]);
+        // Only the forward lines matter here. Where neither speed has a mode of undetermined
+        // whirl (zero frequency), forward modes can only continue forward lines (track::assign
+        // never pairs opposite whirls), so the backward modes are left out of the tracking and
+        // their shapes are not computed: the forward lines' assignment is the one of the full
+        // tracking. Otherwise both speeds are tracked with every shape.
+        let mut cur = modes_at_with(&st, wb, false)?;
+        let mixed = |m: &[Mode]| m.iter().any(|m| m.whirl == Whirl::Mixed);
+        let ids = if mixed(&prev) || mixed(&cur) {
+            if prev.iter().any(|m| m.shape.is_empty()) {
+                prev = modes_at(&st, wa)?;
+            }
+            if cur.iter().any(|m| m.shape.is_empty()) {
+                cur = modes_at(&st, wb)?;
+            }
+            track::assign(&tracked(&prev), &prev_ids, &tracked(&cur), &mut next_id)
+        } else {
+            let fwd = |m: &[Mode]| -> Vec<usize> {
+                (0..m.len())
+                    .filter(|&j| m[j].whirl == Whirl::Forward)
+                    .collect()
+            };
+            let (pf, cf) = (fwd(&prev), fwd(&cur));
+            let pick = |m: &[Mode], at: &[usize]| -> Vec<Mode> {
+                at.iter().map(|&j| m[j].clone()).collect()
+            };
+            let (pm, cm) = (pick(&prev, &pf), pick(&cur, &cf));
+            let pids: Vec<usize> = pf.iter().map(|&j| prev_ids[j]).collect();
+            let sub = track::assign(&tracked(&pm), &pids, &tracked(&cm), &mut next_id);
+            // backward modes: lines of their own (never compared with forward ones below)
+            let mut ids = vec![usize::MAX; cur.len()];
+            for (k, &j) in cf.iter().enumerate() {
+                ids[j] = sub[k];
+            }
+            for id in ids.iter_mut().filter(|id| **id == usize::MAX) {
+                *id = next_id;
+                next_id += 1;
+            }
+            ids
+        };
+        for (j, mb) in cur.iter().enumerate() {
+            if mb.whirl != Whirl::Forward {
+                continue;
+            }
+            let Some(ia) = prev_ids.iter().position(|&id| id == ids[j]) else {
+                continue;
+            };
+            let ma = &prev[ia];
+            if ma.whirl != Whirl::Forward {
+                continue;
+            }
+            let (ga, gb) = (ma.frequency - wa, mb.frequency - wb);
+            if gb == 0.0 {
+                roots.push(wb);
+                continue;
+            }
+            if ga == 0.0 || ga.signum() == gb.signum() {
+                continue;
+            }
+            let shape = ma.shape.clone();
+            let g = |x: f64| -> Result<f64> {
+                let ms = modes_at_with(&st, x, false)?;
+                let best = ms
+                    .iter()
+                    .filter(|m| m.whirl == Whirl::Forward)
+                    .map(|m| (track::mac(&shape, &m.shape), m.frequency))
+                    .max_by(|a, b| a.0.total_cmp(&b.0));
+                match best {
+                    Some((_, f)) => Ok(f - x),
+                    None => Err(AbbError::option(
+                        "critical speed",
+                        x,
+                        "lost the forward line",
+                    )),
+                }
+            };
+            roots.push(brent(g, wa, wb, ga, gb, CRITICAL_RTOL * wb, 200)?);
+        }
+        prev = cur;
+        prev_ids = ids;
+    }
+    roots.sort_by(f64::total_cmp);
+    roots.dedup_by(|a, b| (*a - *b).abs() <= 2.0 * CRITICAL_RTOL * a.abs().max(1.0));
+    Ok(roots)
+}
