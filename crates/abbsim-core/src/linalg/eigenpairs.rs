@@ -2,8 +2,9 @@
 //! (`Mat::eigen`, sequential: the workspace enables faer without its `rayon` feature, so it
 //! never starts threads inside a rayon sweep).
 //!
-//! This is the eigenvector path of the modal analysis. The stability maps keep their own
-//! eigenvalue-only QR ([`crate::linalg::eigen::eigenvalues_of`]), which is faster on the 12 × 12
+//! This is the eigenvector path of the modal analysis with the balancer ([`eigenpairs_real`]);
+//! the rotor alone takes [`eigenvalues_complex`] (its shapes come from the pencil's null
+//! vectors). The stability maps keep their own eigenvalue-only QR ([`crate::linalg::eigen::eigenvalues_of`]), which is faster on the 12 × 12
 //! state matrices (see `benches/modal.rs` for both on the same matrices).
 
 use faer::Mat;
@@ -159,6 +160,26 @@ pub fn eigenpairs_complex(a: &DMatrix<Complex<f64>>) -> Result<Eigenpairs> {
         max_iterations: 0,
     })?;
     Ok(collect(&e, n, &d))
+}
+
+/// Eigenvalues only of a complex square matrix, balanced as [`eigenpairs_complex`] (the same
+/// exact diagonal scaling), by faer's Hessenberg reduction and QR without accumulating the
+/// Schur vectors: about a third of the flops of [`eigenpairs_complex`] (no eigenvectors).
+///
+/// # Errors
+/// As [`eigenpairs_real`].
+pub fn eigenvalues_complex(a: &DMatrix<Complex<f64>>) -> Result<Vec<Complex<f64>>> {
+    check_square(a, |v| v.re.is_finite() && v.im.is_finite())?;
+    let n = a.nrows();
+    let d = balancing(
+        &a.transpose().iter().map(|v| v.norm()).collect::<Vec<_>>(),
+        n,
+    );
+    let m = Mat::<Complex<f64>>::from_fn(n, n, |i, j| a[(i, j)] * (d[j] / d[i]));
+    m.eigenvalues().map_err(|_| AbbError::Eigen {
+        dim: n,
+        max_iterations: 0,
+    })
 }
 
 #[cfg(test)]

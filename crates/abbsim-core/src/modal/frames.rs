@@ -166,3 +166,111 @@ pub fn state_matrix(
     }
     Ok(a)
 }
+
+/// `|re| + |im|`: LAPACK's `cabs1`, the modulus used for pivoting (no `hypot`).
+fn cabs1(z: Complex<f64>) -> f64 {
+    z.re.abs() + z.im.abs()
+}
+
+/// A unit-norm null vector of the quadratic pencil `P(s) = s² M + s C + K` (complex `p × p`)
+/// at one of its eigenvalues `s`: the displacement part `Z` of the first-order eigenvector of
+/// [`state_matrix`] for `s`, up to a complex factor. Two steps of inverse iteration on `P(s)`
+/// (LU with partial pivoting by `|re| + |im|`; a pivot below `ε (|s|²‖M‖ + |s|‖C‖ + ‖K‖)_∞` is
+/// replaced by that size, as in Wilkinson's inverse iteration, since `P(s)` is singular to
+/// working precision): O(p³/3) complex operations, against O(p³) per vector for the Schur vectors of the 2p × 2p
+/// first-order matrix. The start vector is `U x = (1, …, 1)` (Wilkinson's choice). `work` is
+/// scratch (resized to p², its contents overwritten).
+pub fn null_vector(
+    m: &DMatrix<Complex<f64>>,
+    c: &DMatrix<Complex<f64>>,
+    k: &DMatrix<Complex<f64>>,
+    s: Complex<f64>,
+    work: &mut Vec<Complex<f64>>,
+) -> Vec<Complex<f64>> {
+    let p = m.nrows();
+    let s2 = s * s;
+    // row-major P(s)
+    work.clear();
+    work.resize(p * p, Complex::new(0.0, 0.0));
+    let a = work;
+    for j in 0..p {
+        for i in 0..p {
+            a[i * p + j] = m[(i, j)] * s2 + c[(i, j)] * s + k[(i, j)];
+        }
+    }
+    // the size of the pencil's terms at s (not of P(s) itself, which is singular: exactly 0
+    // for p = 1)
+    let (a2, a1) = (cabs1(s2), cabs1(s));
+    let norm = (0..p)
+        .map(|i| {
+            (0..p)
+                .map(|j| a2 * cabs1(m[(i, j)]) + a1 * cabs1(c[(i, j)]) + cabs1(k[(i, j)]))
+                .sum::<f64>()
+        })
+        .fold(0.0f64, f64::max);
+    let tiny = (f64::EPSILON * norm).max(f64::MIN_POSITIVE);
+    let mut piv: Vec<usize> = (0..p).collect();
+    for col in 0..p {
+        let (mut best, mut at) = (-1.0, col);
+        for r in col..p {
+            let v = cabs1(a[r * p + col]);
+            if v > best {
+                best = v;
+                at = r;
+            }
+        }
+        if at != col {
+            for j in 0..p {
+                a.swap(col * p + j, at * p + j);
+            }
+            piv.swap(col, at);
+        }
+        if cabs1(a[col * p + col]) < tiny {
+            a[col * p + col] = Complex::new(tiny, 0.0);
+        }
+        let inv = Complex::new(1.0, 0.0) / a[col * p + col];
+        let (top, rest) = a.split_at_mut((col + 1) * p);
+        let urow = &top[col * p + col + 1..col * p + p];
+        for r in 0..p - col - 1 {
+            let row = &mut rest[r * p..(r + 1) * p];
+            let f = row[col] * inv;
+            row[col] = f;
+            if f != Complex::new(0.0, 0.0) {
+                for (x, u) in row[col + 1..].iter_mut().zip(urow) {
+                    *x -= f * u;
+                }
+            }
+        }
+    }
+    let a = &*a;
+    let back = |x: &mut [Complex<f64>]| {
+        for i in (0..p).rev() {
+            let mut v = x[i];
+            for j in i + 1..p {
+                v -= a[i * p + j] * x[j];
+            }
+            x[i] = v / a[i * p + i];
+        }
+    };
+    let unit = |x: &mut [Complex<f64>]| {
+        let n = x.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+        if n > 0.0 && n.is_finite() {
+            x.iter_mut().for_each(|z| *z /= n);
+        }
+    };
+    let mut x = vec![Complex::new(1.0, 0.0); p];
+    back(&mut x);
+    unit(&mut x);
+    // second step: P x' = x (permute, forward with L, back with U)
+    let mut y: Vec<Complex<f64>> = piv.iter().map(|&r| x[r]).collect();
+    for i in 0..p {
+        let mut v = y[i];
+        for j in 0..i {
+            v -= a[i * p + j] * y[j];
+        }
+        y[i] = v;
+    }
+    back(&mut y);
+    unit(&mut y);
+    y
+}

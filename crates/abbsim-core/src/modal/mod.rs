@@ -11,11 +11,13 @@
 //! The spinning-frame matrices are taken to the stationary frame through the circular
 //! coordinates of [`frames`] (`z = u + iv = Z e^{−iωt}` per translation/tilt pair): for an
 //! axisymmetric rotor this gives time-invariant complex stationary-frame matrices
-//! `M_z Z̈ + (C_z − 2iωM_z) Ż + (K_z − iωC_z − ω²M_z) Z = 0`, whose `nr` eigenvalues `s`
-//! (faer, with eigenvectors) are the modes. Convention: `Z = U + iV`; `Im s > 0` is forward
-//! whirl (the orbit turns with the spin, from x towards y), `Im s < 0` backward; the
-//! frequency is `|Im s|` (rad/s). Every rotating-frame eigenvalue is `s − iω` or its conjugate
-//! (`λ_stat = λ_rot ± iω` per whirl component).
+//! `M_z Z̈ + (C_z − 2iωM_z) Ż + (K_z − iωC_z − ω²M_z) Z = 0`, whose `nr` eigenvalues `s` are
+//! the modes: faer's eigenvalues (only) of the complex first-order matrix, assembled per speed
+//! from the pencil's polynomial in ω (up to [`POLY_MAX_SPEED`] ω0), each mode's shape `Z` the
+//! null vector of `s² M_s + s C_s + K_s` ([`frames::null_vector`]). Convention: `Z = U + iV`;
+//! `Im s > 0` is forward whirl (the orbit turns with the spin, from x towards y), `Im s < 0`
+//! backward; the frequency is `|Im s|` (rad/s). Every rotating-frame eigenvalue is `s − iω` or
+//! its conjugate (`λ_stat = λ_rot ± iω` per whirl component).
 //!
 //! # With the balancer (`balancer = true`)
 //!
@@ -61,14 +63,17 @@
 //! assert!((c.frequency[0] - w1).abs() < 1e-9 * w1);
 //! ```
 
+mod critical;
 pub mod frames;
 pub mod track;
+
+pub use critical::critical_speeds;
 
 use nalgebra::Complex;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{AbbError, Result};
-use crate::linalg::eigenpairs::{eigenpairs_complex, eigenpairs_real};
+use crate::linalg::eigenpairs::{eigenpairs_complex, eigenpairs_real, eigenvalues_complex};
 use crate::linearize::linearize_model;
 use crate::model::{Imbalance, LinearRotor, Model};
 use track::Tracked;
@@ -234,6 +239,7 @@ enum Setup {
     Rotor {
         bare: Model,
         pairs: Vec<[usize; 2]>,
+        poly: Option<Box<Pencil>>,
     },
     Balancer {
         model: Model,
@@ -248,7 +254,8 @@ fn setup(model: &Model, balancer: bool) -> Result<Setup> {
     if !balancer {
         let nr = rotor.ndof();
         let bare = Model::from_parts(rotor.clone(), vec![], Imbalance::none(nr), model.omega())?;
-        return Ok(Setup::Rotor { bare, pairs });
+        let poly = Pencil::new(&bare, &pairs).map(Box::new);
+        return Ok(Setup::Rotor { bare, pairs, poly });
     }
     if model.n_balls() == 0 {
         return Err(AbbError::option(
@@ -295,53 +302,224 @@ fn whirl_of(dirs: &[(f64, i8)]) -> Whirl {
     }
 }
 
-fn modes_rotor(bare: &Model, pairs: &[[usize; 2]], omega: f64) -> Result<Vec<Mode>> {
+/// The stationary-frame pencil `(M_s, C_s, K_s)` of the rotor alone at `omega` and its
+/// first-order matrix (complex, `2p × 2p`, p = the number of planar pairs).
+fn stationary_at(
+    bare: &Model,
+    pairs: &[[usize; 2]],
+    omega: f64,
+) -> Result<(
+    [nalgebra::DMatrix<Complex<f64>>; 3],
+    nalgebra::DMatrix<Complex<f64>>,
+)> {
     let nr = bare.ndof();
     let lin = linearize_model(&bare.with_omega(omega), &vec![0.0; nr])?;
-    let [ms, cs, ks] = frames::stationary(&lin.m, &lin.c, &lin.k, pairs, omega)?;
-    let a = frames::state_matrix(&ms, &cs, &ks)?;
+    let pencil = frames::stationary(&lin.m, &lin.c, &lin.k, pairs, omega)?;
+    let a = frames::state_matrix(&pencil[0], &pencil[1], &pencil[2])?;
+    Ok((pencil, a))
+}
+
+/// The modes of the rotor alone at `omega`: the eigenvalues of the complex first-order matrix
+/// only (faer, balanced), each mode's shape `Z` the null vector of the pencil
+/// `s² M_s + s C_s + K_s` ([`frames::null_vector`]), which is the displacement part of the
+/// first-order eigenvector; [`modes_rotor_eigenpairs`] is the same from faer's eigenvectors.
+fn modes_rotor(
+    bare: &Model,
+    pairs: &[[usize; 2]],
+    poly: Option<&Pencil>,
+    omega: f64,
+    backward_shapes: bool,
+) -> Result<Vec<Mode>> {
+    let ([ms, cs, ks], a) = match poly.filter(|p| omega.abs() <= POLY_MAX_SPEED * p.scale) {
+        Some(p) => p.at(omega),
+        None => stationary_at(bare, pairs, omega)?,
+    };
+    let values = eigenvalues_complex(&a)?;
+    let radius = values.iter().map(|s| s.norm()).fold(0.0, f64::max);
+    let mut work = Vec::new();
+    Ok(values
+        .iter()
+        .map(|s| {
+            let zero_freq = s.im.abs() <= 1e-12 * s.norm();
+            if !backward_shapes && s.im < 0.0 && !zero_freq {
+                // a backward mode (every pair of a rotor-alone mode whirls with the sign of
+                // Im s) whose shape the caller does not track
+                let mut m = rotor_mode(*s, Vec::new(), omega, radius);
+                m.whirl = Whirl::Backward;
+                return m;
+            }
+            let z = frames::null_vector(&ms, &cs, &ks, *s, &mut work);
+            rotor_mode(*s, z, omega, radius)
+        })
+        .collect())
+}
+
+/// Largest |ω| / ω0 at which the rotor-alone modes are assembled from the stationary pencil's
+/// ω-polynomial ([`Pencil`]); above it the spinning-frame linearization is taken to the
+/// stationary frame at the speed itself. The polynomial's coefficients are differences of
+/// pencils at ±ω0, each rounded to ε of its size, so its entries carry an error of about
+/// ε (1 + |w| + w²) ‖K‖ at w = ω/ω0: ≤ 73 ε here.
+pub const POLY_MAX_SPEED: f64 = 8.0;
+
+type CMat = nalgebra::DMatrix<Complex<f64>>;
+
+/// The stationary-frame pencil of the rotor alone as a polynomial in w = ω/ω0, prepared once per
+/// diagram: `M_s` (constant), `C_s = C0 + w C1`, `K_s = K0 + w K1 + w² K2` (the spinning-frame
+/// tangents are exactly `K0 + ωK1 + ω²K2` and `C0 + ωC1`, and the frame map adds `−2iωM`,
+/// `−iωC`, `−ω²M`), with `−M_s⁻¹` times each (one LU of `M_s`): the first-order matrix at a speed is
+/// then assembled in O(p²) instead of a linearization, two frame maps and two solves. Fitted
+/// from the pencils at w = 0, ±1 and checked at w = 2 (1e-12 of the matrices' size); `None`
+/// where the check fails or any of those pencils cannot be formed (the direct path then runs,
+/// and reports its own errors, at every speed).
+struct Pencil {
+    scale: f64,
+    m: CMat,
+    c: [CMat; 2],
+    k: [CMat; 3],
+    mc: [CMat; 2],
+    mk: [CMat; 3],
+}
+
+impl Pencil {
+    fn new(bare: &Model, pairs: &[[usize; 2]]) -> Option<Pencil> {
+        let scale = bare.scales().omega0;
+        if !(scale.is_finite() && scale > 0.0) {
+            return None;
+        }
+        let at = |w: f64| {
+            stationary_at(bare, pairs, w * scale)
+                .ok()
+                .map(|(pen, _)| pen)
+        };
+        let [m0, c0, k0] = at(0.0)?;
+        let [mp, cp, kp] = at(1.0)?;
+        let [mm, cm, km] = at(-1.0)?;
+        let [m2, c2, k2w] = at(2.0)?;
+        let k1 = (&kp - &km) * Complex::new(0.5, 0.0);
+        let k2 = (&kp + &km) * Complex::new(0.5, 0.0) - &k0;
+        let c1 = (&cp - &cm) * Complex::new(0.5, 0.0);
+        let big = |x: &CMat| x.iter().fold(0.0f64, |a, z| a.max(z.norm()));
+        let tol_m = 1e-12 * big(&m0).max(f64::MIN_POSITIVE);
+        let tol_k = 1e-12 * big(&k0).max(big(&k2w)).max(f64::MIN_POSITIVE);
+        let tol_c = 1e-12 * big(&c0).max(big(&c2)).max(f64::MIN_POSITIVE);
+        let close = |a: &CMat, b: &CMat, tol: f64| {
+            a.iter().zip(b.iter()).all(|(x, y)| (x - y).norm() <= tol)
+        };
+        let two = Complex::new(2.0, 0.0);
+        let poly = close(&mp, &m0, tol_m)
+            && close(&mm, &m0, tol_m)
+            && close(&m2, &m0, tol_m)
+            && close(
+                &(&k0 + &k1 * two + &k2 * Complex::new(4.0, 0.0)),
+                &k2w,
+                tol_k,
+            )
+            && close(&(&c0 + &c1 * two), &c2, tol_c)
+            && close(&((&cp + &cm) * Complex::new(0.5, 0.0)), &c0, tol_c);
+        if !poly {
+            return None;
+        }
+        let lu = m0.clone().lu();
+        let neg = |x: &CMat| lu.solve(x).map(|v| -v);
+        let mk = [neg(&k0)?, neg(&k1)?, neg(&k2)?];
+        let mc = [neg(&c0)?, neg(&c1)?];
+        if mk
+            .iter()
+            .chain(&mc)
+            .any(|x| x.iter().any(|z| !(z.re.is_finite() && z.im.is_finite())))
+        {
+            return None;
+        }
+        Some(Pencil {
+            scale,
+            m: m0,
+            c: [c0, c1],
+            k: [k0, k1, k2],
+            mc,
+            mk,
+        })
+    }
+
+    /// The pencil `(M_s, C_s, K_s)` and the first-order matrix at `omega` (rad/s).
+    fn at(&self, omega: f64) -> ([CMat; 3], CMat) {
+        let w = omega / self.scale;
+        let (cw, cw2) = (Complex::new(w, 0.0), Complex::new(w * w, 0.0));
+        let p = self.m.nrows();
+        let cs = &self.c[0] + &self.c[1] * cw;
+        let ks = &self.k[0] + &self.k[1] * cw + &self.k[2] * cw2;
+        let mut a = CMat::zeros(2 * p, 2 * p);
+        for j in 0..p {
+            a[(j, p + j)] = Complex::new(1.0, 0.0);
+            for i in 0..p {
+                a[(p + i, j)] =
+                    self.mk[0][(i, j)] + self.mk[1][(i, j)] * cw + self.mk[2][(i, j)] * cw2;
+                a[(p + i, p + j)] = self.mc[0][(i, j)] + self.mc[1][(i, j)] * cw;
+            }
+        }
+        ([self.m.clone(), cs, ks], a)
+    }
+}
+
+/// [`modes_rotor`] with the shapes from faer's eigenvectors of the first-order matrix (the
+/// path before the eigenvalue-only solve; kept for the cross-method test).
+#[doc(hidden)]
+pub fn modes_rotor_eigenpairs(model: &Model, omega: f64) -> Result<Vec<Mode>> {
+    check_speed("omega", omega)?;
+    let rotor: &LinearRotor = model.rotor();
+    let pairs = frames::planar_pairs(rotor)?;
+    let nr = rotor.ndof();
+    let bare = Model::from_parts(rotor.clone(), vec![], Imbalance::none(nr), model.omega())?;
+    let (_, a) = stationary_at(&bare, &pairs, omega)?;
     let e = eigenpairs_complex(&a)?;
     let np = pairs.len();
     let radius = e.values.iter().map(|s| s.norm()).fold(0.0, f64::max);
-    let mut modes = Vec::with_capacity(e.values.len());
-    for (s, v) in e.values.iter().zip(&e.vectors) {
-        let z = &v[..np];
-        let norm = z.iter().map(|c| c.norm_sqr()).sum::<f64>().sqrt();
-        let shape: Vec<Complex<f64>> = z.iter().map(|c| c / norm.max(f64::MIN_POSITIVE)).collect();
-        // positive-frequency real-coordinate vector per pair: (Z, −iZ) for Im s > 0 (forward
-        // circle 2|Z|, backward 0); its conjugate for Im s < 0 (forward 0, backward 2|Z|)
-        let zero_freq = s.im.abs() <= 1e-12 * s.norm();
-        let whirl = if zero_freq {
-            Whirl::Mixed
-        } else {
-            let dirs: Vec<(f64, i8)> = z
-                .iter()
-                .map(|c| {
-                    let (fwd, bwd) = if s.im > 0.0 {
-                        (2.0 * c.norm(), 0.0)
-                    } else {
-                        (0.0, 2.0 * c.norm())
-                    };
-                    (fwd + bwd, if fwd > bwd { 1 } else { -1 })
-                })
-                .collect();
-            whirl_of(&dirs)
-        };
-        let (log_dec, damping_ratio) = damping_of(*s);
-        modes.push(Mode {
-            eigenvalue: *s,
-            eigenvalue_rotating: s - Complex::new(0.0, omega),
-            frequency: s.im.abs(),
-            whirl,
-            log_dec,
-            damping_ratio,
-            rotor_share: 1.0,
-            ball_share: 0.0,
-            stable: s.re < -STABLE_REL * radius,
-            shape,
-        });
+    let mut m: Vec<Mode> = e
+        .values
+        .iter()
+        .zip(&e.vectors)
+        .map(|(s, v)| rotor_mode(*s, v[..np].to_vec(), omega, radius))
+        .collect();
+    sort_modes(&mut m);
+    Ok(m)
+}
+
+/// One mode of the rotor alone from its stationary eigenvalue `s` and displacement part `z`
+/// (any scale); `radius` the largest |s| at this speed.
+fn rotor_mode(s: Complex<f64>, z: Vec<Complex<f64>>, omega: f64, radius: f64) -> Mode {
+    let norm = z.iter().map(|c| c.norm_sqr()).sum::<f64>().sqrt();
+    let shape: Vec<Complex<f64>> = z.iter().map(|c| c / norm.max(f64::MIN_POSITIVE)).collect();
+    // positive-frequency real-coordinate vector per pair: (Z, −iZ) for Im s > 0 (forward
+    // circle 2|Z|, backward 0); its conjugate for Im s < 0 (forward 0, backward 2|Z|)
+    let zero_freq = s.im.abs() <= 1e-12 * s.norm();
+    let whirl = if zero_freq {
+        Whirl::Mixed
+    } else {
+        let dirs: Vec<(f64, i8)> = shape
+            .iter()
+            .map(|c| {
+                let (fwd, bwd) = if s.im > 0.0 {
+                    (2.0 * c.norm(), 0.0)
+                } else {
+                    (0.0, 2.0 * c.norm())
+                };
+                (fwd + bwd, if fwd > bwd { 1 } else { -1 })
+            })
+            .collect();
+        whirl_of(&dirs)
+    };
+    let (log_dec, damping_ratio) = damping_of(s);
+    Mode {
+        eigenvalue: s,
+        eigenvalue_rotating: s - Complex::new(0.0, omega),
+        frequency: s.im.abs(),
+        whirl,
+        log_dec,
+        damping_ratio,
+        rotor_share: 1.0,
+        ball_share: 0.0,
+        stable: s.re < -STABLE_REL * radius,
+        shape,
     }
-    Ok(modes)
 }
 
 fn modes_balancer(
@@ -425,10 +603,24 @@ fn modes_balancer(
 }
 
 fn modes_at(setup: &Setup, omega: f64) -> Result<Vec<Mode>> {
+    modes_at_with(setup, omega, true)
+}
+
+/// [`modes_at`]; with `backward_shapes = false` the rotor-alone backward modes come without
+/// their shape (empty; whirl `Backward`), for the forward lines of [`critical_speeds`].
+fn modes_at_with(setup: &Setup, omega: f64, backward_shapes: bool) -> Result<Vec<Mode>> {
     let mut m = match setup {
-        Setup::Rotor { bare, pairs } => modes_rotor(bare, pairs, omega)?,
+        Setup::Rotor { bare, pairs, poly } => {
+            modes_rotor(bare, pairs, poly.as_deref(), omega, backward_shapes)?
+        }
         Setup::Balancer { model, q_eq, pairs } => modes_balancer(model, q_eq, pairs, omega)?,
     };
+    sort_modes(&mut m);
+    Ok(m)
+}
+
+/// Ascending in frequency, backward before mixed before forward at equal frequency.
+fn sort_modes(m: &mut [Mode]) {
     let rank = |w: Whirl| match w {
         Whirl::Backward => 0,
         Whirl::Mixed => 1,
@@ -439,7 +631,6 @@ fn modes_at(setup: &Setup, omega: f64) -> Result<Vec<Mode>> {
             .total_cmp(&b.frequency)
             .then(rank(a.whirl).cmp(&rank(b.whirl)))
     });
-    Ok(m)
 }
 
 /// The modes of `model` at one spin speed `omega` (rad/s, ≥ 0), ascending in frequency (see the
@@ -605,200 +796,4 @@ pub fn campbell_with_cancel(
         }
     }
     Ok(c)
-}
-
-/// Brent's method (Brent 1973, *Algorithms for Minimization without Derivatives*, ch. 4; as in
-/// Press et al. §9.3) for a root of `f` in `[a, b]` with `f(a)·f(b) < 0`, to `|bracket| ≤ xtol`,
-/// at most `max_iter` iterations.
-fn brent(
-    mut f: impl FnMut(f64) -> Result<f64>,
-    a0: f64,
-    b0: f64,
-    fa0: f64,
-    fb0: f64,
-    xtol: f64,
-    max_iter: usize,
-) -> Result<f64> {
-    let (mut a, mut b, mut fa, mut fb) = (a0, b0, fa0, fb0);
-    let (mut c, mut fc) = (b, fb);
-    let (mut d, mut e) = (b - a, b - a);
-    for _ in 0..max_iter {
-        if (fb > 0.0 && fc > 0.0) || (fb < 0.0 && fc < 0.0) {
-            c = a;
-            fc = fa;
-            d = b - a;
-            e = d;
-        }
-        if fc.abs() < fb.abs() {
-            a = b;
-            b = c;
-            c = a;
-            fa = fb;
-            fb = fc;
-            fc = fa;
-        }
-        let tol1 = 2.0 * f64::EPSILON * b.abs() + 0.5 * xtol;
-        let xm = 0.5 * (c - b);
-        if xm.abs() <= tol1 || fb == 0.0 {
-            return Ok(b);
-        }
-        if e.abs() >= tol1 && fa.abs() > fb.abs() {
-            let s = fb / fa;
-            let (mut p, mut q);
-            if a == c {
-                p = 2.0 * xm * s;
-                q = 1.0 - s;
-            } else {
-                let qq = fa / fc;
-                let r = fb / fc;
-                p = s * (2.0 * xm * qq * (qq - r) - (b - a) * (r - 1.0));
-                q = (qq - 1.0) * (r - 1.0) * (s - 1.0);
-            }
-            if p > 0.0 {
-                q = -q;
-            }
-            p = p.abs();
-            let min1 = 3.0 * xm * q - (tol1 * q).abs();
-            let min2 = (e * q).abs();
-            if 2.0 * p < min1.min(min2) {
-                e = d;
-                d = p / q;
-            } else {
-                d = xm;
-                e = d;
-            }
-        } else {
-            d = xm;
-            e = d;
-        }
-        a = b;
-        fa = fb;
-        b += if d.abs() > tol1 { d } else { tol1.copysign(xm) };
-        fb = f(b)?;
-    }
-    Err(AbbError::Convergence {
-        t: b,
-        h: (c - b).abs(),
-        iterations: max_iter,
-        residual: fb.abs(),
-        reason: "critical speed: Brent iteration cap reached".into(),
-    })
-}
-
-/// The speeds at which [`critical_speeds`] scans `[lo, hi]` (rad/s) for `omega0` (rad/s): see
-/// [`CRITICAL_SCAN_SPAN`].
-fn critical_scan(lo: f64, hi: f64, omega0: f64) -> Result<Vec<f64>> {
-    let n = CRITICAL_SCAN_POINTS;
-    let h_lin = (hi - lo) / (n - 1) as f64;
-    let h_floor = CRITICAL_SCAN_SPAN * omega0 / (n - 1) as f64;
-    if h_lin.is_nan() || h_floor.is_nan() || h_lin <= h_floor {
-        // a range of up to 5 omega0 (or a degenerate omega0): the equally spaced scan
-        return Ok((0..n)
-            .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
-            .collect());
-    }
-    let mut speeds = vec![lo];
-    let mut w = lo;
-    while w < hi {
-        let h = h_lin.min(h_floor.max(CRITICAL_SCAN_REL * w));
-        w = (w + h).min(hi);
-        speeds.push(w);
-        if speeds.len() > CRITICAL_SCAN_MAX {
-            return Err(AbbError::option(
-                "hi",
-                hi,
-                format!(
-                    "a scan from {:e} to {:e} omega0 (omega0 = {omega0} rad/s) would take more \
-                     than {CRITICAL_SCAN_MAX} speeds at 1 % steps; give a narrower range",
-                    lo / omega0,
-                    hi / omega0
-                ),
-            ));
-        }
-    }
-    Ok(speeds)
-}
-
-/// Forward synchronous critical speeds of the rotor alone in `[lo, hi]` (rad/s), ascending: the
-/// speeds where a forward whirl line crosses the 1× line, `frequency(ω) = ω`.
-///
-/// The range is scanned at [`CRITICAL_SCAN_POINTS`] equally spaced speeds with mode tracking
-/// (a range wider than [`CRITICAL_SCAN_SPAN`] ω0 at steps that grow geometrically above it);
-/// every sign change of `g(ω) = frequency − ω` along a forward line is solved by Brent's method
-/// on `g`, the line followed by MAC against the bracket's left end, to a bracket of
-/// [`CRITICAL_RTOL`] · ω. Crossings closer together than the scan spacing can be missed; a
-/// tangency (touching the 1× line without crossing) is not reported.
-///
-/// # Errors
-/// [`AbbError::InvalidOption`] unless 0 ≤ lo < hi (finite), or for a range that would take
-/// more than [`CRITICAL_SCAN_MAX`] speeds to scan; errors of [`campbell`].
-pub fn critical_speeds(model: &Model, lo: f64, hi: f64) -> Result<Vec<f64>> {
-    check_speed("lo", lo)?;
-    if !(hi.is_finite() && hi > lo) {
-        return Err(AbbError::option(
-            "hi",
-            hi,
-            format!("must be finite and greater than lo = {lo}"),
-        ));
-    }
-    let st = setup(model, false)?;
-    let speeds = critical_scan(lo, hi, model.scales().omega0)?;
-    let mut roots: Vec<f64> = Vec::new();
-    let mut prev = modes_at(&st, speeds[0])?;
-    let mut prev_ids: Vec<usize> = (0..prev.len()).collect();
-    let mut next_id = prev.len();
-    if prev
-        .iter()
-        .any(|m| m.whirl == Whirl::Forward && m.frequency == speeds[0])
-    {
-        roots.push(speeds[0]);
-    }
-    for w in speeds.windows(2) {
-        let (wa, wb) = (w[0], w[1]);
-        let cur = modes_at(&st, wb)?;
-        let ids = track::assign(&tracked(&prev), &prev_ids, &tracked(&cur), &mut next_id);
-        for (j, mb) in cur.iter().enumerate() {
-            if mb.whirl != Whirl::Forward {
-                continue;
-            }
-            let Some(ia) = prev_ids.iter().position(|&id| id == ids[j]) else {
-                continue;
-            };
-            let ma = &prev[ia];
-            if ma.whirl != Whirl::Forward {
-                continue;
-            }
-            let (ga, gb) = (ma.frequency - wa, mb.frequency - wb);
-            if gb == 0.0 {
-                roots.push(wb);
-                continue;
-            }
-            if ga == 0.0 || ga.signum() == gb.signum() {
-                continue;
-            }
-            let shape = ma.shape.clone();
-            let g = |x: f64| -> Result<f64> {
-                let ms = modes_at(&st, x)?;
-                let best = ms
-                    .iter()
-                    .filter(|m| m.whirl == Whirl::Forward)
-                    .map(|m| (track::mac(&shape, &m.shape), m.frequency))
-                    .max_by(|a, b| a.0.total_cmp(&b.0));
-                match best {
-                    Some((_, f)) => Ok(f - x),
-                    None => Err(AbbError::option(
-                        "critical speed",
-                        x,
-                        "lost the forward line",
-                    )),
-                }
-            };
-            roots.push(brent(g, wa, wb, ga, gb, CRITICAL_RTOL * wb, 200)?);
-        }
-        prev = cur;
-        prev_ids = ids;
-    }
-    roots.sort_by(f64::total_cmp);
-    roots.dedup_by(|a, b| (*a - *b).abs() <= 2.0 * CRITICAL_RTOL * a.abs().max(1.0));
-    Ok(roots)
 }
