@@ -38,6 +38,7 @@ pub mod continuation;
 pub mod eom;
 pub mod equilibrium;
 pub mod error;
+pub mod friction;
 pub mod integrate;
 pub mod linalg;
 pub mod linearize;
