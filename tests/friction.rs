@@ -11,7 +11,8 @@
 //!   rotor, and the residual imbalance there equal to the whirl over the receptance.
 
 use abbsim::core::friction::{
-    dead_band_corners, held, label_components, stick_grid, stick_grid_with_cancel,
+    dead_band_corners, freeze_speed, held, label_components, max_ratio, stick_grid,
+    stick_grid_with_cancel,
 };
 use abbsim::{Model, Param, Params, RotorKind};
 
@@ -182,4 +183,56 @@ fn analytic_zero_friction_holds_only_the_balanced_state() {
     assert!(h.ratio.iter().all(|r| *r <= 1e-13), "{:?}", h.ratio);
     let h = held(&model, &[phi[0] + 1e-6, phi[1]]).expect("held");
     assert!(h.ratio.iter().any(|r| *r > 1e-9), "{:?}", h.ratio);
+}
+
+/// The freeze speed of the Jeffcott rotor against the closed form of friction/freeze.rs: every
+/// configuration sticks iff `√(1 + μ²)|G|(|f2| + m R) + m R(|Im G| − μ Re G) ≤ μ R` (n = 2), and
+/// the largest required coefficient `max_ratio` equals the μ at which that holds with equality.
+#[test]
+fn analytic_jeffcott_freeze_speed_closed_form() {
+    for (mu, zeta) in [(1e-3f64, 0.01), (1e-2, 0.01), (1e-2, 0.2)] {
+        let p = jeffcott(1.0, zeta);
+        let model = Model::new(&p);
+        let (mm, m, r) = (p.mass_rotor(), p.mass_ball(), p.radius());
+        let k = 12.0 * p.ei() / p.length().powi(3);
+        let f2 = model.imbalance().omega2[0].hypot(model.imbalance().omega2[1]);
+        let c = p.c_t();
+        let h = |w: f64| {
+            let (re, im) = (k - (mm + 2.0 * m) * w * w, c * w);
+            let den = re * re + im * im;
+            let (gr, gi) = (w * w * re / den, -w * w * im / den);
+            (1.0 + mu * mu).sqrt() * gr.hypot(gi) * (f2 + m * r) + m * r * (gi.abs() - mu * gr)
+                - mu * r
+        };
+        // the closed form's root by bisection below ω0 (h < 0 at low speed)
+        let w0 = p.omega0();
+        let (mut a, mut b) = (1e-3 * w0, w0);
+        assert!(h(a) < 0.0 && h(b) > 0.0);
+        while b - a > 1e-13 * b {
+            let mid = 0.5 * (a + b);
+            if h(mid) > 0.0 { b = mid } else { a = mid }
+        }
+        let exact = 0.5 * (a + b);
+        let got = freeze_speed(&model, 0, mu, 0.01 * w0, 2.0 * w0, 45, &mut || false)
+            .expect("freeze")
+            .expect("found");
+        assert!(
+            (got / exact - 1.0).abs() <= 1e-7,
+            "mu {mu} zeta {zeta}: freeze {got} vs closed form {exact} rad/s"
+        );
+        // at that speed the largest required coefficient is mu itself
+        let (top, _) = max_ratio(&model.with_omega(exact), 0, 45).expect("max");
+        assert!((top / mu - 1.0).abs() <= 1e-7, "{top} vs {mu}");
+    }
+    // refusals: the range, mu, and a range that starts above the freeze speed
+    let model = Model::new(&jeffcott(1.0, 0.01));
+    let w0 = Params::paper().omega0();
+    for (lo, hi) in [(0.0, 1.0), (2.0, 1.0), (1.0, f64::INFINITY)] {
+        let e = freeze_speed(&model, 0, 1e-3, lo, hi, 16, &mut || false).unwrap_err();
+        assert!(e.to_string().contains("`omega`"), "{e}");
+    }
+    let e = freeze_speed(&model, 0, 0.0, 1.0, 2.0, 16, &mut || false).unwrap_err();
+    assert!(e.to_string().contains("`mu_static`"), "{e}");
+    let e = freeze_speed(&model, 0, 1e-3, w0, 2.0 * w0, 16, &mut || false).unwrap_err();
+    assert!(e.to_string().contains("already slips"), "{e}");
 }

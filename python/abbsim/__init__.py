@@ -36,6 +36,7 @@ from ._continuation import Branch, SpecialPoint, continuation
 from ._curves import BifurcationCurve, bifurcation_curve
 from ._ensemble import OUTCOMES, BasinMap, Ensemble, MonteCarlo, basin_map, ensemble, monte_carlo
 from ._maps import BoundaryCurve, StabilityMap, stability_map
+from ._friction import DeadBand, HeldState, StickSet, dead_band, freeze_speed, held_state, stick_set
 from ._modal import Campbell, campbell, critical_speeds
 from ._orbits import CycleSpecialPoint, PeriodicOrbits, periodic_orbits
 from ._simulate import Solution, simulate, state_from_paper
@@ -78,8 +79,15 @@ __all__ = [
     "StabilityMap",
     "stability_map",
     "Campbell",
+    "DeadBand",
+    "HeldState",
+    "StickSet",
     "campbell",
     "critical_speeds",
+    "dead_band",
+    "freeze_speed",
+    "held_state",
+    "stick_set",
     "StabilityResult",
     "UnbalancedEquilibrium",
     "balanced_equilibrium",

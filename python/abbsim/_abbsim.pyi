@@ -581,6 +581,30 @@ def _balanced_state(
 def _onset_speeds(p: Params | System, lo: float, hi: float) -> list[tuple[float, str, str]]: ...
 def _campbell(p: Params | System, omega: list[float], balancer: bool) -> RawCampbell: ...
 def _critical_speeds(p: Params | System, lo: float, hi: float) -> npt.NDArray[np.float64]: ...
+def _held_state(
+    p: Params | System, phi: list[float]
+) -> tuple[
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+]: ...
+def _stick_grid(
+    p: Params | System, race: int, n: int, window: list[list[float]] | None
+) -> tuple[
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    npt.NDArray[np.float64],
+    tuple[float, float] | None,
+]: ...
+def _stick_labels(ratio: npt.NDArray[np.float64], n: int, mu: float, periodic: bool) -> npt.NDArray[np.int32]: ...
+def _freeze_speed(p: Params | System, race: int, mu: float, lo: float, hi: float, n: int) -> float | None: ...
+def _dead_band_corners(
+    p: Params | System, race: int, mu: float
+) -> list[tuple[float, float, int, int, float, float, float]]: ...
 def _continuation(
     p: Params | System, param: str, lo: float, hi: float, start: list[float] | None = None
 ) -> RawBranch: ...

@@ -6,6 +6,7 @@ mod cli;
 mod ensemble;
 mod eom;
 mod errors;
+mod friction;
 mod integrate;
 mod modal;
 mod params;
@@ -53,6 +54,11 @@ fn _abbsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep::map_check_py, m)?)?;
     m.add_function(wrap_pyfunction!(modal::campbell_py, m)?)?;
     m.add_function(wrap_pyfunction!(modal::critical_speeds_py, m)?)?;
+    m.add_function(wrap_pyfunction!(friction::held_state_py, m)?)?;
+    m.add_function(wrap_pyfunction!(friction::stick_grid_py, m)?)?;
+    m.add_function(wrap_pyfunction!(friction::stick_labels_py, m)?)?;
+    m.add_function(wrap_pyfunction!(friction::dead_band_corners_py, m)?)?;
+    m.add_function(wrap_pyfunction!(friction::freeze_speed_py, m)?)?;
     m.add_function(wrap_pyfunction!(cli::cli_main_py, m)?)?;
     m.add_function(wrap_pyfunction!(cli::paper_figures_py, m)?)?;
     // rebuilders of pickled objects (their `__reduce__`)

@@ -1,7 +1,8 @@
 //! Ball friction (issue 24), the static part: the steady whirl with every ball held at rest
 //! relative to the rotor, the torque that must hold each ball there against the normal load
 //! that rolling resistance can use, and the stick set of a two-ball race over its ball-angle
-//! plane ([`stick`]).
+//! plane with the exact corners of its dead band ([`stick`]), and the freeze speed below which
+//! every configuration sticks ([`freeze`]).
 //!
 //! # The model solved
 //!
@@ -29,6 +30,7 @@
 //! the whirl is in closed form, `z = X + iY = ω² U / (k − (M + n m) ω² + i c ω)` with
 //! `U = f2 + m R Σ e^{iφ_i}` the residual imbalance (kg·m), which the tests check.
 
+pub mod freeze;
 pub mod stick;
 
 use crate::error::{AbbError, Result};
@@ -36,6 +38,7 @@ use crate::linalg::{lu_factor, lu_solve};
 use crate::model::Model;
 use crate::model::races::CentreMap;
 
+pub use freeze::{FREEZE_SCAN, freeze_speed, max_ratio};
 pub use stick::{
     Corner, StickGrid, Window, dead_band_corners, label_components, stick_grid,
     stick_grid_with_cancel,
