@@ -101,6 +101,9 @@ def test_cross_method_window_grid_inside_the_exact_corners() -> None:
     assert band.min() > 0 and band.max() < 200, "the band lies inside the window"
     assert 0.9 * d.worst_whirl <= st["whirl"]["worst"] <= d.worst_whirl * (1 + 1e-9)
     assert st["whirl"]["mean"] < st["whirl"]["worst"]
+    # a band that is no longer small is refused, not passed off as the first-order rhombus
+    with pytest.raises(abbsim.ConvergenceError, match="not small"):
+        abbsim.dead_band(p.replace(omega_ratio=6.0), 5e-3)
     q = st["whirl"]["quantiles"]
     assert q[0.5] <= q[0.9] <= q[0.99] <= st["whirl"]["worst"]
 

@@ -229,18 +229,24 @@ pub struct Corner {
 /// Newton iterations at most per corner of [`dead_band_corners`].
 pub const CORNER_MAX_ITER: usize = 50;
 
+/// Points on the segment from the balanced state to each corner at which
+/// [`dead_band_corners`] checks that the balls stick (the corner is the band's).
+pub const CORNER_SEGMENT: usize = 32;
+
 /// The four corners of the dead band of race `race` (two balls) about the model's balanced
 /// state for the static friction coefficient `mu` (> 0): each by Newton's method on the two
 /// limit equations (central-difference Jacobian, step 1e-7 rad scaled to the band) from the
-/// first-order rhombus, to `|τ/(N R) − s μ| ≤ 1e-10 μ`. Exact for the held-state model (module
+/// first-order rhombus, to `|τ/(N R) − s μ| ≤ 1e-10 μ`, then checked to be the band's (the
+/// race's balls stick at [`CORNER_SEGMENT`] points of the segment from the balanced state to
+/// it, within 1e-6 μ). Exact for the held-state model (module
 /// docs of [`super`]), unlike a grid, whose cells miss the sharp corners by a cell's width.
 ///
 /// # Errors
 /// [`AbbError::InvalidOption`] for `mu` not in (0, 1], `race` out of range or without exactly
 /// two balls, a collinear balanced state (the band is not bounded to first order); the errors of
 /// the balanced state and of the held state; [`AbbError::Convergence`] if a corner does not
-/// converge (a band too wide for Newton's method from the first-order guess: the band is then
-/// not small, see a grid instead).
+/// converge or is not joined to the balanced state (a band too wide for the first-order guess:
+/// the band is then not small, see a grid instead).
 pub fn dead_band_corners(model: &Model, race: usize, mu: f64) -> Result<Vec<Corner>> {
     if !(mu.is_finite() && mu > 0.0 && mu <= 1.0) {
         return Err(AbbError::option(
@@ -340,6 +346,32 @@ pub fn dead_band_corners(model: &Model, race: usize, mu: f64) -> Result<Vec<Corn
                      {mu}: the band is not small at this friction (use a stick grid)"
                 ),
             });
+        }
+        // the corner must be the band's: the segment from the balanced state to it sticks
+        // (the first-order rhombus is convex); Newton can land on a limit point elsewhere once
+        // the band is not small
+        for s in 1..CORNER_SEGMENT {
+            let t = s as f64 / CORNER_SEGMENT as f64;
+            let f = eval(
+                &mut solver,
+                [
+                    star[0] + t * (a[0] - star[0]),
+                    star[1] + t * (a[1] - star[1]),
+                ],
+            )?;
+            if f[0].abs().max(f[1].abs()) > mu * (1.0 + 1e-6) {
+                return Err(AbbError::Convergence {
+                    t: f64::NAN,
+                    h: f64::NAN,
+                    iterations: CORNER_MAX_ITER,
+                    residual: f[0].abs().max(f[1].abs()) / mu - 1.0,
+                    reason: format!(
+                        "the corner of the dead band with signs {signs:?} found for mu_static = \
+                         {mu} is not joined to the balanced state by sticking configurations: \
+                         the band is not small at this friction (use a stick grid)"
+                    ),
+                });
+            }
         }
         eval(&mut solver, a)?;
         let (_, whirl, imbalance) = solver.summary(slot);
