@@ -299,7 +299,7 @@ pub fn dead_band_corners(model: &Model, race: usize, mu: f64) -> Result<Vec<Corn
     let solve2 = |j: [[f64; 2]; 2], b: [f64; 2]| -> Option<[f64; 2]> {
         let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
         let size = j.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
-        if !(det.abs() > 1e-12 * size * size) {
+        if !det.is_finite() || det.abs() <= 1e-12 * size * size {
             return None;
         }
         Some([
