@@ -464,31 +464,56 @@ fn literature_rodrigues_2011_two_plane_critical_speeds() {
     }
 }
 
-/// The cancel hook of `campbell_with_cancel` runs before every speed: returning true at the
-/// k-th call ends the diagram with `Cancelled` after k − 1 speeds; never returning true gives
-/// the diagram of `campbell` exactly.
+/// The cancel hook of `campbell_with_cancel` runs before every batch of speeds (one speed per
+/// thread of rayon's current pool): on one thread before every speed — returning true at the
+/// k-th call ends the diagram with `Cancelled` after k − 1 speeds — on three threads before
+/// every third; never returning true gives the diagram of `campbell` exactly, the same on any
+/// number of threads (and the same critical speeds).
 #[test]
-fn campbell_cancel_hook_is_polled_before_every_speed() {
+fn campbell_cancel_hook_is_polled_before_every_batch_and_threads_do_not_matter() {
     let p = Params::paper();
     let w0 = p.omega0();
     let speeds: Vec<f64> = (1..=20).map(|i| w0 * 0.1 * f64::from(i)).collect();
+    let pool = |n: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .expect("pool")
+    };
+    let one = pool(1);
     for stop_at in [1, 7, 20] {
         let mut calls = 0;
-        let r = campbell_with_cancel(&Model::new(&p), &speeds, true, &mut || {
-            calls += 1;
-            calls == stop_at
+        let r = one.install(|| {
+            campbell_with_cancel(&Model::new(&p), &speeds, true, &mut || {
+                calls += 1;
+                calls == stop_at
+            })
         });
         assert!(matches!(r, Err(AbbError::Cancelled)), "{stop_at}: {r:?}");
         assert_eq!(calls, stop_at);
     }
-    let mut calls = 0;
-    let c = campbell_with_cancel(&Model::new(&p), &speeds, true, &mut || {
-        calls += 1;
-        false
-    })
-    .expect("runs");
-    assert_eq!(calls, speeds.len());
-    // the same diagram (its NaN padding defeats `==`: compare the printed values)
+    let mut printed = Vec::new();
+    for (threads, polls) in [(1, 20), (3, 7)] {
+        for balancer in [true, false] {
+            let mut calls = 0;
+            let c = pool(threads)
+                .install(|| {
+                    campbell_with_cancel(&Model::new(&p), &speeds, balancer, &mut || {
+                        calls += 1;
+                        false
+                    })
+                })
+                .expect("runs");
+            assert_eq!(calls, polls, "{threads} threads");
+            // the same diagram (its NaN padding defeats `==`: compare the printed values)
+            printed.push((balancer, format!("{c:?}")));
+        }
+        let crit = pool(threads)
+            .install(|| critical_speeds(&Model::new(&p), 0.0, 5.0 * w0))
+            .expect("critical");
+        printed.push((false, format!("{crit:?}")));
+    }
     let plain = campbell(&Model::new(&p), &speeds, true).expect("runs");
-    assert_eq!(format!("{c:?}"), format!("{plain:?}"));
+    assert_eq!(printed[0].1, format!("{plain:?}"));
+    assert_eq!(printed[0..3], printed[3..6]);
 }

@@ -2,6 +2,8 @@
 //! the Campbell diagram crosses the 1× line): a scan of the speeds and Brent's method on each
 //! sign change.
 
+use rayon::prelude::*;
+
 use crate::error::{AbbError, Result};
 use crate::model::Model;
 
@@ -156,14 +158,36 @@ pub fn critical_speeds(model: &Model, lo: f64, hi: f64) -> Result<Vec<f64>> {
     {
         roots.push(speeds[0]);
     }
+    // the scan's eigen-solves (forward shapes only) in parallel, a batch at a time; the
+    // tracking and the root solves below in speed order
+    let batch = rayon::current_num_threads().clamp(1, 256);
+    let mut ahead: std::collections::VecDeque<Result<Vec<Mode>>> = Default::default();
+    let mut next = 1usize;
     for w in speeds.windows(2) {
         let (wa, wb) = (w[0], w[1]);
+        if ahead.is_empty() {
+            let end = (next + batch).min(speeds.len());
+            ahead.extend(
+                speeds[next..end]
+                    .par_iter()
+                    .map(|&x| modes_at_with(&st, x, false))
+                    .collect::<Vec<_>>(),
+            );
+            next = end;
+        }
+        let Some(solved) = ahead.pop_front() else {
+            return Err(AbbError::option(
+                "critical speed",
+                wb,
+                "the scan's batch of eigen-solves ended early (a bug: please report it)",
+            ));
+        };
         // Only the forward lines matter here. Where neither speed has a mode of undetermined
         // whirl (zero frequency), forward modes can only continue forward lines (track::assign
         // never pairs opposite whirls), so the backward modes are left out of the tracking and
         // their shapes are not computed: the forward lines' assignment is the one of the full
         // tracking. Otherwise both speeds are tracked with every shape.
-        let mut cur = modes_at_with(&st, wb, false)?;
+        let mut cur = solved?;
         let mixed = |m: &[Mode]| m.iter().any(|m| m.whirl == Whirl::Mixed);
         let ids = if mixed(&prev) || mixed(&cur) {
             if prev.iter().any(|m| m.shape.is_empty()) {

@@ -70,6 +70,7 @@ pub mod track;
 pub use critical::critical_speeds;
 
 use nalgebra::Complex;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{AbbError, Result};
@@ -692,8 +693,10 @@ pub fn campbell(model: &Model, speeds: &[f64], balancer: bool) -> Result<Campbel
     campbell_with_cancel(model, speeds, balancer, &mut || false)
 }
 
-/// [`campbell`] with a cancel hook, called before every speed (a call returning `true` ends
-/// the computation with [`AbbError::Cancelled`]; Python's Ctrl-C polls it every 50 ms).
+/// [`campbell`] with a cancel hook, called before every batch of speeds (the speeds are solved
+/// in parallel on rayon's current pool, as many at a time as it has threads: before every speed
+/// on one thread); a call returning `true` ends the computation with [`AbbError::Cancelled`];
+/// Python's Ctrl-C polls it every 50 ms. The diagram does not depend on the number of threads.
 ///
 /// # Errors
 /// Those of [`campbell`], and [`AbbError::Cancelled`].
@@ -736,31 +739,45 @@ pub fn campbell_with_cancel(
     let mut lines: Vec<Vec<usize>> = Vec::with_capacity(speeds.len());
     let mut next_id = 0;
     let mut entries = 0usize;
-    for (i, &w) in speeds.iter().enumerate() {
+    // the speeds' eigen-solves in parallel, one speed per thread at a time (the cancel hook
+    // between batches, memory bounded by a batch's shapes); the tracking in speed order, so the
+    // result does not depend on the number of threads
+    let batch = rayon::current_num_threads().clamp(1, 256);
+    let mut start = 0usize;
+    while start < speeds.len() {
         if cancel() {
             return Err(AbbError::Cancelled);
         }
-        let m = modes_at(&st, w).map_err(|e| at_speed(i, w, e))?;
-        entries += m.len();
-        // more real eigenvalues than the bound counted: still within the cap, or refused now
-        check_campbell_size(entries, 1)?;
-        let ids = match (all.last(), lines.last()) {
-            (Some(prev), Some(prev_ids)) => {
-                track::assign(&tracked(prev), prev_ids, &tracked(&m), &mut next_id)
+        let end = (start + batch).min(speeds.len());
+        let solved: Vec<Result<Vec<Mode>>> = speeds[start..end]
+            .par_iter()
+            .enumerate()
+            .map(|(o, &x)| modes_at(&st, x).map_err(|e| at_speed(start + o, x, e)))
+            .collect();
+        start = end;
+        for m in solved {
+            let m = m?;
+            entries += m.len();
+            // more real eigenvalues than the bound counted: still within the cap, or refused now
+            check_campbell_size(entries, 1)?;
+            let ids = match (all.last(), lines.last()) {
+                (Some(prev), Some(prev_ids)) => {
+                    track::assign(&tracked(prev), prev_ids, &tracked(&m), &mut next_id)
+                }
+                _ => {
+                    next_id = m.len();
+                    (0..m.len()).collect()
+                }
+            };
+            if let Some(prev) = all.last_mut() {
+                // tracked: the previous speed's shapes are not needed any more
+                for mode in prev.iter_mut() {
+                    mode.shape = Vec::new();
+                }
             }
-            _ => {
-                next_id = m.len();
-                (0..m.len()).collect()
-            }
-        };
-        if let Some(prev) = all.last_mut() {
-            // tracked: the previous speed's shapes are not needed any more
-            for mode in prev.iter_mut() {
-                mode.shape = Vec::new();
-            }
+            all.push(m);
+            lines.push(ids);
         }
-        all.push(m);
-        lines.push(ids);
     }
     let n_modes = all.iter().map(Vec::len).max().unwrap_or(0);
     let k = speeds.len();
