@@ -78,7 +78,7 @@ pub fn campbell_py(
     balancer: bool,
 ) -> PyResult<RawCampbell> {
     let model = p.model()?;
-    // Ctrl-C (KeyboardInterrupt) between speeds, polled every 50 ms
+    // Ctrl-C (KeyboardInterrupt) between batches of speeds (one per thread), polled every 50 ms
     let c = crate::errors::detach_with_signals(py, Duration::from_millis(50), |hook| {
         modal::campbell_with_cancel(&model, &omega, balancer, hook)
     })?;
