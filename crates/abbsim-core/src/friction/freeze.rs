@@ -11,6 +11,7 @@
 use std::f64::consts::PI;
 
 use super::HeldSolver;
+use super::stick::RacePlane;
 use crate::error::{AbbError, Result};
 use crate::model::Model;
 
@@ -33,22 +34,11 @@ pub fn max_ratio(model: &Model, race: usize, n: usize) -> Result<(f64, [f64; 2])
         .fold((0usize, f64::NEG_INFINITY), |b, (i, &r)| {
             if r > b.1 { (i, r) } else { b }
         });
-    let nr = model.rotor_ndof();
-    let first = model.first_ball(race).unwrap_or(nr) - nr;
-    let mut phi = if model.n_balls() > 2 {
-        model.balance()?.phi
-    } else {
-        vec![0.0; 2]
-    };
-    let slot = model.races()[..race]
-        .iter()
-        .filter(|r| r.n_balls > 0)
-        .count();
+    let mut plane = RacePlane::of(model, race)?;
+    let slot = plane.slot;
     let mut solver = HeldSolver::new(model)?;
     let mut f = |a: [f64; 2]| -> Result<f64> {
-        phi[first] = a[0];
-        phi[first + 1] = a[1];
-        solver.solve(&phi)?;
+        solver.solve(plane.set(a))?;
         Ok(solver.summary(slot).0)
     };
     let mut at = [g.angles_a[best.0 % n], g.angles_b[best.0 / n]];

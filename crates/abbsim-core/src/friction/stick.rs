@@ -47,6 +47,63 @@ pub struct StickGrid {
     pub imbalance: Vec<f64>,
 }
 
+/// Where the two balls of race `race` sit: their first index in the ball angles (`at`) and in
+/// q (`q_at`), the race's slot among the races with balls, and a vector of every ball angle
+/// with the other races' balls at their balanced angles (the race's own two free).
+pub(crate) struct RacePlane {
+    pub(crate) at: usize,
+    pub(crate) q_at: usize,
+    pub(crate) slot: usize,
+    pub(crate) phi: Vec<f64>,
+}
+
+impl RacePlane {
+    /// # Errors
+    /// [`AbbError::InvalidOption`] naming `race` when it is out of range or has not exactly two
+    /// balls; the balanced state's error where other races have balls and it does not exist.
+    pub(crate) fn of(model: &Model, race: usize) -> Result<RacePlane> {
+        let races = model.races();
+        if race >= races.len() {
+            return Err(AbbError::option(
+                "race",
+                race,
+                format!("the model has {} race(s)", races.len()),
+            ));
+        }
+        if races[race].n_balls != 2 {
+            return Err(AbbError::option(
+                "race",
+                race,
+                format!(
+                    "the stick set is over the ball-angle plane of a two-ball race; race {race} \
+                     has {} ball(s)",
+                    races[race].n_balls
+                ),
+            ));
+        }
+        let nr = model.rotor_ndof();
+        let q_at = model.first_ball(race).unwrap_or(nr);
+        let phi = if model.n_balls() > 2 {
+            model.balance()?.phi
+        } else {
+            vec![0.0; 2]
+        };
+        Ok(RacePlane {
+            at: q_at - nr,
+            q_at,
+            slot: races[..race].iter().filter(|r| r.n_balls > 0).count(),
+            phi,
+        })
+    }
+
+    /// The ball angles with the race's two at `a`.
+    pub(crate) fn set(&mut self, a: [f64; 2]) -> &[f64] {
+        self.phi[self.at] = a[0];
+        self.phi[self.at + 1] = a[1];
+        &self.phi
+    }
+}
+
 /// [`stick_grid_with_cancel`] without a cancel hook.
 ///
 /// # Errors
@@ -75,24 +132,7 @@ pub fn stick_grid_with_cancel(
     window: Option<Window>,
     cancel: &mut dyn FnMut() -> bool,
 ) -> Result<StickGrid> {
-    let races = model.races();
-    if race >= races.len() {
-        return Err(AbbError::option(
-            "race",
-            race,
-            format!("the model has {} race(s)", races.len()),
-        ));
-    }
-    if races[race].n_balls != 2 {
-        return Err(AbbError::option(
-            "race",
-            race,
-            format!(
-                "the stick grid is over the ball-angle plane of a two-ball race; race {race} has {} ball(s)",
-                races[race].n_balls
-            ),
-        ));
-    }
+    let mut plane = RacePlane::of(model, race)?;
     if !(4..=MAX_STICK_GRID).contains(&n) {
         return Err(AbbError::option(
             "n",
@@ -113,14 +153,6 @@ pub fn stick_grid_with_cancel(
         }
     }
     let mut solver = HeldSolver::new(model)?;
-    let first = model.first_ball(race).unwrap_or(model.rotor_ndof()) - model.rotor_ndof();
-    let mut phi = if model.n_balls() > 2 {
-        model.balance()?.phi
-    } else {
-        vec![0.0; 2]
-    };
-    // the race's slot among the races with balls
-    let slot = races[..race].iter().filter(|r| r.n_balls > 0).count();
     let line = |k: usize| -> Vec<f64> {
         match window {
             None => (0..n)
@@ -157,10 +189,8 @@ pub fn stick_grid_with_cancel(
             Box::new((0..n).rev())
         };
         for j in cols {
-            phi[first] = angles_a[j];
-            phi[first + 1] = angles_b[i];
-            solver.solve(&phi)?;
-            let (r, w, u) = solver.summary(slot);
+            solver.solve(plane.set([angles_a[j], angles_b[i]]))?;
+            let (r, w, u) = solver.summary(plane.slot);
             let at = i * n + j;
             out.ratio[at] = r;
             out.whirl[at] = w;
@@ -255,25 +285,14 @@ pub fn dead_band_corners(model: &Model, race: usize, mu: f64) -> Result<Vec<Corn
             "must be in (0, 1] (rolling-resistance lever arm / ball radius)",
         ));
     }
-    let races = model.races();
-    if race >= races.len() || races[race].n_balls != 2 {
-        return Err(AbbError::option(
-            "race",
-            race,
-            "must be a race of the model with exactly two balls",
-        ));
-    }
-    let nr = model.rotor_ndof();
-    let first = model.first_ball(race).unwrap_or(nr);
-    let slot = races[..race].iter().filter(|r| r.n_balls > 0).count();
+    let mut plane = RacePlane::of(model, race)?;
+    let (first, slot) = (plane.q_at, plane.slot);
     let bal = model.balance()?;
-    let star = [bal.phi[first - nr], bal.phi[first - nr + 1]];
+    let star = [bal.phi[plane.at], bal.phi[plane.at + 1]];
+    plane.phi = bal.phi.clone();
     let mut solver = HeldSolver::new(model)?;
-    let mut phi = bal.phi.clone();
     let mut eval = |solver: &mut HeldSolver, a: [f64; 2]| -> Result<[f64; 2]> {
-        phi[first - nr] = a[0];
-        phi[first - nr + 1] = a[1];
-        solver.solve(&phi)?;
+        solver.solve(plane.set(a))?;
         Ok([
             solver.signed_ratio(slot, first),
             solver.signed_ratio(slot, first + 1),
