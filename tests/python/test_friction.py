@@ -104,6 +104,12 @@ def test_cross_method_window_grid_inside_the_exact_corners() -> None:
     # a band that is no longer small is refused, not passed off as the first-order rhombus
     with pytest.raises(abbsim.ConvergenceError, match="not small"):
         abbsim.dead_band(p.replace(omega_ratio=6.0), 5e-3)
+    # nearly opposite balanced balls (race 1 of this two-plane rotor, 178.6 deg apart: the
+    # rhombus is 80 times longer than wide) are refused saying why, at any friction
+    r2 = abbsim.Params.rodrigues_2011(mass_ratio=0.01, eccentricity_ratio=0.005, couple=0.004, omega_ratio=3.0)
+    with pytest.raises(abbsim.ConvergenceError, match="178.6 deg apart"):
+        abbsim.dead_band(r2, 1e-5, race=1)
+    assert abbsim.dead_band(r2, 1e-5, race=0).worst_whirl > 0
     q = st["whirl"]["quantiles"]
     assert q[0.5] <= q[0.9] <= q[0.99] <= st["whirl"]["worst"]
 

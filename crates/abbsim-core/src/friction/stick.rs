@@ -340,6 +340,12 @@ pub fn dead_band_corners(model: &Model, race: usize, mu: f64) -> Result<Vec<Corn
         };
         let mut a = [star[0] + d[0], star[1] + d[1]];
         let width = d[0].abs().max(d[1].abs()).max(1e-300);
+        let turn = (star[0] - star[1]).rem_euclid(2.0 * PI);
+        let apart = turn.min(2.0 * PI - turn).to_degrees();
+        let why = format!(
+            "the band is not small here (the balanced balls are {apart:.1} deg apart; the \
+             first-order corner lies {width:.3e} rad from the balanced state): use a stick grid"
+        );
         let mut done = false;
         let mut last = f64::INFINITY;
         for _ in 0..CORNER_MAX_ITER {
@@ -362,7 +368,7 @@ pub fn dead_band_corners(model: &Model, race: usize, mu: f64) -> Result<Vec<Corn
                 residual: last,
                 reason: format!(
                     "a corner of the dead band (signs {signs:?}) did not converge for mu_static = \
-                     {mu}: the band is not small at this friction (use a stick grid)"
+                     {mu}: {why}"
                 ),
             });
         }
@@ -387,7 +393,7 @@ pub fn dead_band_corners(model: &Model, race: usize, mu: f64) -> Result<Vec<Corn
                     reason: format!(
                         "the corner of the dead band with signs {signs:?} found for mu_static = \
                          {mu} is not joined to the balanced state by sticking configurations: \
-                         the band is not small at this friction (use a stick grid)"
+                         {why}"
                     ),
                 });
             }
