@@ -456,6 +456,20 @@ def dead_band(p: Union[Params, System], mu_static: float, race: int = 0) -> Dead
     """The four corners of the dead band of a two-ball race of ``p`` about its balanced state
     for the static friction coefficient ``mu_static`` (in (0, 1]), at the spin speed of ``p``.
 
+    Parameters
+    ----------
+    p : Params or System
+        The system; its spin speed ``omega`` (rad/s) must be > 0 and its balanced state exist.
+    mu_static : float
+        Static rolling-resistance coefficient, in (0, 1] (dimensionless).
+    race : int, optional
+        The race (a System's balancer index); it must have exactly two balls.
+
+    Returns
+    -------
+    DeadBand
+        The corners (angles, rad; residual whirl, m; residual imbalance, kg*m).
+
     Raises
     ------
     ParameterError
@@ -505,6 +519,19 @@ def freeze_speed(
     crossing of ``mu_static`` is bisected to 1e-9 of the speed. For the Jeffcott rotor this
     equals the closed form ``sqrt(1 + mu^2) |G| (|f2| + m R) + m R (|Im G| - mu Re G) = mu R``,
     ``G = omega^2 / (k - (M + 2m) omega^2 + i c omega)`` (tested to 1e-7).
+
+    Parameters
+    ----------
+    p : Params or System
+        The system (its own spin speed is not used).
+    mu_static : float
+        Static rolling-resistance coefficient, in (0, 1] (dimensionless).
+    omega_ratio : (float, float), optional
+        The range ``(lo, hi)`` of omega/omega0 searched, ``0 < lo < hi``.
+    race : int, optional
+        The race (a System's balancer index); it must have exactly two balls.
+    n : int, optional
+        Grid angles per ball of each speed's maximum, 4 to 2048.
 
     Returns
     -------
