@@ -450,6 +450,8 @@ fn two_race_model(rng: &mut ChaCha8Rng) -> Model {
             n_balls: 2,
             drag: p.drag(),
             tilt_terms: true,
+            mu_static: 0.0,
+            mu_kinetic: 0.0,
         },
         Race {
             node: 0,
@@ -459,6 +461,8 @@ fn two_race_model(rng: &mut ChaCha8Rng) -> Model {
             n_balls: 3,
             drag: 2.0 * p.drag(),
             tilt_terms: true,
+            mu_static: 0.0,
+            mu_kinetic: 0.0,
         },
         Race {
             node: 1,
@@ -468,6 +472,8 @@ fn two_race_model(rng: &mut ChaCha8Rng) -> Model {
             n_balls: 2,
             drag: p.drag(),
             tilt_terms: false,
+            mu_static: 0.0,
+            mu_kinetic: 0.0,
         },
     ];
     let mut imb = Imbalance::none(nr);
@@ -877,6 +883,8 @@ fn hostile_model_input_is_a_typed_error() {
     // tilt terms on a node that does not tilt
     let bad = Race {
         tilt_terms: true,
+        mu_static: 0.0,
+        mu_kinetic: 0.0,
         ..jeffcott::race(&p)
     };
     let e = Model::from_parts(

@@ -399,6 +399,8 @@ impl System {
                 n_balls: b.n_balls,
                 drag: b.drag,
                 tilt_terms: b.tilt_terms.unwrap_or(lr.nodes[b.node].tilt.is_some()),
+                mu_static: 0.0,
+                mu_kinetic: 0.0,
             })
             .collect();
         Model::from_parts(lr, races, forcing, self.omega)

@@ -30,6 +30,7 @@
 //! the whirl is in closed form, `z = X + iY = ω² U / (k − (M + n m) ω² + i c ω)` with
 //! `U = f2 + m R Σ e^{iφ_i}` the residual imbalance (kg·m), which the tests check.
 
+pub mod dynamics;
 pub mod freeze;
 pub mod stick;
 
@@ -38,6 +39,7 @@ use crate::linalg::{lu_factor, lu_solve};
 use crate::model::Model;
 use crate::model::races::CentreMap;
 
+pub use dynamics::{BallEvent, EventKind, FrictionHost, Frictional, Hold};
 pub use freeze::{FREEZE_SCAN, freeze_speed, max_ratio};
 pub use stick::{
     Corner, StickGrid, Window, dead_band_corners, label_components, stick_grid,

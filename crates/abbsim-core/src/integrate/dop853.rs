@@ -633,6 +633,10 @@ impl OneStep for Work {
         self.k.copy_within(N_STAGES * n..(N_STAGES + 1) * n, 0);
     }
 
+    fn set_state(&mut self, y: &[f64]) {
+        self.y.copy_from_slice(y);
+    }
+
     /// k_0 = f(t, y) on the system's new piece (the FSAL value belongs to the old one).
     fn restart<S: MechanicalSystem>(&mut self, sys: &S, t: f64, st: &mut Stats) -> Result<()> {
         let n = self.n;

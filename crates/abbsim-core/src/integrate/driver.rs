@@ -83,6 +83,9 @@ pub(crate) trait OneStep {
     /// Make the step of size `h` just computed the current state.
     fn accept(&mut self, h: f64);
 
+    /// Make `y = (q, q̇)` the current state (at an event; [`OneStep::restart`] follows).
+    fn set_state(&mut self, y: &[f64]);
+
     /// Restart at a breakpoint `t` of the system (the current state is kept): recompute
     /// what the method carries over from the previous step (the derivative, the acceleration)
     /// with the system's new piece.
@@ -176,6 +179,12 @@ pub(crate) fn run<S: MechanicalSystem, M: OneStep>(
     // breakpoints strictly inside (0, t_end): steps end exactly there
     let bps = sys.breakpoints();
     let mut ib = bps.partition_point(|&b| b <= 0.0);
+    // event functions (stick and slip): located on the dense output of each accepted step
+    let ne = sys.n_events();
+    let mut ev = Events::new(ne, y0.len());
+    if ne > 0 {
+        sys.events(0.0, y0, &mut ev.g0);
+    }
     let (success, message) = loop {
         if t >= t_end {
             break (true, "reached t_end".to_string());
@@ -261,6 +270,36 @@ pub(crate) fn run<S: MechanicalSystem, M: OneStep>(
                     err <= 1.0
                 };
                 if ok {
+                    if ne > 0 {
+                        m.fill_end_state();
+                        sys.events(t1, m.end_state(), &mut ev.g1);
+                        if ev.crossed_at_end() {
+                            m.prepare_dense(sys, t, hs, &mut st)?;
+                            let (ts, fired) = ev.locate(&*m, sys, t, hs);
+                            st.steps += 1;
+                            let mm = &*m;
+                            rec.step(ts, &ev.y, &mut |tt: f64, out: &mut [f64]| {
+                                mm.dense((tt - t) / hs, hs, out)
+                            });
+                            ev.count(ts, t, M::NAME)?;
+                            sys.on_events(ts, &mut ev.y, &fired)?;
+                            m.set_state(&ev.y);
+                            t = ts;
+                            while bps.get(ib).is_some_and(|&b| b <= t) {
+                                ib += 1;
+                            }
+                            clock = Clock::new();
+                            sys.begin_step(t);
+                            m.restart(sys, t, &mut st)?;
+                            sys.events(t, &ev.y, &mut ev.g0);
+                            h = match fixed {
+                                Some(dt) => dt,
+                                None => hs.min(o.max_step),
+                            };
+                            just_rejected = false;
+                            continue;
+                        }
+                    }
                     if rec.needs_dense(t1) {
                         m.prepare_dense(sys, t, hs, &mut st)?;
                     }
@@ -304,6 +343,9 @@ pub(crate) fn run<S: MechanicalSystem, M: OneStep>(
                             None => h.max(h_nominal.min(h * M::MAX_GROWTH)).min(o.max_step),
                         };
                     }
+                    if ne > 0 {
+                        std::mem::swap(&mut ev.g0, &mut ev.g1);
+                    }
                     just_rejected = false;
                 } else {
                     st.rejected += 1;
@@ -327,4 +369,111 @@ pub(crate) fn run<S: MechanicalSystem, M: OneStep>(
         success,
         message,
     })
+}
+
+/// Most events located at one instant before the run is called chattering.
+pub(crate) const MAX_EVENTS_AT_ONCE: usize = 64;
+
+/// The event functions at the start and end of a step, and the located event.
+struct Events {
+    g0: Vec<f64>,
+    g1: Vec<f64>,
+    g: Vec<f64>,
+    /// The state at the located event.
+    y: Vec<f64>,
+    /// Events in a row at (nearly) the same instant, and that instant.
+    at_once: usize,
+    t_last: f64,
+}
+
+/// Whether event function `k` has fallen from `a` (start) to `b`: from ≥ 0 to < 0 or from
+/// > 0 to 0.
+#[inline]
+fn falls(a: f64, b: f64) -> bool {
+    (a >= 0.0 && b < 0.0) || (a > 0.0 && b == 0.0)
+}
+
+impl Events {
+    fn new(n: usize, ny: usize) -> Self {
+        Events {
+            g0: vec![0.0; n],
+            g1: vec![0.0; n],
+            g: vec![0.0; n],
+            y: vec![0.0; ny],
+            at_once: 0,
+            t_last: f64::NEG_INFINITY,
+        }
+    }
+
+    fn crossed_at_end(&self) -> bool {
+        self.g0.iter().zip(&self.g1).any(|(&a, &b)| falls(a, b))
+    }
+
+    /// The earliest event of the step t → t + h by bisection on the dense output (to the
+    /// resolution of t): its time, with `self.y` the state there (on the side after the
+    /// event) and the events that have fallen by then.
+    fn locate<S: MechanicalSystem, M: OneStep>(
+        &mut self,
+        m: &M,
+        sys: &S,
+        t: f64,
+        h: f64,
+    ) -> (f64, Vec<bool>) {
+        let (mut lo, mut hi) = (0.0f64, 1.0f64);
+        self.g.copy_from_slice(&self.g1);
+        let mut g_hi = self.g1.clone();
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            let (tl, tm) = (t + lo * h, t + mid * h);
+            if mid <= lo || mid >= hi || tm <= tl || tm >= t + hi * h {
+                break;
+            }
+            m.dense(mid, h, &mut self.y);
+            sys.events(tm, &self.y, &mut self.g);
+            if self.g0.iter().zip(&self.g).any(|(&a, &b)| falls(a, b)) {
+                hi = mid;
+                g_hi.copy_from_slice(&self.g);
+            } else {
+                lo = mid;
+            }
+        }
+        if hi >= 1.0 {
+            self.y.copy_from_slice(m.end_state());
+        } else {
+            m.dense(hi, h, &mut self.y);
+        }
+        let fired = self
+            .g0
+            .iter()
+            .zip(&g_hi)
+            .map(|(&a, &b)| falls(a, b))
+            .collect();
+        let ts = if hi >= 1.0 { t + h } else { t + hi * h };
+        (ts, fired)
+    }
+
+    /// Count an event at `ts` (the step started at `t`): an error when too many happen at
+    /// one instant (stick–slip chatter).
+    fn count(&mut self, ts: f64, t: f64, name: &str) -> Result<()> {
+        let tol = 64.0 * f64::EPSILON * ts.abs().max(1e-300);
+        if ts - self.t_last <= tol || ts - t <= tol {
+            self.at_once += 1;
+        } else {
+            self.at_once = 0;
+        }
+        self.t_last = ts;
+        if self.at_once >= MAX_EVENTS_AT_ONCE {
+            return Err(AbbError::Convergence {
+                t: ts,
+                h: ts - t,
+                iterations: self.at_once,
+                residual: f64::NAN,
+                reason: format!(
+                    "{name}: stick–slip chatter: {MAX_EVENTS_AT_ONCE} events at one instant; the \
+                     stick and slip conditions of a ball contradict each other there"
+                ),
+            });
+        }
+        Ok(())
+    }
 }

@@ -422,6 +422,13 @@ impl OneStep for Galpha {
         let h01 = -2.0 * s3 + 3.0 * s2;
         let h11 = s3 - s2;
         for i in 0..d {
+            // a coordinate held fixed over the step (a stuck ball) stays exactly fixed: the
+            // basis sum h00 + h01 = 1 is not exact in floating point
+            if w.q1[i] == w.q[i] && w.v[i] == 0.0 && w.v1[i] == 0.0 {
+                out[i] = w.q[i];
+                out[d + i] = h10 * h * w.qdd[i] + h11 * h * w.qdd1[i];
+                continue;
+            }
             out[i] = h00 * w.q[i] + h10 * h * w.v[i] + h01 * w.q1[i] + h11 * h * w.v1[i];
             out[d + i] = h00 * w.v[i] + h10 * h * w.qdd[i] + h01 * w.v1[i] + h11 * h * w.qdd1[i];
         }
@@ -430,6 +437,12 @@ impl OneStep for Galpha {
     fn accept(&mut self, h: f64) {
         self.w.accept(h);
         self.h_acc = h;
+    }
+
+    fn set_state(&mut self, y: &[f64]) {
+        let d = self.w.d;
+        self.w.q.copy_from_slice(&y[..d]);
+        self.w.v.copy_from_slice(&y[d..]);
     }
 
     /// A consistent acceleration q̈ = a on the system's new piece, as at t = 0, and no

@@ -49,7 +49,8 @@ pub use galpha::{GalphaCoefficients, galpha_coefficients};
 pub use output::{Solution, Stats};
 
 use crate::error::{AbbError, Result};
-use crate::model::{MechanicalSystem, Model, SpinState};
+use crate::friction::{FrictionHost, Frictional};
+use crate::model::{BallMode, FrictionLaw, MechanicalSystem, Model, SpinState};
 use crate::spin::{Driven, Scheduled, Spin};
 
 /// The integration method.
@@ -140,6 +141,9 @@ pub struct SimOptions {
     /// tolerance norm above, is at most `newton_tol` (default 1e-3, i.e. the algebraic error
     /// is a thousandth of the local error allowed).
     pub newton_tol: f64,
+    /// The friction law of balls with friction (default the true stick law; ignored for a
+    /// model without friction).
+    pub friction_law: FrictionLaw,
 }
 
 impl SimOptions {
@@ -162,6 +166,7 @@ impl SimOptions {
             max_steps: 50_000_000,
             newton_max_iter: 8,
             newton_tol: 1e-3,
+            friction_law: FrictionLaw::Stick,
         }
     }
 }
@@ -229,13 +234,13 @@ pub fn simulate_with_cancel(
         Some(y) => y.clone(),
         None => paper_initial_state(model),
     };
-    let mut sol = simulate_system(abb, &y0, o, cancel)?;
+    let mut sol = simulate_host(abb, &y0, o, cancel)?;
     sol.n_balls = model.n_balls();
     let spin = Spin::Constant {
         omega: model.omega(),
     };
     let sys = Scheduled::for_model(abb, &spin)?;
-    fill_spin_outputs(&sys, &mut sol);
+    fill_spin_outputs(&sys, &mut sol, o.friction_law);
     Ok(sol)
 }
 
@@ -286,7 +291,7 @@ pub fn simulate_spin(
             ye.push(0.0);
             ye.extend_from_slice(&y0[d..]);
             ye.push(motor.omega_start);
-            let mut sol = simulate_system(&sys, &ye, o, cancel)?;
+            let mut sol = simulate_host(&sys, &ye, o, cancel)?;
             sol.omega = sol.qdot.iter().map(|v| v[d]).collect();
             sol.torque = sol.omega.iter().map(|&w| motor.torque(w)).collect();
             for (q, v) in sol.q.iter_mut().zip(sol.qdot.iter_mut()) {
@@ -297,8 +302,8 @@ pub fn simulate_spin(
         }
         _ => {
             let sys = Scheduled::for_model(abb, spin)?;
-            let mut sol = simulate_system(&sys, &y0, o, cancel)?;
-            fill_spin_outputs(&sys, &mut sol);
+            let mut sol = simulate_host(&sys, &y0, o, cancel)?;
+            fill_spin_outputs(&sys, &mut sol, o.friction_law);
             sol
         }
     };
@@ -306,9 +311,46 @@ pub fn simulate_spin(
     Ok(sol)
 }
 
+/// [`simulate_system`] on a model's system, with the friction of its balls where it has any
+/// ([`Frictional`]: the stick and slip events land in [`Solution::ball_events`]).
+fn simulate_host<S: FrictionHost>(
+    sys: &S,
+    y0: &[f64],
+    o: &SimOptions,
+    cancel: &mut dyn FnMut() -> bool,
+) -> Result<Solution> {
+    if !sys.model().has_friction() {
+        return simulate_system(sys, y0, o, cancel);
+    }
+    validate(o, y0, sys.ndof())?;
+    let fr = Frictional::new(sys, o.friction_law)?;
+    let mut y = y0.to_vec();
+    fr.start(0.0, &mut y)?;
+    let mut sol = simulate_system(&fr, &y, o, cancel)?;
+    sol.ball_events = fr.take_log();
+    Ok(sol)
+}
+
+/// The modes of the balls with friction at output time `t` from the event log (the mode after
+/// the last event at or before t).
+fn modes_at(
+    events: &[crate::friction::BallEvent],
+    balls: &[crate::model::FrictionBall],
+    t: f64,
+) -> Vec<BallMode> {
+    let mut modes = vec![BallMode::Forward; balls.len()];
+    for e in events.iter().take_while(|e| e.t <= t) {
+        if let Some(k) = balls.iter().position(|b| b.ball == e.ball) {
+            modes[k] = e.mode;
+        }
+    }
+    modes
+}
+
 /// ω and the drive torque at each output of a prescribed-spin run (q̈ from the equations of
-/// motion at the output state).
-fn fill_spin_outputs(sys: &Scheduled<'_>, sol: &mut Solution) {
+/// motion at the output state, with the balls' friction in their mode there).
+fn fill_spin_outputs(sys: &Scheduled<'_>, sol: &mut Solution, law: FrictionLaw) {
+    let balls = sys.abb().friction_balls();
     let d = sys.ndof();
     let mut mass = vec![0.0; d * d];
     let mut force = vec![0.0; d];
@@ -327,6 +369,12 @@ fn fill_spin_outputs(sys: &Scheduled<'_>, sol: &mut Solution) {
         };
         sys.abb()
             .mass_force_spin(spin, q, qd, &mut mass, &mut force);
+        if !balls.is_empty() {
+            let modes = modes_at(&sol.ball_events, &balls, sol.t[k]);
+            sys.abb().add_friction(
+                &balls, &modes, law, spin, None, q, qd, d, &mut mass, &mut force,
+            );
+        }
         for f in force.iter_mut() {
             *f = -*f;
         }

@@ -55,6 +55,10 @@ pub struct Solution {
     /// spin terms (a rotor from matrices without its polar inertia,
     /// [`crate::spin::SpinTerms::from_model`] says what it lacks).
     pub torque: Vec<f64>,
+    /// The balls' stick and slip events, in time order: first a
+    /// [`crate::friction::EventKind::Start`] per ball with friction (its initial mode), then
+    /// every change (empty for a model without friction).
+    pub ball_events: Vec<crate::friction::BallEvent>,
 }
 
 impl Solution {
@@ -257,6 +261,7 @@ impl<'a> Recorder<'a> {
             n_balls,
             omega: Vec::new(),
             torque: Vec::new(),
+            ball_events: Vec::new(),
         }
     }
 }

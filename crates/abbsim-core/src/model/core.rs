@@ -263,6 +263,25 @@ impl Model {
         }
     }
 
+    /// A copy whose every race has the rolling-resistance coefficients `mu_static` ≥
+    /// `mu_kinetic` ≥ 0 (dimensionless, [`Race::mu_static`]); (0, 0) removes friction. The
+    /// equations of a model without friction are unchanged bit for bit.
+    ///
+    /// # Errors
+    /// [`AbbError::Parameter`] naming `races[k].mu_static` / `mu_kinetic` out of their domain.
+    pub fn with_friction(&self, mu_static: f64, mu_kinetic: f64) -> Result<Model> {
+        let mut m = self.clone();
+        for (k, r) in m.races.iter_mut().enumerate() {
+            r.mu_static = mu_static;
+            r.mu_kinetic = mu_kinetic;
+            r.validate(&m.rotor, k)?;
+        }
+        if let Some(p) = m.preset.as_mut() {
+            p.set_friction(mu_static, mu_kinetic);
+        }
+        Ok(m)
+    }
+
     /// The disk-on-shaft structure of the module docs, if the model has it.
     pub fn disk_on_shaft(&self) -> Option<DiskOnShaft> {
         self.disk

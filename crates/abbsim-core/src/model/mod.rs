@@ -46,6 +46,7 @@ pub mod balance;
 mod core;
 mod family;
 mod frequencies;
+pub mod friction;
 mod fused;
 pub mod races;
 pub mod rotor;
@@ -62,7 +63,8 @@ pub use family::{
     DEGENERATE_DRAG, DEGENERATE_IMBALANCE, DEGENERATE_OMEGA, ModelFamily,
     residual_omega_derivative, residual_param_derivative,
 };
-pub use races::{Imbalance, Race};
+pub use friction::{BallMode, FrictionBall, FrictionLaw};
+pub use races::{Imbalance, MU_MAX, Race};
 pub use rotor::{LinearRotor, Node};
 pub use rotors::{jeffcott, matrices, rigid_two_plane, stodola_green};
 pub use scale::{Scaled, Scales};

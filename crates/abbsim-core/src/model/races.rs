@@ -33,9 +33,28 @@ pub struct Race {
     pub drag: f64,
     /// Whether the first-order terms of balls in the tilted race plane are included.
     pub tilt_terms: bool,
+    /// Static rolling-resistance coefficient μ_s of one ball (dimensionless: the rolling
+    /// resistance's lever arm over the ball radius): a ball at rest relative to the race stays
+    /// there while the torque that holds it is at most μ_s N R, N its normal load on the race
+    /// (see [`crate::model::friction`]). 0 (the default): no friction.
+    #[serde(default)]
+    pub mu_static: f64,
+    /// Kinetic rolling-resistance coefficient μ_k ≤ μ_s: a rolling ball feels the torque
+    /// μ_k N R against its motion relative to the race. 0 (the default): no friction.
+    #[serde(default)]
+    pub mu_kinetic: f64,
 }
 
+/// Largest rolling-resistance coefficient accepted (μ_s, μ_k ≤ 1: a lever arm of at most the
+/// ball's radius).
+pub const MU_MAX: f64 = 1.0;
+
 impl Race {
+    /// Whether the race's balls have friction (μ_s > 0 or μ_k > 0) and balls to feel it.
+    pub fn has_friction(&self) -> bool {
+        self.n_balls > 0 && (self.mu_static > 0.0 || self.mu_kinetic > 0.0)
+    }
+
     /// Check the race against the rotor that carries it.
     ///
     /// # Errors
@@ -65,6 +84,28 @@ impl Race {
                     },
                 ));
             }
+        }
+        for (f, v) in [
+            ("mu_static", self.mu_static),
+            ("mu_kinetic", self.mu_kinetic),
+        ] {
+            if !(v.is_finite() && (0.0..=MU_MAX).contains(&v)) {
+                return Err(AbbError::parameter(
+                    name(f),
+                    v,
+                    format!("must be finite and in [0, {MU_MAX}]"),
+                ));
+            }
+        }
+        if self.mu_kinetic > self.mu_static {
+            return Err(AbbError::parameter(
+                name("mu_kinetic"),
+                self.mu_kinetic,
+                format!(
+                    "must not exceed mu_static = {} (kinetic friction is at most static)",
+                    self.mu_static
+                ),
+            ));
         }
         if !self.axial.is_finite() {
             return Err(AbbError::parameter(

@@ -41,6 +41,22 @@ pub trait MechanicalSystem {
     /// a piecewise time dependence selects the piece that starts at `t` (so the end of a step
     /// that lands on a breakpoint still sees the piece of the step). Nothing by default.
     fn begin_step(&self, _t: f64) {}
+    /// Number of event functions (stick and slip of the balls with friction); none by
+    /// default. The integrators locate where one of them falls from ≥ 0 to < 0 (or from > 0 to
+    /// 0), end the step there and call [`MechanicalSystem::on_events`].
+    fn n_events(&self) -> usize {
+        0
+    }
+    /// The event functions at (t, y = (q, q̇)) into `g` (`n_events` values).
+    fn events(&self, _t: f64, _y: &[f64], _g: &mut [f64]) {}
+    /// Events `fired` happened at t with state `y`: switch the system's mode and project the
+    /// state onto it (the integrator restarts from `y` as at a breakpoint).
+    ///
+    /// # Errors
+    /// [`crate::AbbError::Convergence`] if the new mode cannot be determined.
+    fn on_events(&self, _t: f64, _y: &mut [f64], _fired: &[bool]) -> crate::Result<()> {
+        Ok(())
+    }
     /// Number of ball angles at the end of q (for the output helpers); by default the paper's
     /// layout, ndof − 4.
     fn n_balls(&self) -> usize {

@@ -232,11 +232,15 @@ pub enum Param {
     ImbalancePhase,
     /// z/R: axial position of the rigid two-plane rotor's races (at ±z).
     RaceRatio,
+    /// μ_s: static rolling-resistance coefficient of every ball (dimensionless; 0: none).
+    MuStatic,
+    /// μ_k ≤ μ_s: kinetic rolling-resistance coefficient of every ball (dimensionless).
+    MuKinetic,
 }
 
 impl Param {
     /// All parameters, dimensional first.
-    pub const ALL: [Param; 25] = [
+    pub const ALL: [Param; 27] = [
         Param::MassRotor,
         Param::MassBall,
         Param::Radius,
@@ -262,6 +266,8 @@ impl Param {
         Param::Couple,
         Param::ImbalancePhase,
         Param::RaceRatio,
+        Param::MuStatic,
+        Param::MuKinetic,
     ];
 
     /// Its row of the parameter table ([`TABLE`]).
@@ -422,9 +428,15 @@ impl Params {
         }
         if let Access::Extension(i) = p.spec().access {
             check_domain(p.name(), value, p.spec().domain)?;
-            let mut q = *self;
-            q.ext[i] = value;
-            return Ok(q);
+            return match p {
+                Param::MuStatic => self.with_friction(value, self.mu_kinetic()),
+                Param::MuKinetic => self.with_friction(self.mu_static(), value),
+                _ => {
+                    let mut q = *self;
+                    q.ext[i] = value;
+                    Ok(q)
+                }
+            };
         }
         let mut d = self.d;
         d.set(p, value)?;
@@ -500,6 +512,59 @@ impl Params {
     /// papers' 2 unless set).
     pub fn race_ratio(&self) -> f64 {
         self.get(Param::RaceRatio)
+    }
+
+    /// Static rolling-resistance coefficient μ_s of every ball (0 unless set; see
+    /// [`crate::model::friction`]).
+    pub fn mu_static(&self) -> f64 {
+        self.get(Param::MuStatic)
+    }
+
+    /// Kinetic rolling-resistance coefficient μ_k of every ball (0 unless set).
+    pub fn mu_kinetic(&self) -> f64 {
+        self.get(Param::MuKinetic)
+    }
+
+    /// `self` with both friction coefficients: `mu_static` ≥ `mu_kinetic` ≥ 0, each at most
+    /// [`crate::model::MU_MAX`] = 1 (dimensionless).
+    ///
+    /// # Errors
+    /// [`AbbError::Parameter`] naming `mu_static` or `mu_kinetic` out of its domain, or
+    /// `mu_kinetic` above `mu_static`.
+    pub fn with_friction(&self, mu_static: f64, mu_kinetic: f64) -> Result<Params> {
+        let max = crate::model::MU_MAX;
+        for (name, v) in [("mu_static", mu_static), ("mu_kinetic", mu_kinetic)] {
+            if !(v.is_finite() && (0.0..=max).contains(&v)) {
+                return Err(AbbError::parameter(
+                    name,
+                    v,
+                    format!("must be finite and in [0, {max}]"),
+                ));
+            }
+        }
+        if mu_kinetic > mu_static {
+            return Err(AbbError::parameter(
+                "mu_kinetic",
+                mu_kinetic,
+                format!(
+                    "must not exceed mu_static = {mu_static} (kinetic friction is at most \
+                     static; set both together)"
+                ),
+            ));
+        }
+        let mut q = *self;
+        q.set_friction(mu_static, mu_kinetic);
+        Ok(q)
+    }
+
+    /// Set the friction slots without checks (for [`crate::Model::with_friction`], which
+    /// checked them).
+    pub(crate) fn set_friction(&mut self, mu_static: f64, mu_kinetic: f64) {
+        for (p, v) in [(Param::MuStatic, mu_static), (Param::MuKinetic, mu_kinetic)] {
+            if let Access::Extension(i) = p.spec().access {
+                self.ext[i] = v;
+            }
+        }
     }
 
     /// Reference frequency ω0 = √(12EI/(ML³)), rad/s (eq. 35).

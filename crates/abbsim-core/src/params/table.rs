@@ -186,7 +186,7 @@ macro_rules! ratio {
 
 /// The table, in the order of [`Param::ALL`] (dimensional fields first, in the order in which
 /// [`super::Params::new`] checks them).
-pub static TABLE: [ParamSpec; 25] = [
+pub static TABLE: [ParamSpec; 27] = [
     dim!(
         MassRotor, "M", "kg", "M [kg]", Positive, mass_rotor, ALL_ROTORS, scale
     ),
@@ -382,6 +382,24 @@ pub static TABLE: [ParamSpec; 25] = [
         domain: Domain::Positive,
         access: Access::Extension(2),
         rotors: TWO_PLANE,
+    },
+    ParamSpec {
+        param: Param::MuStatic,
+        name: "mu_static",
+        unit: "1",
+        label: "mu_s",
+        domain: Domain::NonNegative,
+        access: Access::Extension(3),
+        rotors: ALL_ROTORS,
+    },
+    ParamSpec {
+        param: Param::MuKinetic,
+        name: "mu_kinetic",
+        unit: "1",
+        label: "mu_k",
+        domain: Domain::NonNegative,
+        access: Access::Extension(4),
+        rotors: ALL_ROTORS,
     },
 ];
 

@@ -167,6 +167,11 @@ impl<'a> Driven<'a> {
         &self.terms
     }
 
+    /// The model.
+    pub fn abb(&self) -> &Model {
+        self.abb
+    }
+
     /// The motor.
     pub fn motor(&self) -> &Motor {
         &self.motor

@@ -52,6 +52,8 @@ pub fn race(p: &Params) -> Race {
         n_balls: p.n_balls(),
         drag: p.drag(),
         tilt_terms: false,
+        mu_static: p.mu_static(),
+        mu_kinetic: p.mu_kinetic(),
     }
 }
 

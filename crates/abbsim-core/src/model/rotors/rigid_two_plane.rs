@@ -224,6 +224,8 @@ pub fn races(p: &Params, tilt_terms: bool) -> [Race; 2] {
         n_balls,
         drag: p.drag(),
         tilt_terms,
+        mu_static: p.mu_static(),
+        mu_kinetic: p.mu_kinetic(),
     };
     [race(z, n1), race(-z, n2)]
 }

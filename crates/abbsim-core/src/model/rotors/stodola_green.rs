@@ -83,6 +83,8 @@ pub fn model(p: &Params) -> Result<Model> {
         n_balls: p.n_balls(),
         drag: p.drag(),
         tilt_terms: true,
+        mu_static: p.mu_static(),
+        mu_kinetic: p.mu_kinetic(),
     };
     let mut imb = Imbalance::none(4);
     imb.add_static(&r, 0, p.mass_rotor() * p.eccentricity(), 0.0)?;
