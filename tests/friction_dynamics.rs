@@ -20,9 +20,9 @@ use abbsim::core::{Model, Param, Params, RotorKind, Spin};
 fn paper_friction(ratio: f64, mu_s: f64, mu_k: f64) -> Params {
     Params::paper()
         .with(Param::OmegaRatio, ratio)
-        .unwrap()
+        .expect("ok")
         .with_friction(mu_s, mu_k)
-        .unwrap()
+        .expect("ok")
 }
 
 /// Central-difference check of a system's tangents at (q, q̇, q̈).
@@ -111,9 +111,9 @@ fn state(d: usize, n: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
 #[test]
 fn friction_tangents_match_central_differences() {
     let two = Params::rodrigues_2011(0.01, 0.005, 0.005, 1.0, 0.01, 3.0)
-        .unwrap()
+        .expect("ok")
         .with_friction(0.02, 0.015)
-        .unwrap();
+        .expect("ok");
     for (p, name) in [
         (paper_friction(2.0, 0.03, 0.02), "paper"),
         (two, "rigid two-plane (races off the node plane)"),
@@ -122,15 +122,15 @@ fn friction_tangents_match_central_differences() {
         let d = m.ndof();
         let n = m.n_balls();
         let w0 = p.omega0();
-        let spin = Spin::ramp(0.5 * w0, 2.0 * w0, 0.5, 0.0).unwrap();
-        let sched = Scheduled::for_model(&m, &spin).unwrap();
+        let spin = Spin::ramp(0.5 * w0, 2.0 * w0, 0.5, 0.0).expect("ok");
+        let sched = Scheduled::for_model(&m, &spin).expect("ok");
         let (q, qd, qdd) = state(d, n);
         for law in [FrictionLaw::Stick, FrictionLaw::Smooth { velocity: 2.0 }] {
-            let fr = Frictional::new(&sched, law).unwrap();
+            let fr = Frictional::new(&sched, law).expect("ok");
             let modes: Vec<BallMode> = (0..fr.balls().len())
                 .map(|k| [BallMode::Forward, BallMode::Backward, BallMode::Stuck][k % 3])
                 .collect();
-            fr.set_modes(&modes).unwrap();
+            fr.set_modes(&modes).expect("ok");
             let fixed: Vec<usize> = if law == FrictionLaw::Stick {
                 fr.balls()
                     .iter()
@@ -151,13 +151,13 @@ fn friction_tangents_match_central_differences() {
                 &format!("{name}, ramp, {law:?}"),
             );
         }
-        let spin = Spin::motor(0.01, 3.0 * w0, 0.5 * w0, 0.2).unwrap();
-        let drv = Driven::new(&m, spin.as_motor().unwrap()).unwrap();
-        let fr = Frictional::new(&drv, FrictionLaw::Stick).unwrap();
+        let spin = Spin::motor(0.01, 3.0 * w0, 0.5 * w0, 0.2).expect("ok");
+        let drv = Driven::new(&m, spin.as_motor().expect("ok")).expect("ok");
+        let fr = Frictional::new(&drv, FrictionLaw::Stick).expect("ok");
         let modes: Vec<BallMode> = (0..fr.balls().len())
             .map(|k| [BallMode::Backward, BallMode::Forward][k % 2])
             .collect();
-        fr.set_modes(&modes).unwrap();
+        fr.set_modes(&modes).expect("ok");
         let (mut q, mut qd, mut qdd) = state(d, n);
         q.push(0.4);
         qd.push(1.5 * w0);
@@ -176,7 +176,7 @@ fn run(m: &Model, method: Method, t_end: f64, rtol: f64, n_out: usize) -> abbsim
             .map(|k| t_end * k as f64 / n_out as f64)
             .collect(),
     );
-    let sol = simulate(m, &o).unwrap();
+    let sol = simulate(m, &o).expect("ok");
     assert!(sol.success, "{method}: {}", sol.message);
     sol
 }
@@ -186,8 +186,8 @@ fn run(m: &Model, method: Method, t_end: f64, rtol: f64, n_out: usize) -> abbsim
 fn mode_at(sol: &abbsim::core::Solution, ball: usize, t: f64) -> BallMode {
     sol.ball_events
         .iter()
-        .filter(|e| e.ball == ball && e.t <= t)
-        .last()
+        .rev()
+        .find(|e| e.ball == ball && e.t <= t)
         .expect("a start event per ball")
         .mode
 }
@@ -231,10 +231,10 @@ fn assert_stuck_balls_hold_still(sol: &abbsim::core::Solution, off: usize) {
 
 #[test]
 fn mu_zero_is_todays_model_bit_for_bit() {
-    let p = Params::paper().with(Param::OmegaRatio, 3.0).unwrap();
+    let p = Params::paper().with(Param::OmegaRatio, 3.0).expect("ok");
     let a = Model::new(&p);
-    let b = Model::new(&p.with_friction(0.0, 0.0).unwrap());
-    let c = a.with_friction(0.0, 0.0).unwrap();
+    let b = Model::new(&p.with_friction(0.0, 0.0).expect("ok"));
+    let c = a.with_friction(0.0, 0.0).expect("ok");
     assert!(!b.has_friction() && !c.has_friction());
     let o = {
         let mut o = SimOptions::new(0.05);
@@ -242,15 +242,15 @@ fn mu_zero_is_todays_model_bit_for_bit() {
         o
     };
     let (sa, sb, sc) = (
-        simulate(&a, &o).unwrap(),
-        simulate(&b, &o).unwrap(),
-        simulate(&c, &o).unwrap(),
+        simulate(&a, &o).expect("ok"),
+        simulate(&b, &o).expect("ok"),
+        simulate(&c, &o).expect("ok"),
     );
     assert_eq!(sa, sb);
     assert_eq!(sa, sc);
     assert!(sa.ball_events.is_empty());
     // friction on: a different trajectory (the test above can fail)
-    let f = simulate(&a.with_friction(0.01, 0.008).unwrap(), &o).unwrap();
+    let f = simulate(&a.with_friction(0.01, 0.008).expect("ok"), &o).expect("ok");
     assert_ne!(f.q, sa.q);
 }
 
@@ -269,7 +269,7 @@ fn final_state_lies_in_the_stick_set_and_balls_do_not_creep() {
             assert_eq!(mode_at(&sol, b, 3.0), BallMode::Stuck, "{method}: ball {b}");
             assert_eq!(sol.qdot[k][off + b], 0.0);
         }
-        let h = held(&m, phi).unwrap();
+        let h = held(&m, phi).expect("ok");
         for (b, r) in h.ratio.iter().enumerate() {
             assert!(*r <= mu_s, "{method}: ball {b} needs mu_s = {r} > {mu_s}");
         }
@@ -289,7 +289,7 @@ fn jeffcott_residual_whirl_is_receptance_times_residual_imbalance() {
         .with(Param::OmegaRatio, 2.0)
         .and_then(|p| p.with(Param::ZetaT, 0.05))
         .and_then(|p| p.with_friction(0.01, 0.008))
-        .unwrap();
+        .expect("ok");
     let m = Model::new(&p);
     let sol = run(&m, Method::Dop853, 4.0, 1e-10, 400);
     let off = m.rotor_ndof();
@@ -360,7 +360,7 @@ fn smooth_law_creeps_where_true_stick_holds_still() {
         o.method = Method::Dop853;
         o.friction_law = law;
         o.t_eval = Some(vec![0.0, 3.0, 4.0]);
-        let sol = simulate(&m, &o).unwrap();
+        let sol = simulate(&m, &o).expect("ok");
         assert!(sol.success);
         let drift: f64 = (0..m.n_balls())
             .map(|b| (sol.q[2][off + b] - sol.q[1][off + b]).abs())
@@ -390,11 +390,11 @@ fn run_up_and_motor_with_friction() {
     let m = Model::new(&p);
     let w0 = p.omega0();
     let off = m.rotor_ndof();
-    let spin = Spin::ramp(0.5 * w0, 3.0 * w0, 1.0, 0.0).unwrap();
+    let spin = Spin::ramp(0.5 * w0, 3.0 * w0, 1.0, 0.0).expect("ok");
     let mut o = SimOptions::new(3.0);
     o.method = Method::Dop853;
     o.t_eval = Some((0..=300).map(|k| k as f64 * 0.01).collect());
-    let sol = simulate_spin(&m, &spin, &o, &mut || false).unwrap();
+    let sol = simulate_spin(&m, &spin, &o, &mut || false).expect("ok");
     assert!(sol.success, "{}", sol.message);
     assert!(sol.ball_events.iter().any(|e| e.kind == EventKind::Stick));
     assert_stuck_balls_hold_still(&sol, off);
@@ -402,26 +402,29 @@ fn run_up_and_motor_with_friction() {
     for b in 0..2 {
         assert_eq!(mode_at(&sol, b, 3.0), BallMode::Stuck);
     }
-    let h = held(&m, &sol.q[k][off..]).unwrap();
+    let h = held(&m, &sol.q[k][off..]).expect("ok");
     assert!(h.ratio.iter().all(|r| *r <= 0.01), "{:?}", h.ratio);
     assert!(sol.torque.iter().all(|t| t.is_finite()));
 
-    let motor = Spin::motor(5.0, 3.5 * w0, 0.5 * w0, 0.0).unwrap();
-    let sol = simulate_spin(&m, &motor, &o, &mut || false).unwrap();
+    let motor = Spin::motor(5.0, 3.5 * w0, 0.5 * w0, 0.0).expect("ok");
+    let sol = simulate_spin(&m, &motor, &o, &mut || false).expect("ok");
     assert!(sol.success, "{}", sol.message);
     assert!(sol.ball_events.len() > 2);
     assert_stuck_balls_hold_still(&sol, off);
-    assert!(sol.omega.last().unwrap() > &(0.5 * w0));
+    assert!(sol.omega.last().expect("ok") > &(0.5 * w0));
 }
 
 #[test]
 fn friction_inputs_are_checked() {
     let p = Params::paper();
-    let e = p.with_friction(0.01, 0.02).unwrap_err().to_string();
+    let e = p
+        .with_friction(0.01, 0.02)
+        .expect_err("must be refused")
+        .to_string();
     assert!(e.contains("mu_kinetic") && e.contains("0.02"), "{e}");
     assert!(
         p.with_friction(-0.1, 0.0)
-            .unwrap_err()
+            .expect_err("must be refused")
             .to_string()
             .contains("mu_static")
     );
@@ -434,14 +437,14 @@ fn friction_inputs_are_checked() {
     let q = p
         .with(Param::MuStatic, 0.02)
         .and_then(|q| q.with(Param::MuKinetic, 0.01))
-        .unwrap();
+        .expect("ok");
     assert_eq!((q.mu_static(), q.mu_kinetic()), (0.02, 0.01));
     assert!(q.with(Param::MuStatic, 0.005).is_err(), "below mu_kinetic");
     let m = Model::new(&q);
     let mut o = SimOptions::new(0.01);
     for v in [0.0, -1.0, f64::INFINITY, f64::NAN] {
         o.friction_law = FrictionLaw::Smooth { velocity: v };
-        let e = simulate(&m, &o).unwrap_err().to_string();
+        let e = simulate(&m, &o).expect_err("must be refused").to_string();
         assert!(e.contains("friction_velocity"), "{e}");
     }
 }
