@@ -93,6 +93,13 @@ class Solution(_value.Saved):
     rotor_ndof : int
         Number of rotor coordinates before the ball angles (4 for ``"stodola-green"``, 2 for
         ``"jeffcott"``).
+    event_t, event_ball, event_kind, event_mode : ndarray, ndarray, tuple of str, tuple of str
+        The balls' stick and slip events (empty without friction), in time order: the time (s),
+        the ball (0-based), what happened (``"start"``: the initial mode of each ball with
+        friction, at t = 0; ``"stick"``: it came to rest and is held; ``"slip"``: it was held
+        and starts to roll; ``"reverse"``: it came to rest but cannot be held and rolls back)
+        and its mode from then on (``"stuck"``, ``"forward"``: phi_dot > 0, ``"backward"``).
+        :meth:`modes_at` gives every ball's mode at a time.
 
     Two solutions are equal when every field holds the same values (arrays element-wise, NaN
     equal to NaN); a solution pickles and copies to an equal one, with read-only arrays.
@@ -118,6 +125,10 @@ class Solution(_value.Saved):
     omega0: float
     spin: Optional[Spin]
     rotor_ndof: int = 4
+    event_t: _np.ndarray = field(default_factory=lambda: _frozen(_np.zeros(0)))
+    event_ball: _np.ndarray = field(default_factory=lambda: _frozen(_np.zeros(0, dtype=_np.int64)))
+    event_kind: tuple[str, ...] = ()
+    event_mode: tuple[str, ...] = ()
     x: _np.ndarray = field(init=False)
     y: _np.ndarray = field(init=False)
     r: _np.ndarray = field(init=False)
@@ -174,6 +185,27 @@ class Solution(_value.Saved):
             f"nfev={self.nfev}, njev={self.njev}, nlu={self.nlu}, steps={self.steps}, "
             f"rejected={self.rejected}{end})"
         )
+
+    def modes_at(self, t: float) -> tuple[str, ...]:
+        """Each ball's friction mode at time ``t`` (s): ``"stuck"``, ``"forward"`` or
+        ``"backward"`` after the last event at or before ``t``; ``"free"`` for a ball without
+        friction (or every ball of a run without friction).
+
+        Examples
+        --------
+        >>> import abbsim
+        >>> p = abbsim.Params.paper().replace(omega_ratio=3.0, mu_static=0.01, mu_kinetic=0.008)
+        >>> sol = abbsim.simulate(p, 3.0, method="dop853", t_eval=[0.0, 3.0])
+        >>> sol.modes_at(3.0)
+        ('stuck', 'stuck')
+        """
+        t = float(t)
+        modes = ["free"] * self.n_balls
+        for te, b, m in zip(self.event_t, self.event_ball, self.event_mode):
+            if te > t:
+                break
+            modes[int(b)] = m
+        return tuple(modes)
 
     @property
     def dof_names(self) -> tuple[str, ...]:
@@ -331,6 +363,8 @@ def simulate(
     max_step: Optional[float] = None,
     max_steps: int = 50_000_000,
     spin: Optional[Spin] = None,
+    friction_law: str = "stick",
+    friction_velocity: Optional[float] = None,
 ) -> Solution:
     """Integrate the nonlinear equations of motion (18)-(22) from t = 0 to ``t_end``.
 
@@ -378,6 +412,18 @@ def simulate(
         spin a degree of freedom driven by the motor's torque curve). Default: constant
         ``p.omega``. A ramp or table whose acceleration is zero gives the constant-spin run
         bit for bit.
+    friction_law : {"stick", "smooth"}
+        For balls with friction (``mu_static``, ``mu_kinetic`` of the parameters or
+        balancers): ``"stick"`` (default), the true stick law: a ball at rest stays at rest
+        while the torque holding it is at most ``mu_s N R`` and rolls against ``mu_k N R``
+        otherwise; both methods locate every stick and slip event on their dense output, end
+        the step there and restart (``Solution.event_*``). ``"smooth"``: the approximation
+        ``mu_k N R tanh(phi_dot / friction_velocity)`` without events. It cannot hold a ball,
+        so balls creep towards the frictionless balanced state over long times: an artefact.
+        Ignored without friction.
+    friction_velocity : float, optional
+        The smooth law's rate scale, rad/s (> 0); required for ``"smooth"``, refused for
+        ``"stick"``.
 
     Returns
     -------
@@ -434,8 +480,25 @@ def simulate(
         _opt_real("max_step", max_step),
         min(int(max_steps), 2**63 - 1),
         spin,
+        _friction_law(friction_law),
+        _opt_real("friction_velocity", friction_velocity),
     )
     return _solution(raw, p, spin)
+
+
+def _friction_law(law: object) -> str:
+    if not isinstance(law, str) or law.lower() not in ("stick", "smooth"):
+        raise ParameterError(f"invalid option `friction_law` = {law!r}: must be \"stick\" or \"smooth\"")
+    return law.lower()
+
+
+def _events(raw: _abbsim.RawSolution) -> dict[str, Any]:
+    return {
+        "event_t": _frozen(raw.event_t),
+        "event_ball": _frozen(raw.event_ball),
+        "event_kind": tuple(raw.event_kind),
+        "event_mode": tuple(raw.event_mode),
+    }
 
 
 def _solution(raw: _abbsim.RawSolution, p: Union[Params, System], spin: Optional[Spin]) -> Solution:
@@ -464,6 +527,7 @@ def _solution(raw: _abbsim.RawSolution, p: Union[Params, System], spin: Optional
             omega0=w0,
             spin=spin,
             rotor_ndof=int(p.rotor_ndof),
+            **_events(raw),
         )
     return Solution(
         t=_frozen(raw.t),
@@ -486,4 +550,5 @@ def _solution(raw: _abbsim.RawSolution, p: Union[Params, System], spin: Optional
         omega0=float(p.omega0),
         spin=spin,
         rotor_ndof=int(p.ndof - p.n_balls),
+        **_events(raw),
     )

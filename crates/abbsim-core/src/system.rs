@@ -63,6 +63,13 @@ pub struct Balancer {
     /// the node tilts; the rigid two-plane preset leaves them out, as the papers do).
     #[serde(default)]
     pub tilt_terms: Option<bool>,
+    /// Static rolling-resistance coefficient μ_s of each ball (dimensionless, 0 … 1; 0: none;
+    /// [`crate::model::friction`]).
+    #[serde(default)]
+    pub mu_static: f64,
+    /// Kinetic rolling-resistance coefficient μ_k ≤ μ_s of each ball (dimensionless).
+    #[serde(default)]
+    pub mu_kinetic: f64,
 }
 
 /// An imbalance at node `node`: static `me` (kg·m) at `phase` (rad, from the spinning x axis
@@ -205,6 +212,27 @@ impl System {
             check(&f("radius"), b.radius, true)?;
             check(&f("drag"), b.drag, false)?;
             finite(&f("offset"), b.offset)?;
+            let max = crate::model::MU_MAX;
+            for (name, v) in [("mu_static", b.mu_static), ("mu_kinetic", b.mu_kinetic)] {
+                if !(v.is_finite() && (0.0..=max).contains(&v)) {
+                    return Err(AbbError::parameter(
+                        f(name),
+                        v,
+                        format!("must be finite and in [0, {max}]"),
+                    ));
+                }
+            }
+            if b.mu_kinetic > b.mu_static {
+                return Err(AbbError::parameter(
+                    f("mu_kinetic"),
+                    b.mu_kinetic,
+                    format!(
+                        "must not exceed balancers[{k}].mu_static = {} (kinetic friction is at most \
+                         static)",
+                        b.mu_static
+                    ),
+                ));
+            }
             if b.n_balls > MAX_BALLS {
                 return Err(AbbError::parameter(
                     f("n_balls"),
@@ -309,6 +337,8 @@ impl System {
             drag: p.drag(),
             offset,
             tilt_terms,
+            mu_static: p.mu_static(),
+            mu_kinetic: p.mu_kinetic(),
         };
         let (rotor, balancers, imbalances) = match p.rotor() {
             RotorKind::StodolaGreen => (
@@ -399,8 +429,8 @@ impl System {
                 n_balls: b.n_balls,
                 drag: b.drag,
                 tilt_terms: b.tilt_terms.unwrap_or(lr.nodes[b.node].tilt.is_some()),
-                mu_static: 0.0,
-                mu_kinetic: 0.0,
+                mu_static: b.mu_static,
+                mu_kinetic: b.mu_kinetic,
             })
             .collect();
         Model::from_parts(lr, races, forcing, self.omega)
@@ -451,6 +481,8 @@ pub enum BalancerField {
     Drag,
     NBalls,
     Offset,
+    MuStatic,
+    MuKinetic,
 }
 
 /// A field of an imbalance.
@@ -480,7 +512,15 @@ impl Quantity {
     pub fn names(nb: usize, ni: usize) -> Vec<String> {
         let mut v = vec!["omega".to_string()];
         for k in 0..nb {
-            for f in ["ball_mass", "radius", "drag", "n_balls", "offset"] {
+            for f in [
+                "ball_mass",
+                "radius",
+                "drag",
+                "n_balls",
+                "offset",
+                "mu_static",
+                "mu_kinetic",
+            ] {
                 v.push(format!("balancers[{k}].{f}"));
             }
         }
@@ -503,7 +543,7 @@ impl Quantity {
                 BalancerField::BallMass => "kg",
                 BalancerField::Radius | BalancerField::Offset => "m",
                 BalancerField::Drag => "N m s",
-                BalancerField::NBalls => "1",
+                BalancerField::NBalls | BalancerField::MuStatic | BalancerField::MuKinetic => "1",
             },
             Quantity::Imbalance(_, f) => match f {
                 ImbalanceField::Me => "kg m",
@@ -547,6 +587,8 @@ impl System {
                 "drag" => Some(BalancerField::Drag),
                 "n_balls" => Some(BalancerField::NBalls),
                 "offset" => Some(BalancerField::Offset),
+                "mu_static" => Some(BalancerField::MuStatic),
+                "mu_kinetic" => Some(BalancerField::MuKinetic),
                 _ => None,
             };
             field
@@ -588,6 +630,8 @@ impl System {
                     BalancerField::Drag => b.drag,
                     BalancerField::NBalls => b.n_balls as f64,
                     BalancerField::Offset => b.offset,
+                    BalancerField::MuStatic => b.mu_static,
+                    BalancerField::MuKinetic => b.mu_kinetic,
                 }
             }
             Quantity::Imbalance(k, f) => {
@@ -644,6 +688,8 @@ impl System {
                         b.n_balls = value as usize;
                     }
                     BalancerField::Offset => b.offset = value,
+                    BalancerField::MuStatic => b.mu_static = value,
+                    BalancerField::MuKinetic => b.mu_kinetic = value,
                 }
             }
             Quantity::Imbalance(k, f) => {
@@ -684,6 +730,8 @@ impl Quantity {
                     BalancerField::Drag => "drag",
                     BalancerField::NBalls => "n_balls",
                     BalancerField::Offset => "offset",
+                    BalancerField::MuStatic => "mu_static",
+                    BalancerField::MuKinetic => "mu_kinetic",
                 }
             ),
             Quantity::Imbalance(k, f) => format!(
@@ -714,7 +762,9 @@ impl Quantity {
             Quantity::Omega => Domain::NonNegative,
             Quantity::Balancer(_, f) => match f {
                 BalancerField::BallMass | BalancerField::Radius => Domain::Positive,
-                BalancerField::Drag => Domain::NonNegative,
+                BalancerField::Drag | BalancerField::MuStatic | BalancerField::MuKinetic => {
+                    Domain::NonNegative
+                }
                 BalancerField::NBalls => Domain::Count,
                 BalancerField::Offset => Domain::Finite,
             },
@@ -878,6 +928,8 @@ impl crate::model::rotors::fe_beam::FeBeam {
             drag: 3e-3,
             offset: 0.0,
             tilt_terms: None,
+            mu_static: 0.0,
+            mu_kinetic: 0.0,
         };
         let imbalance = Imbalance {
             node: self.disk_node,

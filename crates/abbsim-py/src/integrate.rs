@@ -11,6 +11,7 @@ use abbsim_core::eom::PolarState;
 use abbsim_core::integrate::{
     Method, SimOptions, paper_initial_state, simulate_spin, simulate_with_cancel,
 };
+use abbsim_core::model::FrictionLaw;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1};
 use pyo3::prelude::*;
 
@@ -82,6 +83,41 @@ pub struct RawSolution {
     /// Newton failures (generalized-alpha).
     #[pyo3(get)]
     newton_failures: usize,
+    /// Stick and slip events: times, s, shape (e,).
+    #[pyo3(get)]
+    event_t: Py<PyArray1<f64>>,
+    /// The ball of each event (0-based over all balls), shape (e,).
+    #[pyo3(get)]
+    event_ball: Py<PyArray1<i64>>,
+    /// What happened: ``"start"``, ``"stick"``, ``"slip"`` or ``"reverse"``.
+    #[pyo3(get)]
+    event_kind: Vec<&'static str>,
+    /// The ball's mode from then on: ``"stuck"``, ``"forward"`` or ``"backward"``.
+    #[pyo3(get)]
+    event_mode: Vec<&'static str>,
+}
+
+/// The friction law named `law` (``"stick"`` or ``"smooth"``, the latter with its velocity).
+pub(crate) fn friction_law(law: &str, velocity: Option<f64>) -> PyResult<FrictionLaw> {
+    match (law.to_ascii_lowercase().as_str(), velocity) {
+        ("stick", None) => Ok(FrictionLaw::Stick),
+        ("stick", Some(v)) => Err(to_py(AbbError::option(
+            "friction_velocity",
+            v,
+            "applies only to friction_law=\"smooth\"",
+        ))),
+        ("smooth", Some(v)) => Ok(FrictionLaw::Smooth { velocity: v }),
+        ("smooth", None) => Err(to_py(AbbError::option(
+            "friction_velocity",
+            "None",
+            "must be given (rad/s, > 0) for friction_law=\"smooth\"",
+        ))),
+        _ => Err(to_py(AbbError::option(
+            "friction_law",
+            format!("{law:?}"),
+            "must be \"stick\" or \"smooth\"",
+        ))),
+    }
 }
 
 /// Integrate the ABB (see ``abbsim.simulate`` for the documented wrapper); returns a
@@ -91,7 +127,8 @@ pub struct RawSolution {
     name = "_simulate",
     signature = (p, t_end, y0 = None, t_eval = None, method = "generalized-alpha",
                  rtol = 1e-8, atol = 1e-10, dt = None, rho_inf = 0.8, first_step = None,
-                 max_step = None, max_steps = 50_000_000, spin = None)
+                 max_step = None, max_steps = 50_000_000, spin = None,
+                 friction_law = "stick", friction_velocity = None)
 )]
 pub fn simulate_py<'py>(
     py: Python<'py>,
@@ -108,8 +145,11 @@ pub fn simulate_py<'py>(
     max_step: Option<f64>,
     max_steps: usize,
     spin: Option<PyRef<'py, PySpin>>,
+    friction_law: &str,
+    friction_velocity: Option<f64>,
 ) -> PyResult<RawSolution> {
     let mut o = SimOptions::new(t_end);
+    o.friction_law = self::friction_law(friction_law, friction_velocity)?;
     o.method = method.parse::<Method>().py()?;
     o.y0 = y0.map(|a| a.as_array().iter().copied().collect());
     o.t_eval = t_eval.map(|a| a.as_array().iter().copied().collect());
@@ -131,7 +171,16 @@ pub fn simulate_py<'py>(
     })?;
     let k = sol.t.len();
     let s = sol.stats;
+    let ev = &sol.ball_events;
+    let event_t = raw::vector(py, ev.iter().map(|e| e.t).collect())?;
+    let event_ball = raw::vector(py, ev.iter().map(|e| e.ball as i64).collect())?;
+    let event_kind = ev.iter().map(|e| e.kind.name()).collect();
+    let event_mode = ev.iter().map(|e| e.mode.name()).collect();
     Ok(RawSolution {
+        event_t,
+        event_ball,
+        event_kind,
+        event_mode,
         q: raw::shaped(py, flatten(&sol.q, d), [k, d])?,
         qdot: raw::shaped(py, flatten(&sol.qdot, d), [k, d])?,
         t: raw::vector(py, sol.t)?,

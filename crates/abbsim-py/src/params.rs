@@ -162,7 +162,20 @@ fn apply(base: Params, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Params> {
         // keeps the rotor and its rotor-specific parameters
         p = p.with_dimensional(d).py()?;
     }
+    // the friction pair at once (mu_kinetic <= mu_static holds for the pair, not for the
+    // intermediate set)
+    let mu = |which: Param| exts.iter().find(|(q, _)| *q == which).map(|(_, v)| *v);
+    let pair = (mu(Param::MuStatic), mu(Param::MuKinetic));
+    if let (Some(s), Some(k)) = pair {
+        p = p.with_friction(s, k).py()?;
+    }
     for (param, v) in exts {
+        if matches!(param, Param::MuStatic | Param::MuKinetic)
+            && pair.0.is_some()
+            && pair.1.is_some()
+        {
+            continue;
+        }
         p = p.with(param, v).py()?;
     }
     for (param, v) in ratios {
@@ -260,6 +273,21 @@ impl PyParams {
     #[getter]
     fn imbalance_phase(&self) -> f64 {
         self.inner.imbalance_phase()
+    }
+
+    /// Static rolling-resistance coefficient mu_s of every ball (dimensionless: the rolling
+    /// resistance's lever arm over the ball radius; 0 unless set). A ball at rest relative to the
+    /// race stays there while the torque holding it is at most mu_s N R (N its normal load).
+    #[getter]
+    fn mu_static(&self) -> f64 {
+        self.inner.mu_static()
+    }
+
+    /// Kinetic rolling-resistance coefficient mu_k <= mu_s (dimensionless; 0 unless set): a
+    /// rolling ball feels the torque mu_k N R against its motion relative to the race.
+    #[getter]
+    fn mu_kinetic(&self) -> f64 {
+        self.inner.mu_kinetic()
     }
 
     /// Axial position of the races z/R (rigid-two-plane rotor, races at +-z; 2 unless set).

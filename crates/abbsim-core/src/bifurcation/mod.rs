@@ -145,6 +145,7 @@ impl<F: ModelFamily> BalancerSystem<F> {
     pub fn of_family(p: &F, param: F::Key) -> Result<Self> {
         p.check_key(param)?;
         let model = p.to_model()?;
+        model.refuse_friction("continuation of the balanced state")?;
         let ndof = model.ndof();
         let (length, omega0) = p.units(&model);
         let mut unit = vec![1.0; ndof];

@@ -113,7 +113,32 @@ struct Loads {
     nr: f64,
 }
 
+/// What the analyses that linearize about the balanced state say with friction on (the one
+/// statement; [`Model::refuse_friction`]).
+pub const FRICTION_STABILITY: &str = "is not defined with friction: with the true stick law \
+the balanced state is one point of a set of equilibria (the dead band: every configuration whose \
+balls friction can hold), so it is never asymptotically stable; that set is stable and attracts \
+the rotor while the rotor with its balls held is stable. Use stick_set / dead_band for the set, \
+simulate for where the balls come to rest, and the frictionless model \
+(mu_static = mu_kinetic = 0) for whether rolling balls are drawn towards the balanced state";
+
 impl Model {
+    /// An error for an analysis `what` that linearizes about the balanced state of a model with
+    /// friction ([`FRICTION_STABILITY`]); Ok without friction.
+    ///
+    /// # Errors
+    /// [`crate::AbbError::InvalidOption`] naming `mu_static` and its value.
+    pub fn refuse_friction(&self, what: &str) -> crate::Result<()> {
+        match self.races().iter().find(|r| r.has_friction()) {
+            None => Ok(()),
+            Some(r) => Err(crate::AbbError::option(
+                "mu_static",
+                r.mu_static,
+                format!("{what} {FRICTION_STABILITY}"),
+            )),
+        }
+    }
+
     /// Whether any race has balls with friction.
     pub fn has_friction(&self) -> bool {
         self.races().iter().any(|r| r.has_friction())

@@ -86,7 +86,13 @@ impl Problem {
     /// The problem of a model already in scaled units (e.g. [`Model::scaled_preset`], which
     /// does not build the SI model).
     pub fn from_scaled(scaled: Scaled) -> Problem {
-        let balance = check_problem_size(scaled.model.ndof()).and_then(|()| prepare(&scaled.model));
+        let balance = check_problem_size(scaled.model.ndof())
+            .and_then(|()| {
+                scaled
+                    .model
+                    .refuse_friction("the stability of the balanced state")
+            })
+            .and_then(|()| prepare(&scaled.model));
         Problem { scaled, balance }
     }
 

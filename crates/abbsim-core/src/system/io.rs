@@ -23,6 +23,8 @@
 //! drag = 1.0e-4                     # N m s
 //! offset = 0.0                      # m, optional
 //! tilt_terms = true                 # optional (omit: where the node tilts)
+//! mu_static = 0.01                  # optional, dimensionless rolling resistance (default 0)
+//! mu_kinetic = 0.008                # optional, <= mu_static (default 0)
 //!
 //! [[imbalances]]
 //! node = 0
@@ -89,6 +91,15 @@ struct FileBalancer {
     offset: f64,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     tilt_terms: Option<bool>,
+    #[serde(default, skip_serializing_if = "is_zero")]
+    mu_static: f64,
+    #[serde(default, skip_serializing_if = "is_zero")]
+    mu_kinetic: f64,
+}
+
+#[allow(clippy::trivially_copy_pass_by_ref)]
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -291,6 +302,8 @@ pub fn load(path: &Path) -> Result<System> {
             drag: b.drag,
             offset: b.offset,
             tilt_terms: b.tilt_terms,
+            mu_static: b.mu_static,
+            mu_kinetic: b.mu_kinetic,
         })
         .collect();
     let imbalances = spec
@@ -522,6 +535,8 @@ pub fn save(system: &System, path: &Path, matrices: &str) -> Result<()> {
                 drag: b.drag,
                 offset: b.offset,
                 tilt_terms: b.tilt_terms,
+                mu_static: b.mu_static,
+                mu_kinetic: b.mu_kinetic,
             })
             .collect(),
         imbalances: system

@@ -12,7 +12,10 @@ use crate::value::hash_values;
 /// radius ``radius`` (m) on node ``node`` of the rotor, each with viscous drag ``drag``
 /// (N m s) on its motion relative to the race; the race plane at axial distance ``offset`` (m)
 /// from the node (only where the node tilts). ``tilt_terms``: keep the first-order terms of
-/// balls in the tilted race plane (None: where the node tilts).
+/// balls in the tilted race plane (None: where the node tilts). ``mu_static`` >= ``mu_kinetic``
+/// >= 0 (dimensionless, at most 1): the balls' rolling resistance (a ball at rest stays while the
+/// torque holding it is at most ``mu_static N R``, N its normal load; a rolling ball feels
+/// ``mu_kinetic N R`` against its motion; 0: none).
 #[pyclass(name = "Balancer", module = "abbsim", frozen)]
 #[derive(Clone)]
 pub struct PyBalancer {
@@ -23,7 +26,8 @@ pub struct PyBalancer {
 #[pymethods]
 impl PyBalancer {
     #[new]
-    #[pyo3(signature = (node, n_balls, ball_mass, radius, drag, offset = None, tilt_terms = None))]
+    #[pyo3(signature = (node, n_balls, ball_mass, radius, drag, offset = None, tilt_terms = None,
+                        mu_static = None, mu_kinetic = None))]
     fn new(
         node: &Bound<'_, PyAny>,
         n_balls: &Bound<'_, PyAny>,
@@ -32,7 +36,32 @@ impl PyBalancer {
         drag: &Bound<'_, PyAny>,
         offset: Option<&Bound<'_, PyAny>>,
         tilt_terms: Option<bool>,
+        mu_static: Option<&Bound<'_, PyAny>>,
+        mu_kinetic: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        let coefficient = |name: &str, v: Option<&Bound<'_, PyAny>>| -> PyResult<f64> {
+            match v {
+                Some(v) => positive(name, real(name, v)?, false),
+                None => Ok(0.0),
+            }
+        };
+        let mu_s = coefficient("Balancer.mu_static", mu_static)?;
+        let mu_k = coefficient("Balancer.mu_kinetic", mu_kinetic)?;
+        let max = abbsim_core::model::MU_MAX;
+        if mu_s > max {
+            return Err(to_py(AbbError::parameter(
+                "Balancer.mu_static",
+                mu_s,
+                format!("must be at most {max}"),
+            )));
+        }
+        if mu_k > mu_s {
+            return Err(to_py(AbbError::parameter(
+                "Balancer.mu_kinetic",
+                mu_k,
+                format!("must not exceed mu_static = {mu_s} (kinetic friction is at most static)"),
+            )));
+        }
         let n = index("Balancer.n_balls", n_balls)?;
         if n > MAX_BALLS {
             return Err(to_py(AbbError::parameter(
@@ -58,8 +87,20 @@ impl PyBalancer {
                 drag: positive("Balancer.drag", real("Balancer.drag", drag)?, false)?,
                 offset,
                 tilt_terms,
+                mu_static: mu_s,
+                mu_kinetic: mu_k,
             },
         })
+    }
+    /// Static rolling-resistance coefficient of each ball (dimensionless).
+    #[getter]
+    fn mu_static(&self) -> f64 {
+        self.inner.mu_static
+    }
+    /// Kinetic rolling-resistance coefficient of each ball (dimensionless).
+    #[getter]
+    fn mu_kinetic(&self) -> f64 {
+        self.inner.mu_kinetic
     }
     /// Index of the node in the rotor's node list.
     #[getter]
@@ -104,7 +145,14 @@ impl PyBalancer {
     fn __hash__(&self) -> u64 {
         let b = &self.inner;
         hash_values(
-            [b.ball_mass, b.radius, b.drag, b.offset],
+            [
+                b.ball_mass,
+                b.radius,
+                b.drag,
+                b.offset,
+                b.mu_static,
+                b.mu_kinetic,
+            ],
             &[
                 b.node as u64,
                 b.n_balls as u64,
@@ -118,8 +166,17 @@ impl PyBalancer {
             None => String::new(),
             Some(t) => format!(", tilt_terms={}", if t { "True" } else { "False" }),
         };
+        let mu = if b.mu_static > 0.0 || b.mu_kinetic > 0.0 {
+            format!(
+                ", mu_static={}, mu_kinetic={}",
+                fmt(b.mu_static),
+                fmt(b.mu_kinetic)
+            )
+        } else {
+            String::new()
+        };
         format!(
-            "Balancer(node={}, n_balls={}, ball_mass={} kg, radius={} m, drag={} N m s, offset={} m{tt})",
+            "Balancer(node={}, n_balls={}, ball_mass={} kg, radius={} m, drag={} N m s, offset={} m{tt}{mu})",
             b.node,
             b.n_balls,
             fmt(b.ball_mass),
@@ -134,7 +191,7 @@ impl PyBalancer {
         py: Python<'py>,
     ) -> PyResult<(
         Bound<'py, PyAny>,
-        (usize, usize, f64, f64, f64, f64, Option<bool>),
+        (usize, usize, f64, f64, f64, f64, Option<bool>, f64, f64),
     )> {
         let b = &self.inner;
         Ok((
@@ -147,6 +204,8 @@ impl PyBalancer {
                 b.drag,
                 b.offset,
                 b.tilt_terms,
+                b.mu_static,
+                b.mu_kinetic,
             ),
         ))
     }
