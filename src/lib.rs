@@ -38,7 +38,7 @@
 //!     None,                                      // polar inertia: not needed at constant spin
 //! )?;
 //! let balancer = Balancer { node: 0, n_balls: 2, ball_mass: 0.01, radius: 0.1, drag: 3.5e-4,
-//!                           offset: 0.0, tilt_terms: None };
+//!                           offset: 0.0, tilt_terms: None, mu_static: 0.0, mu_kinetic: 0.0 };
 //! let imbalance = Imbalance { node: 0, me: 1e-3, phase: 0.0, couple: 0.0, couple_phase: 0.0,
 //!                             polar_inertia: 0.0 };
 //! let system = System::new(rotor, vec![balancer], vec![imbalance], 1000.0)?;   // ω in rad/s

@@ -203,6 +203,8 @@ fn hostile_systems_are_refused_naming_the_field() {
         drag: 0.0,
         offset: 0.0,
         tilt_terms: None,
+        mu_static: 0.0,
+        mu_kinetic: 0.0,
     };
     match System::new(sys.rotor.clone(), vec![b], vec![], 100.0) {
         Err(AbbError::Parameter { name, .. }) => assert_eq!(name, "balancers[0].ball_mass"),
@@ -267,6 +269,8 @@ fn two_mass_system(omega: f64, imbalance_at: usize) -> System {
         drag: 1e-4,
         offset: 0.0,
         tilt_terms: None,
+        mu_static: 0.0,
+        mu_kinetic: 0.0,
     };
     let imb = Imbalance {
         node: imbalance_at,

@@ -118,6 +118,8 @@ fn fe_rotor(omega: f64) -> System {
         drag: 2e-3,
         offset: 0.0,
         tilt_terms: None,
+        mu_static: 0.0,
+        mu_kinetic: 0.0,
     };
     let imb = Imbalance {
         node: 1,

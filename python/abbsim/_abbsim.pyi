@@ -724,6 +724,9 @@ def _ensemble(
     n_threads: int | None = None,
     chunk: int | None = None,
     progress: Any = None,
+    spin: Spin | None = None,
+    friction_law: str = "stick",
+    friction_velocity: float | None = None,
 ) -> RawEnsemble: ...
 def _basin(
     p: Params | System,
@@ -747,6 +750,9 @@ def _basin(
     n_threads: int | None = None,
     chunk: int | None = None,
     progress: Any = None,
+    spin: Spin | None = None,
+    friction_law: str = "stick",
+    friction_velocity: float | None = None,
 ) -> RawEnsemble: ...
 def _ensemble_check(
     ndof: int,
@@ -764,6 +770,9 @@ def _ensemble_check(
     criteria: tuple[float, float, float, float, float],
     n_threads: int | None = None,
     chunk: int | None = None,
+    spin: Spin | None = None,
+    friction_law: str = "stick",
+    friction_velocity: float | None = None,
 ) -> None: ...
 def _basin_check(
     p: Params | System,
@@ -784,6 +793,9 @@ def _basin_check(
     criteria: tuple[float, float, float, float, float],
     n_threads: int | None = None,
     chunk: int | None = None,
+    spin: Spin | None = None,
+    friction_law: str = "stick",
+    friction_velocity: float | None = None,
 ) -> None: ...
 def _basin_starts(
     p: Params | System,

@@ -41,7 +41,7 @@ import numpy as _np
 import numpy.typing as npt
 
 from . import _abbsim, _checks, _value
-from ._abbsim import ParameterError, Params, System
+from ._abbsim import ParameterError, Params, Spin, System
 
 __all__ = ["OUTCOMES", "Ensemble", "BasinMap", "MonteCarlo", "ensemble", "basin_map", "monte_carlo"]
 
@@ -264,8 +264,15 @@ def _run_options(
     criteria: dict[str, object],
     n_threads: object,
     chunk: object,
+    spin: object = None,
+    friction_law: object = "stick",
+    friction_velocity: object = None,
 ) -> dict[str, Any]:
     """The checked keyword arguments shared by the ensemble bindings."""
+    from ._simulate import _friction_law
+
+    if spin is not None and not isinstance(spin, Spin):
+        raise ParameterError(f"invalid option `spin` = {spin!r}: must be an abbsim.Spin or None")
     if not isinstance(method, str) or method.lower() not in _METHODS:
         raise ParameterError(f"invalid option `method` = {method!r}: must be \"generalized-alpha\" or \"dop853\"")
 
@@ -290,6 +297,11 @@ def _run_options(
         ),
         "n_threads": None if n_threads is None else count("n_threads", n_threads, 1),
         "chunk": None if chunk is None else count("chunk", chunk, 1),
+        "dynamics": {
+            "spin": spin,
+            "friction_law": _friction_law(friction_law),
+            "friction_velocity": None if friction_velocity is None else _checks.real("friction_velocity", friction_velocity),
+        },
     }
 
 
@@ -360,6 +372,9 @@ def ensemble(
     n_threads: Optional[int] = None,
     chunk: Optional[int] = None,
     progress: Union[None, bool, Callable[[int, int], object]] = None,
+    spin: Optional[Spin] = None,
+    friction_law: str = "stick",
+    friction_velocity: Optional[float] = None,
 ) -> Ensemble:
     """Many simulations in parallel, each reduced to a summary (see the module docs for the
     outcomes).
@@ -404,6 +419,15 @@ def ensemble(
         ``True``: a text progress bar on stderr; a callable is called as members complete and
         at least every 50 ms, with ``done`` never decreasing (an exception it raises stops the
         run).
+    spin : Spin, optional
+        The spin of every member, as for ``abbsim.simulate`` (a run-up, a table with a dwell, a
+        motor); default: each member's constant ``omega``. The outcome is still judged with
+        each member's parameters at their ``omega``: give them at the speed the spin ends at.
+    friction_law, friction_velocity
+        As for ``abbsim.simulate``: the law of balls with friction (``mu_static``,
+        ``mu_kinetic`` of the parameters or balancers). A member whose balls friction holds
+        away from the balanced state settles as ``"unbalanced"`` (or ``"balanced"`` where the
+        residual is within the thresholds); ``final_q`` gives its residual whirl.
 
     Returns
     -------
@@ -432,14 +456,14 @@ def ensemble(
         t_end, method, rtol, atol, rho_inf, first_step, max_step, max_steps, samples,
         {"r_tol": r_tol, "imbalance_tol": imbalance_tol, "rate_tol": rate_tol,
          "circulating_tol": circulating_tol, "late_fraction": late_fraction},
-        n_threads, chunk,
+        n_threads, chunk, spin, friction_law, friction_velocity,
     )  # fmt: skip
     st = None if store_times is None else _checks.vector("store_times", store_times)
     flat = None if arr is None else arr.reshape(-1)
     r = _abbsim._ensemble(
         plist, flat, k, o["t_end"], o["method"], o["rtol"], o["atol"], o["rho_inf"], o["first_step"],
         o["max_step"], o["max_steps"], o["samples"], st, o["criteria"], o["n_threads"], o["chunk"],
-        _progress(progress, "ensemble"),
+        _progress(progress, "ensemble"), **o["dynamics"],
     )  # fmt: skip
     return _from_raw(r, _dof_names(plist[0].ndof, plist[0].n_balls))
 
@@ -459,7 +483,7 @@ def _checked_options(fn: Callable[..., Any], *args: Any, **kwargs: Any) -> dict[
         a["t_end"], a["method"], a["rtol"], a["atol"], a["rho_inf"], a["first_step"], a["max_step"],
         a["max_steps"], a["samples"],
         {k: a[k] for k in ("r_tol", "imbalance_tol", "rate_tol", "circulating_tol", "late_fraction")},
-        a["n_threads"], a["chunk"],
+        a["n_threads"], a["chunk"], a["spin"], a["friction_law"], a["friction_velocity"],
     )  # fmt: skip
     _progress(a.get("progress"), "check")
     st = a.get("store_times")
@@ -472,7 +496,7 @@ def _check_members(ndof: int, k: int, o: dict[str, Any], store: Optional[_np.nda
     the run would (the options of ``simulate``, the thresholds, the memory cap), before any runs."""
     _abbsim._ensemble_check(
         ndof, k, o["t_end"], o["method"], o["rtol"], o["atol"], o["rho_inf"], o["first_step"], o["max_step"],
-        o["max_steps"], o["samples"], store, o["criteria"], o["n_threads"], o["chunk"],
+        o["max_steps"], o["samples"], store, o["criteria"], o["n_threads"], o["chunk"], **o["dynamics"],
     )  # fmt: skip
 
 
@@ -486,7 +510,7 @@ def _check_basin(p: Input, a: dict[str, Any]) -> tuple[str, _np.ndarray, str, _n
     o = a["options"]
     _abbsim._basin_check(
         p, base, xn, xs, yn, ys, o["t_end"], o["method"], o["rtol"], o["atol"], o["rho_inf"], o["first_step"],
-        o["max_step"], o["max_steps"], o["samples"], o["criteria"], o["n_threads"], o["chunk"],
+        o["max_step"], o["max_steps"], o["samples"], o["criteria"], o["n_threads"], o["chunk"], **o["dynamics"],
     )  # fmt: skip
     return xn, xs, yn, ys, base
 
@@ -636,6 +660,9 @@ def basin_map(
     n_threads: Optional[int] = None,
     chunk: Optional[int] = None,
     progress: Union[None, bool, Callable[[int, int], object]] = None,
+    spin: Optional[Spin] = None,
+    friction_law: str = "stick",
+    friction_velocity: Optional[float] = None,
     _range: Optional[tuple[int, int]] = None,
 ) -> BasinMap:
     """Basin of attraction over two initial coordinates: an ensemble over a grid of starts.
@@ -663,7 +690,7 @@ def basin_map(
     y0 : array_like, shape (2 ndof,), optional
         The base start; default ``state_from_paper(p)`` (r = 1 mm, alpha = beta = 18 deg,
         phi_i = i * 45 deg, zero rates); for a System the default start of ``simulate``.
-    method, rtol, atol, ..., progress
+    method, rtol, atol, ..., progress, spin, friction_law, friction_velocity
         As for ``abbsim.ensemble``.
 
     Returns
@@ -686,13 +713,13 @@ def basin_map(
         t_end, method, rtol, atol, rho_inf, first_step, max_step, max_steps, samples,
         {"r_tol": r_tol, "imbalance_tol": imbalance_tol, "rate_tol": rate_tol,
          "circulating_tol": circulating_tol, "late_fraction": late_fraction},
-        n_threads, chunk,
+        n_threads, chunk, spin, friction_law, friction_velocity,
     )  # fmt: skip
     start, end = (0, len(xs) * len(ys)) if _range is None else _range
     r = _abbsim._basin(
         p, base, xn, xs, yn, ys, start, end, o["t_end"], o["method"], o["rtol"], o["atol"], o["rho_inf"],
         o["first_step"], o["max_step"], o["max_steps"], o["samples"], o["criteria"], o["n_threads"], o["chunk"],
-        _progress(progress, "basin"),
+        _progress(progress, "basin"), **o["dynamics"],
     )  # fmt: skip
     e = _from_raw(r, _dof_names(p.ndof, p.n_balls))
     return BasinMap(x_name=xn, y_name=yn, x=_frozen(xs), y=_frozen(ys), y0=_frozen(base), ensemble=e)

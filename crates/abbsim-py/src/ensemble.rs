@@ -19,6 +19,7 @@ use pyo3::prelude::*;
 
 use crate::errors::{IntoPy, to_py};
 use crate::raw;
+use crate::spin::PySpin;
 use crate::system::Input;
 
 /// The members' inputs: all parameter sets or all systems (their models).
@@ -194,6 +195,19 @@ fn options(
     Ok(o)
 }
 
+/// The members' spin (None: constant, each model's ω) and friction law (``simulate``'s
+/// ``friction_law`` / ``friction_velocity``).
+fn dynamics(
+    o: &mut EnsembleOptions,
+    spin: Option<&PySpin>,
+    friction_law: &str,
+    friction_velocity: Option<f64>,
+) -> PyResult<()> {
+    o.spin = spin.map(|s| s.inner.clone());
+    o.sim.friction_law = crate::integrate::friction_law(friction_law, friction_velocity)?;
+    Ok(())
+}
+
 /// Run `f` without the GIL with a hook that calls `progress(done, total)` and checks signals.
 fn detached<F>(py: Python<'_>, progress: Option<Py<PyAny>>, f: F) -> PyResult<Ensemble>
 where
@@ -315,7 +329,7 @@ pub fn outcome_names() -> Vec<&'static str> {
     name = "_ensemble",
     signature = (params, y0, k, t_end, method, rtol, atol, rho_inf, first_step, max_step,
                  max_steps, samples, store_times, criteria, n_threads = None, chunk = None,
-                 progress = None)
+                 progress = None, spin = None, friction_law = "stick", friction_velocity = None)
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn ensemble_py<'py>(
@@ -337,8 +351,11 @@ pub fn ensemble_py<'py>(
     n_threads: Option<usize>,
     chunk: Option<usize>,
     progress: Option<Py<PyAny>>,
+    spin: Option<PyRef<'py, PySpin>>,
+    friction_law: &str,
+    friction_velocity: Option<f64>,
 ) -> PyResult<RawEnsemble> {
-    let o = options(
+    let mut o = options(
         t_end,
         method,
         rtol,
@@ -353,6 +370,7 @@ pub fn ensemble_py<'py>(
         n_threads,
         chunk,
     )?;
+    dynamics(&mut o, spin.as_deref(), friction_law, friction_velocity)?;
     let ms = members(&params)?;
     let y: Option<Vec<f64>> = y0.map(|a| a.as_array().iter().copied().collect());
     let e = detached(py, progress, |hook| match &ms {
@@ -369,7 +387,8 @@ pub fn ensemble_py<'py>(
     name = "_basin",
     signature = (p, y0, x_name, x_values, y_name, y_values, start, end, t_end, method, rtol,
                  atol, rho_inf, first_step, max_step, max_steps, samples, criteria,
-                 n_threads = None, chunk = None, progress = None)
+                 n_threads = None, chunk = None, progress = None, spin = None,
+                 friction_law = "stick", friction_velocity = None)
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn basin_py<'py>(
@@ -395,11 +414,15 @@ pub fn basin_py<'py>(
     n_threads: Option<usize>,
     chunk: Option<usize>,
     progress: Option<Py<PyAny>>,
+    spin: Option<PyRef<'py, PySpin>>,
+    friction_law: &str,
+    friction_velocity: Option<f64>,
 ) -> PyResult<RawEnsemble> {
-    let o = options(
+    let mut o = options(
         t_end, method, rtol, atol, rho_inf, first_step, max_step, max_steps, samples, None,
         criteria, n_threads, chunk,
     )?;
+    dynamics(&mut o, spin.as_deref(), friction_law, friction_velocity)?;
     let e = match &p {
         Input::Params(p) => {
             let spec = basin_spec(p.inner, y0, x_name, x_values, y_name, y_values)?;
@@ -424,7 +447,8 @@ pub fn basin_py<'py>(
 #[pyo3(
     name = "_ensemble_check",
     signature = (ndof, k, t_end, method, rtol, atol, rho_inf, first_step, max_step, max_steps,
-                 samples, store_times, criteria, n_threads = None, chunk = None)
+                 samples, store_times, criteria, n_threads = None, chunk = None, spin = None,
+                 friction_law = "stick", friction_velocity = None)
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn ensemble_check_py(
@@ -443,8 +467,11 @@ pub fn ensemble_check_py(
     criteria: (f64, f64, f64, f64, f64),
     n_threads: Option<usize>,
     chunk: Option<usize>,
+    spin: Option<PyRef<'_, PySpin>>,
+    friction_law: &str,
+    friction_velocity: Option<f64>,
 ) -> PyResult<()> {
-    let o = options(
+    let mut o = options(
         t_end,
         method,
         rtol,
@@ -459,6 +486,7 @@ pub fn ensemble_check_py(
         n_threads,
         chunk,
     )?;
+    dynamics(&mut o, spin.as_deref(), friction_law, friction_velocity)?;
     o.validate().py()?;
     ensemble::check_size(k, ndof, o.store_times.len()).py()
 }
@@ -470,7 +498,7 @@ pub fn ensemble_check_py(
     name = "_basin_check",
     signature = (p, y0, x_name, x_values, y_name, y_values, t_end, method, rtol, atol, rho_inf,
                  first_step, max_step, max_steps, samples, criteria, n_threads = None,
-                 chunk = None)
+                 chunk = None, spin = None, friction_law = "stick", friction_velocity = None)
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn basin_check_py(
@@ -492,11 +520,15 @@ pub fn basin_check_py(
     criteria: (f64, f64, f64, f64, f64),
     n_threads: Option<usize>,
     chunk: Option<usize>,
+    spin: Option<PyRef<'_, PySpin>>,
+    friction_law: &str,
+    friction_velocity: Option<f64>,
 ) -> PyResult<()> {
-    let o = options(
+    let mut o = options(
         t_end, method, rtol, atol, rho_inf, first_step, max_step, max_steps, samples, None,
         criteria, n_threads, chunk,
     )?;
+    dynamics(&mut o, spin.as_deref(), friction_law, friction_velocity)?;
     let (k, ndof) = match &p {
         Input::Params(p) => {
             let spec = basin_spec(p.inner, y0, x_name, x_values, y_name, y_values)?;

@@ -359,6 +359,19 @@ impl<B: MapBase> Grid<B> {
         }
         base.check_axis(x.param, &x.values)?;
         base.check_axis(y.param, &y.values)?;
+        // friction: a map of the stability of the balanced state has no answer there (the one
+        // statement of abbsim_core::model::friction), so it is refused, not filled with failures
+        let what = "a stability map of the balanced state";
+        if let Ok(m) = base.model() {
+            m.refuse_friction(what)?;
+        }
+        for axis in [&x, &y] {
+            for &v in &axis.values {
+                if let Ok(m) = base.with(axis.param, v).and_then(|c| c.model()) {
+                    m.refuse_friction(what)?;
+                }
+            }
+        }
         // Coupled parameters: setting x after y must keep y's value. Checked on the corners
         // whose parameters are valid (invalid cells become Failed cells later).
         let g = Grid { base, x, y };

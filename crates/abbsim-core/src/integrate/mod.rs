@@ -461,6 +461,9 @@ impl SimOptions {
 
 fn validate_options(o: &SimOptions) -> Result<()> {
     finite_pos("t_end", o.t_end)?;
+    if let FrictionLaw::Smooth { velocity } = o.friction_law {
+        finite_pos("friction_velocity", velocity)?;
+    }
     if !(o.rtol.is_finite() && (1e-14..1.0).contains(&o.rtol)) {
         return Err(AbbError::option("rtol", o.rtol, "must be in [1e-14, 1)"));
     }

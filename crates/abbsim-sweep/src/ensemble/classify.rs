@@ -1,7 +1,7 @@
 //! One member: its run and its reduction to a [`Summary`] by the classification of the module
 //! docs of [`crate::ensemble`], asking the member's model.
 
-use abbsim_core::integrate::simulate_with_cancel;
+use abbsim_core::integrate::{simulate_spin, simulate_with_cancel};
 use abbsim_core::{AbbError, Model, Params, Result};
 
 use super::options::{EnsembleOptions, MAX_ERROR_BYTES, Outcome};
@@ -131,7 +131,11 @@ pub fn summarize_model(
     let mut sim = o.sim.clone();
     sim.y0 = Some(y0.to_vec());
     sim.t_eval = Some(ot.t_eval);
-    let sol = match simulate_with_cancel(model, &sim, cancel) {
+    let run = match &o.spin {
+        None => simulate_with_cancel(model, &sim, cancel),
+        Some(spin) => simulate_spin(model, spin, &sim, cancel),
+    };
+    let sol = match run {
         Ok(s) if s.success && s.t.len() == sim.t_eval.as_ref().map_or(0, Vec::len) => s,
         Ok(s) => {
             let e = AbbError::Convergence {

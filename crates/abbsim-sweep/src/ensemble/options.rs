@@ -92,6 +92,11 @@ pub struct EnsembleOptions {
     pub criteria: Criteria,
     /// Threads and chunking (as for a stability map).
     pub fill: FillOptions,
+    /// The spin of every member: `None` (the default) each model at its constant ω; otherwise
+    /// a prescribed ω(t) or a motor ([`abbsim_core::integrate::simulate_spin`]), e.g. a run-up.
+    /// The classification still reads each model at its own ω: give the models at the speed
+    /// the spin ends at.
+    pub spin: Option<abbsim_core::Spin>,
 }
 
 /// Largest number of summary samples per member.
@@ -114,6 +119,7 @@ impl EnsembleOptions {
             store_times: Vec::new(),
             criteria: Criteria::default(),
             fill: FillOptions::default(),
+            spin: None,
         }
     }
 
