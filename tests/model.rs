@@ -853,6 +853,12 @@ fn analytic_parameter_derivative() {
             .into_iter()
             .filter(|x| *x != Param::NBalls && x.rotors().contains(&p.rotor()))
         {
+            if matches!(param, Param::MuStatic | Param::MuKinetic) {
+                // friction is no continuation parameter: refused, naming it
+                let e = residual_param_derivative(&p, param, &q, &qd, &qdd).expect_err("friction");
+                assert!(e.to_string().contains(param.name()), "{e}");
+                continue;
+            }
             let d1 = residual_param_derivative(&p, param, &q, &qd, &qdd).expect("ok");
             assert!(d1.iter().all(|v| v.is_finite()), "{param}");
         }

@@ -827,6 +827,13 @@ impl ModelFamily for System {
         if !valid {
             return Err(unknown(&name, self));
         }
+        if let Quantity::Balancer(_, BalancerField::MuStatic | BalancerField::MuKinetic) = key {
+            return Err(AbbError::option(
+                "quantity",
+                name,
+                "friction is not a continuation parameter: with friction the balanced state is a set (the dead band), not a point to follow",
+            ));
+        }
         if let Quantity::Balancer(_, BalancerField::NBalls) = key {
             return Err(AbbError::option(
                 "quantity",

@@ -35,6 +35,13 @@ pub fn residual_param_derivative(
             "n_balls is not a continuous parameter",
         ));
     }
+    if matches!(param, Param::MuStatic | Param::MuKinetic) {
+        return Err(AbbError::option(
+            "param",
+            param.name(),
+            "friction is not a continuation parameter: with friction the balanced state is a set (the dead band), not a point to follow",
+        ));
+    }
     let d = p.ndof();
     for (name, v) in [("q", q), ("qdot", qd), ("qddot", qdd)] {
         if v.len() != d {
@@ -211,6 +218,13 @@ impl ModelFamily for Params {
                 "param",
                 key.name(),
                 "n_balls is not a continuous parameter",
+            ));
+        }
+        if matches!(key, Param::MuStatic | Param::MuKinetic) {
+            return Err(AbbError::option(
+                "param",
+                key.name(),
+                "friction is not a continuation parameter: with friction the balanced state is a set (the dead band), not a point to follow",
             ));
         }
         Ok(())

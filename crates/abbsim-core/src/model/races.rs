@@ -45,9 +45,7 @@ pub struct Race {
     pub mu_kinetic: f64,
 }
 
-/// Largest rolling-resistance coefficient accepted (μ_s, μ_k ≤ 1: a lever arm of at most the
-/// ball's radius).
-pub const MU_MAX: f64 = 1.0;
+pub use crate::params::MU_MAX;
 
 impl Race {
     /// Whether the race's balls have friction (μ_s > 0 or μ_k > 0) and balls to feel it.

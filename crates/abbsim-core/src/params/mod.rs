@@ -351,6 +351,10 @@ pub struct Params {
     ext: [f64; EXTENSION_SLOTS],
 }
 
+/// Largest rolling-resistance coefficient accepted (μ_s, μ_k ≤ 1: a lever arm of at most the
+/// ball's radius).
+pub const MU_MAX: f64 = 1.0;
+
 impl Params {
     /// The dimensional parameters as plain data.
     pub fn dimensional(&self) -> Dimensional {
@@ -526,13 +530,13 @@ impl Params {
     }
 
     /// `self` with both friction coefficients: `mu_static` ≥ `mu_kinetic` ≥ 0, each at most
-    /// [`crate::model::MU_MAX`] = 1 (dimensionless).
+    /// [`MU_MAX`] = 1 (dimensionless).
     ///
     /// # Errors
     /// [`AbbError::Parameter`] naming `mu_static` or `mu_kinetic` out of its domain, or
     /// `mu_kinetic` above `mu_static`.
     pub fn with_friction(&self, mu_static: f64, mu_kinetic: f64) -> Result<Params> {
-        let max = crate::model::MU_MAX;
+        let max = MU_MAX;
         for (name, v) in [("mu_static", mu_static), ("mu_kinetic", mu_kinetic)] {
             if !(v.is_finite() && (0.0..=max).contains(&v)) {
                 return Err(AbbError::parameter(
