@@ -32,7 +32,7 @@ def test_params_carry_the_friction_pair_in_any_order() -> None:
     assert (q.mu_static, q.mu_kinetic) == (0.01, 0.008)
     lower = q.replace(mu_static=0.004, mu_kinetic=0.002)  # lowering both at once
     assert (lower.mu_static, lower.mu_kinetic) == (0.004, 0.002)
-    assert q.to_dict()["mu_static"] == 0.01
+    assert q.to_dict()["mu_static"] == 0.01 and "mu_static" not in p.to_dict()  # none: the old dict
     assert pickle.loads(pickle.dumps(q)) == q and q != p
     with pytest.raises(abbsim.ParameterError, match=r"mu_kinetic.*0\.02.*mu_static"):
         p.replace(mu_static=0.01, mu_kinetic=0.02)
@@ -154,3 +154,113 @@ def test_solution_with_events_pickles_and_saves(tmp_path) -> None:  # type: igno
     path = tmp_path / "run.npz"
     sol.save(path)
     assert abbsim.Solution.load(path) == sol
+
+
+def test_events_agree_with_an_independent_scipy_stick_slip_integration() -> None:
+    """benches/python/friction_reference.py: the Jeffcott rotor's equations transcribed from the
+    physics in numpy, integrated by solve_ivp DOP853 with terminal events and restarts."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benches" / "python"))
+    from friction_reference import Jeffcott
+
+    p = abbsim.Params.paper().replace(rotor="jeffcott", omega_ratio=2.0, zeta_t=0.05, mu_static=MU_S, mu_kinetic=MU_K)
+    y0 = np.array([1e-3, 0.0, 0.7, 2.9, 0.0, 0.0, 0.0, 0.0])
+    t_end = 0.4
+    y_ref, ev = Jeffcott.of(p).run(y0, t_end)
+    sol = abbsim.simulate(p, t_end, y0, method="dop853", rtol=1e-10, atol=1e-12, t_eval=[0.0, t_end])
+    kinds = {0: "stuck", 1: "forward", -1: "backward"}
+    assert len(ev) == len(sol.event_t) > 4
+    for (t, ball, kind, mode), ta, ba, ka, ma in zip(ev, sol.event_t, sol.event_ball, sol.event_kind, sol.event_mode):
+        assert (ball, kind, kinds[mode]) == (ba, ka, ma)
+        assert abs(t - ta) <= 1e-9, (t, ta)
+    np.testing.assert_allclose(sol.q[-1, :2], y_ref[:2], rtol=0, atol=1e-11)
+    np.testing.assert_allclose(sol.q[-1, 2:], y_ref[2:4], rtol=0, atol=1e-8)
+
+
+def _rodrigues(w: float = 5.0) -> abbsim.Params:
+    return abbsim.Params.rodrigues_2011(
+        mass_ratio=0.01, eccentricity_ratio=0.005, couple=0.005, imbalance_phase=1.0, drag_ratio=0.01, omega_ratio=w
+    )
+
+
+def test_literature_dead_band_is_centred_on_the_balanced_state_and_proportional_to_friction() -> None:
+    """Rodrigues et al. (JSV 2011, sections 6.2-6.3), on their rigid two-plane rotor at 5 omega0
+    (its balanced state is stable there): the balanced state spreads into intervals centred on it,
+    with errors proportional to the friction."""
+    p = _rodrigues()
+    phi_eq = abbsim.balanced_equilibrium(p)  # the four ball angles, race 0 first
+    for race in (0, 1):
+        centre = phi_eq[2 * race : 2 * race + 2]
+        worst = []
+        for mu in (1e-4, 2e-4):
+            d = abbsim.dead_band(p, mu, race=race)
+            corners = np.asarray(d.phi)
+            spread = np.ptp(corners, axis=0)
+            # centred: the corners' mean is the balanced state to a small fraction of the band
+            assert np.all(np.abs(corners.mean(axis=0) - centre) <= 0.01 * spread), (race, mu)
+            worst.append(d.worst_whirl)
+        # proportional: twice the friction, twice the worst residual whirl (to first order)
+        assert worst[1] / worst[0] == pytest.approx(2.0, rel=0.03), worst
+
+
+def test_literature_repeated_runs_stop_elsewhere_and_run_down_beats_run_up() -> None:
+    """Rodrigues et al. (JSV 2011, section 6.3) on the rigid two-plane rotor with friction: the
+    balls do not return to the same place on repeated runs, and the residual vibration is lower
+    after a run-down to the operating speed than after a run-up to it. 12 random starts, mu_s =
+    1e-3, 4 -> 5 omega0 against 6 -> 5 omega0 in 100 s, then 500 s at 5 omega0."""
+    mu = 1e-3
+    p = _rodrigues().replace(mu_static=mu, mu_kinetic=0.8 * mu)
+    w0 = p.omega0
+    rng = np.random.default_rng(2)
+    y0 = np.zeros((12, 16))
+    y0[:, 4:8] = rng.uniform(0.0, 2 * np.pi, (12, 4))
+    r = {}
+    for name, w_start in (("up", 4.0), ("down", 6.0)):
+        spin = abbsim.Spin.table([0.0, 100.0, 600.0], [w_start * w0, 5 * w0, 5 * w0])
+        e = abbsim.ensemble(p, y0, t_end=600.0, spin=spin)
+        settled = np.all(e.final_qdot[:, 4:] == 0.0, axis=1)  # every ball held by friction
+        r[name] = np.hypot(e.final_q[:, 0], e.final_q[:, 1])
+        if name == "down":
+            assert settled.all()
+            # every final state is in the stick set, and no two runs stopped at the same place
+            for q in e.final_q:
+                assert abbsim.held_state(p, q[4:]).sticks(mu)
+            phi = np.angle(np.exp(1j * e.final_q[:, 4:]))
+            gaps = [np.abs(np.angle(np.exp(1j * (phi[i] - phi[j])))).max() for i in range(12) for j in range(i)]
+            assert min(gaps) > 1e-3, min(gaps)
+    assert np.median(r["down"]) < 0.5 * np.median(r["up"]), (np.median(r["down"]), np.median(r["up"]))
+
+
+def test_hostile_friction_runs() -> None:
+    # no spin: nothing loads the balls (N = m R phi_dot^2 only), the run still works
+    s0 = abbsim.simulate(_paper(0.0), 0.05, method="dop853", t_eval=[0.0, 0.05])
+    assert s0.success
+    # the largest coefficient: the balls never move, exactly
+    s1 = abbsim.simulate(_paper(3.0, 1.0, 1.0), 0.2, method="dop853", t_eval=[0.0, 0.1, 0.2])
+    assert s1.success and s1.modes_at(0.2) == ("stuck", "stuck") and set(s1.event_kind) == {"start"}
+    assert np.all(s1.phi == s1.phi[:, :1]) and np.all(s1.qdot[:, 4:] == 0.0)
+    # a run cut short by max_steps says so, with the events so far
+    s2 = abbsim.simulate(_paper(), 1.0, method="dop853", max_steps=200)
+    assert not s2.success and "max_steps" in s2.message and len(s2.event_t) >= 2
+    # tiny tolerances: still located, still stuck at the end
+    s3 = abbsim.simulate(_paper(), 0.05, method="dop853", rtol=1e-13, atol=1e-16, t_eval=[0.0, 0.05])
+    assert s3.success and len(s3.event_t) > 2
+
+
+def test_friction_ensemble_does_not_depend_on_threads() -> None:
+    p = _paper()
+    rng = np.random.default_rng(5)
+    y0 = np.array([abbsim.state_from_paper(p, phi=rng.uniform(0, 2 * np.pi, 2)) for _ in range(4)])
+    spin = abbsim.Spin.ramp(2.0 * p.omega0, 3.0 * p.omega0, 0.2)
+    a = abbsim.ensemble(p, y0, t_end=0.5, spin=spin, n_threads=1)
+    b = abbsim.ensemble(p, y0, t_end=0.5, spin=spin, n_threads=2)
+    assert np.array_equal(a.final_q, b.final_q) and np.array_equal(a.outcome, b.outcome)
+    # each member is simulate bit for bit
+    s = abbsim.simulate(p, 0.5, y0[2], method="dop853", spin=spin, t_eval=[0.0, 0.5])
+    assert np.array_equal(a.final_q[2], s.q[-1])
+    with pytest.raises(abbsim.ParameterError, match="friction_law"):
+        abbsim.ensemble(p, y0, t_end=0.5, friction_law="viscous")
+    with pytest.raises(abbsim.ParameterError, match="spin"):
+        abbsim.ensemble(p, y0, t_end=0.5, spin="ramp")

@@ -342,10 +342,16 @@ impl PyParams {
     }
 
     /// All dimensional fields and ratios as a dict (and the rotor-specific parameters of the
-    /// rotor, e.g. ``couple``, ``imbalance_phase``, ``race_ratio`` for ``"rigid-two-plane"``).
+    /// rotor, e.g. ``couple``, ``imbalance_phase``, ``race_ratio`` for ``"rigid-two-plane"``;
+    /// ``mu_static`` and ``mu_kinetic`` where the parameters have friction, so that the dict
+    /// of a set without friction is the one before friction existed).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
+        let friction = self.inner.mu_static() > 0.0 || self.inner.mu_kinetic() > 0.0;
         for p in Param::ALL {
+            if matches!(p, Param::MuStatic | Param::MuKinetic) && !friction {
+                continue;
+            }
             // rotor-specific slots only for the rotors that have them
             let spec = p.spec();
             if matches!(spec.access, abbsim_core::params::Access::Extension(_))

@@ -265,6 +265,7 @@ fn setup(model: &Model, balancer: bool) -> Result<Setup> {
             "needs n_balls >= 1 (there is no balancer with n_balls = 0; use balancer=False)",
         ));
     }
+    model.refuse_friction("the modes of the balanced state with its balls (balancer = true)")?;
     let q_eq = model.balanced_state()?;
     Ok(Setup::Balancer {
         model: model.clone(),
