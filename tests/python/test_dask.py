@@ -62,6 +62,17 @@ def test_cross_method_dask_basin_equals_local(client: Any, chunk: int) -> None:
     assert abbsim.dask.basin_map(P3, chunk=chunk, client=client, **kw) == local
 
 
+def test_cross_method_dask_friction_run_ups_equal_local(client: Any) -> None:
+    # ball friction (issue 24) and a run-up travel to the workers with the other options
+    p = P3.replace(mu_static=0.01, mu_kinetic=0.008)
+    spin = abbsim.Spin.ramp(2.0 * p.omega0, 3.0 * p.omega0, 0.05)
+    y0 = _starts(5)
+    local = abbsim.ensemble(p, y0, t_end=0.1, spin=spin)
+    assert abbsim.dask.ensemble(p, y0, t_end=0.1, spin=spin, chunk=2, client=client) == local
+    kw: dict[str, Any] = dict(x=("phi_1", PHI[:3]), y=("phi_2", PHI[:2]), t_end=0.1, spin=spin)
+    assert abbsim.dask.basin_map(p, chunk=4, client=client, **kw) == abbsim.basin_map(p, **kw)
+
+
 @pytest.mark.parametrize("chunks", [(1, 1), (3, 4), (64, 64)])
 def test_cross_method_dask_stability_map_equals_local(client: Any, chunks: tuple[int, int]) -> None:
     x = ("omega_ratio", np.linspace(0.5, 4.0, 15))

@@ -139,9 +139,15 @@ def test_stability_with_friction_is_a_clear_statement() -> None:
         lambda: abbsim.stability(p),
         lambda: abbsim.stability_map(p, x=("omega_ratio", [2.0, 3.0]), y=("mass_ratio", [0.01, 0.02])),
         lambda: abbsim.continuation(p, "omega_ratio", (2.0, 3.0)),
+        lambda: abbsim.onset_speeds(p, (1.0, 4.0)),
+        lambda: abbsim.campbell(p, [1.0, 2.0], balancer=True),
+        lambda: abbsim.continuation(p.replace(mu_static=0.0, mu_kinetic=0.0), "mu_static", (0.0, 0.01)),
     ):
         with pytest.raises(abbsim.ParameterError, match="dead band"):
             call()
+    # the rotor's own modes (no balls) do not depend on the balls' friction
+    ca, cb = abbsim.campbell(p, [1.0, 2.0]), abbsim.campbell(p.replace(mu_static=0.0, mu_kinetic=0.0), [1.0, 2.0])
+    assert np.array_equal(ca.eigenvalue, cb.eigenvalue)
     # frictionless: answered as before
     assert abbsim.stability(p.replace(mu_static=0.0, mu_kinetic=0.0)).verdict == "stable"
 
@@ -264,3 +270,16 @@ def test_friction_ensemble_does_not_depend_on_threads() -> None:
         abbsim.ensemble(p, y0, t_end=0.5, friction_law="viscous")
     with pytest.raises(abbsim.ParameterError, match="spin"):
         abbsim.ensemble(p, y0, t_end=0.5, spin="ramp")
+
+
+def test_monte_carlo_and_basins_with_friction() -> None:
+    p = _paper()
+    spin = abbsim.Spin.ramp(2.0 * p.omega0, 3.0 * p.omega0, 0.1)
+    mc = abbsim.monte_carlo(
+        p, {"mu_static": lambda rng, n: rng.uniform(0.01, 0.02, n)}, 4, seed=3, t_end=0.3, spin=spin
+    )
+    assert mc.ensemble.codes.size == 4
+    b = abbsim.basin_map(p, x=("phi_1", [0.0, 2.0]), y=("phi_2", [1.0, 3.0]), t_end=0.3, spin=spin)
+    # every cell is simulate bit for bit, with the friction and the spin
+    s = abbsim.simulate(p, 0.3, abbsim.state_from_paper(p, phi=[0.0, 1.0]), method="dop853", spin=spin, t_eval=[0.0, 0.3])
+    assert np.array_equal(b.ensemble.final_q[0], s.q[-1])

@@ -39,6 +39,10 @@ SOLUTION = {
     "rejected": int,
     "newton_iterations": int,
     "newton_failures": int,
+    "event_t": (np.float64, 1),
+    "event_ball": (np.int64, 1),
+    "event_kind": list,
+    "event_mode": list,
 }
 ENSEMBLE = {
     "codes": (np.uint8, 1),

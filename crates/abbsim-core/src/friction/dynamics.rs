@@ -131,6 +131,8 @@ pub struct Frictional<'a, S: FrictionHost> {
     modes: RefCell<Vec<BallMode>>,
     log: RefCell<Vec<BallEvent>>,
     scratch: RefCell<Scratch>,
+    /// The holds of the last evaluation of the event functions.
+    holds: RefCell<Vec<Hold>>,
 }
 
 /// How far a held ball is from slipping: its holding torque τ (N·m) and its limit μ_s N R.
@@ -172,6 +174,13 @@ impl<'a, S: FrictionHost> Frictional<'a, S> {
                 rows: vec![0.0; nb * (d + 1)],
                 qdd: vec![0.0; d],
             }),
+            holds: RefCell::new(vec![
+                Hold {
+                    tau: 0.0,
+                    limit: 0.0
+                };
+                nb
+            ]),
             balls,
         })
     }
@@ -446,16 +455,11 @@ impl<S: FrictionHost> MechanicalSystem for Frictional<'_, S> {
     fn events(&self, t: f64, y: &[f64], g: &mut [f64]) {
         let d = self.inner.ndof();
         let any_stuck = self.modes.borrow().contains(&BallMode::Stuck);
-        let mut holds = Vec::new();
-        if any_stuck {
-            holds = self.holds(t, y).unwrap_or_else(|| {
-                vec![
-                    Hold {
-                        tau: f64::NAN,
-                        limit: f64::NAN
-                    };
-                    self.balls.len()
-                ]
+        let mut holds = self.holds.borrow_mut();
+        if any_stuck && !self.holds_into(t, y, &mut holds) {
+            holds.fill(Hold {
+                tau: f64::NAN,
+                limit: f64::NAN,
             });
         }
         let modes = self.modes.borrow();

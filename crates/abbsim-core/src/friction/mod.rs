@@ -36,8 +36,8 @@ pub mod stick;
 
 use crate::error::{AbbError, Result};
 use crate::linalg::{lu_factor, lu_solve};
-use crate::model::Model;
 use crate::model::races::CentreMap;
+use crate::model::{FrictionBall, Model, SpinState};
 
 pub use dynamics::{BallEvent, EventKind, FrictionHost, Frictional, Hold};
 pub use freeze::{FREEZE_SCAN, freeze_speed, max_ratio};
@@ -87,7 +87,11 @@ pub(crate) struct HeldSolver<'a> {
     lu: Vec<f64>,
     piv: Vec<usize>,
     have_lu: bool,
-    centres: Vec<(CentreMap, usize, usize, f64, f64)>,
+    /// The Newton step (nr values).
+    step: Vec<f64>,
+    /// Per race with balls: its centre map, first ball row, ball count, ball mass, radius and
+    /// its index among the model's races.
+    centres: Vec<(CentreMap, usize, usize, f64, f64, usize)>,
     force_base: f64,
 }
 
@@ -119,7 +123,7 @@ impl<'a> HeldSolver<'a> {
             }
             let first = model.first_ball(k).unwrap_or(nr);
             let map = CentreMap::of(&rotor.nodes[race.node], race.axial);
-            centres.push((map, first, race.n_balls, race.ball_mass, race.radius));
+            centres.push((map, first, race.n_balls, race.ball_mass, race.radius, k));
             force_base += race.n_balls as f64 * race.ball_mass * race.radius;
         }
         Ok(HeldSolver {
@@ -135,6 +139,7 @@ impl<'a> HeldSolver<'a> {
             lu: vec![0.0; nr * nr],
             piv: vec![0; nr],
             have_lu: false,
+            step: vec![0.0; nr],
             centres,
             force_base,
         })
@@ -163,7 +168,7 @@ impl<'a> HeldSolver<'a> {
     fn centre_size(&self) -> f64 {
         self.centres
             .iter()
-            .map(|(map, _, n, m, _)| {
+            .map(|(map, _, n, m, ..)| {
                 let (x, y) = map.centre(|i| self.q[i]);
                 *n as f64 * m * x.hypot(y)
             })
@@ -204,9 +209,11 @@ impl<'a> HeldSolver<'a> {
                 refreshed = true;
             }
             last = err;
-            let mut step: Vec<f64> = self.res[..nr].iter().map(|v| -v).collect();
-            lu_solve(&self.lu, nr, &self.piv, &mut step);
-            for (qi, s) in self.q[..nr].iter_mut().zip(&step) {
+            for (s, v) in self.step.iter_mut().zip(&self.res[..nr]) {
+                *s = -v;
+            }
+            lu_solve(&self.lu, nr, &self.piv, &mut self.step);
+            for (qi, s) in self.q[..nr].iter_mut().zip(&self.step) {
                 *qi += s;
             }
         }
@@ -227,7 +234,7 @@ impl<'a> HeldSolver<'a> {
     pub(crate) fn summary(&self, race_slot: usize) -> (f64, f64, f64) {
         let mut worst: f64 = 0.0;
         self.for_balls(|_, _, _, ratio| worst = worst.max(ratio));
-        let (map, first, n, m, r) = self.centres[race_slot];
+        let (map, first, n, m, r, _) = self.centres[race_slot];
         let (x, y) = map.centre(|i| self.q[i]);
         let f2 = &self.model.imbalance().omega2;
         let (mut ux, mut uy) = (f2[map.u], f2[map.v]);
@@ -242,22 +249,36 @@ impl<'a> HeldSolver<'a> {
     /// Ball `i` (index in q) of race slot `slot` after the last solve: torque / (normal · R),
     /// signed (the signed friction coefficient holding it needs).
     pub(crate) fn signed_ratio(&self, slot: usize, i: usize) -> f64 {
-        let (map, _, _, m, r) = self.centres[slot];
-        let (x, y) = map.centre(|k| self.q[k]);
-        let (s, c) = self.q[i].sin_cos();
-        let normal = m * self.omega * self.omega * (r + x * c + y * s);
-        self.res[i] / (normal * r)
+        self.res[i] / self.normal_torque(slot, i)
+    }
+
+    /// N R of ball `i` (index in q) of race slot `slot` in the held state: the model's one
+    /// statement of the normal load ([`Model::normal_load_torque`]) at q̇ = q̈ = 0, which is
+    /// `m ω² R (R + X cos φ + Y sin φ)`.
+    fn normal_torque(&self, slot: usize, i: usize) -> f64 {
+        let race = self.centres[slot].5;
+        let b = FrictionBall {
+            ball: 0,
+            row: i,
+            race,
+            mu_static: 0.0,
+            mu_kinetic: 0.0,
+        };
+        self.model.normal_load_torque(
+            &b,
+            SpinState::constant(self.omega),
+            &self.q,
+            &self.zero,
+            &self.zero,
+        )
     }
 
     /// Visit every ball: (index in q, torque, normal load, ratio).
     pub(crate) fn for_balls(&self, mut f: impl FnMut(usize, f64, f64, f64)) {
-        let w2 = self.omega * self.omega;
-        for &(map, first, n, m, r) in &self.centres {
-            let (x, y) = map.centre(|i| self.q[i]);
+        for (slot, &(_, first, n, _, r, _)) in self.centres.iter().enumerate() {
             for i in first..first + n {
-                let (s, c) = self.q[i].sin_cos();
                 let tau = self.res[i];
-                let normal = m * w2 * (r + x * c + y * s);
+                let normal = self.normal_torque(slot, i) / r;
                 let ratio = if normal > 0.0 {
                     tau.abs() / (normal * r)
                 } else {
