@@ -9,6 +9,18 @@ at random angles (seed 0), DOP853 at rtol 1e-10, atol 1e-12 on both sides. Print
 second of each, the ratios, the number of events per run, and for every scipy member the
 agreement of its event sequence and final state with abbsim's.
 
+Measured 2026-12-24 09:43 UTC (release wheel, shared 2-core machine at load ~1.5, 64 members of
+2 s, scipy on 4 and 2 members):
+
+    threads   abbsim friction   abbsim no friction   scipy events   friction/no   abbsim/scipy
+    1         60.1 runs/s       39.3 runs/s          0.5 runs/s     1.53          133x
+    2         117.2 runs/s      77.0 runs/s          0.5 runs/s     1.52          252x
+
+(the frictionless members keep moving for the whole 2 s, the friction members stop once their
+balls stick, so the friction ensemble is the faster one here). 2-11 events per run; the scipy
+runs give the same event sequence as abbsim's, with event times within 1.4e-12 s and final
+states within 6.5e-11 (x, y in mm, angles in rad).
+
 Run with a release build of the extension, e.g.::
 
     maturin build --release -o /tmp/wheels
