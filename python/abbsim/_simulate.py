@@ -179,6 +179,9 @@ class Solution(_value.Saved):
                 f"beta = {self.beta[-1]:.4g} rad, phi = [{phis}] deg"
             )
         spin = f"omega_ratio={self.omega_ratio:.6g}" if self.spin is None else f"spin={self.spin!r}"
+        if len(self.event_t):
+            changes = sum(k != "start" for k in self.event_kind)
+            end += f", {changes} stick/slip events, end modes {self.modes_at(float(self.t[-1])) if k else ()}"
         return (
             f"Solution(method={self.method!r}, success={self.success}, message={self.message!r}, "
             f"{span} ({k} points), n_balls={self.n_balls}, {spin}, "

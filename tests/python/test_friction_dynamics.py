@@ -283,3 +283,23 @@ def test_monte_carlo_and_basins_with_friction() -> None:
     # every cell is simulate bit for bit, with the friction and the spin
     s = abbsim.simulate(p, 0.3, abbsim.state_from_paper(p, phi=[0.0, 1.0]), method="dop853", spin=spin, t_eval=[0.0, 0.3])
     assert np.array_equal(b.ensemble.final_q[0], s.q[-1])
+
+
+def test_friction_on_one_balancer_of_a_system() -> None:
+    """Only the balls of a balancer with friction get events; the others roll freely. A pair
+    lowered together through System.replace is checked as a whole."""
+    p = _rodrigues()
+    s = p.to_system().replace(**{"balancers[1].mu_static": 1e-3, "balancers[1].mu_kinetic": 8e-4})
+    rng = np.random.default_rng(0)
+    y0 = np.zeros(16)
+    y0[4:8] = rng.uniform(0, 2 * np.pi, 4)
+    sol = abbsim.simulate(s, 300.0, y0, method="dop853", t_eval=[0.0, 300.0])
+    assert sol.success and set(sol.event_ball.tolist()) == {2, 3}
+    assert sol.modes_at(300.0) == ("free", "free", "stuck", "stuck")
+    assert "stick/slip events" in repr(sol)
+    lower = s.replace(**{"balancers[1].mu_static": 5e-4, "balancers[1].mu_kinetic": 4e-4})
+    assert (lower.balancers[1].mu_static, lower.balancers[1].mu_kinetic) == (5e-4, 4e-4)
+    with pytest.raises(abbsim.ParameterError, match=r"balancers\[1\]\.mu_kinetic"):
+        s.replace(**{"balancers[1].mu_kinetic": 2e-3})
+    with pytest.raises(abbsim.ParameterError, match=r"balancers\[0\]\.mu_static"):
+        s.replace(**{"balancers[0].mu_static": -1.0})

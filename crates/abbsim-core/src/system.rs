@@ -662,7 +662,28 @@ impl System {
     /// [`AbbError::Parameter`] naming the quantity if `value` is out of its domain (a ball count
     /// must be a whole number).
     pub fn with(&self, q: Quantity, value: f64) -> Result<System> {
+        self.with_all(&[(q, value)])
+    }
+
+    /// A copy with every quantity of `changes` set (in order), checked once at the end: a
+    /// combination that is valid only as a whole (e.g. lowering `mu_static` and `mu_kinetic`
+    /// together) is accepted.
+    ///
+    /// # Errors
+    /// As [`System::with`], for the combination.
+    pub fn with_all(&self, changes: &[(Quantity, f64)]) -> Result<System> {
         let mut s = self.clone();
+        for &(q, value) in changes {
+            s.set_unchecked(q, value)?;
+        }
+        s.check()?;
+        Ok(s)
+    }
+
+    /// Set one quantity without the whole-system check (a ball count is checked here, before
+    /// its conversion).
+    fn set_unchecked(&mut self, q: Quantity, value: f64) -> Result<()> {
+        let s = self;
         match q {
             Quantity::Omega => s.omega = value,
             Quantity::Balancer(k, f) => {
@@ -712,8 +733,7 @@ impl System {
                 }
             }
         }
-        s.check()?;
-        Ok(s)
+        Ok(())
     }
 }
 

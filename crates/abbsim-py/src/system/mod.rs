@@ -12,7 +12,7 @@ mod parts;
 mod rotor;
 
 use abbsim_core::model::Scales;
-use abbsim_core::system::{MatrixScales, System};
+use abbsim_core::system::{BalancerField, MatrixScales, Quantity, System};
 use abbsim_core::{Model, Params};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -333,16 +333,31 @@ impl PySystem {
     /// ``s.replace(omega=300.0)`` or ``s.replace(**{"balancers[0].ball_mass": 0.02})``.
     #[pyo3(signature = (**kwargs))]
     fn replace(&self, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<PySystem> {
-        let mut s = self.inner.clone();
+        let mut changes = Vec::new();
         if let Some(kw) = kwargs {
             for (k, v) in kw.iter() {
                 let name: String = k.extract()?;
-                let q = s.quantity(&name).py()?;
+                let q = self.inner.quantity(&name).py()?;
                 let x = real(&name, &v)?;
-                s = s.with(q, x).py()?;
+                // each change alone first, so that the error names the quantity at fault
+                self.inner
+                    .with(q, x)
+                    .or_else(|e| match (q, &e) {
+                        // a friction pair is valid only as a whole: checked below
+                        (
+                            Quantity::Balancer(
+                                _,
+                                BalancerField::MuStatic | BalancerField::MuKinetic,
+                            ),
+                            _,
+                        ) => Ok(self.inner.clone()),
+                        _ => Err(e),
+                    })
+                    .py()?;
+                changes.push((q, x));
             }
         }
-        Ok(PySystem::built(s))
+        self.inner.with_all(&changes).py().map(PySystem::built)
     }
     /// Write the system to ``path`` (``.json``; the matrices to ``<stem>.npz`` beside it, or
     /// to ``matrices`` relative to the JSON file's directory): the abbsim-system/1 format.
