@@ -212,27 +212,7 @@ impl System {
             check(&f("radius"), b.radius, true)?;
             check(&f("drag"), b.drag, false)?;
             finite(&f("offset"), b.offset)?;
-            let max = crate::model::MU_MAX;
-            for (name, v) in [("mu_static", b.mu_static), ("mu_kinetic", b.mu_kinetic)] {
-                if !(v.is_finite() && (0.0..=max).contains(&v)) {
-                    return Err(AbbError::parameter(
-                        f(name),
-                        v,
-                        format!("must be finite and in [0, {max}]"),
-                    ));
-                }
-            }
-            if b.mu_kinetic > b.mu_static {
-                return Err(AbbError::parameter(
-                    f("mu_kinetic"),
-                    b.mu_kinetic,
-                    format!(
-                        "must not exceed balancers[{k}].mu_static = {} (kinetic friction is at most \
-                         static)",
-                        b.mu_static
-                    ),
-                ));
-            }
+            crate::params::check_friction(&f(""), b.mu_static, b.mu_kinetic)?;
             if b.n_balls > MAX_BALLS {
                 return Err(AbbError::parameter(
                     f("n_balls"),

@@ -186,11 +186,23 @@ impl Model {
         qd: &[f64],
         qdd: &[f64],
     ) -> Loads {
+        let (xdd, ydd) = self.ev[b.race].map.centre(|i| qdd[i]);
+        self.loads_at(b, spin, q, qd, (xdd, ydd))
+    }
+
+    /// The loads with the race centre's acceleration (Ẍ, Ẏ) given (0, 0: the q̈-free part).
+    fn loads_at(
+        &self,
+        b: &FrictionBall,
+        spin: SpinState,
+        q: &[f64],
+        qd: &[f64],
+        (xdd, ydd): (f64, f64),
+    ) -> Loads {
         let e = &self.ev[b.race];
         let (w, wd) = (spin.omega, spin.omega_dot);
         let (x, y) = e.map.centre(|i| q[i]);
         let (xd, yd) = e.map.centre(|i| qd[i]);
-        let (xdd, ydd) = e.map.centre(|i| qdd[i]);
         let (s, c) = q[b.row].sin_cos();
         let ax = xdd - 2.0 * w * yd - w * w * x - wd * y;
         let ay = ydd + 2.0 * w * xd - w * w * y + wd * x;
@@ -256,7 +268,7 @@ impl Model {
             let e = &self.ev[b.race];
             let mu = b.mu_kinetic * f;
             // the q̈-free part of N R (Ẍ = Ÿ = 0), then the mass terms of Ẍ, Ÿ
-            let l = self.loads_no_accel(b, spin, q, qd);
+            let l = self.loads_at(b, spin, q, qd, (0.0, 0.0));
             force[row] += mu * l.nr;
             let (cx, cy) = (-mu * e.m_r * l.c, -mu * e.m_r * l.s);
             let (tx, ty) = e.map.terms();
@@ -271,24 +283,6 @@ impl Model {
                 let (x, y) = e.map.centre(|i| q[i]);
                 mass[row * ld + col] += -mu * e.m_r * (-l.c * y + l.s * x);
             }
-        }
-    }
-
-    fn loads_no_accel(&self, b: &FrictionBall, spin: SpinState, q: &[f64], qd: &[f64]) -> Loads {
-        let e = &self.ev[b.race];
-        let (w, wd) = (spin.omega, spin.omega_dot);
-        let (x, y) = e.map.centre(|i| q[i]);
-        let (xd, yd) = e.map.centre(|i| qd[i]);
-        let (s, c) = q[b.row].sin_cos();
-        let ax = -2.0 * w * yd - w * w * x - wd * y;
-        let ay = 2.0 * w * xd - w * w * y + wd * x;
-        let wi = w + qd[b.row];
-        Loads {
-            c,
-            s,
-            ax,
-            ay,
-            nr: e.m_r2 * wi * wi - e.m_r * (c * ax + s * ay),
         }
     }
 

@@ -83,28 +83,7 @@ impl Race {
                 ));
             }
         }
-        for (f, v) in [
-            ("mu_static", self.mu_static),
-            ("mu_kinetic", self.mu_kinetic),
-        ] {
-            if !(v.is_finite() && (0.0..=MU_MAX).contains(&v)) {
-                return Err(AbbError::parameter(
-                    name(f),
-                    v,
-                    format!("must be finite and in [0, {MU_MAX}]"),
-                ));
-            }
-        }
-        if self.mu_kinetic > self.mu_static {
-            return Err(AbbError::parameter(
-                name("mu_kinetic"),
-                self.mu_kinetic,
-                format!(
-                    "must not exceed mu_static = {} (kinetic friction is at most static)",
-                    self.mu_static
-                ),
-            ));
-        }
+        crate::params::check_friction(&name(""), self.mu_static, self.mu_kinetic)?;
         if !self.axial.is_finite() {
             return Err(AbbError::parameter(
                 name("axial"),

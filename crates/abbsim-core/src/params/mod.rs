@@ -355,6 +355,35 @@ pub struct Params {
 /// ball's radius).
 pub const MU_MAX: f64 = 1.0;
 
+/// The one rule of a pair of rolling-resistance coefficients, wherever they are given (the
+/// parameters, a race, a balancer): each finite and in [0, [`MU_MAX`]], and `mu_kinetic` ≤
+/// `mu_static`. `prefix` goes before the names in the error (`"balancers[1]."`).
+///
+/// # Errors
+/// [`AbbError::Parameter`] naming `{prefix}mu_static` or `{prefix}mu_kinetic` and the value.
+pub fn check_friction(prefix: &str, mu_static: f64, mu_kinetic: f64) -> Result<()> {
+    for (name, v) in [("mu_static", mu_static), ("mu_kinetic", mu_kinetic)] {
+        if !(v.is_finite() && (0.0..=MU_MAX).contains(&v)) {
+            return Err(AbbError::parameter(
+                format!("{prefix}{name}"),
+                v,
+                format!("must be finite and in [0, {MU_MAX}]"),
+            ));
+        }
+    }
+    if mu_kinetic > mu_static {
+        return Err(AbbError::parameter(
+            format!("{prefix}mu_kinetic"),
+            mu_kinetic,
+            format!(
+                "must not exceed {prefix}mu_static = {mu_static} (kinetic friction is at most \
+                 static; set both together)"
+            ),
+        ));
+    }
+    Ok(())
+}
+
 impl Params {
     /// The dimensional parameters as plain data.
     pub fn dimensional(&self) -> Dimensional {
@@ -536,26 +565,7 @@ impl Params {
     /// [`AbbError::Parameter`] naming `mu_static` or `mu_kinetic` out of its domain, or
     /// `mu_kinetic` above `mu_static`.
     pub fn with_friction(&self, mu_static: f64, mu_kinetic: f64) -> Result<Params> {
-        let max = MU_MAX;
-        for (name, v) in [("mu_static", mu_static), ("mu_kinetic", mu_kinetic)] {
-            if !(v.is_finite() && (0.0..=max).contains(&v)) {
-                return Err(AbbError::parameter(
-                    name,
-                    v,
-                    format!("must be finite and in [0, {max}]"),
-                ));
-            }
-        }
-        if mu_kinetic > mu_static {
-            return Err(AbbError::parameter(
-                "mu_kinetic",
-                mu_kinetic,
-                format!(
-                    "must not exceed mu_static = {mu_static} (kinetic friction is at most \
-                     static; set both together)"
-                ),
-            ));
-        }
+        check_friction("", mu_static, mu_kinetic)?;
         let mut q = *self;
         q.set_friction(mu_static, mu_kinetic);
         Ok(q)

@@ -47,21 +47,7 @@ impl PyBalancer {
         };
         let mu_s = coefficient("Balancer.mu_static", mu_static)?;
         let mu_k = coefficient("Balancer.mu_kinetic", mu_kinetic)?;
-        let max = abbsim_core::model::MU_MAX;
-        if mu_s > max {
-            return Err(to_py(AbbError::parameter(
-                "Balancer.mu_static",
-                mu_s,
-                format!("must be at most {max}"),
-            )));
-        }
-        if mu_k > mu_s {
-            return Err(to_py(AbbError::parameter(
-                "Balancer.mu_kinetic",
-                mu_k,
-                format!("must not exceed mu_static = {mu_s} (kinetic friction is at most static)"),
-            )));
-        }
+        abbsim_core::params::check_friction("Balancer.", mu_s, mu_k).map_err(to_py)?;
         let n = index("Balancer.n_balls", n_balls)?;
         if n > MAX_BALLS {
             return Err(to_py(AbbError::parameter(
