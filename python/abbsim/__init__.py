@@ -39,6 +39,7 @@ from ._maps import BoundaryCurve, StabilityMap, stability_map
 from ._friction import DeadBand, HeldState, StickSet, dead_band, freeze_speed, held_state, stick_set
 from ._modal import Campbell, campbell, critical_speeds
 from ._orbits import CycleSpecialPoint, PeriodicOrbits, periodic_orbits
+from ._response import UnbalanceResponse, unbalance_response
 from ._simulate import Solution, simulate, state_from_paper
 from ._system import BalancedState
 from ._stability import (
@@ -84,6 +85,8 @@ __all__ = [
     "StickSet",
     "campbell",
     "critical_speeds",
+    "UnbalanceResponse",
+    "unbalance_response",
     "dead_band",
     "freeze_speed",
     "held_state",

@@ -655,6 +655,9 @@ def _periodic_orbits(
     max_step: float = 0.1,
 ) -> RawOrbitBranch: ...
 
+def _unbalance_response(
+    p: Params | System, omega: list[float]
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64], list[str]]: ...
 def _simulate(
     p: Params | System,
     t_end: float,

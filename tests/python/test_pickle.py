@@ -64,6 +64,7 @@ INSTANCES: dict[str, Callable[[], object]] = {
     "StabilityResult": lambda: abbsim.stability(abbsim.Params.paper().replace(omega_ratio=3.0)),
     "UnbalancedEquilibrium": lambda: abbsim.unbalanced_equilibria(abbsim.Params.paper().replace(omega_ratio=0.5))[0],
     "StabilityMap": _map,
+    "UnbalanceResponse": lambda: abbsim.unbalance_response(abbsim.Params.paper(), [0.5, 1.0, 2.0]),
     "DeadBand": lambda: abbsim.dead_band(abbsim.Params.paper().replace(omega_ratio=3.0), 1e-4),
     "HeldState": lambda: abbsim.held_state(abbsim.Params.paper().replace(omega_ratio=3.0), [2.0, -2.0]),
     "StickSet": lambda: abbsim.stick_set(abbsim.Params.paper().replace(omega_ratio=3.0), 1e-2, n=16),

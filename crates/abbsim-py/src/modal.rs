@@ -119,3 +119,34 @@ pub fn critical_speeds_py<'py>(
         .py()?;
     Ok(v.to_pyarray(py))
 }
+
+/// The unbalance response of the rotor without its balls (``abbsim.unbalance_response``):
+/// ``(q, amplitude, phase, node_names)`` with ``q`` of shape (k, rotor_ndof), amplitude and
+/// phase of shape (nodes, k).
+#[pyfunction]
+#[pyo3(name = "_unbalance_response")]
+#[allow(clippy::type_complexity)]
+pub fn unbalance_response_py<'py>(
+    py: Python<'py>,
+    p: Input<'_>,
+    omega: Vec<f64>,
+) -> PyResult<(
+    Py<PyArray2<f64>>,
+    Py<PyArray2<f64>>,
+    Py<PyArray2<f64>>,
+    Vec<String>,
+)> {
+    let model = p.model()?;
+    let names: Vec<String> = model.rotor().nodes.iter().map(|n| n.name.clone()).collect();
+    let r = crate::errors::detach_with_signals(py, Duration::from_millis(50), |hook| {
+        modal::unbalance_response_with_cancel(&model, &omega, hook)
+    })?;
+    let (k, nr, nn) = (r.omega.len(), model.rotor_ndof(), names.len());
+    let flat = |rows: Vec<Vec<f64>>| rows.into_iter().flatten().collect::<Vec<f64>>();
+    Ok((
+        raw::shaped(py, flat(r.q), [k, nr])?,
+        raw::shaped(py, flat(r.amplitude), [nn, k])?,
+        raw::shaped(py, flat(r.phase), [nn, k])?,
+        names,
+    ))
+}

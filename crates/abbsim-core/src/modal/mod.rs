@@ -65,9 +65,13 @@
 
 mod critical;
 pub mod frames;
+pub mod response;
 pub mod track;
 
 pub use critical::critical_speeds;
+pub use response::{
+    MAX_RESPONSE_SPEEDS, UnbalanceResponse, unbalance_response, unbalance_response_with_cancel,
+};
 
 use nalgebra::Complex;
 use rayon::prelude::*;
