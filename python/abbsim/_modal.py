@@ -520,6 +520,31 @@ def _speeds(omega_ratio: object) -> _np.ndarray:
     return r
 
 
+def _speed_grid(w0: float, omega_ratio: object, omega: object, default_n: int) -> tuple[_np.ndarray, _np.ndarray]:
+    """The speeds ``(omega in rad/s, omega/omega0)`` of an analysis over speed, given as
+    ``omega_ratio`` or (keyword) ``omega``, not both; default ``linspace(0, 3, default_n)`` of
+    omega/omega0. Each checked by :func:`_speeds` (the error names the argument given), and
+    ``omega_ratio * omega0`` must not overflow."""
+    if omega is not None:
+        if omega_ratio is not None:
+            raise ParameterError("invalid option `omega`: give the speeds as `omega` (rad/s) or `omega_ratio`, not both")
+        try:
+            w = _speeds(omega)
+        except ParameterError as exc:
+            raise ParameterError(str(exc).replace("`omega_ratio", "`omega")) from None
+        r = w / w0
+    else:
+        r = _speeds(_np.linspace(0.0, 3.0, default_n) if omega_ratio is None else omega_ratio)
+        with _np.errstate(over="ignore"):
+            w = r * w0
+    if not _np.isfinite(w).all():
+        i = int(_np.argmax(~_np.isfinite(w)))
+        raise ParameterError(
+            f"invalid option `omega_ratio[{i}]` = {float(r[i])!r}: omega = omega_ratio * omega0 overflows"
+        )
+    return w, r
+
+
 def _as_ratio(exc: ParameterError, r: _np.ndarray) -> ParameterError:
     """A core error about ``speeds[i]`` (rad/s) as the user gave it: ``omega_ratio[i]``."""
     import re
@@ -597,25 +622,7 @@ def campbell(
     p = _checks.system_or_params(p)
     if not isinstance(balancer, (bool, _np.bool_)):
         raise ParameterError(f"invalid option `balancer` = {balancer!r}: must be True or False")
-    w0 = p.omega0
-    if omega is not None:
-        if omega_ratio is not None:
-            raise ParameterError("invalid option `omega`: give the speeds as `omega` (rad/s) or `omega_ratio`, not both")
-        try:
-            omega = _speeds(omega)
-        except ParameterError as exc:
-            raise ParameterError(str(exc).replace("`omega_ratio", "`omega")) from None
-        r = omega / w0
-    else:
-        r = _speeds(_np.linspace(0.0, 3.0, 61) if omega_ratio is None else omega_ratio)
-        with _np.errstate(over="ignore"):
-            omega = r * w0
-    assert isinstance(omega, _np.ndarray)
-    if not _np.isfinite(omega).all():
-        i = int(_np.argmax(~_np.isfinite(omega)))
-        raise ParameterError(
-            f"invalid option `omega_ratio[{i}]` = {float(r[i])!r}: omega = omega_ratio * omega0 overflows"
-        )
+    omega, r = _speed_grid(float(p.omega0), omega_ratio, omega, 61)
     try:
         raw = _abbsim._campbell(p, omega.tolist(), bool(balancer))
     except ParameterError as exc:

@@ -149,24 +149,11 @@ def unbalance_response(
     >>> np.degrees(u.phase[0]).round(1).tolist()            # lag: 0 below, -90 at, -180 above
     [-3.8, -90.0, -177.9]
     """
-    from ._modal import _speeds
+    from ._modal import _speed_grid
 
     p = _checks.system_or_params(p)
     w0 = float(p.omega0)
-    if omega is not None:
-        if omega_ratio is not None:
-            raise ParameterError("invalid option `omega`: give the speeds as `omega` (rad/s) or `omega_ratio`, not both")
-        try:
-            w = _speeds(omega)
-        except ParameterError as exc:
-            raise ParameterError(str(exc).replace("`omega_ratio", "`omega")) from None
-    else:
-        r = _speeds(_np.linspace(0.0, 3.0, 301) if omega_ratio is None else omega_ratio)
-        with _np.errstate(over="ignore"):
-            w = r * w0
-        if not _np.isfinite(w).all():
-            i = int(_np.argmax(~_np.isfinite(w)))
-            raise ParameterError(f"invalid option `omega_ratio[{i}]` = {float(r[i])!r}: omega = omega_ratio * omega0 overflows")
+    w, _ = _speed_grid(w0, omega_ratio, omega, 301)
     q, amp, ph, names = _abbsim._unbalance_response(p, [float(x) for x in w])
     return UnbalanceResponse(
         omega=_frozen(_np.array(w, dtype=_np.float64)),

@@ -304,7 +304,10 @@ pub(crate) fn run<S: MechanicalSystem, M: OneStep>(
                         m.prepare_dense(sys, t, hs, &mut st)?;
                     }
                     st.steps += 1;
-                    m.fill_end_state();
+                    if ne == 0 {
+                        // with events it was filled above, for the event functions
+                        m.fill_end_state();
+                    }
                     let mm = &*m;
                     rec.step(t1, mm.end_state(), &mut |tt: f64, out: &mut [f64]| {
                         mm.dense((tt - t) / hs, hs, out)
