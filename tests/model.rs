@@ -503,6 +503,7 @@ fn analytic_tangents_with_spin_acceleration_match_central_differences_for_every_
             let s = SpinState {
                 omega: m.omega(),
                 omega_dot: 0.3 * w * w * rng.random_range(-1.0..1.0),
+                theta: 0.0,
             };
             let [q, qd, qdd] = random_state(&mut rng, m.ndof(), m.rotor_ndof(), p.radius(), w);
             let e = fd_check(&m, s, &q, &qd, &qdd, p.radius());
@@ -525,6 +526,7 @@ fn cross_method_jeffcott_from_matrices_equals_the_built_in_one() {
         let s = SpinState {
             omega: p.omega(),
             omega_dot: w * w * rng.random_range(-1.0..1.0),
+            theta: 0.0,
         };
         let [q, qd, qdd] = random_state(&mut rng, a.ndof(), 2, p.radius(), w);
         let (ra, rb) = (res(&a, s, &q, &qd, &qdd), res(&b, s, &q, &qd, &qdd));
@@ -630,6 +632,7 @@ fn analytic_spin_acceleration_terms_equal_the_derivation() {
             SpinState {
                 omega: p.omega(),
                 omega_dot: wd,
+                theta: 0.0,
             },
             &q,
             &qd,
@@ -661,6 +664,7 @@ fn analytic_spin_acceleration_terms_equal_the_derivation() {
             SpinState {
                 omega: p.omega(),
                 omega_dot: wd,
+                theta: 0.0,
             },
             &qj,
             &zero,
@@ -1030,6 +1034,7 @@ fn cross_version_fused_path_is_bit_identical_to_the_generic_assembly() {
         let s = SpinState {
             omega: p.omega(),
             omega_dot: wd,
+            theta: 0.0,
         };
         let (q, qd, qdd) = common::random_state(&mut rng, &p);
         let (m1, f1) = mf(&fast, s, &q, &qd);
@@ -1091,6 +1096,7 @@ fn analytic_spin_derivatives_match_central_differences_for_every_rotor() {
             let s = SpinState {
                 omega: m.omega(),
                 omega_dot: 0.3 * w * w * rng.random_range(-1.0..1.0),
+                theta: 0.0,
             };
             let d = m.ndof();
             let [q, qd, qdd] = random_state(&mut rng, d, m.rotor_ndof(), len, w);
@@ -1100,6 +1106,7 @@ fn analytic_spin_derivatives_match_central_differences_for_every_rotor() {
             let at = |om: f64, omd: f64| SpinState {
                 omega: om,
                 omega_dot: omd,
+                theta: 0.0,
             };
             let h = 1e-6 * w;
             let hd = 1e-6 * s.omega_dot.abs().max(1.0);

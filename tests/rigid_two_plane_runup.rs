@@ -181,6 +181,7 @@ fn cross_method_residual_with_spin_acceleration_equals_the_published_run_up_form
         let s = SpinState {
             omega: rng.random_range(0.1..4.0),
             omega_dot: rng.random_range(-0.5..0.5),
+            theta: 0.0,
         };
         let mut q = vec![0.0; 8];
         let mut qd = vec![0.0; 8];
@@ -201,6 +202,7 @@ fn cross_method_residual_with_spin_acceleration_equals_the_published_run_up_form
         let s0 = SpinState {
             omega: s.omega,
             omega_dot: 0.0,
+            theta: 0.0,
         };
         let mut ours0 = vec![0.0; 8];
         model.residual_spin(s0, &q, &qd, &qdd, &mut work, &mut ours0);

@@ -222,6 +222,7 @@ fn analytic_residuals_are_equivariant_but_for_the_printed_ball_term() {
             let spin = SpinState {
                 omega: p.omega0() * (1.0 + rnd().abs()),
                 omega_dot: if trial % 2 == 0 { 0.0 } else { 1e3 * rnd() },
+                theta: 0.0,
             };
             let (mut work, mut r0) = (vec![0.0; d * d], vec![0.0; d]);
             base.residual_spin(spin, &q, &qd, &qdd, &mut work, &mut r0);

@@ -117,7 +117,7 @@ fn analytic_torque_at_rest_is_polar_inertia_times_acceleration() {
     let (w, wd) = (300.0, 50.0);
     let mr2 = p.mass_ball() * p.radius() * p.radius();
     let expect = (p.jz() + 2.0 * mr2) * wd + mr2 * (3.0 - 1.0);
-    let got = t.drive_torque(w, wd, &q, &qd, &qdd);
+    let got = t.drive_torque(SpinState::new(w, wd, 0.0), &q, &qd, &qdd);
     assert!(
         (got - expect).abs() <= 1e-14 * expect.abs(),
         "{got} vs {expect}"
@@ -141,6 +141,7 @@ fn cross_method_model_euler_tangent_matches_differences_of_the_coupling() {
         let spin = SpinState {
             omega: 300.0,
             omega_dot: wd,
+            theta: 0.0,
         };
         abb.tangents_spin(spin, &q, &qd, &qdd, &mut a1, &mut b1);
         abb.tangents_at(300.0, &q, &qd, &qdd, &mut a0, &mut b0);
@@ -188,6 +189,7 @@ fn cross_method_model_euler_terms_equal_the_derived_coupling() {
         let spin = SpinState {
             omega: 250.0,
             omega_dot: wd,
+            theta: 0.0,
         };
         abb.mass_force_spin(spin, &q, &qd, &mut m1, &mut f1);
         abb.mass_force_at(250.0, &q, &qd, &mut m2, &mut f2);
@@ -713,7 +715,7 @@ fn analytic_generic_drive_torque_equals_the_stodola_green_formula() {
     let dpdt = (p_theta(hh) - p_theta(-hh)) / (2.0 * hh);
     let (x, y, xd, yd) = (q0[0], q0[1], v0[0], v0[1]);
     let expect = dpdt + ct * (x * (yd + w0 * x) - y * (xd - w0 * y));
-    let got = t.drive_torque(w0, wd, &q0, &v0, &a0);
+    let got = t.drive_torque(SpinState::new(w0, wd, 0.0), &q0, &v0, &a0);
     assert!(
         (got - expect).abs() <= 1e-8 * expect.abs(),
         "{got} vs {expect}"
@@ -736,8 +738,8 @@ fn hostile_matrix_rotor_without_spin_structure_has_no_drive_torque() {
     let qd = [0.1, 0.3, -2.0, 1.0];
     let qdd = [5.0, -3.0, 40.0, 10.0];
     let (ta, tb) = (
-        a.drive_torque(300.0, 50.0, &q, &qd, &qdd),
-        b.drive_torque(300.0, 50.0, &q, &qd, &qdd),
+        a.drive_torque(SpinState::new(300.0, 50.0, 0.0), &q, &qd, &qdd),
+        b.drive_torque(SpinState::new(300.0, 50.0, 0.0), &q, &qd, &qdd),
     );
     assert!((ta - tb).abs() <= 1e-13 * tb.abs(), "{ta} vs {tb}");
     // without its polar inertia: a typed error naming it (the motion still integrates)

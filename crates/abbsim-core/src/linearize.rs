@@ -24,7 +24,7 @@ use nalgebra::DMatrix;
 
 use crate::error::{AbbError, Result};
 use crate::linalg::{lu_factor, lu_solve};
-use crate::model::Model;
+use crate::model::{Model, SpinState};
 
 /// The linearized equations `M δq̈ + C δq̇ + K δq = 0` and their state matrix.
 #[derive(Debug, Clone, PartialEq)]
@@ -65,6 +65,15 @@ pub fn linearize_model(model: &Model, q_eq: &[f64]) -> Result<Linearization> {
 /// # Errors
 /// As [`linearize`].
 pub fn linearize_at(model: &Model, q_eq: &[f64], w: f64) -> Result<Linearization> {
+    linearize_spin(model, q_eq, SpinState::constant(w))
+}
+
+/// [`linearize`] at the spin state `spin` (ω, ω̇ and the spin angle θ, which only anisotropic
+/// supports read: their linearization turns with 2θ).
+///
+/// # Errors
+/// As [`linearize`].
+pub fn linearize_spin(model: &Model, q_eq: &[f64], spin: SpinState) -> Result<Linearization> {
     let abb = model;
     let d = model.ndof();
     if q_eq.len() != d {
@@ -82,9 +91,9 @@ pub fn linearize_at(model: &Model, q_eq: &[f64], w: f64) -> Result<Linearization
     }
     let zero = vec![0.0; d];
     let (mut mass, mut force) = (vec![0.0; d * d], vec![0.0; d]);
-    abb.mass_force_at(w, q_eq, &zero, &mut mass, &mut force);
+    abb.mass_force_spin(spin, q_eq, &zero, &mut mass, &mut force);
     let (mut kk, mut cc) = (vec![0.0; d * d], vec![0.0; d * d]);
-    abb.tangents_at(w, q_eq, &zero, &zero, &mut kk, &mut cc);
+    abb.tangents_spin(spin, q_eq, &zero, &zero, &mut kk, &mut cc);
     let mut lu = mass.clone();
     let mut piv = vec![0; d];
     if !lu_factor(&mut lu, d, &mut piv) {

@@ -37,7 +37,8 @@ fn verdict_from_name(name: &str) -> PyResult<Verdict> {
 
 /// The pickled state of a `StabilityResult`: verdict, eigenvalue verdict, abscissa, real and
 /// imaginary parts of the eigenvalues, Routh–Hurwitz verdict, characteristic polynomial,
-/// equilibrium, structural zeros.
+/// equilibrium, structural zeros, real and imaginary parts of the Floquet multipliers, the
+/// Floquet period.
 type ReportState = (
     &'static str,
     &'static str,
@@ -48,6 +49,9 @@ type ReportState = (
     Vec<f64>,
     Vec<f64>,
     usize,
+    Vec<f64>,
+    Vec<f64>,
+    Option<f64>,
 );
 
 /// The same fields, as received when unpickling.
@@ -61,19 +65,34 @@ type ReportStateIn = (
     Vec<f64>,
     Vec<f64>,
     usize,
+    Vec<f64>,
+    Vec<f64>,
+    Option<f64>,
 );
 
 /// Rebuild a pickled `StabilityResult` (see `StabilityResult.__reduce__`).
 #[pyfunction]
 #[pyo3(name = "_stability_result_from_state")]
 pub fn stability_result_from_state(state: ReportStateIn) -> PyResult<PyStabilityResult> {
-    let (verdict, eigen_verdict, abscissa, re, im, rh, char_poly, equilibrium, structural_zeros) =
-        state;
-    if re.len() != im.len() {
+    let (
+        verdict,
+        eigen_verdict,
+        abscissa,
+        re,
+        im,
+        rh,
+        char_poly,
+        equilibrium,
+        structural_zeros,
+        mre,
+        mim,
+        period,
+    ) = state;
+    if re.len() != im.len() || mre.len() != mim.len() {
         return Err(ParameterError::new_err(format!(
             "invalid option `state`: {} real and {} imaginary parts",
-            re.len(),
-            im.len()
+            re.len().max(mre.len()),
+            im.len().min(mim.len())
         )));
     }
     let rep = StabilityReport {
@@ -89,6 +108,12 @@ pub fn stability_result_from_state(state: ReportStateIn) -> PyResult<PyStability
         char_poly,
         equilibrium,
         structural_zeros,
+        multipliers: mre
+            .iter()
+            .zip(&mim)
+            .map(|(&a, &b)| Complex64::new(a, b))
+            .collect(),
+        period,
     };
     Ok(PyStabilityResult { rep })
 }
@@ -176,6 +201,22 @@ impl PyStabilityResult {
     fn structural_zeros(&self) -> usize {
         self.rep.structural_zeros
     }
+    /// Floquet multipliers ρ (complex array, sorted by decreasing |ρ|): the eigenvalues of the
+    /// monodromy matrix over one period T = π/Ω of the balanced state's linearization, for
+    /// anisotropic supports (the spinning-frame equations are periodic); the structural ones
+    /// are exactly 1. Then ``eigenvalues`` are the Floquet exponents ln(ρ)/T (rad/s, principal
+    /// branch, spinning frame) and ``abscissa`` the largest ln|ρ|/T (the growth rate, 1/s).
+    /// Empty for isotropic supports and at Ω = 0.
+    #[getter]
+    fn multipliers<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<Complex64>> {
+        PyArray1::from_vec(py, self.rep.multipliers.clone())
+    }
+    /// The period T = π/Ω of the Floquet analysis, s (None: autonomous equations, isotropic
+    /// supports or Ω = 0).
+    #[getter]
+    fn period(&self) -> Option<f64> {
+        self.rep.period
+    }
     /// Equal when every field holds the same value (NaN equals NaN, -0.0 equals 0.0).
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
         let Ok(other) = other.cast::<PyStabilityResult>() else {
@@ -194,6 +235,15 @@ impl PyStabilityResult {
             && same_all(&a.char_poly, &b.char_poly)
             && same_all(&a.equilibrium, &b.equilibrium)
             && a.structural_zeros == b.structural_zeros
+            && a.multipliers.len() == b.multipliers.len()
+            && a.multipliers
+                .iter()
+                .zip(&b.multipliers)
+                .all(|(x, y)| same(x.re, y.re) && same(x.im, y.im))
+            && match (a.period, b.period) {
+                (Some(x), Some(y)) => same(x, y),
+                (x, y) => x.is_none() && y.is_none(),
+            }
     }
     /// Consistent with ``==``.
     fn __hash__(&self) -> u64 {
@@ -201,7 +251,9 @@ impl PyStabilityResult {
         let floats = std::iter::once(r.abscissa)
             .chain(r.eigenvalues.iter().flat_map(|z| [z.re, z.im]))
             .chain(r.char_poly.iter().copied())
-            .chain(r.equilibrium.iter().copied());
+            .chain(r.equilibrium.iter().copied())
+            .chain(r.multipliers.iter().flat_map(|z| [z.re, z.im]))
+            .chain(r.period);
         hash_values(
             floats,
             &[
@@ -225,6 +277,9 @@ impl PyStabilityResult {
             r.char_poly.clone(),
             r.equilibrium.clone(),
             r.structural_zeros,
+            r.multipliers.iter().map(|z| z.re).collect(),
+            r.multipliers.iter().map(|z| z.im).collect(),
+            r.period,
         );
         let rebuild = py
             .import("abbsim._abbsim")?
@@ -232,6 +287,17 @@ impl PyStabilityResult {
         Ok((rebuild, (state,)))
     }
     fn __repr__(&self) -> String {
+        if let Some(t) = self.rep.period {
+            return format!(
+                "StabilityResult(verdict='{}', abscissa={} 1/s (largest Floquet exponent), \
+                 n_multipliers={}, period={} s, structural_zeros={})",
+                self.rep.verdict.name(),
+                fmt_float(self.rep.abscissa),
+                self.rep.multipliers.len(),
+                fmt_float(t),
+                self.rep.structural_zeros
+            );
+        }
         format!(
             "StabilityResult(verdict='{}', abscissa={} rad/s, routh_hurwitz={}, n_eigenvalues={}, \
              structural_zeros={})",

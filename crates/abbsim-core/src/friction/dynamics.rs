@@ -34,7 +34,7 @@ pub trait FrictionHost: MechanicalSystem {
     /// The model.
     fn model(&self) -> &Model;
     /// The spin state of the model's rows at (t, q̇): ω and the ω̇ already in the force
-    /// vector (0 where ω is a coordinate).
+    /// vector (0 where ω is a coordinate). The friction terms do not read θ.
     fn friction_spin(&self, t: f64, qd: &[f64]) -> SpinState;
     /// The coordinate whose rate is ω (a motor-driven spin), if any.
     fn omega_col(&self) -> Option<usize> {
@@ -46,8 +46,8 @@ impl FrictionHost for Model {
     fn model(&self) -> &Model {
         self
     }
-    fn friction_spin(&self, _t: f64, _qd: &[f64]) -> SpinState {
-        SpinState::constant(self.omega())
+    fn friction_spin(&self, t: f64, _qd: &[f64]) -> SpinState {
+        SpinState::constant_at(self.omega(), t)
     }
 }
 
@@ -56,8 +56,7 @@ impl FrictionHost for Scheduled<'_> {
         self.abb()
     }
     fn friction_spin(&self, t: f64, _qd: &[f64]) -> SpinState {
-        let (omega, omega_dot) = self.spin_at(t);
-        SpinState { omega, omega_dot }
+        self.spin_state(t)
     }
 }
 
@@ -306,6 +305,7 @@ impl<'a, S: FrictionHost> Frictional<'a, S> {
             Some(c) => SpinState {
                 omega: qd[c],
                 omega_dot: sc.qdd[c],
+                ..spin
             },
             None => spin,
         };

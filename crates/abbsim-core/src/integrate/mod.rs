@@ -363,10 +363,7 @@ fn fill_spin_outputs(sys: &Scheduled<'_>, sol: &mut Solution, law: FrictionLaw) 
     for k in 0..sol.t.len() {
         let (w, wd) = sys.spin_output(sol.t[k]);
         let (q, qd) = (&sol.q[k], &sol.qdot[k]);
-        let spin = SpinState {
-            omega: w,
-            omega_dot: wd,
-        };
+        let spin = SpinState::new(w, wd, sys.angle_at(sol.t[k]));
         sys.abb()
             .mass_force_spin(spin, q, qd, &mut mass, &mut force);
         if !balls.is_empty() {
@@ -381,7 +378,7 @@ fn fill_spin_outputs(sys: &Scheduled<'_>, sol: &mut Solution, law: FrictionLaw) 
         let tau = match terms {
             Some(t) if crate::linalg::lu_factor(&mut mass, d, &mut piv) => {
                 crate::linalg::lu_solve(&mass, d, &piv, &mut force);
-                t.drive_torque(w, wd, q, qd, &force)
+                t.drive_torque(spin, q, qd, &force)
             }
             _ => f64::NAN,
         };

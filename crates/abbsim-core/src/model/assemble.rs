@@ -116,6 +116,7 @@ impl Model {
             race_f[k] = race_force(e, &sums[k], spin, q, qd);
         }
         self.apply_force(spin, q, qd, &sums, &race_f, force);
+        self.add_aniso_force(spin, q, qd, force);
     }
 
     /// The rotor rows of the force vector: walk the tape.
@@ -472,6 +473,7 @@ impl Model {
             }
         }
         self.apply_tangents(spin, &sums, dq, dqd);
+        self.add_aniso_tangents(spin, d, dq, dqd);
     }
 
     /// Accelerations q̈ = −M(q)⁻¹ N(q, q̇) into `out`, by an LU factorization with partial
@@ -552,6 +554,7 @@ impl Model {
         let at = |w: f64, wd: f64| SpinState {
             omega: w,
             omega_dot: wd,
+            ..spin
         };
         self.residual_spin(
             at(spin.omega + h, spin.omega_dot),
@@ -670,18 +673,19 @@ impl MechanicalSystem for Model {
     fn n_balls(&self) -> usize {
         self.n_balls
     }
-    fn mass_force(&self, _t: f64, q: &[f64], qd: &[f64], mass: &mut [f64], force: &mut [f64]) {
-        self.mass_force_spin(SpinState::constant(self.omega), q, qd, mass, force);
+    /// At the constant spin ω from θ = 0 at t = 0 (θ = ω t: only anisotropic supports read it).
+    fn mass_force(&self, t: f64, q: &[f64], qd: &[f64], mass: &mut [f64], force: &mut [f64]) {
+        self.mass_force_spin(SpinState::constant_at(self.omega, t), q, qd, mass, force);
     }
     fn tangents(
         &self,
-        _t: f64,
+        t: f64,
         q: &[f64],
         qd: &[f64],
         qdd: &[f64],
         dq: &mut [f64],
         dqd: &mut [f64],
     ) {
-        self.tangents_spin(SpinState::constant(self.omega), q, qd, qdd, dq, dqd);
+        self.tangents_spin(SpinState::constant_at(self.omega, t), q, qd, qdd, dq, dqd);
     }
 }

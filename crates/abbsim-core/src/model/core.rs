@@ -40,6 +40,8 @@ pub struct Model {
     pub(super) compiled: OnceLock<Compiled>,
     pub(super) disk: Option<DiskOnShaft>,
     pub(super) ev: Vec<RaceEval>,
+    /// The anisotropic supports' terms, if the rotor has them (`model/aniso.rs`).
+    pub(super) aniso: Option<std::sync::Arc<super::aniso::Aniso>>,
 }
 
 impl Model {
@@ -143,6 +145,7 @@ impl Model {
             });
             first += r.n_balls;
         }
+        let aniso = super::aniso::Aniso::of(&rotor).map(std::sync::Arc::new);
         Ok(Model {
             rotor,
             races,
@@ -156,6 +159,7 @@ impl Model {
             ev,
             compiled: OnceLock::new(),
             disk: None,
+            aniso,
         })
         .map(|mut m| {
             m.disk = DiskOnShaft::detect(&m.parts());
@@ -183,7 +187,12 @@ impl Model {
             let parts = self.parts();
             Compiled {
                 ops: compile(&plan(&parts, self.nr)),
-                fused: fused::Fused::detect(&parts),
+                // the fused path has no anisotropic supports
+                fused: if self.aniso.is_some() {
+                    None
+                } else {
+                    fused::Fused::detect(&parts)
+                },
             }
         })
     }

@@ -310,6 +310,7 @@ impl Model {
             Some(col) => SpinState {
                 omega: qd[col],
                 omega_dot: qdd[col],
+                ..spin
             },
             None => spin,
         };

@@ -41,6 +41,7 @@
 //! every number (including the never-settling ω = ω0 response, which amplifies one ulp to O(1)
 //! in 20 s) is bit-identical; `tests/python/test_golden_paper.py` guards it.
 
+mod aniso;
 mod assemble;
 pub mod balance;
 mod core;

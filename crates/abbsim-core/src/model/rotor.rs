@@ -73,6 +73,17 @@ pub struct LinearRotor {
     /// (they report a typed error naming `rotor.polar_inertia` without it).
     #[serde(default)]
     pub polar_inertia: Option<f64>,
+    /// `K_a`: the anisotropic part of the stationary supports' stiffness, `(K + S K S)/2` of the
+    /// stationary-frame `K` (S the rotation generator of the nodes' pairs), N/m; empty for a
+    /// rotor on isotropic supports (every built-in rotor by default). In the spinning frame it
+    /// contributes `K_a R(2θ) q`, which turns with twice the spin angle: the equations are then
+    /// time-periodic (period π/Ω at constant spin). See [`crate::model::rotors::stationary`].
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub stiffness_aniso: Vec<f64>,
+    /// `C_a`: the anisotropic part of the stationary damping (on absolute velocities), N·s/m;
+    /// in the spinning frame `C_a R(2θ) (q̇ + ωSq)`. Empty for none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub damping_aniso: Vec<f64>,
 }
 
 impl LinearRotor {
@@ -116,6 +127,8 @@ impl LinearRotor {
             euler,
             nodes,
             polar_inertia: None,
+            stiffness_aniso: vec![],
+            damping_aniso: vec![],
         };
         r.validate()?;
         Ok(r)
@@ -186,6 +199,28 @@ impl LinearRotor {
                 "must be finite and >= 0 kg*m^2",
             ));
         }
+        for (name, m) in [
+            ("stiffness_aniso", &self.stiffness_aniso),
+            ("damping_aniso", &self.damping_aniso),
+        ] {
+            if !m.is_empty() && m.len() != nr * nr {
+                return Err(AbbError::option(
+                    format!("rotor.{name}"),
+                    format!("length {}", m.len()),
+                    format!(
+                        "must be empty or {nr} x {nr} = {} entries, row-major",
+                        nr * nr
+                    ),
+                ));
+            }
+            if let Some((i, v)) = m.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                return Err(AbbError::option(
+                    format!("rotor.{name}[{i}]"),
+                    v,
+                    "must be finite",
+                ));
+            }
+        }
         let bad = |i: usize| i >= nr;
         for (k, p) in self.frame_pairs.iter().enumerate() {
             if bad(p[0]) || bad(p[1]) || p[0] == p[1] {
@@ -209,7 +244,48 @@ impl LinearRotor {
                 ));
             }
         }
+        if self.is_anisotropic() {
+            // the split K = K_c + K_a needs S² = −I: every coordinate in one node pair
+            let mut seen = vec![0usize; nr];
+            for n in &self.nodes {
+                for &i in n.translation.iter().chain(n.tilt.iter().flatten()) {
+                    seen[i] += 1;
+                }
+            }
+            if let Some(i) = seen.iter().position(|c| *c != 1) {
+                return Err(AbbError::option(
+                    "rotor.stiffness_aniso",
+                    format!("coordinate {i} ({})", self.coords[i]),
+                    "anisotropic supports need every coordinate in exactly one node pair \
+                     (a node's translation or tilt)",
+                ));
+            }
+        }
         Ok(())
+    }
+
+    /// Whether the rotor has anisotropic (or cross-coupled, non-axisymmetric) supports: a
+    /// nonzero [`LinearRotor::stiffness_aniso`] or [`LinearRotor::damping_aniso`]. Its
+    /// spinning-frame equations are then time-periodic in the spin angle.
+    pub fn is_anisotropic(&self) -> bool {
+        self.stiffness_aniso
+            .iter()
+            .chain(&self.damping_aniso)
+            .any(|v| *v != 0.0)
+    }
+
+    /// The rotation generator S of the nodes' pairs as a signed permutation: entry i is
+    /// `Some((j, c))` with `(S q)_i = c q_j` (`(S q)_u = −q_v`, `(S q)_v = q_u` per translation
+    /// and tilt pair), `None` for a coordinate in no pair.
+    pub fn rotation_generator(&self) -> Vec<Option<(usize, f64)>> {
+        let mut s = vec![None; self.ndof()];
+        for node in &self.nodes {
+            for [u, v] in std::iter::once(node.translation).chain(node.tilt) {
+                s[u] = Some((v, -1.0));
+                s[v] = Some((u, 1.0));
+            }
+        }
+        s
     }
 
     /// Per rotor coordinate, whether it is a translation: a node's translation or in a frame

@@ -195,6 +195,16 @@ impl Model {
             euler: scale(&r.euler, 0),
             nodes: r.nodes.clone(),
             polar_inertia: r.polar_inertia.map(|j| j / e0),
+            stiffness_aniso: if r.stiffness_aniso.is_empty() {
+                vec![]
+            } else {
+                scale(&r.stiffness_aniso, 2)
+            },
+            damping_aniso: if r.damping_aniso.is_empty() {
+                vec![]
+            } else {
+                scale(&r.damping_aniso, 1)
+            },
         };
         let races: Vec<Race> = self
             .races()

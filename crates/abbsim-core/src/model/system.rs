@@ -1,21 +1,45 @@
 //! The seam between a model and the integrators, linearization and analyses: the spin state
 //! at one instant ([`SpinState`]) and the second-order system [`MechanicalSystem`].
 
-/// The spin state at one instant: ω (rad/s) and ω̇ (rad/s²).
+/// The spin state at one instant: ω (rad/s), ω̇ (rad/s²) and the spin angle θ (rad).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpinState {
     /// Spin speed ω, rad/s.
     pub omega: f64,
     /// Spin acceleration ω̇, rad/s².
     pub omega_dot: f64,
+    /// Spin angle θ, rad: the angle from the stationary frame's x axis to the spinning frame's
+    /// (θ = 0 at t = 0, θ̇ = ω). Only anisotropic supports read it
+    /// ([`LinearRotor::is_anisotropic`](crate::model::LinearRotor::is_anisotropic)): their
+    /// spinning-frame stiffness and damping turn with 2θ.
+    pub theta: f64,
 }
 
 impl SpinState {
-    /// Constant spin ω (ω̇ = 0).
+    /// Constant spin ω (ω̇ = 0) at the spin angle θ = 0.
     pub fn constant(omega: f64) -> Self {
         SpinState {
             omega,
             omega_dot: 0.0,
+            theta: 0.0,
+        }
+    }
+
+    /// Constant spin ω at time `t` from θ = 0: θ = ω t.
+    pub fn constant_at(omega: f64, t: f64) -> Self {
+        SpinState {
+            omega,
+            omega_dot: 0.0,
+            theta: omega * t,
+        }
+    }
+
+    /// The spin state (ω, ω̇, θ).
+    pub fn new(omega: f64, omega_dot: f64, theta: f64) -> Self {
+        SpinState {
+            omega,
+            omega_dot,
+            theta,
         }
     }
 }

@@ -340,6 +340,8 @@ pub(crate) struct Schedule {
     pub(super) t: Vec<f64>,
     w: Vec<f64>,
     slope: Vec<f64>,
+    /// the spin angle θ at each knot (θ = 0 at t = 0): what anisotropic supports read
+    angle: Vec<f64>,
 }
 
 impl Schedule {
@@ -354,7 +356,34 @@ impl Schedule {
         for i in 1..t.len() {
             slope[i] = (w[i] - w[i - 1]) / (t[i] - t[i - 1]);
         }
-        Some(Schedule { t, w, slope })
+        let mut s = Schedule {
+            angle: vec![0.0; t.len()],
+            t,
+            w,
+            slope,
+        };
+        // θ at the knots, integrated piece by piece (ω is linear on each), then shifted so that
+        // θ(0) = 0
+        for i in 1..s.t.len() {
+            s.angle[i] = s.angle[i - 1] + 0.5 * (s.w[i - 1] + s.w[i]) * (s.t[i] - s.t[i - 1]);
+        }
+        let zero = s.angle(s.piece(0.0), 0.0);
+        for a in &mut s.angle {
+            *a -= zero;
+        }
+        Some(s)
+    }
+
+    /// The spin angle θ at time t on piece k (θ = 0 at t = 0; θ̇ = ω).
+    pub(crate) fn angle(&self, k: usize, t: f64) -> f64 {
+        // from the knot that starts piece k (or from t = 0 on the piece of t = 0)
+        if k == 0 || k >= self.t.len() {
+            let i = if k == 0 { 0 } else { self.t.len() - 1 };
+            return self.angle[i] + self.w[i] * (t - self.t[i]);
+        }
+        let i = k - 1;
+        let dt = t - self.t[i];
+        self.angle[i] + self.w[i] * dt + 0.5 * self.slope[k] * dt * dt
     }
 
     /// The piece containing t, right-continuous (a knot time belongs to the piece after it).

@@ -53,6 +53,21 @@ impl<'a> Scheduled<'a> {
         (self.schedule.omega(k, t), self.schedule.omega_dot(k))
     }
 
+    /// The spin state (ω, ω̇, θ) at time t, on the piece selected by the last `begin_step`.
+    pub fn spin_state(&self, t: f64) -> SpinState {
+        let k = self.piece_at(t);
+        SpinState::new(
+            self.schedule.omega(k, t),
+            self.schedule.omega_dot(k),
+            self.schedule.angle(k, t),
+        )
+    }
+
+    /// The spin angle θ at an output time t (continuous: any piece gives it).
+    pub fn angle_at(&self, t: f64) -> f64 {
+        self.schedule.angle(self.schedule.piece(t), t)
+    }
+
     /// (ω, ω̇) reported at an output time: left limit at a kink, right limit at t = 0.
     pub fn spin_output(&self, t: f64) -> (f64, f64) {
         let mut k = self.schedule.piece(t);
@@ -86,9 +101,8 @@ impl MechanicalSystem for Scheduled<'_> {
     }
 
     fn mass_force(&self, t: f64, q: &[f64], qd: &[f64], mass: &mut [f64], force: &mut [f64]) {
-        let (omega, omega_dot) = self.spin_at(t);
         self.abb
-            .mass_force_spin(SpinState { omega, omega_dot }, q, qd, mass, force);
+            .mass_force_spin(self.spin_state(t), q, qd, mass, force);
     }
 
     fn tangents(
@@ -100,9 +114,8 @@ impl MechanicalSystem for Scheduled<'_> {
         dq: &mut [f64],
         dqd: &mut [f64],
     ) {
-        let (omega, omega_dot) = self.spin_at(t);
         self.abb
-            .tangents_spin(SpinState { omega, omega_dot }, q, qd, qdd, dq, dqd);
+            .tangents_spin(self.spin_state(t), q, qd, qdd, dq, dqd);
     }
 
     fn breakpoints(&self) -> &[f64] {
@@ -180,11 +193,11 @@ impl<'a> Driven<'a> {
     /// The θ-row residual at (q, q̇, q̈) with ω, ω̇ the last entries of q̇, q̈.
     fn theta_residual(&self, qe: &[f64], qde: &[f64], qdde: &[f64]) -> f64 {
         let d = self.terms.ndof();
-        let (w, wd) = (qde[d], qdde[d]);
+        let spin = SpinState::new(qde[d], qdde[d], qe[d]);
         self.terms
-            .drive_torque(w, wd, &qe[..d], &qde[..d], &qdde[..d])
-            + self.motor.inertia * wd
-            - self.motor.torque(w)
+            .drive_torque(spin, &qe[..d], &qde[..d], &qdde[..d])
+            + self.motor.inertia * spin.omega_dot
+            - self.motor.torque(spin.omega)
     }
 }
 
@@ -205,8 +218,13 @@ impl MechanicalSystem for Driven<'_> {
         let mut guard = self.scratch.borrow_mut();
         let sc = &mut *guard;
         // the q block, then spread into the (d+1)² layout
-        self.abb
-            .mass_force_at(w, &q[..d], &qd[..d], &mut sc.m1, &mut force[..d]);
+        self.abb.mass_force_spin(
+            SpinState::new(w, 0.0, q[d]),
+            &q[..d],
+            &qd[..d],
+            &mut sc.m1,
+            &mut force[..d],
+        );
         mass.fill(0.0);
         for i in 0..d {
             mass[i * de..i * de + d].copy_from_slice(&sc.m1[i * d..(i + 1) * d]);
@@ -225,7 +243,7 @@ impl MechanicalSystem for Driven<'_> {
             mass[i * de + d] = sc.f2[i];
         }
         let f1 = &mut sc.f1;
-        let (i_theta, rest) = self.terms.torque_row(w, &q[..d], &qd[..d], f1);
+        let (i_theta, rest) = self.terms.torque_row(w, q[d], &q[..d], &qd[..d], f1);
         mass[d * de..d * de + d].copy_from_slice(f1);
         mass[d * de + d] = i_theta + self.motor.inertia;
         force[d] = rest - self.motor.torque(w);
@@ -252,10 +270,7 @@ impl MechanicalSystem for Driven<'_> {
             e1,
             e2,
         } = &mut *sc;
-        let spin = SpinState {
-            omega: w,
-            omega_dot: wd,
-        };
+        let spin = SpinState::new(w, wd, q[d]);
         self.abb
             .tangents_spin(spin, &q[..d], &qd[..d], &qdd[..d], m1, m2);
         dq.fill(0.0);
@@ -277,6 +292,14 @@ impl MechanicalSystem for Driven<'_> {
         );
         for i in 0..d {
             dqd[i * de + d] = f2[i];
+        }
+        // column θ of the q rows: only anisotropic supports depend on the spin angle
+        if self.abb.rotor().is_anisotropic() {
+            self.abb
+                .aniso_theta_derivative(spin, &q[..d], &qd[..d], &mut f2[..]);
+            for i in 0..d {
+                dq[i * de + d] = f2[i];
+            }
         }
         // row θ by central differences of the explicit torque
         e1.copy_from_slice(q);

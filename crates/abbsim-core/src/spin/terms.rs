@@ -130,6 +130,8 @@ pub struct SpinTerms {
     f2: Vec<(usize, f64)>,
     inertia: f64,
     races: Vec<RaceTerms>,
+    /// whether the supports are anisotropic (their reaction torque, [`Model::aniso_torque`])
+    anisotropic: bool,
 }
 
 fn nonzero(m: &[f64], nr: usize) -> Vec<(usize, usize, f64)> {
@@ -165,6 +167,7 @@ pub fn omega_dot_coefficient(
     let big = SpinState {
         omega,
         omega_dot: S,
+        theta: 0.0,
     };
     model.mass_force_spin(big, q, qd, mass, out);
     model.mass_force_spin(SpinState::constant(omega), q, qd, mass, f0);
@@ -386,6 +389,7 @@ impl SpinTerms {
             f2: vec_nz(&imb.omega2),
             inertia,
             races,
+            anisotropic: r.is_anisotropic(),
         })
     }
 
@@ -458,8 +462,10 @@ impl SpinTerms {
 
     /// The drive torque τ = dp_θ/dt + ∂F/∂ω (N·m) needed to impose the spin, at (q, q̇, q̈) and
     /// (ω, ω̇) (no allocation).
-    pub fn drive_torque(&self, w: f64, wd: f64, q: &[f64], qd: &[f64], qdd: &[f64]) -> f64 {
-        self.torque_with(w, wd, q, qd, |i| qdd[i])
+    /// `spin.theta` is read only by anisotropic supports, whose reaction adds
+    /// [`Model::aniso_torque`].
+    pub fn drive_torque(&self, spin: SpinState, q: &[f64], qd: &[f64], qdd: &[f64]) -> f64 {
+        self.torque_with(spin.omega, spin.omega_dot, spin.theta, q, qd, |i| qdd[i])
     }
 
     /// ∂F/∂ω = (q̇ + ωSq)ᵀ K1' q, N·m (the dissipation the spin sees).
@@ -480,6 +486,7 @@ impl SpinTerms {
         &self,
         w: f64,
         wd: f64,
+        theta: f64,
         q: &[f64],
         qd: &[f64],
         qdd: impl Fn(usize) -> f64,
@@ -489,16 +496,29 @@ impl SpinTerms {
             |i| Dual::new(qd[i], qdd(i)),
             Dual::new(w, wd),
         );
-        p.d + self.dissipation_omega(w, q, qd)
+        let tau = p.d + self.dissipation_omega(w, q, qd);
+        if self.anisotropic {
+            tau + self.model.aniso_torque(SpinState::new(w, wd, theta), q, qd)
+        } else {
+            tau
+        }
     }
 
     /// The θ row of a motor-driven spin: fills `row` with ∂τ/∂q̈ = ∂p_θ/∂q̇ (ndof entries)
     /// and returns (I_θ, rest) with τ = row · q̈ + I_θ ω̇ + rest.
-    pub fn torque_row(&self, w: f64, q: &[f64], qd: &[f64], row: &mut [f64]) -> (f64, f64) {
-        let rest = self.torque_with(w, 0.0, q, qd, |_| 0.0);
-        let i_theta = self.torque_with(w, 1.0, q, qd, |_| 0.0) - rest;
+    /// `theta` is the spin angle (read only by anisotropic supports).
+    pub fn torque_row(
+        &self,
+        w: f64,
+        theta: f64,
+        q: &[f64],
+        qd: &[f64],
+        row: &mut [f64],
+    ) -> (f64, f64) {
+        let rest = self.torque_with(w, 0.0, theta, q, qd, |_| 0.0);
+        let i_theta = self.torque_with(w, 1.0, theta, q, qd, |_| 0.0) - rest;
         for (k, v) in row.iter_mut().enumerate() {
-            *v = self.torque_with(w, 0.0, q, qd, |i| if i == k { 1.0 } else { 0.0 }) - rest;
+            *v = self.torque_with(w, 0.0, theta, q, qd, |i| if i == k { 1.0 } else { 0.0 }) - rest;
         }
         (i_theta, rest)
     }

@@ -116,6 +116,7 @@
 
 mod detq;
 mod engine;
+pub mod floquet;
 mod general;
 mod onset;
 mod routh;
@@ -198,6 +199,16 @@ pub struct StabilityReport {
     pub equilibrium: Vec<f64>,
     /// Number of structural zero roots removed (ERRATA 9).
     pub structural_zeros: usize,
+    /// Anisotropic supports only (the spinning-frame equations are periodic, module
+    /// [`floquet`]): the Floquet multipliers ρ, the eigenvalues of the monodromy matrix over one
+    /// period, the structural ones set to exactly 1, sorted by decreasing |ρ|. Then
+    /// `eigenvalues` holds the Floquet exponents `ln ρ / T` (rad/s, principal branch: Im in
+    /// (−Ω, Ω]; spinning frame), `abscissa` the largest `ln|ρ| / T` (the growth rate) and there
+    /// is no characteristic polynomial. Empty for isotropic supports and at Ω = 0 (where the
+    /// equations are autonomous).
+    pub multipliers: Vec<Complex<f64>>,
+    /// The period T = π/Ω of the Floquet analysis, s (`None`: autonomous equations).
+    pub period: Option<f64>,
 }
 
 impl StabilityReport {
@@ -213,6 +224,8 @@ impl StabilityReport {
             char_poly: Vec::new(),
             equilibrium: Vec::new(),
             structural_zeros: 0,
+            multipliers: Vec::new(),
+            period: None,
         }
     }
 }

@@ -95,5 +95,7 @@ pub(crate) fn rotor_reference(p: &Params) -> LinearRotor {
             tilt: None,
         }],
         polar_inertia: Some(p.jz()),
+        stiffness_aniso: vec![],
+        damping_aniso: vec![],
     }
 }

@@ -339,5 +339,7 @@ pub(crate) fn linear_rotor_reference(r: &TwoPlaneRotor) -> LinearRotor {
             tilt: Some([a, b]),
         }],
         polar_inertia: Some(r.jp),
+        stiffness_aniso: vec![],
+        damping_aniso: vec![],
     }
 }

@@ -74,6 +74,17 @@ pub struct StationaryRotor {
     pub polar_inertia: Option<f64>,
 }
 
+/// The column map of a signed permutation S: entry j is `(k, c)` with `S_kj = c`.
+fn inverse(s: &[Option<(usize, f64)>]) -> Vec<Option<(usize, f64)>> {
+    let mut inv = vec![None; s.len()];
+    for (k, sk) in s.iter().enumerate() {
+        if let Some((j, c)) = sk {
+            inv[*j] = Some((k, *c));
+        }
+    }
+    inv
+}
+
 fn max_abs(v: &[f64]) -> f64 {
     v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
 }
@@ -198,10 +209,9 @@ impl StationaryRotor {
             ));
         }
         let at = |v: &[f64], i: usize, j: usize| v[i * n + j];
+        // K and C may be non-symmetric: cross-coupled bearings (kxy ≠ kyx)
         for (name, v, sign) in [
             ("M", &self.mass, 1.0),
-            ("K", &self.stiffness, 1.0),
-            ("C", &self.damping, 1.0),
             ("C_rot", &self.damping_rotating, 1.0),
             ("G", &self.gyroscopic, -1.0),
         ] {
@@ -242,40 +252,16 @@ impl StationaryRotor {
                 "must be positive definite (its Cholesky factorization fails)",
             ));
         }
-        // axisymmetry: every matrix commutes with the generator S of the pairs' rotation
-        let s = self.generator();
-        // inv[j] = (k, c) with S_kj = c: the one entry of column j of S
-        let mut inv = vec![None; n];
-        for (k, sk) in s.iter().enumerate() {
-            if let Some((j, c)) = sk {
-                inv[*j] = Some((k, *c));
-            }
-        }
+        // axisymmetry of the rotor itself: M, C_rot and G commute with the generator S of the
+        // pairs' rotation (K and C, the supports, may not: they are split, module docs)
         for (name, v) in [
             ("M", &self.mass),
-            ("K", &self.stiffness),
-            ("C", &self.damping),
             ("C_rot", &self.damping_rotating),
             ("G", &self.gyroscopic),
         ] {
             let scale = max_abs(v);
-            if scale == 0.0 {
-                continue;
-            }
-            let (mut worst, mut where_) = (0.0f64, 0);
-            for i in 0..n {
-                for j in 0..n {
-                    // (S A − A S)_ij with S one entry per row and column
-                    let sa = s[i].map_or(0.0, |(p, c)| c * at(v, p, j));
-                    let as_ = inv[j].map_or(0.0, |(k, c)| at(v, i, k) * c);
-                    let d = (sa - as_).abs();
-                    if d > worst {
-                        worst = d;
-                        where_ = i;
-                    }
-                }
-            }
-            if worst > STRUCTURE_TOL * scale {
+            let (worst, where_) = self.commutator(v);
+            if scale > 0.0 && worst > STRUCTURE_TOL * scale {
                 let node = self
                     .nodes
                     .iter()
@@ -289,15 +275,71 @@ impl StationaryRotor {
                     format!("at node {node} ({})", self.nodes[node].name),
                     format!(
                         "is not axisymmetric: it does not commute with the rotation of the node's \
-                         pairs (relative size {:.3e}); the conversion to the spinning frame is exact \
-                         only for an axisymmetric rotor (anisotropic or cross-coupled supports make \
-                         the spinning-frame equations time-periodic)",
+                         pairs (relative size {:.3e}); only the supports (K and C) may be \
+                         anisotropic: an anisotropic mass, rotating damping or gyroscopic matrix \
+                         (a rotor that is not round) is not supported",
                         worst / scale
                     ),
                 ));
             }
         }
         Ok(())
+    }
+
+    /// The largest entry of `S A − A S` and its row (0 for an axisymmetric `A`).
+    fn commutator(&self, a: &[f64]) -> (f64, usize) {
+        let n = self.ndof();
+        let s = self.generator();
+        let inv = inverse(&s);
+        let (mut worst, mut where_) = (0.0f64, 0);
+        for i in 0..n {
+            for j in 0..n {
+                // (S A − A S)_ij with S one entry per row and column
+                let sa = s[i].map_or(0.0, |(p, c)| c * a[p * n + j]);
+                let as_ = inv[j].map_or(0.0, |(k, c)| a[i * n + k] * c);
+                let d = (sa - as_).abs();
+                if d > worst {
+                    worst = d;
+                    where_ = i;
+                }
+            }
+        }
+        (worst, where_)
+    }
+
+    /// The split of a support matrix `A = A_c + A_a` into the part that commutes with S
+    /// (`A_c = (A − S A S)/2`, unchanged in the spinning frame) and the part that anticommutes
+    /// (`A_a = (A + S A S)/2`, which turns with 2θ: `R(θ)ᵀ A_a R(θ) = A_a R(2θ)`), or `None`
+    /// when `A` is axisymmetric to [`STRUCTURE_TOL`] (then it is used as it is, bit for bit).
+    fn split(&self, a: &[f64]) -> Option<(Vec<f64>, Vec<f64>)> {
+        let scale = max_abs(a);
+        if scale == 0.0 || self.commutator(a).0 <= STRUCTURE_TOL * scale {
+            return None;
+        }
+        let n = self.ndof();
+        let s = self.generator();
+        let inv = inverse(&s);
+        let mut ac = vec![0.0; n * n];
+        let mut aa = vec![0.0; n * n];
+        for i in 0..n {
+            for j in 0..n {
+                // (S A S)_ij = c_i A[p_i, l] c_l with s[i] = (p_i, c_i), S_lj = c_l
+                let sas = match (s[i], inv[j]) {
+                    (Some((p, ci)), Some((l, cl))) => ci * a[p * n + l] * cl,
+                    _ => 0.0,
+                };
+                let x = a[i * n + j];
+                ac[i * n + j] = 0.5 * (x - sas);
+                aa[i * n + j] = 0.5 * (x + sas);
+            }
+        }
+        Some((ac, aa))
+    }
+
+    /// Whether the supports are anisotropic (K or C not axisymmetric beyond [`STRUCTURE_TOL`]):
+    /// the spinning-frame equations are then time-periodic.
+    pub fn is_anisotropic(&self) -> bool {
+        self.split(&self.stiffness).is_some() || self.split(&self.damping).is_some()
     }
 
     /// The generator S of the pairs' rotation as a sparse map: row i of S has one entry,
@@ -357,6 +399,18 @@ impl StationaryRotor {
     /// intermediate product kept.
     pub(crate) fn into_spinning_named(mut self, name: &str) -> LinearRotor {
         let n = self.ndof();
+        // anisotropic supports: the commuting parts take today's path, the anticommuting
+        // parts turn with 2θ (module docs)
+        let mut stiffness_aniso = vec![];
+        let mut damping_aniso = vec![];
+        if let Some((kc, ka)) = self.split(&self.stiffness) {
+            self.stiffness = kc;
+            stiffness_aniso = ka;
+        }
+        if let Some((cc, ca)) = self.split(&self.damping) {
+            self.damping = cc;
+            damping_aniso = ca;
+        }
         let frame = self.frame_pairs();
         let s = self.generator();
         let in_frame = |k: usize| frame.iter().any(|p| p.contains(&k));
@@ -409,6 +463,8 @@ impl StationaryRotor {
             euler,
             nodes: self.nodes,
             polar_inertia: self.polar_inertia,
+            stiffness_aniso,
+            damping_aniso,
         }
     }
 }
@@ -492,16 +548,21 @@ mod tests {
             AbbError::InvalidOption { name, rule, .. } => (name, rule),
             other => panic!("expected InvalidOption, got {other:?}"),
         };
-        // kxx != kyy: not axisymmetric, named with the node and the size
-        let (n, rule) = name(remake(&|r| r.stiffness[0] *= 1.1).unwrap_err());
-        assert_eq!(n, "K");
+        // kxx != kyy: anisotropic supports, accepted and split (module docs); a cross-coupled
+        // (non-symmetric) K too
+        let aniso = remake(&|r| r.stiffness[0] *= 1.1).expect("anisotropic supports");
+        assert!(aniso.is_anisotropic());
+        let lr = aniso.to_spinning().expect("spinning");
+        assert!(lr.is_anisotropic() && lr.damping_aniso.is_empty());
+        assert!(remake(&|r| r.stiffness[1] = 1.0).is_ok());
+        assert!(!ok.is_anisotropic());
+        // an anisotropic mass (a rotor that is not round) is refused, naming the node
+        let (n, rule) = name(remake(&|r| r.mass[0] *= 1.1).unwrap_err());
+        assert_eq!(n, "M");
         assert!(
             rule.contains("not axisymmetric") && rule.contains("e-"),
             "{rule}"
         );
-        let (n, rule) = name(remake(&|r| r.stiffness[1] = 1.0).unwrap_err());
-        assert_eq!(n, "K");
-        assert!(rule.contains("symmetric"), "{rule}");
         let (n, _) = name(remake(&|r| r.mass[10] = -1.0).unwrap_err());
         assert_eq!(n, "M");
         let (n, _) = name(remake(&|r| r.gyroscopic[14] = 1.0).unwrap_err());

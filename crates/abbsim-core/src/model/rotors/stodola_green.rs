@@ -159,5 +159,7 @@ pub(crate) fn rotor_reference(p: &Params) -> LinearRotor {
             tilt: Some([2, 3]),
         }],
         polar_inertia: Some(jz),
+        stiffness_aniso: vec![],
+        damping_aniso: vec![],
     }
 }
