@@ -45,6 +45,35 @@ fn with_supports(mut r: StationaryRotor, k: [f64; 4], c: [f64; 4]) -> Stationary
     .expect("valid supports")
 }
 
+/// The stationary rotor `r` with its supports' stiffness and damping scaled by `fx` in the
+/// x–z plane (x and the rotation about y, β) and by `fy` in the y–z plane (y, α): anisotropic
+/// supports that stay positive definite (the paper's shaft couples translation and tilt
+/// strongly, so changing a translation entry alone can make the stiffness indefinite).
+fn scaled_planes(mut r: StationaryRotor, fx: f64, fy: f64) -> StationaryRotor {
+    let n = r.coords.len();
+    let mut plane = vec![0.0; n];
+    for node in &r.nodes {
+        plane[node.translation[0]] = fx;
+        plane[node.translation[1]] = fy;
+        if let Some([a, b]) = node.tilt {
+            plane[a] = fy;
+            plane[b] = fx;
+        }
+    }
+    for i in 0..n {
+        for j in 0..n {
+            let f = if plane[i] == plane[j] {
+                plane[i]
+            } else {
+                (plane[i] * plane[j]).sqrt()
+            };
+            r.stiffness[i * n + j] *= f;
+            r.damping[i * n + j] *= f;
+        }
+    }
+    r
+}
+
 /// The paper's rotor at `ratio` ω0 with anisotropic, cross-coupled supports on the disk's
 /// translation (and its own races and imbalance).
 fn paper_aniso(ratio: f64) -> Model {
@@ -57,11 +86,13 @@ fn paper_aniso_with(ratio: f64, cross: bool) -> Model {
     let st = stodola_green::stationary(&p);
     let k = st.stiffness[0];
     let c = st.damping[0].max(1e-3 * k / p.omega0());
+    // x–z plane 30 % stiffer, y–z plane 20 % softer; cross-coupled translation terms
+    let st = scaled_planes(st, 1.3, 0.8);
     let kyx = if cross { -0.02 * k } else { 0.05 * k };
     let r = with_supports(
         st,
-        [0.3 * k, 0.05 * k, kyx, -0.2 * k],
-        [0.5 * c, 0.1 * c, 0.1 * c, -0.3 * c],
+        [0.0, 0.05 * k, kyx, 0.0],
+        [0.1 * c, 0.1 * c, 0.1 * c, -0.1 * c],
     );
     let lr = r.to_spinning().expect("spinning");
     assert!(lr.is_anisotropic());
@@ -524,4 +555,183 @@ fn cross_method_floquet_verdict_agrees_with_long_simulations() {
             "{ratio} w0: {growth} vs {predicted}"
         );
     }
+}
+
+/// The anisotropic Jeffcott rotor without balls: its two critical speeds are √(kxx/M) and
+/// √(kyy/M) (undamped, principal axes x and y), its Campbell lines are flat at those
+/// frequencies, and the per-direction approximation is exact for it (no gyroscopic coupling).
+#[test]
+fn analytic_aniso_jeffcott_split_criticals_are_sqrt_k_over_m() {
+    use abbsim::core::modal::{campbell, critical_speeds, critical_speeds_per_direction};
+    let p = Params::paper()
+        .with_rotor(RotorKind::Jeffcott)
+        .with(Param::ZetaT, 0.0)
+        .expect("ok");
+    let st = jeffcott::stationary(&p);
+    let (mm, k) = (st.mass[0], st.stiffness[0]);
+    let r = with_supports(st, [0.3 * k, 0.0, 0.0, -0.25 * k], [0.0; 4]);
+    let model = Model::from_parts(
+        r.to_spinning().expect("ok"),
+        vec![],
+        Imbalance::none(2),
+        0.0,
+    )
+    .expect("model");
+    let (wx, wy) = ((1.3 * k / mm).sqrt(), (0.75 * k / mm).sqrt());
+    let got = critical_speeds(&model, 0.0, 2.0 * wx).expect("criticals");
+    assert_eq!(got.len(), 2, "{got:?}");
+    assert!((got[0] - wy).abs() <= 1e-9 * wy, "{} vs {wy}", got[0]);
+    assert!((got[1] - wx).abs() <= 1e-9 * wx, "{} vs {wx}", got[1]);
+    let (px, py) = critical_speeds_per_direction(&model, 0.0, 2.0 * wx).expect("per direction");
+    assert!(px.len() == 1 && (px[0] - wx).abs() <= 1e-9 * wx, "{px:?}");
+    assert!(py.len() == 1 && (py[0] - wy).abs() <= 1e-9 * wy, "{py:?}");
+    let speeds: Vec<f64> = (0..5).map(|i| 0.5 * wx * i as f64).collect();
+    let c = campbell(&model, &speeds, false).expect("campbell");
+    for i in 0..speeds.len() {
+        let f = &c.frequency[i * c.n_modes..(i + 1) * c.n_modes];
+        assert!(
+            (f[0] - wy).abs() <= 1e-9 * wy && (f[1] - wx).abs() <= 1e-9 * wx,
+            "{f:?}"
+        );
+    }
+}
+
+/// The anisotropic Jeffcott rotor's unbalance response equals the closed form of the stationary
+/// frame: per direction `X = (K − Ω²M + iΩC)⁻¹ mε Ω² (1, −i)`, forward and backward circles
+/// `A = (X_x + i X_y)/2`, `B = (X̄_x + i X̄_y)/2`; the whirl is backward between the criticals.
+#[test]
+fn analytic_aniso_unbalance_response_equals_the_closed_form() {
+    use abbsim::core::modal::unbalance_response;
+    let p = Params::paper()
+        .with_rotor(RotorKind::Jeffcott)
+        .with(Param::ZetaT, 0.02)
+        .expect("ok");
+    let st = jeffcott::stationary(&p);
+    let (mm, k, c) = (st.mass[0], st.stiffness[0], st.damping[0]);
+    let r = with_supports(
+        st,
+        [0.3 * k, 0.04 * k, 0.04 * k, -0.25 * k],
+        [0.2 * c, 0.0, 0.0, -0.1 * c],
+    );
+    let (kk, cc) = (r.stiffness.clone(), r.damping.clone());
+    let me = p.mass_rotor() * p.eccentricity();
+    let lr = r.to_spinning().expect("ok");
+    let mut imb = Imbalance::none(2);
+    imb.add_static(&lr, 0, me, 0.0).expect("imb");
+    let model = Model::from_parts(lr, vec![], imb, 0.0).expect("model");
+    let w0 = p.omega0();
+    let ws: Vec<f64> = (0..=60).map(|i| 0.03 * w0 * i as f64).collect();
+    let resp = unbalance_response(&model, &ws).expect("response");
+    let mut backward_between = 0;
+    for (n, &w) in ws.iter().enumerate() {
+        let a = |i: usize, j: usize| {
+            Complex64::new(
+                kk[i * 2 + j] - if i == j { w * w * mm } else { 0.0 },
+                w * cc[i * 2 + j],
+            )
+        };
+        let f = [
+            Complex64::new(me * w * w, 0.0),
+            Complex64::new(0.0, -me * w * w),
+        ];
+        let det = a(0, 0) * a(1, 1) - a(0, 1) * a(1, 0);
+        let x = (f[0] * a(1, 1) - a(0, 1) * f[1]) / det;
+        let y = (a(0, 0) * f[1] - a(1, 0) * f[0]) / det;
+        let i1 = Complex64::new(0.0, 1.0);
+        let (fa, fb) = (
+            ((x + i1 * y) / 2.0).norm(),
+            ((x.conj() + i1 * y.conj()) / 2.0).norm(),
+        );
+        let scale = x.norm().max(y.norm()).max(1e-300);
+        let close = |got: f64, want: f64, what: &str| {
+            assert!(
+                (got - want).abs() <= 1e-10 * scale,
+                "{w}: {what} {got:e} vs {want:e}"
+            );
+        };
+        close(resp.amplitude_x[0][n], x.norm(), "amplitude_x");
+        close(resp.amplitude_y[0][n], y.norm(), "amplitude_y");
+        close(resp.forward[0][n], fa, "forward");
+        close(resp.backward[0][n], fb, "backward");
+        close(resp.amplitude[0][n], fa + fb, "major semi-axis");
+        if w > 0.0 {
+            let d = (resp.phase_x[0][n] - x.arg()).rem_euclid(std::f64::consts::TAU);
+            assert!(d.min(std::f64::consts::TAU - d) <= 1e-9, "{w}: phase_x");
+            let d = (resp.phase_y[0][n] - y.arg()).rem_euclid(std::f64::consts::TAU);
+            assert!(d.min(std::f64::consts::TAU - d) <= 1e-9, "{w}: phase_y");
+        }
+        if resp.backward[0][n] > resp.forward[0][n] {
+            backward_between += 1;
+            // backward whirl only between the split criticals (≈ 0.87 and 1.14 ω0)
+            assert!(
+                w > 0.8 * w0 && w < 1.2 * w0,
+                "backward whirl at {} w0",
+                w / w0
+            );
+        }
+    }
+    assert!(backward_between >= 3, "{backward_between}");
+}
+
+/// The anisotropic paper rotor (tilting disk, gyroscopic) without balls: `unbalance_response`
+/// equals the steady state of a simulation, in the stationary frame, at a speed between its
+/// split criticals.
+#[test]
+fn cross_method_aniso_unbalance_response_equals_simulation_steady_state() {
+    use abbsim::core::modal::unbalance_response;
+    let p = Params::paper()
+        .with(Param::ZetaT, 0.1)
+        .expect("ok")
+        .with(Param::ZetaR, 0.1)
+        .expect("ok");
+    let st = scaled_planes(stodola_green::stationary(&p), 1.3, 0.7);
+    let r = with_supports(st, [0.0; 4], [0.0; 4]);
+    let lr = r.to_spinning().expect("ok");
+    let base = Model::new(&p);
+    let nr = lr.ndof();
+    let imb = Imbalance {
+        omega2: base.imbalance().omega2[..nr].to_vec(),
+        omega_dot: base.imbalance().omega_dot[..nr].to_vec(),
+        polar_inertia: base.imbalance().polar_inertia,
+    };
+    let w = 0.9 * p.omega0();
+    let model = Model::from_parts(lr, vec![], imb, w).expect("model");
+    let resp = unbalance_response(&model, &[w]).expect("response");
+    let t_end = 40.0 / (0.1 * p.omega0());
+    let period = 2.0 * std::f64::consts::PI / w;
+    let ts: Vec<f64> = (0..64)
+        .map(|i| t_end - period * i as f64 / 64.0)
+        .rev()
+        .collect();
+    let mut o = SimOptions::new(t_end);
+    o.y0 = Some(vec![0.0; 2 * nr]);
+    o.t_eval = Some(ts);
+    o.method = Method::Dop853;
+    o.rtol = 1e-10;
+    o.atol = 1e-15;
+    let sol = simulate(&model, &o).expect("run");
+    let (mut xmax, mut ymax, mut rmax) = (0.0f64, 0.0f64, 0.0f64);
+    for (t, q) in sol.t.iter().zip(&sol.q) {
+        let (s, co) = (w * t).sin_cos();
+        let (x, y) = (co * q[0] - s * q[1], s * q[0] + co * q[1]);
+        xmax = xmax.max(x.abs());
+        ymax = ymax.max(y.abs());
+        rmax = rmax.max(x.hypot(y));
+    }
+    // the maxima over 64 samples of a period: within 1 − cos(π/64) of the amplitudes
+    let tol = 2e-3;
+    for (got, want, what) in [
+        (xmax, resp.amplitude_x[0][0], "x"),
+        (ymax, resp.amplitude_y[0][0], "y"),
+        (rmax, resp.amplitude[0][0], "major semi-axis"),
+    ] {
+        assert!(
+            got <= want * (1.0 + 1e-6) && got >= want * (1.0 - tol),
+            "{what}: simulated {got:e} vs response {want:e}"
+        );
+    }
+    assert!(
+        resp.amplitude_x[0][0] > 1.2 * resp.amplitude_y[0][0]
+            || resp.amplitude_y[0][0] > 1.2 * resp.amplitude_x[0][0]
+    );
 }

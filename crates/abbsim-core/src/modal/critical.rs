@@ -9,8 +9,160 @@ use crate::model::Model;
 
 use super::{
     CRITICAL_RTOL, CRITICAL_SCAN_MAX, CRITICAL_SCAN_POINTS, CRITICAL_SCAN_REL, CRITICAL_SCAN_SPAN,
-    Mode, Whirl, check_speed, modes_at, modes_at_with, setup, track, tracked,
+    Mode, Setup, Whirl, check_speed, modes_at, modes_at_with, setup, track, tracked,
 };
+
+/// The synchronous critical speeds of every mode line (any whirl) on the scan `speeds`, with
+/// the whirl of the mode at each: the roots of `g_k(ω) = f_(k)(ω) − ω` for the k-th smallest
+/// frequency `f_(k)` (an order statistic of continuous lines is continuous, and some line
+/// crosses 1× exactly where some `g_k` does), by Brent's method on each sign change. For the
+/// anisotropic rotor, whose imbalance excites forward and backward whirl alike.
+fn critical_any(st: &Setup, speeds: &[f64]) -> Result<Vec<(f64, Whirl)>> {
+    let freqs =
+        |w: f64| -> Result<Vec<f64>> { Ok(modes_at(st, w)?.iter().map(|m| m.frequency).collect()) };
+    let solved: Vec<Result<Vec<f64>>> = speeds.par_iter().map(|&w| freqs(w)).collect();
+    let mut table = Vec::with_capacity(speeds.len());
+    for s in solved {
+        table.push(s?);
+    }
+    let mut roots = Vec::new();
+    for i in 1..speeds.len() {
+        let (wa, wb) = (speeds[i - 1], speeds[i]);
+        let (fa, fb) = (&table[i - 1], &table[i]);
+        for k in 0..fa.len().min(fb.len()) {
+            let (ga, gb) = (fa[k] - wa, fb[k] - wb);
+            let root = if gb == 0.0 {
+                wb
+            } else if ga == 0.0 && i == 1 {
+                wa
+            } else if ga != 0.0 && ga.signum() != gb.signum() {
+                let g = |x: f64| -> Result<f64> {
+                    let f = freqs(x)?;
+                    Ok(f.get(k).copied().unwrap_or(f64::NAN) - x)
+                };
+                brent(g, wa, wb, ga, gb, CRITICAL_RTOL * wb, 200)?
+            } else {
+                continue;
+            };
+            let whirl = modes_at(st, root)?
+                .iter()
+                .min_by(|a, b| {
+                    (a.frequency - root)
+                        .abs()
+                        .total_cmp(&(b.frequency - root).abs())
+                })
+                .map_or(Whirl::Mixed, |m| m.whirl);
+            roots.push((root, whirl));
+        }
+    }
+    roots.sort_by(|a, b| a.0.total_cmp(&b.0));
+    roots.dedup_by(|a, b| (a.0 - b.0).abs() <= 2.0 * CRITICAL_RTOL * a.0.abs().max(1.0));
+    Ok(roots)
+}
+
+/// The synchronous critical speeds of the rotor alone in `[lo, hi]` (rad/s) with the whirl of
+/// the mode that crosses the 1× line at each, ascending. For isotropic supports the forward
+/// critical speeds of [`critical_speeds`] (whirl `Forward`); for anisotropic supports every
+/// crossing of a mode line (the split criticals: the imbalance excites the backward whirl
+/// between them too), each with its mode's whirl there.
+///
+/// # Errors
+/// As [`critical_speeds`].
+pub fn critical_speeds_whirl(model: &Model, lo: f64, hi: f64) -> Result<Vec<(f64, Whirl)>> {
+    if !model.rotor().is_anisotropic() {
+        return Ok(critical_speeds(model, lo, hi)?
+            .into_iter()
+            .map(|w| (w, Whirl::Forward))
+            .collect());
+    }
+    check_speed("lo", lo)?;
+    if !(hi.is_finite() && hi > lo) {
+        return Err(AbbError::option(
+            "hi",
+            hi,
+            format!("must be finite and greater than lo = {lo}"),
+        ));
+    }
+    let st = setup(model, false)?;
+    let speeds = critical_scan(lo, hi, model.scales().omega0)?;
+    critical_any(&st, &speeds)
+}
+
+/// The per-direction approximation of the critical speeds that the literature prints for
+/// anisotropic supports (e.g. Rodrigues et al., ENOC 2008: `√(k_x/M)` per direction): the
+/// forward critical speeds of the isotropic rotor with the x-direction supports in both
+/// directions, and those of the one with the y-direction supports, each **undamped** (damping
+/// left out, as in the formula) and with the rotor's gyroscopic terms. Not the rotor's
+/// critical speeds: [`critical_speeds`] gives those (exact for the rotor without balls); this
+/// is for comparison with published values. Returns (x-direction, y-direction) lists.
+///
+/// # Errors
+/// [`AbbError::InvalidOption`] for isotropic supports (the two lists would be the rotor's own)
+/// or a rotor whose coordinates are not all in pairs; as [`critical_speeds`].
+pub fn critical_speeds_per_direction(
+    model: &Model,
+    lo: f64,
+    hi: f64,
+) -> Result<(Vec<f64>, Vec<f64>)> {
+    let r = model.rotor();
+    if !r.is_anisotropic() {
+        return Err(AbbError::option(
+            "supports",
+            "isotropic",
+            "the per-direction approximation is for anisotropic supports (for isotropic ones \
+             it is critical_speeds)",
+        ));
+    }
+    let nr = r.ndof();
+    // the stationary K = K_c + K_a, read per direction
+    let k: Vec<f64> = r
+        .stiffness
+        .iter()
+        .zip(r.stiffness_aniso.iter().chain(std::iter::repeat(&0.0)))
+        .map(|(a, b)| a + b)
+        .collect();
+    // each pair as (x-plane coordinate, y-plane coordinate, sign of the y one): a translation
+    // (u, v) is (u, v, +1); a tilt (a, b) is (b, a, −1), the x–z plane holding x and the
+    // rotation about y (b), the y–z plane y and −a (the rotation about x)
+    let planes: Vec<(usize, usize, f64)> = r
+        .nodes
+        .iter()
+        .flat_map(|n| {
+            std::iter::once((n.translation[0], n.translation[1], 1.0))
+                .chain(n.tilt.map(|[a, b]| (b, a, -1.0)))
+        })
+        .collect();
+    let direction = |which: usize| -> Result<Vec<f64>> {
+        let mut iso = r.clone();
+        let mut kd = vec![0.0; nr * nr];
+        for &(xi, yi, si) in &planes {
+            for &(xj, yj, sj) in &planes {
+                // the chosen plane's block, in plane coordinates, copied to both planes
+                let v = if which == 0 {
+                    k[xi * nr + xj]
+                } else {
+                    si * sj * k[yi * nr + yj]
+                };
+                kd[xi * nr + xj] = v;
+                kd[yi * nr + yj] = si * sj * v;
+            }
+        }
+        iso.stiffness = kd;
+        iso.stiffness_aniso = vec![];
+        iso.damping_aniso = vec![];
+        iso.damping_stationary = vec![0.0; nr * nr];
+        iso.damping = vec![0.0; nr * nr];
+        iso.stiffness_omega = vec![0.0; nr * nr];
+        let m = Model::from_parts(
+            iso,
+            vec![],
+            crate::model::Imbalance::none(nr),
+            model.omega(),
+        )?;
+        critical_speeds(&m, lo, hi)
+    };
+    Ok((direction(0)?, direction(1)?))
+}
 
 /// Brent's method (Brent 1973, *Algorithms for Minimization without Derivatives*, ch. 4; as in
 /// Press et al. §9.3) for a root of `f` in `[a, b]` with `f(a)·f(b) < 0`, to `|bracket| ≤ xtol`,
@@ -148,6 +300,12 @@ pub fn critical_speeds(model: &Model, lo: f64, hi: f64) -> Result<Vec<f64>> {
     }
     let st = setup(model, false)?;
     let speeds = critical_scan(lo, hi, model.scales().omega0)?;
+    if let Setup::RotorAniso { .. } = &st {
+        return Ok(critical_any(&st, &speeds)?
+            .into_iter()
+            .map(|c| c.0)
+            .collect());
+    }
     let mut roots: Vec<f64> = Vec::new();
     let mut prev = modes_at(&st, speeds[0])?;
     let mut prev_ids: Vec<usize> = (0..prev.len()).collect();

@@ -63,12 +63,13 @@
 //! assert!((c.frequency[0] - w1).abs() < 1e-9 * w1);
 //! ```
 
+pub mod aniso;
 mod critical;
 pub mod frames;
 pub mod response;
 pub mod track;
 
-pub use critical::critical_speeds;
+pub use critical::{critical_speeds, critical_speeds_per_direction, critical_speeds_whirl};
 pub use response::{
     MAX_RESPONSE_SPEEDS, UnbalanceResponse, unbalance_response, unbalance_response_with_cancel,
 };
@@ -251,6 +252,9 @@ enum Setup {
         q_eq: Vec<f64>,
         pairs: Vec<[usize; 2]>,
     },
+    /// The rotor alone on anisotropic supports: the real stationary-frame matrices
+    /// ([`aniso`]).
+    RotorAniso { bare: Model, pairs: Vec<[usize; 2]> },
 }
 
 fn setup(model: &Model, balancer: bool) -> Result<Setup> {
@@ -259,6 +263,9 @@ fn setup(model: &Model, balancer: bool) -> Result<Setup> {
     if !balancer {
         let nr = rotor.ndof();
         let bare = Model::from_parts(rotor.clone(), vec![], Imbalance::none(nr), model.omega())?;
+        if rotor.is_anisotropic() {
+            return Ok(Setup::RotorAniso { bare, pairs });
+        }
         let poly = Pencil::new(&bare, &pairs).map(Box::new);
         return Ok(Setup::Rotor { bare, pairs, poly });
     }
@@ -270,6 +277,7 @@ fn setup(model: &Model, balancer: bool) -> Result<Setup> {
         ));
     }
     model.refuse_friction("the modes of the balanced state with its balls (balancer = true)")?;
+    model.refuse_anisotropic("the modes of the balanced state with its balls (balancer = true)")?;
     let q_eq = model.balanced_state()?;
     Ok(Setup::Balancer {
         model: model.clone(),
@@ -620,6 +628,7 @@ fn modes_at_with(setup: &Setup, omega: f64, backward_shapes: bool) -> Result<Vec
             modes_rotor(bare, pairs, poly.as_deref(), omega, backward_shapes)?
         }
         Setup::Balancer { model, q_eq, pairs } => modes_balancer(model, q_eq, pairs, omega)?,
+        Setup::RotorAniso { bare, pairs } => aniso::modes(bare, pairs, omega)?,
     };
     sort_modes(&mut m);
     Ok(m)
@@ -736,7 +745,7 @@ pub fn campbell_with_cancel(
     // at least one mode per coordinate (the rotor's; with the balancer the balls' too: a
     // complex pair is one mode, each real eigenvalue one more)
     let min_modes = match &st {
-        Setup::Rotor { bare, .. } => bare.ndof(),
+        Setup::Rotor { bare, .. } | Setup::RotorAniso { bare, .. } => bare.ndof(),
         Setup::Balancer { model, .. } => model.ndof(),
     };
     check_campbell_size(speeds.len(), min_modes)?;

@@ -17,6 +17,15 @@
 //! forces when the spinning frame turns at fixed q; zero for isotropic supports).
 
 use super::core::Model;
+
+/// What the analyses that need autonomous spinning-frame equations say on anisotropic supports
+/// (the one statement; [`Model::refuse_anisotropic`]).
+pub const ANISOTROPIC_AUTONOMOUS: &str = "needs autonomous spinning-frame equations, and with \
+anisotropic (or cross-coupled) supports they are periodic in the spin angle (period pi/omega at a \
+constant spin): the balanced state's stability is then a Floquet problem (stability, \
+onset_speeds and stability_map give it), the rotor alone has its stationary-frame modes \
+(campbell and critical_speeds with balancer = false), and every other motion is one for \
+simulate";
 use super::rotor::LinearRotor;
 use super::system::SpinState;
 
@@ -111,6 +120,22 @@ fn with_velocity<R>(a: &Aniso, w: f64, q: &[f64], qd: &[f64], f: impl FnOnce(&[f
 }
 
 impl Model {
+    /// An error for an analysis `what` that needs autonomous spinning-frame equations, on a
+    /// model with anisotropic supports ([`ANISOTROPIC_AUTONOMOUS`]); Ok for isotropic ones.
+    ///
+    /// # Errors
+    /// [`crate::AbbError::InvalidOption`] naming `supports`.
+    pub fn refuse_anisotropic(&self, what: &str) -> crate::Result<()> {
+        if self.aniso.is_none() {
+            return Ok(());
+        }
+        Err(crate::AbbError::option(
+            "supports",
+            "anisotropic",
+            format!("{what} {ANISOTROPIC_AUTONOMOUS}"),
+        ))
+    }
+
     /// Adds the anisotropic supports' forces `K_a R(2θ) q + C_a R(2θ)(q̇ + ωSq)` to the rotor
     /// rows of `force` (nothing for isotropic supports).
     pub(super) fn add_aniso_force(

@@ -59,6 +59,7 @@ mod tape;
 
 pub use self::core::{MAX_RACES, Model};
 pub use crate::params::RotorKind;
+pub use aniso::ANISOTROPIC_AUTONOMOUS;
 pub use balance::{Balance, EDGE_ULPS, RaceBalance, fan_angle};
 pub use family::{
     DEGENERATE_DRAG, DEGENERATE_IMBALANCE, DEGENERATE_OMEGA, ModelFamily,
