@@ -37,7 +37,7 @@ from ._curves import BifurcationCurve, bifurcation_curve
 from ._ensemble import OUTCOMES, BasinMap, Ensemble, MonteCarlo, basin_map, ensemble, monte_carlo
 from ._maps import BoundaryCurve, StabilityMap, stability_map
 from ._friction import DeadBand, HeldState, StickSet, dead_band, freeze_speed, held_state, stick_set
-from ._modal import Campbell, campbell, critical_speeds
+from ._modal import Campbell, campbell, critical_speeds, critical_speeds_per_direction
 from ._orbits import CycleSpecialPoint, PeriodicOrbits, periodic_orbits
 from ._response import UnbalanceResponse, unbalance_response
 from ._simulate import Solution, simulate, state_from_paper
@@ -85,6 +85,7 @@ __all__ = [
     "StickSet",
     "campbell",
     "critical_speeds",
+    "critical_speeds_per_direction",
     "UnbalanceResponse",
     "unbalance_response",
     "dead_band",

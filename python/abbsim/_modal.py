@@ -556,11 +556,13 @@ def _as_ratio(exc: ParameterError, r: _np.ndarray) -> ParameterError:
     return ParameterError(f"invalid option `omega_ratio[{i}]` = {float(r[i])!r}: {m.group(2)}")
 
 
-def _critical(p: Union[Params, System], lo: float, hi: float, ratio: tuple[float, float]) -> Any:
-    """``_abbsim._critical_speeds`` with the range errors named as the user gave them
-    (``omega_ratio``, a ratio of omega0, not the core's ``lo``/``hi`` in rad/s)."""
+def _critical(
+    p: Union[Params, System], lo: float, hi: float, ratio: tuple[float, float], fn: Any = None
+) -> Any:
+    """``_abbsim._critical_speeds`` (or ``fn``) with the range errors named as the user gave
+    them (``omega_ratio``, a ratio of omega0, not the core's ``lo``/``hi`` in rad/s)."""
     try:
-        return _abbsim._critical_speeds(p, lo, hi)
+        return (fn or _abbsim._critical_speeds)(p, lo, hi)
     except ParameterError as exc:
         text = str(exc)
         for end, name, value in (("lo", "start", ratio[0]), ("hi", "end", ratio[1])):
@@ -651,38 +653,10 @@ def campbell(
     )
 
 
-def critical_speeds(p: Union[Params, System], omega_ratio: Sequence[float] = (0.0, 5.0)) -> _np.ndarray:
-    """Forward synchronous critical speeds of the rotor alone: where a forward whirl line
-    crosses the 1x line (whirl frequency = spin speed), located by Brent's method to 1e-10
-    relative.
-
-    Parameters
-    ----------
-    p : Params or System
-        The system (its rotor; for a System omega0 is ``p.omega0``).
-    omega_ratio : (float, float), optional
-        The range ``(lo, hi)`` of omega/omega0, ``0 <= lo < hi``. Default (0, 5). A range of
-        up to 5 omega0 is scanned at 401 equally spaced speeds; a wider one as finely up to
-        about 1.25 omega0 and then in steps of 1 % of the speed (about 1,500 speeds for
-        (0, 1e6)); a range that would need more than 20,000 speeds is refused. Crossings closer
-        together than the scan spacing can be missed.
-
-    Returns
-    -------
-    ndarray, shape (c,)
-        Critical speeds, rad/s, ascending.
-
-    Examples
-    --------
-    >>> import abbsim
-    >>> p = abbsim.Params.paper().replace(c_t=0.0, c_r=0.0)
-    >>> w = abbsim.critical_speeds(p, omega_ratio=(0.0, 5.0))
-    >>> len(w), bool(abbsim.natural_frequencies(p)[0] < w[0] < p.omega0)
-    (1, True)
-    """
-    p = _checks.system_or_params(p)
+def _ratio_range(omega_ratio: object) -> tuple[float, float]:
+    """The checked range ``(lo, hi)`` of omega/omega0 of the critical-speed functions."""
     try:
-        a, b = omega_ratio
+        a, b = omega_ratio  # type: ignore[misc]
     except (TypeError, ValueError):
         raise ParameterError(
             f"invalid option `omega_ratio` = {omega_ratio!r}: must be a pair (lo, hi) of reals"
@@ -695,5 +669,93 @@ def critical_speeds(p: Union[Params, System], omega_ratio: Sequence[float] = (0.
         raise ParameterError(
             f"invalid option `omega_ratio` range end = {hi!r}: must be finite and greater than the start {lo!r}"
         )
+    return lo, hi
+
+
+def critical_speeds(
+    p: Union[Params, System], omega_ratio: Sequence[float] = (0.0, 5.0), *, whirl: bool = False
+) -> Any:
+    """Synchronous critical speeds of the rotor alone: where a whirl line crosses the 1x line
+    (whirl frequency = spin speed), located by Brent's method to 1e-10 relative. For isotropic
+    supports the forward lines (the imbalance excites forward whirl only); for anisotropic
+    supports every line (the split critical speeds, from the eigenvalues of the rotor's
+    stationary-frame matrices: exact for the rotor without balls), since the imbalance then
+    excites the backward whirl between them too. The frequencies are damped ones (the
+    eigenvalues' imaginary parts).
+
+    Parameters
+    ----------
+    p : Params or System
+        The system (its rotor; for a System omega0 is ``p.omega0``).
+    omega_ratio : (float, float), optional
+        The range ``(lo, hi)`` of omega/omega0, ``0 <= lo < hi``. Default (0, 5). A range of
+        up to 5 omega0 is scanned at 401 equally spaced speeds; a wider one as finely up to
+        about 1.25 omega0 and then in steps of 1 % of the speed (about 1,500 speeds for
+        (0, 1e6)); a range that would need more than 20,000 speeds is refused. Crossings closer
+        together than the scan spacing can be missed.
+    whirl : bool, optional (keyword)
+        Also return the whirl direction of the mode at each critical speed ("forward",
+        "backward" or "mixed": a mode whose orbits are lines, or whose pairs disagree).
+
+    Returns
+    -------
+    ndarray, shape (c,)
+        Critical speeds, rad/s, ascending; with ``whirl=True`` a pair (speeds, tuple of whirl
+        names).
+
+    See Also
+    --------
+    critical_speeds_per_direction : the per-direction approximation the literature prints.
+
+    Examples
+    --------
+    >>> import abbsim
+    >>> p = abbsim.Params.paper().replace(c_t=0.0, c_r=0.0)
+    >>> w = abbsim.critical_speeds(p, omega_ratio=(0.0, 5.0))
+    >>> len(w), bool(abbsim.natural_frequencies(p)[0] < w[0] < p.omega0)
+    (1, True)
+    """
+    p = _checks.system_or_params(p)
+    lo, hi = _ratio_range(omega_ratio)
     w0 = p.omega0
+    if not isinstance(whirl, (bool, _np.bool_)):
+        raise ParameterError(f"invalid option `whirl` = {whirl!r}: must be True or False")
+    if whirl:
+        w, names = _critical(p, lo * w0, hi * w0, (lo, hi), _abbsim._critical_speeds_whirl)
+        return _np.asarray(w, dtype=_np.float64), tuple(names)
     return _np.asarray(_critical(p, lo * w0, hi * w0, (lo, hi)), dtype=_np.float64)
+
+
+def critical_speeds_per_direction(
+    p: Union[Params, System], omega_ratio: Sequence[float] = (0.0, 5.0)
+) -> dict[str, _np.ndarray]:
+    """The per-direction approximation of the critical speeds that the literature prints for
+    anisotropic supports (e.g. Rodrigues et al., ENOC 2008, sqrt(k_x/M) per direction): the
+    forward critical speeds of the isotropic rotor with the x-direction supports in both
+    directions, and of the one with the y-direction supports, each **undamped** and with the
+    rotor's gyroscopic terms. An approximation for comparison with published values, not the
+    rotor's critical speeds (:func:`critical_speeds` gives those; the two agree for a rotor
+    without gyroscopic coupling, e.g. the Jeffcott rotor).
+
+    Parameters
+    ----------
+    p : Params or System
+        A system with anisotropic supports.
+    omega_ratio : (float, float), optional
+        The range ``(lo, hi)`` of omega/omega0, as :func:`critical_speeds`.
+
+    Returns
+    -------
+    dict
+        ``{"x": ndarray, "y": ndarray}``: the x-direction and y-direction critical speeds, rad/s.
+
+    Raises
+    ------
+    ParameterError
+        For isotropic supports (named ``supports``), or a bad range.
+    """
+    p = _checks.system_or_params(p)
+    lo, hi = _ratio_range(omega_ratio)
+    w0 = p.omega0
+    x, y = _critical(p, lo * w0, hi * w0, (lo, hi), _abbsim._critical_speeds_per_direction)
+    return {"x": _np.asarray(x, dtype=_np.float64), "y": _np.asarray(y, dtype=_np.float64)}

@@ -3,14 +3,25 @@ steady synchronous whirl that the imbalance drives, amplitude and phase per node
 speed, as a Bode plot.
 
 The model solved: the rotor and its imbalance with the balls removed (their mass too), at
-constant spin. With the isotropic supports of every rotor abbsim builds today the equations in
-the frame spinning with the shaft are autonomous and the synchronous whirl is an equilibrium
-there, which the rotor's linear rows give exactly (one linear solve per speed). The amplitude
-at a node is the distance of its centre from the axis, the same in the stationary frame (a
-circular synchronous whirl). The phase is the angle of the node's centre from the spinning
-frame's x axis (the direction of an imbalance of phase 0, e.g. the paper's mass centre),
-positive ahead in the direction of spin: a response that lags the imbalance has a negative
-phase (-90 deg at an undamped rotor's critical speed, -180 deg well above it).
+constant spin. With isotropic supports the equations in the frame spinning with the shaft are
+autonomous and the synchronous whirl is an equilibrium there, which the rotor's linear rows give
+exactly (one linear solve per speed). The amplitude at a node is the distance of its centre from
+the axis, the same in the stationary frame (a circular synchronous whirl). The phase is the angle
+of the node's centre from the spinning frame's x axis (the direction of an imbalance of phase 0,
+e.g. the paper's mass centre), positive ahead in the direction of spin: a response that lags the
+imbalance has a negative phase (-90 deg at an undamped rotor's critical speed, -180 deg well
+above it).
+
+With anisotropic supports (stiffness or damping that differ in the two directions, or
+cross-coupled) each node's centre moves on an ellipse, the sum of a forward circle (radius
+``forward``) and a backward one (``backward``): in the spinning frame a constant plus a harmonic
+at twice the spin angle, solved exactly by a harmonic balance (one linear solve of 3 x rotor_ndof
+unknowns per speed). ``amplitude`` is then the ellipse's major semi-axis (the largest distance
+from the axis), ``amplitude_x`` and ``amplitude_y`` the amplitudes of the stationary x and y
+displacements (two probes: the per-direction Bode plot), ``phase_x`` and ``phase_y`` their phases
+against the imbalance (its stationary x component, cos(omega t)), and ``phase`` the phase of the
+forward component. The whirl is backward where ``backward > forward``: between the split
+critical speeds. The stationary frame's x axis is the spinning frame's at t = 0.
 """
 
 from __future__ import annotations
@@ -52,7 +63,22 @@ class UnbalanceResponse(_value.Saved):
         direction of spin (a lag is negative), unwrapped along the speeds; NaN where the amplitude
         is 0 (at omega = 0).
     q : ndarray, shape (k, rotor_ndof)
-        The rotor coordinates of the steady whirl at each speed, spinning frame (m, rad).
+        The rotor coordinates of the steady whirl at each speed, spinning frame (m, rad); for
+        anisotropic supports their mean over a revolution (the whirl also has a part at twice
+        the spin angle).
+    forward, backward : ndarray, shape (nodes, k)
+        Radii of the forward and backward whirl circles of each node's centre, m (``backward``
+        is 0 for isotropic supports).
+    amplitude_x, amplitude_y : ndarray, shape (nodes, k)
+        Amplitudes of each node's stationary-frame x and y displacements, m.
+    phase_x, phase_y : ndarray, shape (nodes, k)
+        Their phases against the imbalance's stationary x component (cos(omega t)), rad,
+        unwrapped; NaN where the amplitude is 0.
+    stationary : ndarray of complex, shape (k, rotor_ndof)
+        Every rotor coordinate's complex amplitude X in the stationary frame,
+        ``x_i(t) = Re(X_i exp(i omega t))`` (m, rad). A point of a tilting node's plane at axial
+        distance z moves by (x + z*b, y - z*a), so its amplitudes are ``X_x + z X_b`` and
+        ``X_y - z X_a`` (e.g. at a bearing).
 
     Two responses are equal when every field holds the same values; they pickle and save.
     """
@@ -63,6 +89,13 @@ class UnbalanceResponse(_value.Saved):
     amplitude: _np.ndarray
     phase: _np.ndarray
     q: _np.ndarray
+    forward: _np.ndarray
+    backward: _np.ndarray
+    amplitude_x: _np.ndarray
+    amplitude_y: _np.ndarray
+    phase_x: _np.ndarray
+    phase_y: _np.ndarray
+    stationary: _np.ndarray
 
     __eq__ = _value.equal
     __hash__ = _value.hash_of
@@ -92,9 +125,11 @@ class UnbalanceResponse(_value.Saved):
             f"{self.nodes[0]!r}: {self.amplitude[0][peak]:.4g} m at {self.omega[peak]:.6g} rad/s)"
         )
 
-    def plot(self, fig: Any = None, *, nodes: Any = None) -> Any:
+    def plot(self, fig: Any = None, *, nodes: Any = None, directions: bool = False) -> Any:
         """Bode plot: amplitude (log scale, m) and phase (deg) of the chosen nodes (default all)
-        against omega/omega0, on a matplotlib figure (created if None); returns it."""
+        against omega/omega0, on a matplotlib figure (created if None); returns it. With
+        ``directions=True`` the stationary x and y amplitudes and phases (two probes; the
+        per-direction plot of anisotropic supports) instead of the whirl amplitude."""
         import matplotlib.pyplot as plt
 
         if fig is None:
@@ -103,6 +138,11 @@ class UnbalanceResponse(_value.Saved):
         which = range(len(self.nodes)) if nodes is None else [self._node(n) for n in nodes]
         r = self.omega / self.omega0
         for i in which:
+            if directions:
+                for amp, ph, d in ((self.amplitude_x, self.phase_x, "x"), (self.amplitude_y, self.phase_y, "y")):
+                    ax0.semilogy(r, amp[i], label=f"{self.nodes[i]} {d}")
+                    ax1.plot(r, _np.degrees(ph[i]), label=f"{self.nodes[i]} {d}")
+                continue
             ax0.semilogy(r, self.amplitude[i], label=self.nodes[i])
             ax1.plot(r, _np.degrees(self.phase[i]), label=self.nodes[i])
         ax0.set_ylabel("amplitude [m]")
@@ -154,7 +194,8 @@ def unbalance_response(
     p = _checks.system_or_params(p)
     w0 = float(p.omega0)
     w, _ = _speed_grid(w0, omega_ratio, omega, 301)
-    q, amp, ph, names = _abbsim._unbalance_response(p, [float(x) for x in w])
+    q, amp, ph, names, extra, stationary = _abbsim._unbalance_response(p, [float(x) for x in w])
+    fwd, bwd, ax, ay, px, py = extra
     return UnbalanceResponse(
         omega=_frozen(_np.array(w, dtype=_np.float64)),
         omega0=w0,
@@ -162,4 +203,11 @@ def unbalance_response(
         amplitude=_frozen(amp),
         phase=_frozen(ph),
         q=_frozen(q),
+        forward=_frozen(fwd),
+        backward=_frozen(bwd),
+        amplitude_x=_frozen(ax),
+        amplitude_y=_frozen(ay),
+        phase_x=_frozen(px),
+        phase_y=_frozen(py),
+        stationary=_frozen(stationary),
     )

@@ -120,9 +120,41 @@ pub fn critical_speeds_py<'py>(
     Ok(v.to_pyarray(py))
 }
 
+/// Synchronous critical speeds of the rotor alone in [lo, hi], rad/s, with the whirl name of
+/// the mode at each (anisotropic supports: every line's crossing; isotropic: the forward ones).
+#[pyfunction]
+#[pyo3(name = "_critical_speeds_whirl")]
+pub fn critical_speeds_whirl_py(
+    py: Python<'_>,
+    p: Input<'_>,
+    lo: f64,
+    hi: f64,
+) -> PyResult<(Vec<f64>, Vec<&'static str>)> {
+    let model = p.model()?;
+    let v = py
+        .detach(move || modal::critical_speeds_whirl(&model, lo, hi))
+        .py()?;
+    Ok(v.into_iter().map(|(w, h)| (w, h.name())).unzip())
+}
+
+/// The per-direction approximation of the critical speeds (x-direction, y-direction), rad/s.
+#[pyfunction]
+#[pyo3(name = "_critical_speeds_per_direction")]
+pub fn critical_speeds_per_direction_py(
+    py: Python<'_>,
+    p: Input<'_>,
+    lo: f64,
+    hi: f64,
+) -> PyResult<(Vec<f64>, Vec<f64>)> {
+    let model = p.model()?;
+    py.detach(move || modal::critical_speeds_per_direction(&model, lo, hi))
+        .py()
+}
+
 /// The unbalance response of the rotor without its balls (``abbsim.unbalance_response``):
-/// ``(q, amplitude, phase, node_names)`` with ``q`` of shape (k, rotor_ndof), amplitude and
-/// phase of shape (nodes, k).
+/// ``(q, amplitude, phase, node_names, forward, backward, amplitude_x, amplitude_y, phase_x,
+/// phase_y, stationary)`` with ``q`` of shape (k, rotor_ndof), the per-node arrays of shape
+/// (nodes, k) and ``stationary`` complex of shape (k, rotor_ndof).
 #[pyfunction]
 #[pyo3(name = "_unbalance_response")]
 #[allow(clippy::type_complexity)]
@@ -135,6 +167,8 @@ pub fn unbalance_response_py<'py>(
     Py<PyArray2<f64>>,
     Py<PyArray2<f64>>,
     Vec<String>,
+    [Py<PyArray2<f64>>; 6],
+    Py<PyArray2<Complex64>>,
 )> {
     let model = p.model()?;
     let names: Vec<String> = model.rotor().nodes.iter().map(|n| n.name.clone()).collect();
@@ -143,10 +177,20 @@ pub fn unbalance_response_py<'py>(
     })?;
     let (k, nr, nn) = (r.omega.len(), model.rotor_ndof(), names.len());
     let flat = |rows: Vec<Vec<f64>>| rows.into_iter().flatten().collect::<Vec<f64>>();
+    let stationary: Vec<Complex64> = r.stationary.into_iter().flatten().collect();
     Ok((
         raw::shaped(py, flat(r.q), [k, nr])?,
         raw::shaped(py, flat(r.amplitude), [nn, k])?,
         raw::shaped(py, flat(r.phase), [nn, k])?,
         names,
+        [
+            raw::shaped(py, flat(r.forward), [nn, k])?,
+            raw::shaped(py, flat(r.backward), [nn, k])?,
+            raw::shaped(py, flat(r.amplitude_x), [nn, k])?,
+            raw::shaped(py, flat(r.amplitude_y), [nn, k])?,
+            raw::shaped(py, flat(r.phase_x), [nn, k])?,
+            raw::shaped(py, flat(r.phase_y), [nn, k])?,
+        ],
+        raw::shaped(py, stationary, [k, nr])?,
     ))
 }

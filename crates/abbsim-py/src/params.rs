@@ -290,6 +290,17 @@ impl PyParams {
         self.inner.mu_kinetic()
     }
 
+    /// Anisotropy delta of the supports' stiffness, |delta| < 1 (dimensionless; 0 unless set):
+    /// in the stationary frame the x-z plane's stiffness is (1 + delta) and the y-z plane's
+    /// (1 - delta) times the nominal (for the rigid two-plane rotor its bearings', for the
+    /// Jeffcott rotor its shaft's, for the paper's rotor the whole stationary stiffness of the
+    /// shaft on its supports); damping stays isotropic. With delta != 0 the spinning-frame
+    /// equations are periodic: ``stability`` gives Floquet multipliers.
+    #[getter]
+    fn anisotropy(&self) -> f64 {
+        self.inner.anisotropy()
+    }
+
     /// Axial position of the races z/R (rigid-two-plane rotor, races at +-z; 2 unless set).
     #[getter]
     fn race_ratio(&self) -> f64 {
@@ -343,13 +354,17 @@ impl PyParams {
 
     /// All dimensional fields and ratios as a dict (and the rotor-specific parameters of the
     /// rotor, e.g. ``couple``, ``imbalance_phase``, ``race_ratio`` for ``"rigid-two-plane"``;
-    /// ``mu_static`` and ``mu_kinetic`` where the parameters have friction, so that the dict
-    /// of a set without friction is the one before friction existed).
+    /// ``mu_static`` and ``mu_kinetic`` where the parameters have friction and ``anisotropy``
+    /// where the supports are anisotropic, so that the dict of a set without either is the one
+    /// before they existed).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         let friction = self.inner.mu_static() > 0.0 || self.inner.mu_kinetic() > 0.0;
         for p in Param::ALL {
             if matches!(p, Param::MuStatic | Param::MuKinetic) && !friction {
+                continue;
+            }
+            if p == Param::Anisotropy && self.inner.anisotropy() == 0.0 {
                 continue;
             }
             // rotor-specific slots only for the rotors that have them

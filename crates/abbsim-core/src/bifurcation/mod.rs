@@ -146,6 +146,9 @@ impl<F: ModelFamily> BalancerSystem<F> {
         p.check_key(param)?;
         let model = p.to_model()?;
         model.refuse_friction("continuation of the balanced state")?;
+        model.refuse_anisotropic(
+            "continuation of the balanced state (its Floquet special points are not implemented)",
+        )?;
         let ndof = model.ndof();
         let (length, omega0) = p.units(&model);
         let mut unit = vec![1.0; ndof];

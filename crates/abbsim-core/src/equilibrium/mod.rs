@@ -120,6 +120,7 @@ pub const NEWTON_REL_TOL: f64 = 1e-12;
 /// more than [`MAX_BALLS_UNBALANCED`] balls; [`AbbError::Eigen`] if the eigenvalues of a
 /// linearization do not converge.
 pub fn unbalanced(model: &Model) -> Result<Vec<UnbalancedEquilibrium>> {
+    model.refuse_anisotropic("the unbalanced equilibria (constant in the spinning frame)")?;
     if model.n_balls() == 0 {
         return Err(AbbError::option(
             "n_balls",

@@ -97,6 +97,7 @@ pub(crate) struct HeldSolver<'a> {
 
 impl<'a> HeldSolver<'a> {
     pub(crate) fn new(model: &'a Model) -> Result<HeldSolver<'a>> {
+        model.refuse_anisotropic("the held state of balls held by friction")?;
         let omega = model.omega();
         if !(omega.is_finite() && omega > 0.0) {
             return Err(AbbError::option(

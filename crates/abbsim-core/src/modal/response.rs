@@ -41,6 +41,8 @@
 //! The stationary frame's x axis is the spinning frame's at t = 0, where the imbalance points
 //! along x (phase 0).
 
+use nalgebra::Complex;
+
 use crate::error::{AbbError, Result};
 use crate::linalg::{lu_factor, lu_solve};
 use crate::model::{Imbalance, Model};
@@ -76,6 +78,35 @@ pub struct UnbalanceResponse {
     /// (cos Ωt; an isotropic rotor's y lags its x by π/2), rad, unwrapped; NaN where its
     /// amplitude is 0.
     pub phase_y: Vec<Vec<f64>>,
+    /// Per speed, per rotor coordinate: its complex amplitude `X` in the stationary frame,
+    /// `x_i(t) = Re(X_i e^{iΩt})` (SI units and radians; a tilt pair (a, b) as a translation
+    /// pair: a point at axial distance z of the node's plane moves by (x + z b, y − z a), so
+    /// its amplitudes are `X_u + z X_b` and `X_v − z X_a`).
+    pub stationary: Vec<Vec<Complex<f64>>>,
+}
+
+/// The stationary complex amplitudes of every coordinate from each pair's forward and
+/// backward circles (A, B): `X_u = A + B̄`, `X_v = −i (A − B̄)` (module docs).
+fn stationary_of(
+    rotor: &crate::model::LinearRotor,
+    circles: &[(usize, usize, Complex<f64>, Complex<f64>)],
+) -> Vec<Complex<f64>> {
+    let mut x = vec![Complex::new(0.0, 0.0); rotor.ndof()];
+    let i1 = Complex::new(0.0, 1.0);
+    for &(u, v, a, b) in circles {
+        x[u] = a + b.conj();
+        x[v] = -i1 * (a - b.conj());
+    }
+    x
+}
+
+/// The pairs (u, v) of every node: translation and tilt.
+fn all_pairs(rotor: &crate::model::LinearRotor) -> Vec<[usize; 2]> {
+    rotor
+        .nodes
+        .iter()
+        .flat_map(|n| std::iter::once(n.translation).chain(n.tilt))
+        .collect()
 }
 
 /// `ph` unwrapped against the last finite value of `prev`.
@@ -164,7 +195,9 @@ pub fn unbalance_response_with_cancel(
         amplitude_y: per_node(),
         phase_x: per_node(),
         phase_y: per_node(),
+        stationary: Vec::with_capacity(omegas.len()),
     };
+    let pairs = all_pairs(bare.rotor());
     let aniso = bare.rotor().is_anisotropic();
     for (k, &w) in omegas.iter().enumerate() {
         if k % 256 == 255 && cancel() {
@@ -173,6 +206,14 @@ pub fn unbalance_response_with_cancel(
         if aniso {
             let (a, c, s) = harmonic_whirl(&bare, w)?;
             push_elliptic(&mut out, bare.rotor(), &a, &c, &s);
+            let circles: Vec<_> = pairs
+                .iter()
+                .map(|&[u, v]| {
+                    let (ca, cb) = circles_of(&a, &c, &s, u, v);
+                    (u, v, ca, cb)
+                })
+                .collect();
+            out.stationary.push(stationary_of(bare.rotor(), &circles));
             out.q.push(a);
             continue;
         }
@@ -231,9 +272,23 @@ pub fn unbalance_response_with_cancel(
             let py = unwrap(&out.phase_y[j], angle(q[v], -q[u]));
             out.phase_y[j].push(py);
         }
+        let circles: Vec<_> = pairs
+            .iter()
+            .map(|&[u, v]| (u, v, Complex::new(q[u], q[v]), Complex::new(0.0, 0.0)))
+            .collect();
+        out.stationary.push(stationary_of(bare.rotor(), &circles));
         out.q.push(q);
     }
     Ok(out)
+}
+
+/// The forward and backward circles (A, B) of pair (u, v) of the whirl
+/// `a + c cos 2θ + s sin 2θ` ([`push_elliptic`]).
+fn circles_of(a: &[f64], c: &[f64], s: &[f64], u: usize, v: usize) -> (Complex<f64>, Complex<f64>) {
+    (
+        Complex::new(a[u], a[v]),
+        Complex::new(0.5 * (c[u] - s[v]), 0.5 * (c[v] + s[u])),
+    )
 }
 
 /// The steady whirl of the rotor without balls `bare` on anisotropic supports at ω (module

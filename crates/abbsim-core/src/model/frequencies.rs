@@ -4,7 +4,8 @@
 //!
 //! Solved as the symmetric eigenproblem of `L⁻¹ K_s L⁻ᵀ` (`M = L Lᵀ` by Cholesky, `K_s` the
 //! symmetric part of K0), so every value is real. For an axisymmetric rotor each frequency is a
-//! pair (the two directions of a whirl pair).
+//! pair (the two directions of a whirl pair). With anisotropic supports the stiffness at rest is
+//! the stationary one, `K0 + K_a` (the frames coincide at θ = 0), and the pairs split.
 
 use nalgebra::DMatrix;
 
@@ -23,7 +24,10 @@ impl Model {
         let r = self.rotor();
         let nr = r.ndof();
         let m = DMatrix::from_row_slice(nr, nr, &r.mass);
-        let k = DMatrix::from_row_slice(nr, nr, &r.stiffness);
+        let mut k = DMatrix::from_row_slice(nr, nr, &r.stiffness);
+        if !r.stiffness_aniso.is_empty() {
+            k += DMatrix::from_row_slice(nr, nr, &r.stiffness_aniso);
+        }
         let ks = (&k + k.transpose()) * 0.5;
         let ms = (&m + m.transpose()) * 0.5;
         let chol = ms.cholesky().ok_or_else(|| {
@@ -53,13 +57,16 @@ impl Model {
 
     /// The undamped natural frequencies of [`Model::natural_frequencies`] with each whirl pair
     /// once: every other value of the ascending list, for a rotor whose coordinates come in
-    /// planar pairs (an axisymmetric rotor has each frequency twice); the whole list otherwise.
+    /// planar pairs (an axisymmetric rotor has each frequency twice); the whole list otherwise,
+    /// and for anisotropic supports (whose pairs split).
     ///
     /// # Errors
     /// As [`Model::natural_frequencies`].
     pub fn natural_frequencies_per_pair(&self) -> Result<Vec<f64>> {
         let w = self.natural_frequencies()?;
-        let paired = self.rotor().ndof().is_multiple_of(2) && !self.rotor().nodes.is_empty();
+        let paired = self.rotor().ndof().is_multiple_of(2)
+            && !self.rotor().nodes.is_empty()
+            && !self.rotor().is_anisotropic();
         Ok(if paired {
             w.iter().step_by(2).copied().collect()
         } else {

@@ -236,11 +236,14 @@ pub enum Param {
     MuStatic,
     /// μ_k ≤ μ_s: kinetic rolling-resistance coefficient of every ball (dimensionless).
     MuKinetic,
+    /// δ, |δ| < 1: anisotropy of the supports' stiffness, stationary frame: the x–z plane's
+    /// stiffness × (1 + δ), the y–z plane's × (1 − δ) (dimensionless; 0: isotropic).
+    Anisotropy,
 }
 
 impl Param {
     /// All parameters, dimensional first.
-    pub const ALL: [Param; 27] = [
+    pub const ALL: [Param; 28] = [
         Param::MassRotor,
         Param::MassBall,
         Param::Radius,
@@ -268,6 +271,7 @@ impl Param {
         Param::RaceRatio,
         Param::MuStatic,
         Param::MuKinetic,
+        Param::Anisotropy,
     ];
 
     /// Its row of the parameter table ([`TABLE`]).
@@ -354,6 +358,22 @@ pub struct Params {
 /// Largest rolling-resistance coefficient accepted (μ_s, μ_k ≤ 1: a lever arm of at most the
 /// ball's radius).
 pub const MU_MAX: f64 = 1.0;
+
+/// The rule of the supports' anisotropy δ ([`Param::Anisotropy`]): finite and |δ| < 1.
+///
+/// # Errors
+/// [`AbbError::Parameter`] naming `anisotropy` and the value.
+pub fn check_anisotropy(delta: f64) -> Result<()> {
+    if delta.is_finite() && delta.abs() < 1.0 {
+        return Ok(());
+    }
+    Err(AbbError::parameter(
+        "anisotropy",
+        delta,
+        "must be finite with |anisotropy| < 1 (the supports' stiffness is (1 + anisotropy) in x \
+         and (1 - anisotropy) in y, both > 0)",
+    ))
+}
 
 /// The one rule of a pair of rolling-resistance coefficients, wherever they are given (the
 /// parameters, a race, a balancer): each finite and in [0, [`MU_MAX`]], and `mu_kinetic` ≤
@@ -464,6 +484,12 @@ impl Params {
             return match p {
                 Param::MuStatic => self.with_friction(value, self.mu_kinetic()),
                 Param::MuKinetic => self.with_friction(self.mu_static(), value),
+                Param::Anisotropy => {
+                    check_anisotropy(value)?;
+                    let mut q = *self;
+                    q.ext[i] = value;
+                    Ok(q)
+                }
                 _ => {
                     let mut q = *self;
                     q.ext[i] = value;
@@ -514,6 +540,7 @@ impl Params {
         let mut q = *self;
         q.ext = [0.0; EXTENSION_SLOTS];
         q.ext[..slots.len()].copy_from_slice(slots);
+        check_anisotropy(q.anisotropy())?;
         Ok(q)
     }
 
@@ -545,6 +572,11 @@ impl Params {
     /// papers' 2 unless set).
     pub fn race_ratio(&self) -> f64 {
         self.get(Param::RaceRatio)
+    }
+
+    /// The supports' anisotropy δ ([`Param::Anisotropy`]; 0: isotropic).
+    pub fn anisotropy(&self) -> f64 {
+        self.get(Param::Anisotropy)
     }
 
     /// Static rolling-resistance coefficient μ_s of every ball (0 unless set; see

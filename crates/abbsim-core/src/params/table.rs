@@ -186,7 +186,7 @@ macro_rules! ratio {
 
 /// The table, in the order of [`Param::ALL`] (dimensional fields first, in the order in which
 /// [`super::Params::new`] checks them).
-pub static TABLE: [ParamSpec; 27] = [
+pub static TABLE: [ParamSpec; 28] = [
     dim!(
         MassRotor, "M", "kg", "M [kg]", Positive, mass_rotor, ALL_ROTORS, scale
     ),
@@ -399,6 +399,15 @@ pub static TABLE: [ParamSpec; 27] = [
         label: "mu_k",
         domain: Domain::NonNegative,
         access: Access::Extension(4),
+        rotors: ALL_ROTORS,
+    },
+    ParamSpec {
+        param: Param::Anisotropy,
+        name: "anisotropy",
+        unit: "1",
+        label: "delta",
+        domain: Domain::Finite,
+        access: Access::Extension(5),
         rotors: ALL_ROTORS,
     },
 ];

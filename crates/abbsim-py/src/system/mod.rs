@@ -229,6 +229,51 @@ impl PySystem {
             .map(PySystem::built)
     }
 
+    /// The experimental rig of Rodrigues, Champneys, Friswell & Wilson, J. Sound Vib. 330 (2011)
+    /// 385-403: a rigid rotor (M = 1.28 kg) on two bearings with different stiffness in X and
+    /// Y (anisotropic supports, C = 2.5e-4 s x K), one race of two 0.44 g balls at R = 42.8 mm
+    /// in the plane 20 mm from the centre toward bearing B2, and the imbalance of ``washers``
+    /// removed washers (their Table 2, 0 .. 4).
+    ///
+    /// Parameters
+    /// ----------
+    /// washers : int, optional
+    ///     Washers removed (Table 2): 0 .. 4. Default 3 (37.2 g mm, the paper's main case).
+    /// drag_ratio : float, optional
+    ///     c_b / (m R^2 Omega_cyl,X) with Omega_cyl,X = 1675 rpm (the measured peak; the paper
+    ///     does not say which it uses); the paper simulates 0.01, 0.1 and 1. Default 0.1.
+    /// omega : float, optional
+    ///     Spin speed, rad/s. Default 2 pi 3000/60 (3000 rpm).
+    /// printed_stiffness : bool, optional
+    ///     Take Table 3's bearing stiffness (10,750 N/m in X, 7,900 N/m in Y) as each bearing's.
+    ///     Default False: twice those (21,500 and 15,800 N/m per bearing), the reading that
+    ///     reproduces the paper's simulated plain-rotor peaks (1455, 1700, 1920, 2280 rpm; read
+    ///     as printed they fall at about 1031, 1201, 1356, 1614 rpm). See the guide page on
+    ///     anisotropic supports.
+    ///
+    /// Raises
+    /// ------
+    /// ParameterError
+    ///     ``washers`` outside 0 .. 4, a negative ``drag_ratio`` or ``omega``.
+    #[staticmethod]
+    #[pyo3(signature = (washers = 3, drag_ratio = 0.1, omega = None, printed_stiffness = false))]
+    fn jsv2011_rig(
+        washers: i64,
+        drag_ratio: f64,
+        omega: Option<f64>,
+        printed_stiffness: bool,
+    ) -> PyResult<PySystem> {
+        if !(0..=4).contains(&washers) {
+            return Err(crate::errors::ParameterError::new_err(format!(
+                "invalid parameter `washers` = {washers}: must be 0 to 4 (Table 2 of the paper)"
+            )));
+        }
+        let omega = omega.unwrap_or(3000.0 * std::f64::consts::TAU / 60.0);
+        System::jsv2011_rig(washers as usize, drag_ratio, omega, printed_stiffness)
+            .py()
+            .map(PySystem::built)
+    }
+
     /// The built-in rotor of ``p`` as a system (as :meth:`Params.to_system`).
     #[staticmethod]
     fn from_params(p: &PyParams) -> PyResult<PySystem> {

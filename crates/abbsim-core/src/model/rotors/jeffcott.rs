@@ -21,7 +21,7 @@ pub fn stationary(p: &Params) -> StationaryRotor {
     let l = p.length();
     let k = 12.0 * p.ei() / (l * l * l);
     let mm = p.mass_rotor();
-    StationaryRotor {
+    let mut r = StationaryRotor {
         coords: ["x", "y"].into_iter().map(String::from).collect(),
         mass: vec![mm, 0.0, 0.0, mm],
         stiffness: vec![k, 0.0, 0.0, k],
@@ -34,7 +34,9 @@ pub fn stationary(p: &Params) -> StationaryRotor {
             tilt: None,
         }],
         polar_inertia: Some(p.jz()),
-    }
+    };
+    super::stationary::apply_anisotropy(&mut r, p.anisotropy());
+    r
 }
 
 /// The Jeffcott rotor of `p`: [`stationary`] in the spinning frame.

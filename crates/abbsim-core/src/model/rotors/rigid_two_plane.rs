@@ -202,8 +202,86 @@ pub fn linear_rotor_published_run_up(r: &TwoPlaneRotor) -> LinearRotor {
 
 /// The rotor part of the model of `p`.
 pub fn rotor(p: &Params) -> LinearRotor {
-    linear_rotor(&TwoPlaneRotor::of(p))
+    super::stodola_green::spinning(stationary_of(p), RotorKind::RigidTwoPlane)
 }
+
+/// The stationary-frame rotor of `p`: [`stationary`] of [`TwoPlaneRotor::of`] with the
+/// supports' anisotropy of `p` ([`super::stationary::apply_anisotropy`]).
+pub fn stationary_of(p: &Params) -> StationaryRotor {
+    let mut st = stationary(&TwoPlaneRotor::of(p));
+    super::stationary::apply_anisotropy(&mut st, p.anisotropy());
+    st
+}
+
+/// The rig of Rodrigues, Champneys, Friswell & Wilson, "Experimental investigation of a
+/// single-plane automatic balancing mechanism for a rigid rotor", J. Sound Vib. 330 (2011)
+/// 385–403 (preprint `abbexp_paper.pdf` of github.com/djr41/thesis): a rigid rotor (Table 1:
+/// M = 1.28 kg, J_t = 1.38e-2 kg m², J_p = 1.24e-3 kg m²) on two bearings at l_1 = 110 mm
+/// (B1, motor side) and l_2 = 150 mm (B2) from its centre, each on springs with stiffness `kx`
+/// in X and `ky` in Y (N/m per bearing) and damping `C = c̃ K`, c̃ = 2.5e-4 s (Table 3), in
+/// the stationary frame (their eq. (1)); coordinates (x, y, a, b) as [`stationary`].
+pub fn jsv2011_rig_rotor(kx: f64, ky: f64) -> StationaryRotor {
+    let (mass, jt, jp) = (JSV2011_MASS, 1.38e-2, 1.24e-3);
+    let l = [0.110, 0.150];
+    let (x, y, a, b) = (0, 1, 2, 3);
+    let at = |i: usize, j: usize| i * 4 + j;
+    let [kx11, kx12, kx22] = bearing_matrix([kx, kx], l);
+    let [ky11, ky12, ky22] = bearing_matrix([ky, ky], l);
+    let mut k = vec![0.0; 16];
+    // x–z plane (x, b); y–z plane (y, −a)
+    k[at(x, x)] = kx11;
+    k[at(x, b)] = kx12;
+    k[at(b, x)] = kx12;
+    k[at(b, b)] = kx22;
+    k[at(y, y)] = ky11;
+    k[at(y, a)] = -ky12;
+    k[at(a, y)] = -ky12;
+    k[at(a, a)] = ky22;
+    let c: Vec<f64> = k.iter().map(|v| JSV2011_DAMPING_RATIO * v).collect();
+    let mut m = vec![0.0; 16];
+    m[at(x, x)] = mass;
+    m[at(y, y)] = mass;
+    m[at(a, a)] = jt;
+    m[at(b, b)] = jt;
+    let mut g = vec![0.0; 16];
+    g[at(a, b)] = jp;
+    g[at(b, a)] = -jp;
+    StationaryRotor {
+        coords: ["x", "y", "phi_x", "phi_y"]
+            .into_iter()
+            .map(String::from)
+            .collect(),
+        mass: m,
+        stiffness: k,
+        damping: c,
+        damping_rotating: vec![0.0; 16],
+        gyroscopic: g,
+        nodes: vec![Node {
+            name: "rotor".into(),
+            translation: [x, y],
+            tilt: Some([a, b]),
+        }],
+        polar_inertia: Some(jp),
+    }
+}
+
+/// The rig's rotor mass M, kg (Table 1 of the JSV 2011 paper).
+pub const JSV2011_MASS: f64 = 1.28;
+
+/// The rig's ratio of damping to stiffness c̃, s (Table 3: `C = c̃ K`).
+pub const JSV2011_DAMPING_RATIO: f64 = 2.5e-4;
+
+/// The rig's bearing stiffness as printed in Table 3, N/m: 10,750 in X and 7,900 in Y ("k_1X
+/// and k_2X", "k_1Y and k_2Y"). Read as the stiffness of each bearing these put the plain
+/// rotor's peaks at about 1031, 1201, 1356 and 1614 rpm, far below the paper's simulated
+/// 1455, 1700, 1920 and 2280 rpm; twice them ([`JSV2011_STIFFNESS`]) reproduce those.
+pub const JSV2011_STIFFNESS_PRINTED: [f64; 2] = [10_750.0, 7_900.0];
+
+/// The rig's bearing stiffness used by the preset, N/m per bearing: twice the printed values
+/// (each bearing housing hangs on springs; the printed value read as per spring pair, two
+/// acting per direction), which reproduce the paper's simulated peaks
+/// (docs/guide/anisotropic.rst).
+pub const JSV2011_STIFFNESS: [f64; 2] = [21_500.0, 15_800.0];
 
 /// Balls per race (+z, −z): half of `n_balls` each, the race at +z gets the odd one.
 pub fn balls_per_race(p: &Params) -> [usize; 2] {

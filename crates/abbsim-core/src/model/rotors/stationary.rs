@@ -74,6 +74,36 @@ pub struct StationaryRotor {
     pub polar_inertia: Option<f64>,
 }
 
+/// Scale the stiffness of `r` for the supports' anisotropy δ ([`crate::Param::Anisotropy`]):
+/// entries within the x–z plane (each node's x and its rotation about y, b) × (1 + δ), within
+/// the y–z plane (y and a) × (1 − δ), between the planes × √(1 − δ²) (which keeps a symmetric
+/// positive-definite stiffness so). Nothing for δ = 0 (bit for bit).
+pub fn apply_anisotropy(r: &mut StationaryRotor, delta: f64) {
+    if delta == 0.0 {
+        return;
+    }
+    let n = r.ndof();
+    let mut f = vec![1.0; n];
+    for node in &r.nodes {
+        f[node.translation[0]] = 1.0 + delta;
+        f[node.translation[1]] = 1.0 - delta;
+        if let Some([a, b]) = node.tilt {
+            f[a] = 1.0 - delta;
+            f[b] = 1.0 + delta;
+        }
+    }
+    for i in 0..n {
+        for j in 0..n {
+            let s = if f[i] == f[j] {
+                f[i]
+            } else {
+                (f[i] * f[j]).sqrt()
+            };
+            r.stiffness[i * n + j] *= s;
+        }
+    }
+}
+
 /// The column map of a signed permutation S: entry j is `(k, c)` with `S_kj = c`.
 fn inverse(s: &[Option<(usize, f64)>]) -> Vec<Option<(usize, f64)>> {
     let mut inv = vec![None; s.len()];

@@ -50,7 +50,7 @@ pub fn stationary(p: &Params) -> StationaryRotor {
     let k0 = vec![
         k, 0.0, 0.0, -kc, 0.0, k, kc, 0.0, 0.0, kc, kr, 0.0, -kc, 0.0, 0.0, kr,
     ];
-    StationaryRotor {
+    let mut r = StationaryRotor {
         coords: ["x", "y", "alpha", "beta"]
             .into_iter()
             .map(String::from)
@@ -66,7 +66,9 @@ pub fn stationary(p: &Params) -> StationaryRotor {
             tilt: Some([2, 3]),
         }],
         polar_inertia: Some(jz),
-    }
+    };
+    super::stationary::apply_anisotropy(&mut r, p.anisotropy());
+    r
 }
 
 /// The paper's model of `p`.
