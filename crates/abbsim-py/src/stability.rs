@@ -522,3 +522,39 @@ pub fn onset_speeds_py(
         .map(|o| (o.omega_ratio, o.from.name(), o.to.name()))
         .collect())
 }
+
+/// The harmonic state matrices (A0, Ac, As) of the balanced state's linearization with
+/// anisotropic supports, scaled units, and the scaled period pi/(omega/omega0): the linear
+/// periodic system `x' = (A0 + cos(2 w t) Ac + sin(2 w t) As) x` whose monodromy gives the
+/// Floquet multipliers (for the benchmark against scipy and the independent cross-check).
+#[pyfunction]
+#[pyo3(name = "_floquet_matrices")]
+#[allow(clippy::type_complexity)]
+pub fn floquet_matrices_py<'py>(
+    py: Python<'py>,
+    p: Input<'_>,
+) -> PyResult<(
+    Bound<'py, numpy::PyArray2<f64>>,
+    Bound<'py, numpy::PyArray2<f64>>,
+    Bound<'py, numpy::PyArray2<f64>>,
+    f64,
+)> {
+    let model = p.model()?;
+    let pr = abbsim_core::stability::Problem::new(&model);
+    let [a0, ac, as_] = pr.harmonic_at(model.omega()).py()?;
+    let period = std::f64::consts::PI / (model.omega() / pr.omega0());
+    let n = a0.nrows();
+    let arr = |m: Vec<f64>| -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+        // nalgebra is column-major: the transpose's storage is the row-major matrix
+        Ok(crate::raw::shaped(py, m, [n, n])?.into_bound(py))
+    };
+    let rm = |m: &dyn Fn(usize, usize) -> f64| -> Vec<f64> {
+        (0..n * n).map(|k| m(k / n, k % n)).collect()
+    };
+    Ok((
+        arr(rm(&|i, j| a0[(i, j)]))?,
+        arr(rm(&|i, j| ac[(i, j)]))?,
+        arr(rm(&|i, j| as_[(i, j)]))?,
+        period,
+    ))
+}

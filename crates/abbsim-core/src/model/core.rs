@@ -1,6 +1,8 @@
 //! [`Model`]: a rotor with its races, imbalance and nominal spin, checked and compiled for
 //! evaluation (see the module docs of `crate::model` for the equations).
 
+pub mod aniso;
+
 use super::fused;
 use super::races::{CentreMap, Imbalance, Race};
 use super::rotor::LinearRotor;
@@ -41,7 +43,7 @@ pub struct Model {
     pub(super) disk: Option<DiskOnShaft>,
     pub(super) ev: Vec<RaceEval>,
     /// The anisotropic supports' terms, if the rotor has them (`model/aniso.rs`).
-    pub(super) aniso: Option<std::sync::Arc<super::aniso::Aniso>>,
+    pub(super) aniso: Option<std::sync::Arc<aniso::Aniso>>,
 }
 
 impl Model {
@@ -145,7 +147,7 @@ impl Model {
             });
             first += r.n_balls;
         }
-        let aniso = super::aniso::Aniso::of(&rotor).map(std::sync::Arc::new);
+        let aniso = aniso::Aniso::of(&rotor).map(std::sync::Arc::new);
         Ok(Model {
             rotor,
             races,

@@ -41,7 +41,6 @@
 //! every number (including the never-settling ω = ω0 response, which amplifies one ulp to O(1)
 //! in 20 s) is bit-identical; `tests/python/test_golden_paper.py` guards it.
 
-mod aniso;
 mod assemble;
 pub mod balance;
 mod core;
@@ -57,9 +56,9 @@ pub mod structure;
 mod system;
 mod tape;
 
+pub use self::core::aniso::ANISOTROPIC_AUTONOMOUS;
 pub use self::core::{MAX_RACES, Model};
 pub use crate::params::RotorKind;
-pub use aniso::ANISOTROPIC_AUTONOMOUS;
 pub use balance::{Balance, EDGE_ULPS, RaceBalance, fan_angle};
 pub use family::{
     DEGENERATE_DRAG, DEGENERATE_IMBALANCE, DEGENERATE_OMEGA, ModelFamily,

@@ -16,7 +16,7 @@
 //! reaction `qᵀ (K_a R(2θ))ᵀ S q + (q̇ + ωSq)ᵀ (C_a R(2θ))ᵀ S q` (the virtual work of the support
 //! forces when the spinning frame turns at fixed q; zero for isotropic supports).
 
-use super::core::Model;
+use super::Model;
 
 /// What the analyses that need autonomous spinning-frame equations say on anisotropic supports
 /// (the one statement; [`Model::refuse_anisotropic`]).
@@ -26,8 +26,7 @@ constant spin): the balanced state's stability is then a Floquet problem (stabil
 onset_speeds and stability_map give it), the rotor alone has its stationary-frame modes \
 (campbell and critical_speeds with balancer = false), and every other motion is one for \
 simulate";
-use super::rotor::LinearRotor;
-use super::system::SpinState;
+use crate::model::{LinearRotor, SpinState};
 
 /// The precomputed anisotropic terms of a model (nr × nr, row-major): `K_a`, `K_a S`, `C_a`,
 /// `C_a S`, and the generator `S` as a signed permutation.
@@ -138,7 +137,7 @@ impl Model {
 
     /// Adds the anisotropic supports' forces `K_a R(2θ) q + C_a R(2θ)(q̇ + ωSq)` to the rotor
     /// rows of `force` (nothing for isotropic supports).
-    pub(super) fn add_aniso_force(
+    pub(crate) fn add_aniso_force(
         &self,
         spin: SpinState,
         q: &[f64],
@@ -162,7 +161,7 @@ impl Model {
 
     /// Adds the anisotropic supports' tangents to the rotor rows of `dq` (∂/∂q:
     /// `K_a R(2θ) + ω C_a R(2θ) S`) and `dqd` (∂/∂q̇: `C_a R(2θ)`), row stride `ld`.
-    pub(super) fn add_aniso_tangents(
+    pub(crate) fn add_aniso_tangents(
         &self,
         spin: SpinState,
         ld: usize,

@@ -1,0 +1,267 @@
+"""Anisotropic and cross-coupled supports from Python (issue 23).
+
+* analytic: the anisotropic Jeffcott rotor's split criticals sqrt(k(1 +- delta)/M) and its
+  elliptic unbalance response against an independent numpy closed form of the stationary frame;
+  parameters, errors, pickling;
+* literature: the JSV 2011 rig's plain-rotor peaks (their simulated 1455, 1700, 1920, 2280 rpm;
+  measured 1415, 1675, 1944, 2310 rpm) with the stiffness read as twice Table 3, and what the
+  literal reading gives; the ENOC 2008 critical speeds as printed (per-direction formula) and
+  exact; the ENOC 2008 / IJNLM 2011 statements on the balanced state's stability, point by point
+  with the Floquet verdict; the rig paper's statements on the balancer's response (worse below
+  the first resonance, better above 3000 rpm) by simulation beside the plain rotor.
+"""
+
+from __future__ import annotations
+
+import pickle
+
+import numpy as np
+import pytest
+
+import abbsim
+
+RPM = 2 * np.pi / 60
+
+
+def jeffcott(delta: float, zeta: float = 0.0) -> abbsim.Params:
+    return abbsim.Params.paper().replace(rotor="jeffcott", zeta_t=zeta, anisotropy=delta)
+
+
+def test_analytic_jeffcott_split_criticals_are_sqrt_k_one_plus_minus_delta_over_m():
+    p = jeffcott(0.25)
+    k = 12 * p.EI / p.L**3
+    want = np.sqrt(np.array([k * 0.75, k * 1.25]) / p.M)
+    w, whirl = abbsim.critical_speeds(p, omega_ratio=(0.0, 3.0), whirl=True)
+    np.testing.assert_allclose(w, want, rtol=1e-9)
+    # undamped, no gyroscopic coupling: the orbits are lines (x alone, y alone)
+    assert whirl == ("mixed", "mixed")
+    per = abbsim.critical_speeds_per_direction(p, omega_ratio=(0.0, 3.0))
+    np.testing.assert_allclose(per["x"], want[1:], rtol=1e-9)
+    np.testing.assert_allclose(per["y"], want[:1], rtol=1e-9)
+    # isotropic: one forward critical, and the per-direction approximation is refused
+    iso = jeffcott(0.0)
+    assert len(abbsim.critical_speeds(iso, omega_ratio=(0.0, 3.0))) == 1
+    with pytest.raises(abbsim.ParameterError, match="supports"):
+        abbsim.critical_speeds_per_direction(iso)
+
+
+def test_analytic_jeffcott_unbalance_response_equals_numpy_closed_form():
+    p = jeffcott(0.3, zeta=0.03)
+    r = np.linspace(0.0, 2.0, 81)
+    u = abbsim.unbalance_response(p, omega_ratio=r)
+    k = 12 * p.EI / p.L**3
+    kk = np.diag([k * 1.3, k * 0.7])
+    cc = np.diag([p.c_t, p.c_t])
+    me = p.M * p.eps
+    for i, w in enumerate(r * p.omega0):
+        a = kk - w * w * p.M * np.eye(2) + 1j * w * cc
+        x = np.linalg.solve(a, me * w * w * np.array([1.0, -1.0j]))
+        fwd, bwd = abs((x[0] + 1j * x[1]) / 2), abs((np.conj(x[0]) + 1j * np.conj(x[1])) / 2)
+        scale = max(abs(x).max(), 1e-300)
+        assert abs(u.amplitude_x[0, i] - abs(x[0])) <= 1e-10 * scale
+        assert abs(u.amplitude_y[0, i] - abs(x[1])) <= 1e-10 * scale
+        assert abs(u.forward[0, i] - fwd) <= 1e-10 * scale
+        assert abs(u.backward[0, i] - bwd) <= 1e-10 * scale
+        np.testing.assert_allclose(u.stationary[i], x, atol=1e-10 * scale)
+    # backward whirl only between the split criticals
+    back = r[u.backward[0] > u.forward[0]]
+    assert back.size > 0 and back.min() > np.sqrt(0.7) and back.max() < np.sqrt(1.3)
+    # isotropic: the new fields are the circular whirl's
+    iso = abbsim.unbalance_response(jeffcott(0.0, zeta=0.03), omega_ratio=r)
+    np.testing.assert_array_equal(iso.forward, iso.amplitude)
+    assert not iso.backward.any()
+    np.testing.assert_array_equal(iso.amplitude_x, iso.amplitude)
+
+
+def test_anisotropy_parameter_rules_dict_and_pickle():
+    p = abbsim.Params.paper()
+    assert "anisotropy" not in p.to_dict()
+    q = p.replace(anisotropy=0.2)
+    assert q.anisotropy == 0.2 and q.to_dict()["anisotropy"] == 0.2
+    assert pickle.loads(pickle.dumps(q)) == q
+    for bad in (1.0, -1.0, float("nan"), float("inf"), 3.0):
+        with pytest.raises(abbsim.ParameterError, match="anisotropy"):
+            p.replace(anisotropy=bad)
+    # every built-in rotor takes it; its balanced state gets a Floquet analysis
+    for rotor in ("stodola-green", "jeffcott", "rigid-two-plane"):
+        base = p if rotor == "stodola-green" else p.replace(rotor=rotor)
+        if rotor == "rigid-two-plane":
+            base = abbsim.Params.rodrigues_2011(mass_ratio=0.01, eccentricity_ratio=0.005, omega_ratio=3.0)
+        st = abbsim.stability(base.replace(anisotropy=0.1))
+        assert st.period is not None and len(st.multipliers) > 0, rotor
+        assert abbsim.stability(base).period is None
+        assert pickle.loads(pickle.dumps(st)) == st
+        assert "Floquet" in repr(st)
+
+
+def test_matrices_accept_anisotropic_supports_and_refuse_a_rotor_that_is_not_round():
+    m = np.diag([2.0, 2.0])
+    r = abbsim.Rotor.from_matrices(M=m, K=np.diag([1.3e5, 0.8e5]), C=np.diag([40.0, 30.0]), nodes={"disk": (0, 1)})
+    s = abbsim.System(r, balancers=[abbsim.Balancer(node=0, n_balls=2, ball_mass=0.02, radius=0.05, drag=1e-3)],
+                      imbalances=[abbsim.Imbalance(node=0, me=2e-4)], omega=400.0)
+    st = abbsim.stability(s)
+    assert st.verdict in ("stable", "unstable") and abs(st.period - np.pi / 400.0) < 1e-15
+    # cross-coupled (non-symmetric) stiffness, as fluid-film bearings have it, is accepted
+    abbsim.Rotor.from_matrices(M=m, K=np.array([[1.0e5, 2e3], [-3e3, 1.1e5]]), nodes={"disk": (0, 1)})
+    with pytest.raises(abbsim.ParameterError, match="M"):
+        abbsim.Rotor.from_matrices(M=np.diag([2.0, 2.2]), K=np.diag([1e5, 1e5]), nodes={"disk": (0, 1)})
+    # analyses that need autonomous equations say so, naming the supports
+    with pytest.raises(abbsim.ParameterError, match="supports"):
+        abbsim.unbalanced_equilibria(s)
+    with pytest.raises(abbsim.ParameterError, match="supports"):
+        abbsim.stick_set(s, 0.01, n=8)
+    with pytest.raises(abbsim.ParameterError, match="supports"):
+        abbsim.continuation(s, "omega", (300.0, 500.0))
+    with pytest.raises(abbsim.ParameterError, match="supports"):
+        abbsim.campbell(s, omega_ratio=[0.5, 1.0], balancer=True)
+
+
+def rig_peaks(system: abbsim.System) -> np.ndarray:
+    """The rig paper's measure, the mean of the largest displacements at the two bearings
+    (their eq. (3)), of the plain rotor against speed; its peaks, rpm."""
+    from scipy.signal import find_peaks
+
+    rpm = np.arange(800.0, 3000.0, 1.0)
+    u = abbsim.unbalance_response(system, omega=rpm * RPM)
+    x = u.stationary
+    amax = 0.0
+    for z in (0.110, -0.150):
+        xx, yy = x[:, 0] + z * x[:, 3], x[:, 1] - z * x[:, 2]
+        amax = amax + 0.5 * (abs((xx + 1j * yy) / 2) + abs((np.conj(xx) + 1j * np.conj(yy)) / 2))
+    return rpm[find_peaks(amax)[0]]
+
+
+def test_literature_jsv2011_rig_plain_rotor_peaks():
+    simulated, measured = [1455, 1700, 1920, 2280], [1415, 1675, 1944, 2310]
+    peaks = rig_peaks(abbsim.System.jsv2011_rig())
+    assert len(peaks) == 4, peaks
+    # the paper's own model, within 5 rpm; the measurement within 3 %
+    assert np.abs(peaks - simulated).max() <= 5, peaks
+    assert (np.abs(peaks - measured) / measured).max() <= 0.035, peaks
+    # Table 3 read literally (each bearing 10,750 / 7,900 N/m): every peak about 30 % low
+    literal = rig_peaks(abbsim.System.jsv2011_rig(printed_stiffness=True))
+    assert len(literal) == 4 and (literal < 0.75 * np.array(simulated)).all(), literal
+    with pytest.raises(abbsim.ParameterError, match="washers"):
+        abbsim.System.jsv2011_rig(washers=5)
+
+
+def test_literature_jsv2011_balancer_worse_below_the_first_resonance_better_above_3000_rpm():
+    """Sec. 6.1 (3 washers): "for speeds below the first resonance the vibration amplitude for
+    the rotor with the balls is increased, whereas, for speeds higher than this resonance the
+    vibration level is reduced"; Sec. 6.3 and 7: above 3000 rpm consistently reduced, the balls
+    near their balanced positions."""
+
+    def amax_abb(rpm: float) -> float:
+        w = rpm * RPM
+        s = abbsim.System.jsv2011_rig(omega=w)
+        t = 2 * np.pi / w
+        sol = abbsim.simulate(s, t_end=8.0, method="dop853", t_eval=np.linspace(8.0 - 2 * t, 8.0, 200))
+        th = w * sol.t
+        c, sn = np.cos(th), np.sin(th)
+        q = sol.q
+        x, y = c * q[:, 0] - sn * q[:, 1], sn * q[:, 0] + c * q[:, 1]
+        a, b = c * q[:, 2] - sn * q[:, 3], sn * q[:, 2] + c * q[:, 3]
+        return sum(0.5 * np.hypot(x + z * b, y - z * a).max() for z in (0.110, -0.150))
+
+    def amax_plain(rpm: float) -> float:
+        x = abbsim.unbalance_response(abbsim.System.jsv2011_rig(), omega=[rpm * RPM]).stationary[0]
+        out = 0.0
+        for z in (0.110, -0.150):
+            xx, yy = x[0] + z * x[3], x[1] - z * x[2]
+            out += 0.5 * (abs((xx + 1j * yy) / 2) + abs((np.conj(xx) + 1j * np.conj(yy)) / 2))
+        return out
+
+    for rpm in (900.0, 1200.0):
+        assert amax_abb(rpm) > 1.5 * amax_plain(rpm), rpm
+    for rpm in (3200.0, 4000.0, 5000.0):
+        assert amax_abb(rpm) < 0.5 * amax_plain(rpm), rpm
+
+
+def enoc2008(omega: float, m: float = 1e-4, eps: float = 1e-4, anisotropic: bool = True) -> abbsim.System:
+    """ENOC 2008 eq. (4) with the anisotropic supports of eq. (7) (non-dimensional): M = R = 1,
+    Jt = 3.25, Jp = 0.5, Kx = [[1, 0], [0, 9]], Ky = [[5, 0], [0, 45]] (eq. (5) in both
+    directions if not anisotropic), C = 0.02 K, two balls per race at z = +-2, c_b/m = 0.01,
+    static imbalance eps (Fig. 3(b): m = eps = 1e-4)."""
+    x, y, a, b = 0, 1, 2, 3
+    k = np.zeros((4, 4))
+    k[x, x], k[b, b] = 1.0, 9.0
+    k[y, y], k[a, a] = (5.0, 45.0) if anisotropic else (1.0, 9.0)
+    g = np.zeros((4, 4))
+    g[a, b], g[b, a] = 0.5, -0.5
+    rotor = abbsim.Rotor.from_matrices(
+        M=np.diag([1.0, 1.0, 3.25, 3.25]), K=k, C=0.02 * k, G=g, nodes={"rotor": (0, 1, 2, 3)}, polar_inertia=0.5
+    )
+    balancers = [
+        abbsim.Balancer(node=0, n_balls=2, ball_mass=m, radius=1.0, drag=0.01 * m, offset=z, tilt_terms=False)
+        for z in (2.0, -2.0)
+    ]
+    return abbsim.System(rotor, balancers=balancers, imbalances=[abbsim.Imbalance(node=0, me=eps)], omega=omega)
+
+
+def test_literature_enoc2008_critical_speeds_printed_and_exact():
+    s = enoc2008(1.0)
+    # as printed (eq. (7): the per-direction formula): 1, 1.81, 2.24, 4.05
+    per = abbsim.critical_speeds_per_direction(s, omega_ratio=(0.0, 5.0))
+    np.testing.assert_allclose(np.sort(np.r_[per["x"], per["y"]]), [1.0, 1.81, 2.24, 4.05], atol=0.005)
+    # exact, of the spinning rotor: the conical ones lower (IJNLM 2011 prints 1.65 and 3.79 from
+    # the response peaks)
+    w, whirl = abbsim.critical_speeds(s, omega_ratio=(0.0, 5.0), whirl=True)
+    np.testing.assert_allclose(w, [1.0, 1.659, 2.236, 3.774], atol=0.002)
+    assert abs(w[1] - 1.65) <= 0.015 and abs(w[3] - 3.79) <= 0.02
+    # the first conical mode whirls backward at its critical, the last forward
+    assert whirl[1] == "backward" and whirl[3] == "forward"
+
+
+def test_literature_enoc2008_floquet_statements_point_by_point():
+    """ENOC 2008 on case (7): stable balancing for supercritical speeds and at intervals between
+    the resonances, not near them; the bifurcation curves tend to the critical speeds as the
+    ball mass and eccentricity tend to zero; none of it in the subcritical regime."""
+    crit = abbsim.critical_speeds(enoc2008(1.0), omega_ratio=(0.0, 5.0))
+    verdict = {w: abbsim.stability(enoc2008(w)).verdict for w in np.round(np.arange(0.2, 6.01, 0.1), 10)}
+    # subcritical: unstable
+    assert all(v == "unstable" for w, v in verdict.items() if w < crit[0])
+    # near every resonance: unstable
+    for c in crit:
+        for w in (c - 0.05, c + 0.05):
+            assert abbsim.stability(enoc2008(w)).verdict == "unstable", w
+    # supercritical: stable from an onset above the highest critical speed on
+    onset = abbsim.onset_speeds(enoc2008(4.0), omega_ratio=(3.0, 6.0))
+    assert len(onset) == 1 and crit[-1] < onset[0] < 1.25 * crit[-1], onset
+    assert all(v == "stable" for w, v in verdict.items() if w > onset[0] + 0.05)
+    # an interval of stable balancing between the resonances
+    between = [w for w, v in verdict.items() if v == "stable" and crit[2] < w < crit[3]]
+    assert between, verdict
+    # the onset tends to the highest critical speed as m = eps -> 0
+    small = abbsim.onset_speeds(enoc2008(4.0, m=1e-6, eps=1e-6), omega_ratio=(3.0, 6.0))
+    assert len(small) == 1 and 0 < small[0] - crit[-1] < 0.1 * (onset[0] - crit[-1]) + 0.06, small
+    # with isotropic supports (eq. (5)) the autonomous analysis gives the same kind of answer
+    iso = abbsim.stability(enoc2008(3.0, anisotropic=False))
+    assert iso.period is None and iso.verdict == "stable"
+
+
+def test_cross_method_multipliers_equal_scipy_monodromy_and_maps_take_floquet():
+    """The multipliers equal those of an independent integration of the same periodic linear
+    system by scipy (DOP853, rtol 1e-11); a stability map of anisotropic parameters gives every
+    cell the verdict of ``stability``."""
+    from scipy.integrate import solve_ivp
+
+    p = abbsim.Params.paper().replace(anisotropy=0.2, omega_ratio=2.5)
+    a0, ac, as_, t = abbsim._abbsim._floquet_matrices(p)
+    n, w = a0.shape[0], np.pi / t
+
+    def rhs(s: float, y: np.ndarray) -> np.ndarray:
+        return ((a0 + np.cos(2 * w * s) * ac + np.sin(2 * w * s) * as_) @ y.reshape(n, n)).ravel()
+
+    sol = solve_ivp(rhs, (0.0, t), np.eye(n).ravel(), method="DOP853", rtol=1e-11, atol=1e-13)
+    ref = np.linalg.eigvals(sol.y[:, -1].reshape(n, n))
+    got = abbsim.stability(p).multipliers
+    for z in got:
+        assert np.abs(ref - z).min() <= 1e-8, z
+    x = ("omega_ratio", [0.8, 1.5, 2.5, 4.0])
+    y = ("mass_ratio", [0.05, 0.1])
+    m = abbsim.stability_map(p, x, y, method="full")
+    for iy, yv in enumerate(y[1]):
+        for ix, xv in enumerate(x[1]):
+            st = abbsim.stability(p.replace(mass_ratio=yv).replace(omega_ratio=xv))
+            assert m.verdict[iy][ix] == st.verdict
+            assert m.abscissa[iy, ix] == pytest.approx(st.abscissa, rel=1e-12, abs=1e-12)
