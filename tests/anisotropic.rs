@@ -735,3 +735,33 @@ fn cross_method_aniso_unbalance_response_equals_simulation_steady_state() {
             || resp.amplitude_y[0][0] > 1.2 * resp.amplitude_x[0][0]
     );
 }
+
+/// Floquet special points along the speed: at every change of verdict one multiplier sits on
+/// the unit circle (to the bisection's resolution), its kind follows from its angle, and the
+/// frequency of the motion it starts is |arg ρ| / T; isotropic supports are refused (their
+/// special points are Hopf points).
+#[test]
+fn analytic_floquet_points_sit_on_the_unit_circle() {
+    use abbsim::core::stability::{FloquetKind, floquet_points_with_cancel};
+    // (ω/ω0 of the model's own ω0, its lowest natural frequency: 116 rad/s here)
+    let m = paper_aniso_with(3.0, false);
+    let pts = floquet_points_with_cancel(&m, 2.5, 5.0, &mut || false).expect("points");
+    assert!(pts.len() == 3, "{pts:?}");
+    for f in &pts {
+        assert!((f.multiplier.norm() - 1.0).abs() <= 1e-5, "{f:?}");
+        let angle = f.multiplier.arg().abs();
+        let want = if angle <= 1e-3 {
+            FloquetKind::Fold
+        } else if std::f64::consts::PI - angle <= 1e-3 {
+            FloquetKind::PeriodDoubling
+        } else {
+            FloquetKind::NeimarkSacker
+        };
+        assert_eq!(f.kind, want);
+        let t = std::f64::consts::PI / f.onset.omega;
+        assert!((f.frequency - angle / t).abs() <= 1e-9 * f.onset.omega);
+        assert!(f.onset.from != f.onset.to);
+    }
+    let iso = Model::new(&Params::paper());
+    assert!(floquet_points_with_cancel(&iso, 0.5, 3.0, &mut || false).is_err());
+}

@@ -261,6 +261,39 @@ def onset_transitions(
     return list(_abbsim._onset_speeds(_input(p), lo, hi))
 
 
+def floquet_points(
+    p: Union[Params, System], omega_ratio: Sequence[float] = (0.0, 5.0)
+) -> list[tuple[float, str, str, str, complex, float]]:
+    """The Floquet special points of the balanced state on anisotropic supports along
+    omega/omega0: every change of verdict (as :func:`onset_transitions`) with the multiplier
+    that crosses the unit circle there and its kind.
+
+    Parameters
+    ----------
+    p : Params or System
+        A system with anisotropic supports (``Params.replace(anisotropy=...)``, or matrices).
+    omega_ratio : (float, float), optional
+        The range ``(lo, hi)`` of omega/omega0, as :func:`onset_transitions`.
+
+    Returns
+    -------
+    list of (float, str, str, str, complex, float)
+        ``(omega_ratio, verdict_below, verdict_above, kind, multiplier, frequency)``: ``kind`` is
+        ``"fold"`` (a real multiplier through +1), ``"period_doubling"`` (through -1: a motion
+        once per revolution in the spinning frame) or ``"neimark_sacker"`` (a complex pair: a
+        quasi-periodic motion); ``multiplier`` the critical one (Im >= 0), ``frequency`` its
+        ``|arg| / T`` in rad/s (spinning frame, modulo 2 omega).
+
+    Raises
+    ------
+    ParameterError
+        For isotropic supports (named ``supports``: their special points are Hopf points) or an
+        invalid range.
+    """
+    lo, hi = _range(omega_ratio)
+    return [(w, a, b, k, complex(*rho), f) for w, a, b, k, rho, f in _abbsim._floquet_points(_input(p), lo, hi)]
+
+
 def onset_speeds(p: Union[Params, System], omega_ratio: Sequence[float] = (0.0, 5.0)) -> list[float]:
     """Every unstable/stable transition along omega/omega0, as omega_ratio values.
 

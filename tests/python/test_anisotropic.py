@@ -265,3 +265,39 @@ def test_cross_method_multipliers_equal_scipy_monodromy_and_maps_take_floquet():
             st = abbsim.stability(p.replace(mass_ratio=yv).replace(omega_ratio=xv))
             assert m.verdict[iy][ix] == st.verdict
             assert m.abscissa[iy, ix] == pytest.approx(st.abscissa, rel=1e-12, abs=1e-12)
+
+
+def test_floquet_points_of_enoc2008_and_hostile_speeds():
+    """The special points of the ENOC 2008 rotor's balanced state between its highest critical
+    speed and 6: one change to stable, where a multiplier crosses the unit circle; isotropic
+    supports are refused; a speed too low for a bounded monodromy is refused, naming omega."""
+    pts = abbsim.floquet_points(enoc2008(4.0), omega_ratio=(3.9, 6.0))
+    assert len(pts) == 1, pts
+    w, below, above, kind, rho, freq = pts[0]
+    assert (below, above) == ("unstable", "stable") and kind in ("fold", "period_doubling", "neimark_sacker")
+    assert abs(abs(rho) - 1.0) <= 1e-5 and 0.0 <= freq <= w * enoc2008(w).omega0 + 1e-9
+    with pytest.raises(abbsim.ParameterError, match="supports"):
+        abbsim.floquet_points(abbsim.Params.paper())
+    with pytest.raises(abbsim.ParameterError, match="omega"):
+        abbsim.stability(abbsim.Params.paper().replace(anisotropy=0.2, omega_ratio=1e-7))
+    # omega = 0: the frames coincide, the autonomous analysis (supports at theta = 0)
+    st0 = abbsim.stability(abbsim.Params.paper().replace(anisotropy=0.2, omega_ratio=0.0))
+    assert st0.period is None
+
+
+def test_every_spin_and_the_ensembles_take_anisotropic_supports():
+    p = abbsim.Params.paper().replace(anisotropy=0.2, omega_ratio=3.0)
+    w0 = p.omega0
+    # a run-up and a motor: the supports turn with the integrated spin angle
+    ramp = abbsim.simulate(p, t_end=0.3, spin=abbsim.Spin.ramp(2.0 * w0, 3.0 * w0, 0.2))
+    assert ramp.success and np.isfinite(ramp.q).all()
+    motor = abbsim.simulate(p, t_end=0.3, spin=abbsim.Spin.motor(stall_torque=2.0, omega_no_load=4.0 * w0, omega_start=2.0 * w0, inertia=1e-4))
+    assert motor.success and motor.omega[-1] > 2.0 * w0
+    # an ensemble member equals simulate
+    e = abbsim.ensemble(params=[p], t_end=0.3)
+    s = abbsim.simulate(p, t_end=0.3)
+    np.testing.assert_array_equal(e.final_q[0], s.q[-1])
+    # isotropic supports at delta = 0 are today's, bit for bit
+    a = abbsim.simulate(abbsim.Params.paper(), t_end=0.05)
+    b = abbsim.simulate(abbsim.Params.paper().replace(anisotropy=0.0), t_end=0.05)
+    assert a == b

@@ -483,5 +483,24 @@ def test_core_from_ross_node_numbers_and_refusals(build: Any) -> None:
     assert np.asarray(c.frequency).shape == (2, 28)
     with pytest.raises(abbsim.ParameterError, match=r"node 6.*speed="):
         abbsim.Rotor.from_ross(build("speed_dependent"))
-    with pytest.raises(abbsim.ParameterError, match=r"node 6"):
-        abbsim.Rotor.from_ross(build("anisotropic"))
+
+
+def test_core_from_ross_anisotropic_bearing_campbell_equals_live_ross(build: Any) -> None:
+    """Anisotropic bearings (issue 23: kyy = 0.8 kxx at node 6) are carried over by
+    ``Rotor.from_ross``; abbsim's stationary-frame modes of the rotor alone (exact there) equal
+    ROSS's ``run_modal``: frequencies and log decrements (1e-6), whirl where ROSS says forward or
+    backward; the split pairs are there (no frequency twice)."""
+    rotor = build("anisotropic")
+    speeds = np.array([0.0, 150.0, 400.0, 900.0])
+    lam = np.array([_lateral_ross_modal(rotor, float(w)) for w in speeds])
+    with np.errstate(all="ignore"):
+        whirl = np.array(
+            [
+                _generator().lateral_modes(rotor.run_modal(speed=float(w), num_modes=2 * rotor.ndof, sparse=False))["whirl"]
+                for w in speeds
+            ]
+        )
+    c = _core_campbell(abbsim.Rotor.from_ross(rotor), speeds)
+    _assert_campbell_equals_ross(c, lam.imag, _log_dec(lam), whirl)
+    f = np.asarray(c.frequency)[0]
+    assert np.min(np.diff(f[:4])) > 1e-3 * f[0], f[:4]

@@ -523,6 +523,44 @@ pub fn onset_speeds_py(
         .collect())
 }
 
+/// Floquet special points as (omega_ratio, from, to, kind, (re, im) of the multiplier,
+/// frequency rad/s).
+#[pyfunction]
+#[pyo3(name = "_floquet_points")]
+#[allow(clippy::type_complexity)]
+pub fn floquet_points_py(
+    py: Python<'_>,
+    p: Input<'_>,
+    lo: f64,
+    hi: f64,
+) -> PyResult<
+    Vec<(
+        f64,
+        &'static str,
+        &'static str,
+        &'static str,
+        (f64, f64),
+        f64,
+    )>,
+> {
+    let model = p.model()?;
+    let v = detach_with_signals(py, Duration::ZERO, |hook| {
+        stability::floquet_points_with_cancel(&model, lo, hi, hook)
+    })?;
+    Ok(v.into_iter()
+        .map(|f| {
+            (
+                f.onset.omega_ratio,
+                f.onset.from.name(),
+                f.onset.to.name(),
+                f.kind.name(),
+                (f.multiplier.re, f.multiplier.im),
+                f.frequency,
+            )
+        })
+        .collect())
+}
+
 /// The harmonic state matrices (A0, Ac, As) of the balanced state's linearization with
 /// anisotropic supports, scaled units, and the scaled period pi/(omega/omega0): the linear
 /// periodic system `x' = (A0 + cos(2 w t) Ac + sin(2 w t) As) x` whose monodromy gives the

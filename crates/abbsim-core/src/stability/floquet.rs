@@ -32,7 +32,13 @@ pub const FLOQUET_MIN_STEPS: usize = 8;
 
 /// Most steps per period: a spin speed so low that one period needs more (T = π/Ω grows
 /// without bound as Ω → 0) is refused ([`AbbError::InvalidOption`] naming `omega`).
-pub const FLOQUET_MAX_STEPS: usize = 1_000_000;
+pub const FLOQUET_MAX_STEPS: usize = 200_000;
+
+/// Most work of one monodromy, in multiply-adds (steps × 12 stages × d × (2d)² for the state
+/// dimension 2d): about 2–5 s on one core. A monodromy is not interruptible, so a larger one (a
+/// large finite-element rotor, or a low speed) is refused up front, naming `omega` and the
+/// size, instead of running for minutes (reduce the model, e.g. to its lowest modes).
+pub const FLOQUET_MAX_WORK: f64 = 1e10;
 
 /// The lower half `B(θ) = B0 + cos 2θ Bc + sin 2θ Bs` (d × 2d, row-major) of the state matrix
 /// `A(θ) = [[0, I], [B(θ)]]` of the linearization about the balanced state (module docs).
@@ -72,12 +78,29 @@ impl Harmonic {
                 "omega",
                 w,
                 format!(
-                    "is too low for the Floquet analysis of anisotropic supports: one period \
-                     pi/omega would need {n:.3e} steps (more than {FLOQUET_MAX_STEPS})"
+                    "(omega/omega0) is too low for the Floquet analysis of anisotropic supports: \
+                     one period pi/omega would need {n:.3e} steps (more than {FLOQUET_MAX_STEPS})"
                 ),
             ));
         }
-        Ok((n as usize).max(FLOQUET_MIN_STEPS))
+        let steps = (n as usize).max(FLOQUET_MIN_STEPS);
+        let d = self.d as f64;
+        let work = steps as f64 * 12.0 * d * 4.0 * d * d;
+        if work > FLOQUET_MAX_WORK {
+            return Err(AbbError::option(
+                "omega",
+                w,
+                format!(
+                    "(omega/omega0): the Floquet analysis of anisotropic supports would take \
+                     {work:.2e} multiply-adds here ({steps} steps of a state of dimension {}), \
+                     more than the cap of {FLOQUET_MAX_WORK:.0e} (seconds of uninterruptible \
+                     work); use a higher speed or a smaller model (e.g. reduced to its lowest \
+                     modes)",
+                    2 * self.d
+                ),
+            ));
+        }
+        Ok(steps)
     }
 
     /// `out = A(θ) z` for z (2d × m, row-major): the upper half is z's lower half, the lower

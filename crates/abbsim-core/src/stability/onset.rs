@@ -5,6 +5,7 @@ use super::engine::Problem;
 use super::{Onset, Verdict};
 use crate::error::{AbbError, Result};
 use crate::model::Model;
+use nalgebra::Complex;
 
 /// Scan step of [`onset_speeds`] in ω/ω0, up to ω/ω0 = [`ONSET_SCAN_STEP`] /
 /// [`ONSET_SCAN_REL`] = 5.
@@ -152,6 +153,111 @@ pub fn onset_speeds_with_cancel(
             });
         }
         prev = Some((w, v));
+    }
+    Ok(out)
+}
+
+/// The kind of a Floquet special point of the balanced state on anisotropic supports: how its
+/// critical multiplier leaves (or enters) the unit circle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FloquetKind {
+    /// A real multiplier through +1: a fold or symmetry-breaking point of the balanced state
+    /// (a new state of the same period π/Ω).
+    Fold,
+    /// A real multiplier through −1: period doubling (a motion of period 2π/Ω, i.e. once per
+    /// revolution in the spinning frame).
+    PeriodDoubling,
+    /// A complex pair through the unit circle: Neimark–Sacker (a quasi-periodic motion with a
+    /// new frequency, [`FloquetPoint::frequency`]).
+    NeimarkSacker,
+}
+
+impl FloquetKind {
+    /// `"fold"`, `"period_doubling"`, `"neimark_sacker"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            FloquetKind::Fold => "fold",
+            FloquetKind::PeriodDoubling => "period_doubling",
+            FloquetKind::NeimarkSacker => "neimark_sacker",
+        }
+    }
+}
+
+/// A Floquet special point of the balanced state along the spin speed: a change of verdict of
+/// [`onset_speeds`] with its critical multiplier.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FloquetPoint {
+    /// The change of verdict (speed, verdicts below and above).
+    pub onset: Onset,
+    /// How the critical multiplier crosses the unit circle.
+    pub kind: FloquetKind,
+    /// The critical multiplier ρ at the point (|ρ| = 1 to the bisection's resolution; the one
+    /// with Im ρ ≥ 0 of a complex pair).
+    pub multiplier: Complex<f64>,
+    /// The frequency of the motion it starts, `|arg ρ| / T` (rad/s, spinning frame, modulo
+    /// 2Ω): 0 at a fold, Ω at a period doubling.
+    pub frequency: f64,
+}
+
+/// Angle, rad, within which a critical multiplier counts as real (+1 or −1).
+pub const FLOQUET_REAL_ANGLE: f64 = 1e-3;
+
+/// The Floquet special points of the balanced state on anisotropic supports along the spin
+/// speed in `[lo, hi]` (ω/ω0): every change of verdict of [`onset_speeds`], each with its
+/// critical multiplier (the non-structural multiplier nearest the unit circle at the point)
+/// and its kind: a real multiplier through +1 ([`FloquetKind::Fold`]) or −1
+/// ([`FloquetKind::PeriodDoubling`]), within [`FLOQUET_REAL_ANGLE`] of the real axis, or a
+/// complex pair ([`FloquetKind::NeimarkSacker`]).
+///
+/// # Errors
+/// [`AbbError::InvalidOption`] naming `supports` for isotropic supports (their special points
+/// are Hopf points: `onset_speeds`, and continuation); as [`onset_speeds_with_cancel`].
+pub fn floquet_points_with_cancel(
+    model: &Model,
+    lo: f64,
+    hi: f64,
+    cancel: &mut dyn FnMut() -> bool,
+) -> Result<Vec<FloquetPoint>> {
+    if !model.rotor().is_anisotropic() {
+        return Err(AbbError::option(
+            "supports",
+            "isotropic",
+            "Floquet special points are for anisotropic supports (isotropic ones have Hopf points: \
+             onset_speeds, continuation)",
+        ));
+    }
+    let onsets = onset_speeds_with_cancel(model, lo, hi, cancel)?;
+    let problem = Problem::new(model);
+    let mut out = Vec::with_capacity(onsets.len());
+    for o in onsets {
+        if cancel() {
+            return Err(AbbError::Cancelled);
+        }
+        let rep = problem.analyze(o.omega)?;
+        let period = rep.period.unwrap_or(f64::NAN);
+        // the structural multipliers are exactly 1; the critical one is the nearest other
+        let rho = rep
+            .multipliers
+            .iter()
+            .filter(|z| **z != Complex::new(1.0, 0.0))
+            .min_by(|a, b| (a.norm() - 1.0).abs().total_cmp(&(b.norm() - 1.0).abs()))
+            .copied()
+            .map(|z| if z.im < 0.0 { z.conj() } else { z })
+            .unwrap_or(Complex::new(f64::NAN, f64::NAN));
+        let angle = rho.im.atan2(rho.re).abs();
+        let kind = if angle <= FLOQUET_REAL_ANGLE {
+            FloquetKind::Fold
+        } else if std::f64::consts::PI - angle <= FLOQUET_REAL_ANGLE {
+            FloquetKind::PeriodDoubling
+        } else {
+            FloquetKind::NeimarkSacker
+        };
+        out.push(FloquetPoint {
+            onset: o,
+            kind,
+            multiplier: rho,
+            frequency: angle / period,
+        });
     }
     Ok(out)
 }
