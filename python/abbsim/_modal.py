@@ -655,6 +655,8 @@ def campbell(
 
 def _ratio_range(omega_ratio: object) -> tuple[float, float]:
     """The checked range ``(lo, hi)`` of omega/omega0 of the critical-speed functions."""
+    a: object
+    b: object
     try:
         a, b = omega_ratio  # type: ignore[misc]
     except (TypeError, ValueError):

@@ -50,11 +50,13 @@ What ROSS does, checked in its source (ROSS 3.2.0) and by the tests in
   integration with a speed ramp), a ``ross.MultiRotor`` (gear-coupled shafts spinning at
   different speeds: refused).
 
-Axisymmetry: the conversion to abbsim's spinning frame is exact only when every matrix commutes
-with the rotation of each node's ``(x, y)`` and ``(alpha, beta)`` pairs by 90 degrees about the
-axis (isotropic bearings ``kxx == kyy``, ``kxy == -kyx``, and the same for ``c`` and ``m``).
-:func:`ross_matrices` reports it (``"axisymmetric"``, with the largest violation per matrix and
-where it is); it does not refuse an anisotropic rotor itself.
+Axisymmetry: a matrix is axisymmetric when it commutes with the rotation of each node's
+``(x, y)`` and ``(alpha, beta)`` pairs by 90 degrees about the axis (isotropic bearings
+``kxx == kyy``, ``kxy == -kyx``, and the same for ``c`` and ``m``). :func:`ross_matrices` reports
+it (``"axisymmetric"``, with the largest violation per matrix and where it is); it does not
+refuse an anisotropic rotor itself. ``abbsim.Rotor.from_ross`` takes anisotropic bearings (``K``
+and ``C``: the spinning-frame equations are then periodic, docs/guide/anisotropic.rst) and
+refuses a mass or gyroscopic matrix that is not axisymmetric.
 """
 
 from __future__ import annotations

@@ -441,13 +441,24 @@ def test_core_from_matrices_natural_frequencies_equal_ross(fx: dict[str, Any]) -
     np.testing.assert_allclose(w, np.sort(fx["rest_undamped_wn"])[::2], rtol=RTOL, atol=0.0)
 
 
-def test_core_from_matrices_refuses_anisotropic_matrices(fx: dict[str, Any]) -> None:
+def test_core_from_matrices_takes_anisotropic_supports_and_refuses_an_anisotropic_mass(fx: dict[str, Any]) -> None:
+    """Issue 23: a stiffness that differs in the two directions (kyy = 0.8 kxx at node 6, a
+    bearing) is taken (the rotor's natural frequencies at rest split: no frequency twice at the
+    bearing's modes); a mass that is not round is refused, naming M and the node."""
     K = fx["K"].copy()
     iy = int(fx["layout"][6, 1])
-    K[iy, iy] *= 0.8  # kyy = 0.8 kxx at node 6
+    K[iy, iy] -= 0.2 * _generator().K_BEARING  # the bearing at node 6: kyy = 0.8 kxx
     nodes = {int(n): [int(i) for i in row] for n, row in zip(fx["nodes"], fx["layout"])}
-    with pytest.raises(abbsim.ParameterError, match=r"K.*node 6"):
-        abbsim.Rotor.from_matrices(M=fx["M"], K=K, C=fx["C"], G=fx["G"], nodes=nodes)
+    r = abbsim.Rotor.from_matrices(M=fx["M"], K=K, C=fx["C"], G=fx["G"], nodes=nodes)
+    w = _core_natural_frequencies(r)
+    iso = _core_natural_frequencies(_core_rotor_from_fixture(fx))
+    # every frequency once (the isotropic list has each pair once), the lowest pair split
+    assert len(w) == 2 * len(iso) and w[0] > 0.0 and w[1] - w[0] > 1e-4 * w[0], w[:4]
+    np.testing.assert_allclose(w[1::2][-3:], iso[-3:], rtol=1e-3)
+    M = fx["M"].copy()
+    M[iy, iy] *= 1.1
+    with pytest.raises(abbsim.ParameterError, match=r"M.*node 6"):
+        abbsim.Rotor.from_matrices(M=M, K=fx["K"], C=fx["C"], G=fx["G"], nodes=nodes)
 
 
 def _live(build: Any) -> tuple[Any, np.ndarray, np.ndarray, np.ndarray]:

@@ -19,10 +19,12 @@
 //!
 //! # Whirl
 //!
-//! A mode's orbit at each pair is an ellipse: the sum of a forward circle `|X_u + iX_v|` and a
-//! backward circle `|X_u − iX_v|` (eigenvector X of the eigenvalue with Im s > 0; ROSS's
-//! criterion, as in the module docs of [`super`]). The pair whirls forward where the forward
-//! circle is larger. The mode's eigenvalue is reported as `s` when the forward circles carry
+//! A mode's orbit at each node is an ellipse: the sum of a forward circle `|X_u + iX_v|` and a
+//! backward circle `|X_u − iX_v|` of its translation (eigenvector X of the eigenvalue with
+//! Im s > 0; ROSS's criterion, as in the module docs of [`super`], on the nodes' translations
+//! as ROSS's whirl is: with anisotropic supports a tilt pair can turn the other way). The node
+//! whirls forward where the forward circle is larger, and its orbit counts as a line where
+//! the two circles agree to [`LINE_ORBIT_REL`] of their size. The mode's eigenvalue is reported as `s` when the forward circles carry
 //! more (sum of squares over the pairs), else as `s̄` (so Im s < 0 is backward whirl, as for the
 //! isotropic rotor), and its whirl is `Forward`, `Backward` or `Mixed` by [`super::whirl_of`]. A
 //! mode whose orbits are lines (equal circles: e.g. the anisotropic Jeffcott rotor without
@@ -39,9 +41,9 @@ use crate::linalg::eigenpairs::eigenpairs_real;
 use crate::linearize::linearize_spin;
 use crate::model::{Model, SpinState};
 
-/// Relative difference of a pair's forward and backward circles below which its orbit counts
-/// as a line (neither direction).
-pub const LINE_ORBIT_REL: f64 = 1e-6;
+/// Relative difference of a node's forward and backward circles (against their sum) below
+/// which its orbit counts as a line (neither direction).
+pub const LINE_ORBIT_REL: f64 = 1e-9;
 
 /// The real stationary-frame matrices (M, D, E) of the rotor without balls `bare` at ω (module
 /// docs).
@@ -73,7 +75,9 @@ pub fn stationary_matrices(
 ///
 /// # Errors
 /// [`AbbError::InvalidOption`] if the mass matrix is singular; [`AbbError::Eigen`].
-pub fn modes(bare: &Model, pairs: &[[usize; 2]], omega: f64) -> Result<Vec<Mode>> {
+pub fn modes(bare: &Model, omega: f64) -> Result<Vec<Mode>> {
+    let translations: Vec<[usize; 2]> = bare.rotor().nodes.iter().map(|n| n.translation).collect();
+    let pairs = &translations[..];
     let nr = bare.ndof();
     let (m, d, e) = stationary_matrices(bare, omega)?;
     let lu = m.lu();
@@ -118,7 +122,7 @@ pub fn modes(bare: &Model, pairs: &[[usize; 2]], omega: f64) -> Result<Vec<Mode>
             let dirs: Vec<(f64, i8)> = circles
                 .iter()
                 .map(|&(f, b)| {
-                    let dir = if (f - b).abs() <= LINE_ORBIT_REL * big {
+                    let dir = if (f - b).abs() <= LINE_ORBIT_REL * (f + b) {
                         0
                     } else if f > b {
                         1

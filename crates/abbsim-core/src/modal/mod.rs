@@ -254,7 +254,7 @@ enum Setup {
     },
     /// The rotor alone on anisotropic supports: the real stationary-frame matrices
     /// ([`aniso`]).
-    RotorAniso { bare: Model, pairs: Vec<[usize; 2]> },
+    RotorAniso { bare: Model },
 }
 
 fn setup(model: &Model, balancer: bool) -> Result<Setup> {
@@ -264,7 +264,7 @@ fn setup(model: &Model, balancer: bool) -> Result<Setup> {
         let nr = rotor.ndof();
         let bare = Model::from_parts(rotor.clone(), vec![], Imbalance::none(nr), model.omega())?;
         if rotor.is_anisotropic() {
-            return Ok(Setup::RotorAniso { bare, pairs });
+            return Ok(Setup::RotorAniso { bare });
         }
         let poly = Pencil::new(&bare, &pairs).map(Box::new);
         return Ok(Setup::Rotor { bare, pairs, poly });
@@ -628,7 +628,7 @@ fn modes_at_with(setup: &Setup, omega: f64, backward_shapes: bool) -> Result<Vec
             modes_rotor(bare, pairs, poly.as_deref(), omega, backward_shapes)?
         }
         Setup::Balancer { model, q_eq, pairs } => modes_balancer(model, q_eq, pairs, omega)?,
-        Setup::RotorAniso { bare, pairs } => aniso::modes(bare, pairs, omega)?,
+        Setup::RotorAniso { bare } => aniso::modes(bare, omega)?,
     };
     sort_modes(&mut m);
     Ok(m)

@@ -79,10 +79,10 @@ impl PyRotor {
     /// Parameters
     /// ----------
     /// M, K : array_like, shape (n, n)
-    ///     Mass (symmetric positive definite) and stiffness (symmetric), SI (kg, N/m; kg m^2,
-    ///     N m/rad for tilts).
+    ///     Mass (symmetric positive definite, axisymmetric) and stiffness (may be anisotropic
+    ///     or cross-coupled: see Notes), SI (kg, N/m; kg m^2, N m/rad for tilts).
     /// C, C_rot, G : array_like, shape (n, n), optional
-    ///     Damping on absolute velocities (symmetric), damping rotating with the shaft
+    ///     Damping on absolute velocities (may be anisotropic or cross-coupled), damping rotating with the shaft
     ///     (symmetric), gyroscopic (skew; the term ``Omega G q'``). Default zero.
     /// nodes : sequence or dict (keyword)
     ///     The layout: per node ``(ix, iy)`` or ``(ix, iy, ia, ib)`` coordinate indices
@@ -100,10 +100,19 @@ impl PyRotor {
     /// ------
     /// ParameterError
     ///     Naming the matrix or node: a shape, a non-finite entry, ``M`` not symmetric
-    ///     positive definite, ``K``/``C``/``C_rot`` not symmetric, ``G`` not skew, a
-    ///     coordinate in no pair or two, a matrix that is not axisymmetric (does not commute
-    ///     with the rotation of every node's pairs: the conversion to abbsim's spinning frame
-    ///     is exact only for an axisymmetric rotor) with the node and the relative size.
+    ///     positive definite, ``C_rot`` not symmetric, ``G`` not skew, a coordinate in no pair
+    ///     or two, an ``M``, ``C_rot`` or ``G`` that is not axisymmetric (does not commute with
+    ///     the rotation of every node's pairs: a rotor that is not round) with the node and the
+    ///     relative size.
+    ///
+    /// Notes
+    /// -----
+    /// ``K`` and ``C`` are the supports' too: they may differ in the two directions and be
+    /// cross-coupled (not symmetric), the ROSS ``BearingElement`` convention ``kxx, kyy, kxy,
+    /// kyx, cxx, ...``. Such anisotropic supports make the spinning-frame equations periodic
+    /// (period pi/Omega): every simulation takes them, ``stability`` gives Floquet multipliers,
+    /// the rotor alone has split critical speeds (guide page "Anisotropic and cross-coupled
+    /// supports").
     #[staticmethod]
     #[pyo3(signature = (M, K, C = None, C_rot = None, G = None, *, nodes, polar_inertia = None, coords = None))]
     #[allow(non_snake_case, clippy::too_many_arguments)]
@@ -177,7 +186,8 @@ impl PyRotor {
     /// ------
     /// ParameterError
     ///     Not a ``ross.Rotor``; a speed-dependent bearing without ``speed`` (named with its
-    ///     node); an anisotropic rotor (the matrix and node); non-contiguous node numbers.
+    ///     node); a mass or gyroscopic matrix that is not round (the matrix and node);
+    ///     non-contiguous node numbers. Anisotropic bearings are taken (as ``from_matrices``).
     /// ImportError
     ///     ROSS is not installed.
     #[staticmethod]
