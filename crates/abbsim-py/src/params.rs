@@ -290,7 +290,7 @@ impl PyParams {
         self.inner.mu_kinetic()
     }
 
-    /// Anisotropy delta of the supports' stiffness, |delta| < 1 (dimensionless; 0 unless set):
+    /// Anisotropy delta of the supports' stiffness, ``abs(delta) < 1`` (dimensionless; 0 unless set):
     /// in the stationary frame the x-z plane's stiffness is (1 + delta) and the y-z plane's
     /// (1 - delta) times the nominal (for the rigid two-plane rotor its bearings', for the
     /// Jeffcott rotor its shaft's, for the paper's rotor the whole stationary stiffness of the

@@ -201,11 +201,11 @@ impl PyStabilityResult {
     fn structural_zeros(&self) -> usize {
         self.rep.structural_zeros
     }
-    /// Floquet multipliers ρ (complex array, sorted by decreasing |ρ|): the eigenvalues of the
+    /// Floquet multipliers rho (complex array, sorted by decreasing modulus): the eigenvalues of the
     /// monodromy matrix over one period T = π/Ω of the balanced state's linearization, for
     /// anisotropic supports (the spinning-frame equations are periodic); the structural ones
     /// are exactly 1. Then ``eigenvalues`` are the Floquet exponents ln(ρ)/T (rad/s, principal
-    /// branch, spinning frame) and ``abscissa`` the largest ln|ρ|/T (the growth rate, 1/s).
+    /// branch, spinning frame) and ``abscissa`` the largest ``ln(abs(rho)) / T`` (the growth rate, 1/s).
     /// Empty for isotropic supports and at Ω = 0.
     #[getter]
     fn multipliers<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<Complex64>> {
