@@ -612,6 +612,9 @@ def _critical_speeds(p: Params | System, lo: float, hi: float) -> npt.NDArray[np
 def _floquet_points(
     p: Params | System, lo: float, hi: float
 ) -> list[tuple[float, str, str, str, tuple[float, float], float]]: ...
+def _floquet_points_in(
+    p: Params | System, param: str, lo: float, hi: float
+) -> list[tuple[float, str, str, str, tuple[float, float], float]]: ...
 def _floquet_matrices(
     p: Params | System,
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64], float]: ...

@@ -8,7 +8,7 @@ computed on the non-dimensional problem (mass M, length R, time 1/omega0) and re
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Union, overload
+from typing import Optional, Union, overload
 
 import numpy as _np
 
@@ -262,36 +262,64 @@ def onset_transitions(
 
 
 def floquet_points(
-    p: Union[Params, System], omega_ratio: Sequence[float] = (0.0, 5.0)
+    p: Union[Params, System],
+    omega_ratio: Sequence[float] = (0.0, 5.0),
+    *,
+    parameter: Optional[str] = None,
+    range: Optional[Sequence[float]] = None,
 ) -> list[tuple[float, str, str, str, complex, float]]:
-    """The Floquet special points of the balanced state on anisotropic supports along
-    omega/omega0: every change of verdict (as :func:`onset_transitions`) with the multiplier
-    that crosses the unit circle there and its kind.
+    """The Floquet special points of the balanced state on anisotropic supports: every change
+    of its verdict along omega/omega0 (as :func:`onset_transitions`), or along any other
+    parameter, with the multiplier that crosses the unit circle there and its kind. The balanced
+    state is known in closed form at every parameter value (rotor at rest, balls at their
+    balancing angles), so this is its continuation.
 
     Parameters
     ----------
     p : Params or System
         A system with anisotropic supports (``Params.replace(anisotropy=...)``, or matrices).
     omega_ratio : (float, float), optional
-        The range ``(lo, hi)`` of omega/omega0, as :func:`onset_transitions`.
+        The range ``(lo, hi)`` of omega/omega0, as :func:`onset_transitions` (when no
+        ``parameter`` is given).
+    parameter : str, optional (keyword)
+        Any parameter :func:`continuation` takes instead of the speed (a ``Params`` table name,
+        a ``System`` quantity), scanned over ``range`` at 401 equally spaced values, each change
+        bisected to 1e-9 of the range; values the system refuses or without a balanced state
+        are skipped.
+    range : (float, float), optional (keyword)
+        The parameter's range (with ``parameter``).
 
     Returns
     -------
     list of (float, str, str, str, complex, float)
-        ``(omega_ratio, verdict_below, verdict_above, kind, multiplier, frequency)``: ``kind`` is
-        ``"fold"`` (a real multiplier through +1), ``"period_doubling"`` (through -1: a motion
-        once per revolution in the spinning frame) or ``"neimark_sacker"`` (a complex pair: a
-        quasi-periodic motion); ``multiplier`` the critical one (Im >= 0), ``frequency`` its
-        ``|arg| / T`` in rad/s (spinning frame, modulo 2 omega).
+        ``(value, verdict_below, verdict_above, kind, multiplier, frequency)``: ``value`` the
+        omega_ratio (or the parameter's value); ``kind`` ``"fold"`` (a real multiplier through
+        +1), ``"period_doubling"`` (through -1: a motion once per revolution in the spinning
+        frame) or ``"neimark_sacker"`` (a complex pair: a quasi-periodic motion);
+        ``multiplier`` the critical one (Im >= 0); ``frequency`` its ``|arg| / T`` in rad/s
+        (spinning frame, modulo 2 omega).
 
     Raises
     ------
     ParameterError
-        For isotropic supports (named ``supports``: their special points are Hopf points) or an
-        invalid range.
+        For isotropic supports (named ``supports``: their special points are Hopf points), an
+        invalid range or parameter.
     """
-    lo, hi = _range(omega_ratio)
-    return [(w, a, b, k, complex(*rho), f) for w, a, b, k, rho, f in _abbsim._floquet_points(_input(p), lo, hi)]
+    if parameter is None:
+        if range is not None:
+            raise ParameterError("invalid option `range`: give it with `parameter` (or use omega_ratio)")
+        lo, hi = _range(omega_ratio)
+        raw = _abbsim._floquet_points(_input(p), lo, hi)
+    else:
+        if range is None:
+            raise ParameterError(f"invalid option `range` = None: `parameter` = {parameter!r} needs a range (lo, hi)")
+        try:
+            a, b = range
+        except (TypeError, ValueError):
+            raise ParameterError(f"invalid option `range` = {range!r}: must be a pair (lo, hi)") from None
+        lo, hi = _checks.real("range[0]", a), _checks.real("range[1]", b)
+        raw = _abbsim._floquet_points_in(_input(p), str(parameter), lo, hi)
+    return [(w, a_, b_, k, complex(*rho), f) for w, a_, b_, k, rho, f in raw]
 
 
 def onset_speeds(p: Union[Params, System], omega_ratio: Sequence[float] = (0.0, 5.0)) -> list[float]:

@@ -301,3 +301,28 @@ def test_every_spin_and_the_ensembles_take_anisotropic_supports():
     a = abbsim.simulate(abbsim.Params.paper(), t_end=0.05)
     b = abbsim.simulate(abbsim.Params.paper().replace(anisotropy=0.0), t_end=0.05)
     assert a == b
+
+
+def test_floquet_points_in_any_parameter_equal_the_speed_scan():
+    """The continuation of the balanced state in a parameter: along the System quantity
+    ``omega`` (rad/s; this rotor's omega0 is 1) the special point is the speed scan's, to the
+    bisections' resolution; along ``mass_ratio`` of a Params set the change at the critical ball
+    mass (collinear balls: marginal) and a Neimark-Sacker point are found."""
+    s = enoc2008(4.0)
+    a = abbsim.floquet_points(s, omega_ratio=(3.9, 6.0))
+    b = abbsim.floquet_points(s, parameter="omega", range=(3.9, 6.0))
+    assert len(a) == len(b) == 1
+    assert abs(a[0][0] - b[0][0]) <= 1e-7 and a[0][1:4] == b[0][1:4]
+    assert abs(a[0][4] - b[0][4]) <= 1e-6
+    p = abbsim.Params.paper().replace(anisotropy=0.2, omega_ratio=2.0)
+    pts = abbsim.floquet_points(p, parameter="mass_ratio", range=(0.004, 0.2))
+    kinds = [k for _, _, _, k, _, _ in pts]
+    assert "neimark_sacker" in kinds, pts
+    for value, below, above, kind, rho, freq in pts:
+        assert below != above and 0.004 < value < 0.2
+    with pytest.raises(abbsim.ParameterError, match="range"):
+        abbsim.floquet_points(p, parameter="mass_ratio")
+    with pytest.raises(abbsim.ParameterError):
+        abbsim.floquet_points(p, parameter="no_such_parameter", range=(0.0, 1.0))
+    with pytest.raises(abbsim.ParameterError, match="floquet_points"):
+        abbsim.continuation(s, "omega", (3.9, 6.0))

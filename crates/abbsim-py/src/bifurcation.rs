@@ -166,6 +166,62 @@ pub fn continuation_py(
     }
 }
 
+/// One Floquet special point in a parameter: (value, from, to, kind, (re, im) of the critical
+/// multiplier, frequency rad/s).
+type RawFloquetPoint = (
+    f64,
+    &'static str,
+    &'static str,
+    &'static str,
+    (f64, f64),
+    f64,
+);
+
+/// Floquet special points of the balanced state on anisotropic supports in the parameter
+/// `param` (as ``_continuation`` names it) over (lo, hi).
+#[pyfunction]
+#[pyo3(name = "_floquet_points_in")]
+pub fn floquet_points_in_py(
+    py: Python<'_>,
+    p: Input<'_>,
+    param: &str,
+    lo: f64,
+    hi: f64,
+) -> PyResult<Vec<RawFloquetPoint>> {
+    fn raw(v: Vec<abbsim_core::stability::FloquetParameterPoint>) -> Vec<RawFloquetPoint> {
+        v.into_iter()
+            .map(|f| {
+                (
+                    f.value,
+                    f.from.name(),
+                    f.to.name(),
+                    f.kind.name(),
+                    (f.multiplier.re, f.multiplier.im),
+                    f.frequency,
+                )
+            })
+            .collect()
+    }
+    match p {
+        Input::Params(p) => {
+            let inner = p.inner;
+            let key: Param = param.parse::<Param>().py()?;
+            let v = detach_with_signals(py, Duration::from_millis(50), |hook| {
+                abbsim_core::stability::floquet_points_in(&inner, key, lo, hi, hook)
+            })?;
+            Ok(raw(v))
+        }
+        Input::System(s) => {
+            let sys = s.inner.clone();
+            let key = quantity_of(&sys, "quantity", param)?;
+            let v = detach_with_signals(py, Duration::from_millis(50), |hook| {
+                abbsim_core::stability::floquet_points_in(&sys, key, lo, hi, hook)
+            })?;
+            Ok(raw(v))
+        }
+    }
+}
+
 /// The Python face of a core branch with `ndof` coordinates.
 fn raw_branch<K>(py: Python<'_>, br: EquilibriumBranch<K>, ndof: usize) -> PyResult<RawBranch> {
     let sp = br

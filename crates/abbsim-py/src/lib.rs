@@ -55,6 +55,7 @@ fn _abbsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(modal::campbell_py, m)?)?;
     m.add_function(wrap_pyfunction!(modal::critical_speeds_py, m)?)?;
     m.add_function(wrap_pyfunction!(modal::unbalance_response_py, m)?)?;
+    m.add_function(wrap_pyfunction!(bifurcation::floquet_points_in_py, m)?)?;
     m.add_function(wrap_pyfunction!(stability::floquet_points_py, m)?)?;
     m.add_function(wrap_pyfunction!(stability::floquet_matrices_py, m)?)?;
     m.add_function(wrap_pyfunction!(modal::critical_speeds_whirl_py, m)?)?;

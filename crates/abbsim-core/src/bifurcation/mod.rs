@@ -147,7 +147,8 @@ impl<F: ModelFamily> BalancerSystem<F> {
         let model = p.to_model()?;
         model.refuse_friction("continuation of the balanced state")?;
         model.refuse_anisotropic(
-            "continuation of the balanced state (its Floquet special points are not implemented)",
+            "continuation of equilibria (with anisotropic supports the balanced state's \
+             continuation in a parameter, with its Floquet special points, is floquet_points)",
         )?;
         let ndof = model.ndof();
         let (length, omega0) = p.units(&model);

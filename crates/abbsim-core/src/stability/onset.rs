@@ -1,10 +1,11 @@
 //! Onset speeds: every change of verdict of the balanced state along the spin speed, scanned
 //! with the fast verdict and bisected.
 
+use super::StabilityReport;
 use super::engine::Problem;
 use super::{Onset, Verdict};
 use crate::error::{AbbError, Result};
-use crate::model::Model;
+use crate::model::{Model, ModelFamily};
 use nalgebra::Complex;
 
 /// Scan step of [`onset_speeds`] in ω/ω0, up to ω/ω0 = [`ONSET_SCAN_STEP`] /
@@ -258,6 +259,147 @@ pub fn floquet_points_with_cancel(
             multiplier: rho,
             frequency: angle / period,
         });
+    }
+    Ok(out)
+}
+
+/// Points of the scan of [`floquet_points_in`] (equally spaced on the range).
+pub const FLOQUET_SCAN_POINTS: usize = 401;
+
+/// A Floquet special point of the balanced state in a parameter of a family.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FloquetParameterPoint {
+    /// The parameter's value there (its own unit), bisected to 1e-9 of the range.
+    pub value: f64,
+    /// The verdict just below.
+    pub from: Verdict,
+    /// The verdict just above.
+    pub to: Verdict,
+    /// How the critical multiplier crosses the unit circle.
+    pub kind: FloquetKind,
+    /// The critical multiplier (Im ρ ≥ 0).
+    pub multiplier: Complex<f64>,
+    /// `|arg ρ| / T`, rad/s (spinning frame, modulo 2Ω).
+    pub frequency: f64,
+}
+
+/// The Floquet special points of the balanced state on anisotropic supports in the parameter
+/// `key` of the description `p` (any parameter a continuation takes: a `Params` table name, a
+/// `System` quantity) over `[lo, hi]`: the balanced state is known in closed form at every value
+/// (rotor at rest, balls at their balancing angles), so this is its continuation, with the
+/// verdict at [`FLOQUET_SCAN_POINTS`] equally spaced values, every change bisected to 1e-9 of
+/// the range and classified as in [`floquet_points_with_cancel`]. Values the description
+/// refuses, or where there is no balanced state, are skipped (no change is reported across
+/// them).
+///
+/// # Errors
+/// [`AbbError::InvalidOption`] for an empty or non-finite range, isotropic supports, or the
+/// parameter refused ([`ModelFamily::check_key`]); errors of the Floquet analysis other than
+/// a missing balanced state; [`AbbError::Cancelled`].
+pub fn floquet_points_in<F: ModelFamily>(
+    p: &F,
+    key: F::Key,
+    lo: f64,
+    hi: f64,
+    cancel: &mut dyn FnMut() -> bool,
+) -> Result<Vec<FloquetParameterPoint>> {
+    p.check_key(key)?;
+    if !(lo.is_finite() && hi.is_finite() && hi > lo) {
+        return Err(AbbError::option(
+            "range",
+            format!("({lo}, {hi})"),
+            "must be finite with hi > lo",
+        ));
+    }
+    if !p.to_model()?.rotor().is_anisotropic() {
+        return Err(AbbError::option(
+            "supports",
+            "isotropic",
+            "Floquet special points are for anisotropic supports (isotropic ones have Hopf points: \
+             continuation)",
+        ));
+    }
+    // (verdict, multiplier analysis) at a value; None where the description refuses it or has
+    // no balanced state
+    let mut at = |v: f64, full: bool| -> Result<Option<(Verdict, Option<StabilityReport>)>> {
+        if cancel() {
+            return Err(AbbError::Cancelled);
+        }
+        let Ok(q) = p.with_value(key, v) else {
+            return Ok(None);
+        };
+        let model = q.to_model()?;
+        let problem = Problem::new(&model);
+        if full {
+            let rep = problem.analyze(model.omega())?;
+            return Ok(Some((rep.verdict, Some(rep))));
+        }
+        match problem.verdict_fast(model.omega()) {
+            Ok(f) => Ok(Some((f.verdict, None))),
+            Err(AbbError::NoEquilibrium { .. }) => Ok(None),
+            Err(e) => Err(e),
+        }
+    };
+    let n = FLOQUET_SCAN_POINTS;
+    let value = |i: usize| lo + (hi - lo) * (i as f64 / (n - 1) as f64);
+    let mut out = Vec::new();
+    let mut prev: Option<(f64, Verdict)> = None;
+    for i in 0..n {
+        let v = value(i);
+        let Some((verdict, _)) = at(v, false)? else {
+            prev = None;
+            continue;
+        };
+        if let Some((va, pa)) = prev
+            && pa != verdict
+            && pa != Verdict::NoEquilibrium
+            && verdict != Verdict::NoEquilibrium
+        {
+            let (mut a, mut b, mut vb) = (va, v, verdict);
+            for _ in 0..200 {
+                if b - a <= 1e-9 * (hi - lo) {
+                    break;
+                }
+                let mid = 0.5 * (a + b);
+                match at(mid, false)? {
+                    Some((m, _)) if m == pa => a = mid,
+                    Some((m, _)) => {
+                        b = mid;
+                        vb = m;
+                    }
+                    None => break,
+                }
+            }
+            let mid = 0.5 * (a + b);
+            if let Some((_, Some(rep))) = at(mid, true)? {
+                let period = rep.period.unwrap_or(f64::NAN);
+                let rho = rep
+                    .multipliers
+                    .iter()
+                    .filter(|z| **z != Complex::new(1.0, 0.0))
+                    .min_by(|x, y| (x.norm() - 1.0).abs().total_cmp(&(y.norm() - 1.0).abs()))
+                    .copied()
+                    .map(|z| if z.im < 0.0 { z.conj() } else { z })
+                    .unwrap_or(Complex::new(f64::NAN, f64::NAN));
+                let angle = rho.im.atan2(rho.re).abs();
+                let kind = if angle <= FLOQUET_REAL_ANGLE {
+                    FloquetKind::Fold
+                } else if std::f64::consts::PI - angle <= FLOQUET_REAL_ANGLE {
+                    FloquetKind::PeriodDoubling
+                } else {
+                    FloquetKind::NeimarkSacker
+                };
+                out.push(FloquetParameterPoint {
+                    value: mid,
+                    from: pa,
+                    to: vb,
+                    kind,
+                    multiplier: rho,
+                    frequency: angle / period,
+                });
+            }
+        }
+        prev = Some((v, verdict));
     }
     Ok(out)
 }
