@@ -55,6 +55,41 @@ pub fn run(a: Args) -> Result<i32, CliError> {
     };
     say!("omega/omega0 = {}", ratio);
     say!("verdict      = {}", rep.verdict.name());
+    if let Some(t) = rep.period {
+        // anisotropic supports: a Floquet analysis over one period (guide: anisotropic)
+        say!(
+            "period       = {:e} s (Floquet analysis: anisotropic supports)",
+            t
+        );
+        say!(
+            "abscissa     = {:e} 1/s, the largest Floquet exponent ln|rho|/T ({:e} omega0)",
+            rep.abscissa,
+            rep.abscissa / w0
+        );
+        say!("multipliers ({}), |rho| and rho:", rep.multipliers.len());
+        for z in &rep.multipliers {
+            say!(
+                "  {:>14.10}    {:>+24.16e} {:>+24.16e}i",
+                z.norm(),
+                z.re,
+                z.im
+            );
+        }
+        say!(
+            "Floquet exponents ln(rho)/T ({}), 1/s and /omega0 (principal branch, spinning frame):",
+            rep.eigenvalues.len()
+        );
+        for l in &rep.eigenvalues {
+            say!(
+                "  {:>+24.16e} {:>+24.16e}i    {:>+14.6e} {:>+14.6e}i",
+                l.re,
+                l.im,
+                l.re / w0,
+                l.im / w0
+            );
+        }
+        return Ok(0);
+    }
     say!(
         "abscissa     = {:e} rad/s ({:e} omega0)",
         rep.abscissa,
