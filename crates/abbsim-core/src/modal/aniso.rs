@@ -24,7 +24,9 @@
 //! Im s > 0; ROSS's criterion, as in the module docs of [`super`], on the nodes' translations
 //! as ROSS's whirl is: with anisotropic supports a tilt pair can turn the other way). The node
 //! whirls forward where the forward circle is larger, and its orbit counts as a line where
-//! the two circles agree to [`LINE_ORBIT_REL`] of their size. The mode's eigenvalue is reported as `s` when the forward circles carry
+//! the two circles agree to [`LINE_ORBIT_REL`] of their size. A mode whose translations do not
+//! move (below 1e-6 of its largest circle: a conical mode of a rotor without translation–tilt
+//! coupling) is judged by its tilt pairs. The mode's eigenvalue is reported as `s` when the forward circles carry
 //! more (sum of squares over the pairs), else as `s̄` (so Im s < 0 is backward whirl, as for the
 //! isotropic rotor), and its whirl is `Forward`, `Backward` or `Mixed` by [`super::whirl_of`]. A
 //! mode whose orbits are lines (equal circles: e.g. the anisotropic Jeffcott rotor without
@@ -77,7 +79,12 @@ pub fn stationary_matrices(
 /// [`AbbError::InvalidOption`] if the mass matrix is singular; [`AbbError::Eigen`].
 pub fn modes(bare: &Model, omega: f64) -> Result<Vec<Mode>> {
     let translations: Vec<[usize; 2]> = bare.rotor().nodes.iter().map(|n| n.translation).collect();
-    let pairs = &translations[..];
+    let all: Vec<[usize; 2]> = bare
+        .rotor()
+        .nodes
+        .iter()
+        .flat_map(|n| std::iter::once(n.translation).chain(n.tilt))
+        .collect();
     let nr = bare.ndof();
     let (m, d, e) = stationary_matrices(bare, omega)?;
     let lu = m.lu();
@@ -105,10 +112,20 @@ pub fn modes(bare: &Model, omega: f64) -> Result<Vec<Mode>> {
             continue; // the conjugate of a mode already counted
         }
         let x = &v[..nr];
-        let circles: Vec<(f64, f64)> = pairs
-            .iter()
-            .map(|&[u, w]| ((x[u] + i1 * x[w]).norm(), (x[u] - i1 * x[w]).norm()))
-            .collect();
+        let circles_of = |pairs: &[[usize; 2]]| -> Vec<(f64, f64)> {
+            pairs
+                .iter()
+                .map(|&[u, w]| ((x[u] + i1 * x[w]).norm(), (x[u] - i1 * x[w]).norm()))
+                .collect()
+        };
+        // the translations' orbits, as ROSS; a mode whose translations do not move (a pure
+        // conical mode of a rotor without translation–tilt coupling) by its tilt pairs
+        let big = |c: &[(f64, f64)]| c.iter().map(|c| c.0.max(c.1)).fold(0.0, f64::max);
+        let circles = {
+            let t = circles_of(&translations);
+            let a = circles_of(&all);
+            if big(&t) <= 1e-6 * big(&a) { a } else { t }
+        };
         let (fa, fb) = circles
             .iter()
             .fold((0.0, 0.0), |acc, c| (acc.0 + c.0 * c.0, acc.1 + c.1 * c.1));
