@@ -168,7 +168,7 @@ pub fn continuation_py(
 
 /// One Floquet special point in a parameter: (value, from, to, kind, (re, im) of the critical
 /// multiplier, frequency rad/s).
-type RawFloquetPoint = (
+pub(crate) type RawFloquetPoint = (
     f64,
     &'static str,
     &'static str,
@@ -176,6 +176,24 @@ type RawFloquetPoint = (
     (f64, f64),
     f64,
 );
+
+/// The Python face of Floquet special points.
+pub(crate) fn raw_floquet(
+    v: impl IntoIterator<Item = abbsim_core::stability::FloquetParameterPoint>,
+) -> Vec<RawFloquetPoint> {
+    v.into_iter()
+        .map(|f| {
+            (
+                f.value,
+                f.from.name(),
+                f.to.name(),
+                f.kind.name(),
+                (f.multiplier.re, f.multiplier.im),
+                f.frequency,
+            )
+        })
+        .collect()
+}
 
 /// Floquet special points of the balanced state on anisotropic supports in the parameter
 /// `param` (as ``_continuation`` names it) over (lo, hi).
@@ -188,20 +206,6 @@ pub fn floquet_points_in_py(
     lo: f64,
     hi: f64,
 ) -> PyResult<Vec<RawFloquetPoint>> {
-    fn raw(v: Vec<abbsim_core::stability::FloquetParameterPoint>) -> Vec<RawFloquetPoint> {
-        v.into_iter()
-            .map(|f| {
-                (
-                    f.value,
-                    f.from.name(),
-                    f.to.name(),
-                    f.kind.name(),
-                    (f.multiplier.re, f.multiplier.im),
-                    f.frequency,
-                )
-            })
-            .collect()
-    }
     match p {
         Input::Params(p) => {
             let inner = p.inner;
@@ -209,7 +213,7 @@ pub fn floquet_points_in_py(
             let v = detach_with_signals(py, Duration::from_millis(50), |hook| {
                 abbsim_core::stability::floquet_points_in(&inner, key, lo, hi, hook)
             })?;
-            Ok(raw(v))
+            Ok(raw_floquet(v))
         }
         Input::System(s) => {
             let sys = s.inner.clone();
@@ -217,7 +221,7 @@ pub fn floquet_points_in_py(
             let v = detach_with_signals(py, Duration::from_millis(50), |hook| {
                 abbsim_core::stability::floquet_points_in(&sys, key, lo, hi, hook)
             })?;
-            Ok(raw(v))
+            Ok(raw_floquet(v))
         }
     }
 }

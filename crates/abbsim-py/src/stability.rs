@@ -527,38 +527,19 @@ pub fn onset_speeds_py(
 /// frequency rad/s).
 #[pyfunction]
 #[pyo3(name = "_floquet_points")]
-#[allow(clippy::type_complexity)]
 pub fn floquet_points_py(
     py: Python<'_>,
     p: Input<'_>,
     lo: f64,
     hi: f64,
-) -> PyResult<
-    Vec<(
-        f64,
-        &'static str,
-        &'static str,
-        &'static str,
-        (f64, f64),
-        f64,
-    )>,
-> {
+) -> PyResult<Vec<crate::bifurcation::RawFloquetPoint>> {
     let model = p.model()?;
     let v = detach_with_signals(py, Duration::ZERO, |hook| {
         stability::floquet_points_with_cancel(&model, lo, hi, hook)
     })?;
-    Ok(v.into_iter()
-        .map(|f| {
-            (
-                f.onset.omega_ratio,
-                f.onset.from.name(),
-                f.onset.to.name(),
-                f.kind.name(),
-                (f.multiplier.re, f.multiplier.im),
-                f.frequency,
-            )
-        })
-        .collect())
+    Ok(crate::bifurcation::raw_floquet(
+        v.iter().map(|f| f.in_omega_ratio()),
+    ))
 }
 
 /// The harmonic state matrices (A0, Ac, As) of the balanced state's linearization with

@@ -12,6 +12,19 @@ use super::{
     Mode, Setup, Whirl, check_speed, modes_at, modes_at_with, setup, track, tracked,
 };
 
+/// The range `[lo, hi]` of a critical-speed search: 0 ≤ lo < hi, finite.
+fn check_range(lo: f64, hi: f64) -> Result<()> {
+    check_speed("lo", lo)?;
+    if !(hi.is_finite() && hi > lo) {
+        return Err(AbbError::option(
+            "hi",
+            hi,
+            format!("must be finite and greater than lo = {lo}"),
+        ));
+    }
+    Ok(())
+}
+
 /// The synchronous critical speeds of every mode line (any whirl) on the scan `speeds`, with
 /// the whirl of the mode at each: the roots of `g_k(ω) = f_(k)(ω) − ω` for the k-th smallest
 /// frequency `f_(k)` (an order statistic of continuous lines is continuous, and some line
@@ -75,14 +88,7 @@ pub fn critical_speeds_whirl(model: &Model, lo: f64, hi: f64) -> Result<Vec<(f64
             .map(|w| (w, Whirl::Forward))
             .collect());
     }
-    check_speed("lo", lo)?;
-    if !(hi.is_finite() && hi > lo) {
-        return Err(AbbError::option(
-            "hi",
-            hi,
-            format!("must be finite and greater than lo = {lo}"),
-        ));
-    }
+    check_range(lo, hi)?;
     let st = setup(model, false)?;
     let speeds = critical_scan(lo, hi, model.scales().omega0)?;
     critical_any(&st, &speeds)
@@ -290,14 +296,7 @@ fn critical_scan(lo: f64, hi: f64, omega0: f64) -> Result<Vec<f64>> {
 /// [`AbbError::InvalidOption`] unless 0 ≤ lo < hi (finite), or for a range that would take
 /// more than [`CRITICAL_SCAN_MAX`] speeds to scan; errors of [`super::campbell`].
 pub fn critical_speeds(model: &Model, lo: f64, hi: f64) -> Result<Vec<f64>> {
-    check_speed("lo", lo)?;
-    if !(hi.is_finite() && hi > lo) {
-        return Err(AbbError::option(
-            "hi",
-            hi,
-            format!("must be finite and greater than lo = {lo}"),
-        ));
-    }
+    check_range(lo, hi)?;
     let st = setup(model, false)?;
     let speeds = critical_scan(lo, hi, model.scales().omega0)?;
     if let Setup::RotorAniso { .. } = &st {

@@ -203,6 +203,30 @@ pub struct FloquetPoint {
 /// Angle, rad, within which a critical multiplier counts as real (+1 or −1).
 pub const FLOQUET_REAL_ANGLE: f64 = 1e-3;
 
+/// The critical multiplier of a Floquet report at a special point (the structural ones are
+/// exactly 1; the critical one is the nearest other to the unit circle, with Im ρ ≥ 0), its
+/// kind by its angle ([`FLOQUET_REAL_ANGLE`]) and the frequency `|arg ρ| / T` (rad/s).
+fn critical_multiplier(rep: &StabilityReport) -> (FloquetKind, Complex<f64>, f64) {
+    let period = rep.period.unwrap_or(f64::NAN);
+    let rho = rep
+        .multipliers
+        .iter()
+        .filter(|z| **z != Complex::new(1.0, 0.0))
+        .min_by(|a, b| (a.norm() - 1.0).abs().total_cmp(&(b.norm() - 1.0).abs()))
+        .copied()
+        .map(|z| if z.im < 0.0 { z.conj() } else { z })
+        .unwrap_or(Complex::new(f64::NAN, f64::NAN));
+    let angle = rho.im.atan2(rho.re).abs();
+    let kind = if angle <= FLOQUET_REAL_ANGLE {
+        FloquetKind::Fold
+    } else if std::f64::consts::PI - angle <= FLOQUET_REAL_ANGLE {
+        FloquetKind::PeriodDoubling
+    } else {
+        FloquetKind::NeimarkSacker
+    };
+    (kind, rho, angle / period)
+}
+
 /// The Floquet special points of the balanced state on anisotropic supports along the spin
 /// speed in `[lo, hi]` (ω/ω0): every change of verdict of [`onset_speeds`], each with its
 /// critical multiplier (the non-structural multiplier nearest the unit circle at the point)
@@ -234,33 +258,29 @@ pub fn floquet_points_with_cancel(
         if cancel() {
             return Err(AbbError::Cancelled);
         }
-        let rep = problem.analyze(o.omega)?;
-        let period = rep.period.unwrap_or(f64::NAN);
-        // the structural multipliers are exactly 1; the critical one is the nearest other
-        let rho = rep
-            .multipliers
-            .iter()
-            .filter(|z| **z != Complex::new(1.0, 0.0))
-            .min_by(|a, b| (a.norm() - 1.0).abs().total_cmp(&(b.norm() - 1.0).abs()))
-            .copied()
-            .map(|z| if z.im < 0.0 { z.conj() } else { z })
-            .unwrap_or(Complex::new(f64::NAN, f64::NAN));
-        let angle = rho.im.atan2(rho.re).abs();
-        let kind = if angle <= FLOQUET_REAL_ANGLE {
-            FloquetKind::Fold
-        } else if std::f64::consts::PI - angle <= FLOQUET_REAL_ANGLE {
-            FloquetKind::PeriodDoubling
-        } else {
-            FloquetKind::NeimarkSacker
-        };
+        let (kind, multiplier, frequency) = critical_multiplier(&problem.analyze(o.omega)?);
         out.push(FloquetPoint {
             onset: o,
             kind,
-            multiplier: rho,
-            frequency: angle / period,
+            multiplier,
+            frequency,
         });
     }
     Ok(out)
+}
+
+impl FloquetPoint {
+    /// The same point as a point in the parameter ω/ω0 (`value` = its `omega_ratio`).
+    pub fn in_omega_ratio(&self) -> FloquetParameterPoint {
+        FloquetParameterPoint {
+            value: self.onset.omega_ratio,
+            from: self.onset.from,
+            to: self.onset.to,
+            kind: self.kind,
+            multiplier: self.multiplier,
+            frequency: self.frequency,
+        }
+    }
 }
 
 /// Points of the scan of [`floquet_points_in`] (equally spaced on the range).
@@ -372,30 +392,14 @@ pub fn floquet_points_in<F: ModelFamily>(
             }
             let mid = 0.5 * (a + b);
             if let Some((_, Some(rep))) = at(mid, true)? {
-                let period = rep.period.unwrap_or(f64::NAN);
-                let rho = rep
-                    .multipliers
-                    .iter()
-                    .filter(|z| **z != Complex::new(1.0, 0.0))
-                    .min_by(|x, y| (x.norm() - 1.0).abs().total_cmp(&(y.norm() - 1.0).abs()))
-                    .copied()
-                    .map(|z| if z.im < 0.0 { z.conj() } else { z })
-                    .unwrap_or(Complex::new(f64::NAN, f64::NAN));
-                let angle = rho.im.atan2(rho.re).abs();
-                let kind = if angle <= FLOQUET_REAL_ANGLE {
-                    FloquetKind::Fold
-                } else if std::f64::consts::PI - angle <= FLOQUET_REAL_ANGLE {
-                    FloquetKind::PeriodDoubling
-                } else {
-                    FloquetKind::NeimarkSacker
-                };
+                let (kind, multiplier, frequency) = critical_multiplier(&rep);
                 out.push(FloquetParameterPoint {
                     value: mid,
                     from: pa,
                     to: vb,
                     kind,
-                    multiplier: rho,
-                    frequency: angle / period,
+                    multiplier,
+                    frequency,
                 });
             }
         }

@@ -100,6 +100,19 @@ impl Aniso {
     fn dot(row: &[f64], x: &[f64]) -> f64 {
         row.iter().zip(x).map(|(a, b)| a * b).sum()
     }
+
+    /// Row i of the supports' force in its two harmonics: `(K_a q + C_a v)_i` (the cos 2θ
+    /// part) and `(K_a S q + C_a S v)_i` (the sin 2θ part); the force is
+    /// `cos 2θ · first + sin 2θ · second`.
+    fn row(&self, i: usize, q: &[f64], v: &[f64]) -> (f64, f64) {
+        let nr = self.nr;
+        let r = i * nr..(i + 1) * nr;
+        let kq = Aniso::dot(&self.k[r.clone()], &q[..nr]);
+        let ksq = Aniso::dot(&self.ks[r.clone()], &q[..nr]);
+        let cv = Aniso::dot(&self.c[r.clone()], v);
+        let csv = Aniso::dot(&self.cs[r], v);
+        (kq + cv, ksq + csv)
+    }
 }
 
 /// Stack space for the rotor coordinates' absolute velocity (larger rotors allocate).
@@ -149,12 +162,8 @@ impl Model {
         let (s2, c2) = (2.0 * spin.theta).sin_cos();
         with_velocity(a, spin.omega, q, qd, |v| {
             for i in 0..nr {
-                let r = i * nr..(i + 1) * nr;
-                let kq = Aniso::dot(&a.k[r.clone()], &q[..nr]);
-                let ksq = Aniso::dot(&a.ks[r.clone()], &q[..nr]);
-                let cv = Aniso::dot(&a.c[r.clone()], v);
-                let csv = Aniso::dot(&a.cs[r], v);
-                force[i] += c2 * (kq + cv) + s2 * (ksq + csv);
+                let (x, y) = a.row(i, q, v);
+                force[i] += c2 * x + s2 * y;
             }
         });
     }
@@ -192,13 +201,9 @@ impl Model {
         let (s2, c2) = (2.0 * spin.theta).sin_cos();
         with_velocity(a, spin.omega, q, qd, |v| {
             for i in 0..nr {
-                let r = i * nr..(i + 1) * nr;
-                let kq = Aniso::dot(&a.k[r.clone()], &q[..nr]);
-                let ksq = Aniso::dot(&a.ks[r.clone()], &q[..nr]);
-                let cv = Aniso::dot(&a.c[r.clone()], v);
-                let csv = Aniso::dot(&a.cs[r], v);
+                let (x, y) = a.row(i, q, v);
                 // d/dθ [cos 2θ X + sin 2θ Y] = 2(cos 2θ Y − sin 2θ X)
-                out[i] = 2.0 * (c2 * (ksq + csv) - s2 * (kq + cv));
+                out[i] = 2.0 * (c2 * y - s2 * x);
             }
         });
     }
@@ -214,12 +219,8 @@ impl Model {
         with_velocity(a, spin.omega, q, qd, |v| {
             let mut tau = 0.0;
             for i in 0..nr {
-                let r = i * nr..(i + 1) * nr;
-                let kq = Aniso::dot(&a.k[r.clone()], &q[..nr]);
-                let ksq = Aniso::dot(&a.ks[r.clone()], &q[..nr]);
-                let cv = Aniso::dot(&a.c[r.clone()], v);
-                let csv = Aniso::dot(&a.cs[r], v);
-                tau += a.sx(q, i) * (c2 * (kq + cv) + s2 * (ksq + csv));
+                let (x, y) = a.row(i, q, v);
+                tau += a.sx(q, i) * (c2 * x + s2 * y);
             }
             tau
         })
