@@ -107,10 +107,16 @@
 //! every orbit (trivial and structural multipliers 1 left out of the stability count) and the
 //! located **period-doubling**, **torus** and **fold** points ([`CycleSpecialKind`]); see
 //! `cycles.rs` for the method and why fixed-step RK4 shooting was chosen.
+//! [`cycles_from_doubling`] switches onto the branch of twice the period at a period doubling.
+//! A time-periodic system (forcing of period T0) is followed as an autonomous one with the
+//! forcing's phase as a coordinate that advances by 2πk per period k·T0 (a rotation), with the
+//! phase condition a Poincaré section of that coordinate ([`CycleBranchOptions::section`]):
+//! the orbits are then those of period k·T0 and their multipliers the Floquet multipliers of
+//! the forced system plus the trivial 1 of the phase.
 //!
 //! Not yet here (issue 13): collocation with an adaptive mesh, branch points of cycles
-//! (symmetry-breaking pitchforks of cycles are not detected), switching onto the doubled branch
-//! at a period doubling; codimension-2 points on two-parameter curves are bracketed, not located.
+//! (symmetry-breaking pitchforks of cycles are not detected); codimension-2 points on
+//! two-parameter curves are bracketed, not located.
 //!
 //! ## Two-parameter curves
 //!
@@ -136,8 +142,8 @@ pub use curves::{
 };
 pub use cycles::{
     CycleBranch, CycleBranchOptions, CyclePoint, CycleSpecialKind, CycleSpecialPoint, CycleStop,
-    MAX_CYCLE_BYTES, MAX_STEPS_PER_PERIOD, cycle_bytes, cycles_from_hopf, cycles_from_orbit,
-    orbit_max, sample_orbit,
+    MAX_CYCLE_BYTES, MAX_STEPS_PER_PERIOD, cycle_bytes, cycles_from_doubling, cycles_from_hopf,
+    cycles_from_orbit, orbit_max, sample_orbit,
 };
 pub use error::ContinuationError;
 pub use hopf::{Hopf, locate_family_hopf, locate_hopf, lyapunov_coefficient, lyapunov_with_error};

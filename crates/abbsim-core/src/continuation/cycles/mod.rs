@@ -96,6 +96,8 @@ use super::system::System;
 use super::{Options, validate_point};
 use crate::stability::eigenvalues_of;
 
+mod doubling;
+pub use doubling::*;
 mod shooting;
 #[allow(unused_imports)]
 use shooting::*;
@@ -136,6 +138,11 @@ pub struct CycleBranchOptions {
     pub equilibrium_zeros: usize,
     /// Rotation shift d (module docs), n values; `None` for ordinary orbits.
     pub shift: Option<DVector<f64>>,
+    /// The phase condition as a Poincaré section `y_j = ŷ_j` of this coordinate instead of the
+    /// plane through ŷ_0 normal to F (module docs, "Non-autonomous systems"); `None` for the
+    /// latter. The coordinate must advance along every orbit of the branch (F_j ≠ 0), e.g. the
+    /// phase of a periodic forcing.
+    pub section: Option<usize>,
     /// The branch ends when the period exceeds this (approach to a homoclinic orbit). Default
     /// 1e4 (system time units).
     pub max_period: f64,
@@ -166,6 +173,7 @@ impl Default for CycleBranchOptions {
             structural_zeros: 0,
             equilibrium_zeros: 0,
             shift: None,
+            section: None,
             max_period: 1e4,
             hopf_amplitude: 1e-3,
             hopf_parameter_step: 1e-3,
@@ -278,6 +286,15 @@ impl CycleBranchOptions {
                 "segments x steps_per_segment must be at most MAX_STEPS_PER_PERIOD = 1000000 \
                  (beyond that the rounding of RK4 grows past its truncation error in double \
                  precision, so more steps do not make the orbit more accurate)",
+            ));
+        }
+        if let Some(j) = self.section
+            && j >= n
+        {
+            return Err(ContinuationError::option(
+                "section",
+                j,
+                "must be a coordinate of the system (below its dimension)",
             ));
         }
         if let Some(d) = &self.shift
@@ -565,7 +582,7 @@ pub fn cycles_from_hopf<S: System + ?Sized>(
         lambda: hopf.lambda,
     })?;
     let y0 = sh.y(&x, 0);
-    let fhat = sh.f(&y0, lambda1)?;
+    let fhat = sh.phase_normal(&y0, lambda1)?;
     let c = t0.component_mul(&sh.weight);
     let cval = c.dot(&x);
     let Some((x1, ev, _)) = sh.correct(
@@ -644,45 +661,7 @@ pub fn cycles_from_orbit<S: System + ?Sized>(
     }
     x[it] = period_guess;
     x[il] = lambda0;
-    // Newton at fixed λ (damped far from the orbit), phase through the current y_0
-    let mut c = DVector::zeros(size);
-    c[il] = 1.0;
-    let mut converged = None;
-    let cap = opts.max_newton.max(10).saturating_mul(4);
-    let mut last = f64::INFINITY;
-    for iter in 1..=cap {
-        let ev = sh.eval(&x)?;
-        let y0 = sh.y(&x, 0);
-        let fhat = sh.f(&y0, lambda0)?;
-        let (a, g) = sh.system(&ev, &x, &fhat, &y0, &c, lambda0);
-        let Some(mut dx) = solve_k(a, &(-g), sh.k) else {
-            break;
-        };
-        let limit_t = 0.2 * x[it];
-        let limit_y = 0.5 * (1.0 + x.rows(0, it).amax());
-        let scale = (limit_t / dx[it].abs())
-            .min(limit_y / dx.rows(0, it).amax())
-            .min(1.0);
-        dx *= scale;
-        x += &dx;
-        last = dx.amax();
-        if !(x[it].is_finite() && x[it] > 0.0) {
-            break;
-        }
-        if scale == 1.0 && last <= opts.tol * (1.0 + x.amax()) {
-            converged = Some(ev);
-            break;
-        }
-        let _ = iter;
-    }
-    let Some(_) = converged else {
-        return Err(ContinuationError::LocationFailed {
-            what: "cycle",
-            lambda: lambda0,
-            iterations: cap,
-            correction: last,
-        });
-    };
+    let x = fixed_parameter_newton(&sh, x, lambda0, opts)?;
     let ev = sh.eval(&x)?;
     let y0 = sh.y(&x, 0);
     let f0 = sh.f(&y0, lambda0)?;
@@ -716,6 +695,61 @@ pub fn cycles_from_orbit<S: System + ?Sized>(
         sp
     }));
     Ok(sh.branch(nodes, special, vec![bstop, fstop], mb, stats))
+}
+
+/// Newton at fixed λ0 on the shooting system from X (damped far from the orbit), the phase
+/// through the current y_0: the corrected X.
+///
+/// # Errors
+/// [`ContinuationError::LocationFailed`] (`what = "cycle"`) if it does not converge; the
+/// evaluation's errors.
+fn fixed_parameter_newton<S: System + ?Sized>(
+    sh: &Shooting<'_, '_, S>,
+    mut x: DVector<f64>,
+    lambda0: f64,
+    opts: &CycleBranchOptions,
+) -> Result<DVector<f64>, ContinuationError> {
+    let (size, il, it) = (sh.size(), sh.il(), sh.it());
+    // Newton at fixed λ (damped far from the orbit), phase through the current y_0
+    let mut c = DVector::zeros(size);
+    c[il] = 1.0;
+    let mut converged = None;
+    let cap = opts.max_newton.max(10).saturating_mul(4);
+    let mut last = f64::INFINITY;
+    for iter in 1..=cap {
+        let ev = sh.eval(&x)?;
+        let y0 = sh.y(&x, 0);
+        let fhat = sh.phase_normal(&y0, lambda0)?;
+        let (a, g) = sh.system(&ev, &x, &fhat, &y0, &c, lambda0);
+        let Some(mut dx) = solve_k(a, &(-g), sh.k) else {
+            break;
+        };
+        let limit_t = 0.2 * x[it];
+        let limit_y = 0.5 * (1.0 + x.rows(0, it).amax());
+        let scale = (limit_t / dx[it].abs())
+            .min(limit_y / dx.rows(0, it).amax())
+            .min(1.0);
+        dx *= scale;
+        x += &dx;
+        last = dx.amax();
+        if !(x[it].is_finite() && x[it] > 0.0) {
+            break;
+        }
+        if scale == 1.0 && last <= opts.tol * (1.0 + x.amax()) {
+            converged = Some(ev);
+            break;
+        }
+        let _ = iter;
+    }
+    let Some(_) = converged else {
+        return Err(ContinuationError::LocationFailed {
+            what: "cycle",
+            lambda: lambda0,
+            iterations: cap,
+            correction: last,
+        });
+    };
+    Ok(x)
 }
 
 /// States along an orbit of a branch, `per_segment` samples per shooting segment (the RK4 steps

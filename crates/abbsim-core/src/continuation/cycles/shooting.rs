@@ -11,6 +11,8 @@ pub(super) struct Shooting<'a, 'c, S: System + ?Sized> {
     pub(super) steps: usize,
     pub(super) k: usize,
     pub(super) shift: DVector<f64>,
+    /// The coordinate of a Poincaré-section phase condition, if any.
+    pub(super) section: Option<usize>,
     /// Weights of the arclength inner product.
     pub(super) weight: DVector<f64>,
     /// The caller's cancel hook, polled before every RK4 step (so that no Newton iteration,
@@ -69,12 +71,17 @@ impl Node {
             .filter(|m| m.im != 0.0 && m.norm() > 1.0 && (*m - 1.0).norm() > 1e-3)
             .count()
     }
-    /// −μ − 1 of the real non-trivial multiplier nearest −1 (or `None`).
+    /// The period-doubling test function Π (μ + 1)/(|μ| + 1) over the non-trivial multipliers:
+    /// real (they come in conjugate pairs, each pair contributing |μ + 1|² > 0), of modulus at
+    /// most 1, smooth in λ, and changing sign exactly where a real multiplier passes through −1
+    /// — also where that multiplier was one of a complex pair at the previous point (a pair that
+    /// meets on the negative real axis and splits, as in the tongues of parametric resonance),
+    /// where "−μ − 1 of the real multiplier nearest −1" has no value at one end.
     pub(super) fn pd_function(&self) -> Option<f64> {
-        self.nontrivial()
-            .filter(|m| m.im == 0.0 && m.re < 0.0)
-            .map(|m| -m.re - 1.0)
-            .min_by(|a, b| a.abs().total_cmp(&b.abs()))
+        let p = self.nontrivial().fold(Complex::new(1.0, 0.0), |acc, m| {
+            acc * (*m + 1.0) / (m.norm() + 1.0)
+        });
+        p.re.is_finite().then_some(p.re)
     }
     /// |μ| − 1 of the non-real multiplier nearest the unit circle (or `None`).
     pub(super) fn torus_function(&self) -> Option<f64> {
@@ -123,6 +130,7 @@ impl<'a, 'c, S: System + ?Sized> Shooting<'a, 'c, S> {
             steps: opts.steps_per_segment,
             k: opts.structural_zeros,
             shift: opts.shift.clone().unwrap_or_else(|| DVector::zeros(n)),
+            section: opts.section,
             weight,
             cancel: RefCell::new(cancel),
             last_correction: Cell::new(f64::NAN),
@@ -182,6 +190,23 @@ impl<'a, 'c, S: System + ?Sized> Shooting<'a, 'c, S> {
                 what: "residual on the cycle",
                 lambda,
             })
+        }
+    }
+
+    /// The normal of the phase condition at ŷ_0: F(ŷ_0, λ), or the unit vector of the section's
+    /// coordinate.
+    pub(super) fn phase_normal(
+        &self,
+        y0: &DVector<f64>,
+        lambda: f64,
+    ) -> Result<DVector<f64>, ContinuationError> {
+        match self.section {
+            Some(j) => {
+                let mut e = DVector::zeros(self.n);
+                e[j] = 1.0;
+                Ok(e)
+            }
+            None => self.f(y0, lambda),
         }
     }
 
@@ -359,7 +384,7 @@ impl<'a, 'c, S: System + ?Sized> Shooting<'a, 'c, S> {
         let (nm, size) = (self.it(), self.size());
         let lambda = self.lambda(&x);
         let y0 = self.y(&x, 0);
-        let fhat = self.f(&y0, lambda)?;
+        let fhat = self.phase_normal(&y0, lambda)?;
         let mut a = DMatrix::zeros(size, size);
         a.view_mut((0, 0), (nm, size)).copy_from(&ev.d);
         a.view_mut((nm, 0), (1, self.n))
