@@ -674,6 +674,8 @@ def _periodic_orbits(
     steps_per_segment: int = 150,
     step: float = 0.01,
     max_step: float = 0.1,
+    doubling: tuple[float, tuple[list[float], float] | None] | None = None,
+    balanced: bool = False,
 ) -> RawOrbitBranch: ...
 
 def _unbalance_response(

@@ -67,7 +67,9 @@ class PeriodicOrbits(_value.Saved):
         The periods, s.
     floquet : ndarray of complex, shape (k, 2 ndof)
         The Floquet multipliers of every orbit, by decreasing modulus (the trivial multiplier 1
-        and the structural ones included).
+        and the structural ones included). On anisotropic supports the 2 ndof multipliers of
+        the time-periodic equations over the orbit's period (there is no trivial one: the
+        supports' phase fixes the time origin).
     stable : ndarray of bool, shape (k,)
         Orbital stability: every multiplier but the trivial (and structural) ones inside the unit
         circle.
@@ -75,7 +77,9 @@ class PeriodicOrbits(_value.Saved):
         max over the orbit and the rotor's nodes of r/R (r the node's radial displacement in
         the frame spinning with the rotor, R the race radius).
     y0 : ndarray, shape (k, 2 ndof)
-        The state (q, qdot) at phase 0 of every orbit, SI units.
+        The state (q, qdot) at phase 0 of every orbit, SI units, spinning frame (on
+        anisotropic supports phase 0 is theta = 0, where the spinning frame's x axis is the
+        stationary one's).
     special_points : tuple of CycleSpecialPoint
         Located period doublings, tori and folds of cycles, in branch order.
     structural_zeros : int
@@ -142,11 +146,12 @@ class PeriodicOrbits(_value.Saved):
 
 def periodic_orbits(
     p: Union[Params, System],
-    sp: Optional[SpecialPoint],
+    sp: Optional[Union[SpecialPoint, CycleSpecialPoint]],
     name: str,
     range: Tuple[float, float],
     *,
-    start: Optional[Tuple[Union[Sequence[float], _np.ndarray], float]] = None,
+    start: Optional[Union[str, Tuple[Union[Sequence[float], _np.ndarray], float]]] = None,
+    doubling: Optional[float] = None,
     rotation: Optional[Sequence[int]] = None,
     max_points: int = 200,
     segments: int = 4,
@@ -162,10 +167,25 @@ def periodic_orbits(
     in the scaled state of ``abbsim.continuation`` (lengths / R, time * omega0). From a Hopf
     point the first orbit is the normal form's prediction (amplitude from the first Lyapunov
     coefficient, on the side it predicts) and the branch is followed away from the Hopf point;
-    from ``start`` it is followed both ways. A branch ends at the ends of ``range``, after
+    from ``start`` it is followed both ways. From a period doubling (a ``CycleSpecialPoint`` of
+    kind ``"period_doubling"`` as ``sp``, or ``doubling`` for the balanced state on anisotropic
+    supports) the first orbit of twice the period is the base orbit plus a small multiple
+    (max-norm 1e-3 of the scaled state) of the multiplier -1's Floquet solution, and the branch
+    is followed away from the period doubling. A branch ends at the ends of ``range``, after
     ``max_points`` orbits, when the period exceeds 1e4/omega0, or when the orbit collapses onto
     an equilibrium. The call releases the GIL and honours Ctrl-C (checked at most every 20 ms
     during the integration).
+
+    **Anisotropic supports** (issue 23): the spinning-frame equations are periodic in the spin
+    angle with the supports' period pi/omega, and are followed as autonomous ones with the
+    supports' phase 2 theta as an extra coordinate that turns once per period pi/omega: the
+    orbits have the periods k pi/omega (k = 1: synchronous with the supports, e.g. a balanced
+    state with a residual whirl; k = 2: born at a period doubling of the balanced state), with
+    the phase condition theta(0) = 0, so ``y0`` is the state where the spinning frame's x axis
+    is the stationary one's. Their ``floquet`` are the 2 ndof Floquet multipliers of the
+    periodic equations over the orbit's period (no trivial multiplier: the phase's is left
+    out), and ``stable`` counts them all. The quasi-periodic motions born at a Neimark-Sacker
+    point of the balanced state are not periodic and cannot be followed here (simulate them).
 
     With n >= 3 balls the balanced states form an (n - 2)-dimensional family (ERRATA 9), and a
     small cycle drifts along it: cycles are born only at the Hopf point of the member of the
@@ -181,9 +201,11 @@ def periodic_orbits(
         The system (for ``start``: the start lies at ``p``'s value of the parameter). For a
         ``System`` the scaled state's units are its own (lengths in the pitch radius of its
         first race with balls, time in 1/``p.omega0``).
-    sp : SpecialPoint or None
-        A Hopf point of a ``Branch`` of the same ``p`` and parameter (``kind == "hopf"``);
-        ``None`` with ``start``.
+    sp : SpecialPoint, CycleSpecialPoint or None
+        A Hopf point of a ``Branch`` of the same ``p`` and parameter (``kind == "hopf"``), or
+        a period doubling of a ``PeriodicOrbits`` branch of them (``kind ==
+        "period_doubling"``: the branch of twice the period born there, with ``rotation`` that
+        of the base orbit); ``None`` with ``start`` or ``doubling``.
     name : str
         The parameter: for a ``Params`` its table name (``"omega_ratio"``, ...); for a
         ``System`` one of its continuous quantities in SI units (``"omega"`` in rad/s,
@@ -191,9 +213,20 @@ def periodic_orbits(
         ``"rotor.K"``, ...; see ``continuation``; not a ball count).
     range : (float, float)
         ``(lo, hi)``, ``lo < hi``, in the parameter's units.
-    start : ((q, qdot), period) or None
-        A state (2 ndof values, SI units) near a cycle of ``p`` and a guess of its period, s
-        (e.g. read off a simulation).
+    start : ((q, qdot), period), "balanced" or None
+        ``"balanced"``: on anisotropic supports, the balanced state with a residual whirl (a
+        balancer off the imbalance's plane), which is not an equilibrium there but a motion of
+        the supports' period pi/omega: found by shooting from the balanced state of the
+        supports' mean and followed both ways, its ``stable`` and ``floquet`` the stability
+        ``stability`` cannot give it. Otherwise a state (2 ndof values, SI units) near a cycle
+        of ``p`` and a guess of its period, s
+        (e.g. read off a simulation). On anisotropic supports the state at theta = 0 (e.g. at
+        t = 0 of a simulation) and a period within 10 % of k pi/omega.
+    doubling : float or None (keyword)
+        Anisotropic supports: the parameter's value at a period doubling of the balanced state
+        (a ``floquet_points`` point of kind ``"period_doubling"``, in this parameter's units:
+        ``floquet_points(p, omega_ratio=...)`` gives omega/omega0, ``parameter="omega"`` rad/s):
+        the branch of motions of period 2 pi/omega born there.
     rotation : sequence of int or None
         Per ball: the turns its angle makes per period relative to the rotor (lagging or
         circulating balls); ``None`` for none.
@@ -213,8 +246,11 @@ def periodic_orbits(
         ``p`` is neither a ``Params`` nor a ``System``, or ``sp`` not a ``SpecialPoint``.
     ParameterError
         Unknown parameter (for a ``System``: not one of its quantities, or a ``Params`` table
-        name such as ``"omega_ratio"``), a ball count; empty, reversed or non-finite range; ``sp`` not a Hopf point (or
-        neither/both of ``sp`` and ``start``); a start of the wrong length or non-finite; the
+        name such as ``"omega_ratio"``), a ball count; empty, reversed or non-finite range; ``sp`` not a Hopf point
+        or period doubling (or not exactly one of ``sp``, ``start`` and ``doubling``); a Hopf
+        point on anisotropic supports, ``doubling`` on isotropic ones, a point that is not a
+        period doubling (no real multiplier within 0.05 of -1), a period on anisotropic
+        supports that is not near a multiple of pi/omega; a start of the wrong length or non-finite; the
         normal form putting the cycles outside ``range``; an option that is not a number of its
         kind or out of its domain; a request that would not fit the memory cap (the size in
         the message).
@@ -236,15 +272,36 @@ def periodic_orbits(
     lo, hi = _pair("range", range)
     hopf = None
     st = None
+    dbl: Optional[Tuple[float, Optional[Tuple[list, float]]]] = None
     if sp is not None:
-        if not isinstance(sp, SpecialPoint):
-            raise TypeError(f"sp must be a SpecialPoint or None, not {type(sp).__name__}")
-        if sp.kind != "hopf":
+        if isinstance(sp, CycleSpecialPoint):
+            if sp.kind != "period_doubling":
+                raise _abbsim.ParameterError(
+                    f"invalid option `sp` = {sp!r}: a special point of periodic orbits must be a period "
+                    "doubling (kind 'period_doubling'); the motions born at a torus point are not periodic"
+                )
+            dbl = (
+                _checks.real("sp.parameter", sp.parameter),
+                ([float(v) for v in _checks.vector("sp.y0", sp.y0)], _checks.real("sp.period", sp.period)),
+            )
+        elif not isinstance(sp, SpecialPoint):
+            raise TypeError(f"sp must be a SpecialPoint, a CycleSpecialPoint or None, not {type(sp).__name__}")
+        elif sp.kind != "hopf":
             raise _abbsim.ParameterError(f"invalid option `sp` = {sp!r}: must be a Hopf point (kind 'hopf')")
-        hopf = (_checks.real("sp.parameter", sp.parameter), [float(v) for v in _checks.vector("sp.q", sp.q)])
+        else:
+            hopf = (_checks.real("sp.parameter", sp.parameter), [float(v) for v in _checks.vector("sp.q", sp.q)])
+    if doubling is not None:
+        if dbl is not None:
+            raise _abbsim.ParameterError(
+                "invalid option `doubling`: give exactly one of a Hopf point, a period doubling and a start"
+            )
+        dbl = (_checks.real("doubling", doubling), None)
+    balanced = False
+    if isinstance(start, str) and start == "balanced":
+        balanced, start = True, None
     if start is not None:
         if isinstance(start, (str, bytes)):
-            raise _abbsim.ParameterError(f"invalid option `start` = {start!r}: must be ((q, qdot), period guess)")
+            raise _abbsim.ParameterError(f"invalid option `start` = {start!r}: must be ((q, qdot), period guess) or 'balanced'")
         try:
             y, period = start
         except (TypeError, ValueError) as exc:
@@ -279,6 +336,8 @@ def periodic_orbits(
         _count("steps_per_segment", steps_per_segment, 0),
         _checks.real("step", step),
         _checks.real("max_step", max_step),
+        dbl,
+        balanced,
     )
     points = tuple(
         CycleSpecialPoint(s.kind, s.parameter, s.period, s.floquet, s.y0, s.located) for s in raw.special_points

@@ -326,3 +326,114 @@ def test_floquet_points_in_any_parameter_equal_the_speed_scan():
         abbsim.floquet_points(p, parameter="no_such_parameter", range=(0.0, 1.0))
     with pytest.raises(abbsim.ParameterError, match="floquet_points"):
         abbsim.continuation(s, "omega", (3.9, 6.0))
+
+
+def tilted(omega: float, ky: float = 1.5, drag: float = 0.3) -> abbsim.System:
+    """The ENOC 2008 rotor (M = 1, Jt = 3.25, Jp = 0.5, C = 0.02 K) with one two-ball balancer
+    off the imbalance's plane (z = 1, m = 0.01, c_b = 0.3 m) and a static plus couple imbalance
+    (0.005, 0.003): the balls cannot cancel the couple, so the balanced state has a residual
+    whirl. Supports Kx = diag(1, 9), Ky = ky diag(1, 9) (isotropic at ky = 1)."""
+    x, y, a, b = 0, 1, 2, 3
+    k = np.zeros((4, 4))
+    k[x, x], k[b, b] = 1.0, 9.0
+    k[y, y], k[a, a] = ky, 9.0 * ky
+    g = np.zeros((4, 4))
+    g[a, b], g[b, a] = 0.5, -0.5
+    rotor = abbsim.Rotor.from_matrices(
+        M=np.diag([1.0, 1.0, 3.25, 3.25]), K=k, C=0.02 * k, G=g, nodes={"rotor": (0, 1, 2, 3)}, polar_inertia=0.5
+    )
+    m = 0.01
+    bal = [abbsim.Balancer(node=0, n_balls=2, ball_mass=m, radius=1.0, drag=drag * m, offset=1.0, tilt_terms=False)]
+    return abbsim.System(rotor, balancers=bal, imbalances=[abbsim.Imbalance(node=0, me=0.005, couple=0.003)], omega=omega)
+
+
+def synchronous(s: abbsim.System, **kw: object) -> tuple[np.ndarray, float, np.ndarray, bool]:
+    w = s.omega
+    ob = abbsim.periodic_orbits(s, None, "omega", (w - 1e-3, w + 1e-3), start="balanced", max_points=2, **kw)
+    i = int(np.argmin(np.abs(ob.parameter - w)))
+    assert ob.parameter[i] == w
+    return ob.y0[i], float(ob.period[i]), ob.floquet[i], bool(ob.stable[i])
+
+
+def test_balanced_state_with_a_residual_whirl_is_a_periodic_motion_with_floquet_stability():
+    """With anisotropic supports a balanced state with a residual whirl is a motion of the
+    supports' period pi/omega, followed by ``periodic_orbits(..., start="balanced")``:
+
+    * analytic limit: at an anisotropy of 1e-8 the motion is the isotropic equilibrium (to
+      1e-9) and its multipliers are exp(lambda pi/omega) of the autonomous eigenvalues (to 1e-7;
+      measured 4.4e-9 there, 4.4e-7 at 1e-6: the anisotropy's own effect, RK4 adds < 1e-9);
+    * cross-method at a strong anisotropy (Ky = 1.5 Kx): the orbit closes under DOP853 at rtol
+      1e-12, its multipliers equal those of central differences of the simulated flow over one
+      period, and long simulations from near it grow at 1.5 (unstable: the balls leave) and
+      decay at 3.0 (stable), as the multipliers say."""
+    iso = tilted(3.0, ky=1.0)
+    st = abbsim.stability(iso)
+    assert st.verdict == "stable" and np.abs(st.equilibrium[:4]).max() > 1e-4  # a residual whirl
+    y0, period, rho, _ = synchronous(tilted(3.0, ky=1.0 + 1e-8), steps_per_segment=400)
+    assert abs(period - np.pi / 3.0) <= 1e-12 * period
+    assert np.abs(y0[:6] - st.equilibrium).max() <= 1e-9 and np.abs(y0[6:]).max() <= 1e-9
+    ref = np.exp(np.asarray(st.eigenvalues) * period)
+    assert len(rho) == len(ref) == 12
+    assert max(np.abs(ref - z).min() for z in rho) <= 1e-7
+
+    with pytest.raises(abbsim.ParameterError, match='start="balanced"'):
+        abbsim.stability(tilted(3.0))
+    with pytest.raises(abbsim.ParameterError, match="equilibrium"):
+        abbsim.periodic_orbits(iso, None, "omega", (2.9, 3.1), start="balanced")
+
+    for w, unstable in ((1.5, True), (3.0, False)):
+        s = tilted(w)
+        y0, period, rho, stable = synchronous(s)
+        assert abs(period - np.pi / w) <= 1e-12 * period and stable is not unstable
+        c = abbsim.simulate(s, period, y0, method="dop853", rtol=1e-12, atol=1e-15, t_eval=[0.0, period])
+        assert np.abs(np.r_[c.q[-1], c.qdot[-1]] - y0).max() <= 1e-9
+        n, h = len(y0), 1e-6
+        mono = np.zeros((n, n))
+        for j in range(n):
+            e = np.zeros(n)
+            e[j] = h
+            a, b = (
+                abbsim.simulate(s, period, y0 + sgn * e, method="dop853", rtol=1e-12, atol=1e-15, t_eval=[0.0, period])
+                for sgn in (1.0, -1.0)
+            )
+            mono[:, j] = (np.r_[a.q[-1], a.qdot[-1]] - np.r_[b.q[-1], b.qdot[-1]]) / (2 * h)
+        fd = np.linalg.eigvals(mono)
+        assert max(np.abs(fd - z).min() for z in rho) <= 1e-5, (fd, rho)
+        k = 300 if unstable else 400
+        sim = abbsim.simulate(
+            s, k * period, y0 + 1e-5, method="dop853", rtol=1e-12, atol=1e-15, t_eval=np.arange(k + 1) * period
+        )
+        dev = np.array([np.abs(np.r_[sim.q[j], sim.qdot[j]] - y0).max() for j in range(k + 1)])
+        if unstable:
+            assert np.abs(rho).max() > 1.05 and dev[-1] > 1e3 * dev[0], dev[::20]
+        else:
+            assert np.abs(rho).max() < 0.99 and dev[-20:].max() < 0.05 * dev[:20].max(), dev[::20]
+
+
+def test_periodic_orbits_on_anisotropic_supports_refuse_what_does_not_apply():
+    """A Hopf point, a torus point, a period that is not a multiple of pi/omega, a period
+    doubling that is not one, and a period doubling of the balanced state on isotropic supports
+    are refused with typed errors naming what is wrong."""
+    s = tilted(3.0)
+    y0, period, _, _ = synchronous(s)
+    with pytest.raises(abbsim.ParameterError, match="period"):
+        abbsim.periodic_orbits(s, None, "omega", (2.9, 3.1), start=(y0, 1.5 * period))
+    # the same orbit from its own state and period, followed both ways, holds its period
+    ob = abbsim.periodic_orbits(s, None, "omega", (2.99, 3.01), start=(y0, period), max_points=3)
+    np.testing.assert_allclose(ob.period, np.pi / ob.parameter, rtol=1e-12)
+    assert pickle.loads(pickle.dumps(ob)) == ob
+    p = abbsim.Params.paper().replace(anisotropy=0.2, omega_ratio=1.1)
+    ns = [v for v, _, _, kind, _, _ in abbsim.floquet_points(p, omega_ratio=(1.0, 1.1)) if kind == "neimark_sacker"]
+    assert ns
+    with pytest.raises(abbsim.ParameterError, match="not a period doubling"):
+        abbsim.periodic_orbits(p, None, "omega_ratio", (1.0, 1.1), doubling=ns[0])
+    with pytest.raises(abbsim.ParameterError, match="isotropic"):
+        abbsim.periodic_orbits(abbsim.Params.paper(), None, "omega_ratio", (1.0, 1.2), doubling=1.1)
+    hopf = abbsim.continuation(abbsim.Params.paper(), "omega_ratio", (0.9, 1.3)).special_points[0]
+    with pytest.raises(abbsim.ParameterError, match="Floquet points"):
+        abbsim.periodic_orbits(p, hopf, "omega_ratio", (0.9, 1.3))
+    torus = abbsim.CycleSpecialPoint("torus", 3.0, period, np.ones(12, complex), y0, True)
+    with pytest.raises(abbsim.ParameterError, match="not periodic"):
+        abbsim.periodic_orbits(s, torus, "omega", (2.9, 3.1))
+    with pytest.raises(abbsim.ParameterError, match="exactly one"):
+        abbsim.periodic_orbits(s, None, "omega", (2.9, 3.1), start="balanced", doubling=3.0)

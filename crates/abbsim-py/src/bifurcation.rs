@@ -325,12 +325,14 @@ pub struct RawOrbitBranch {
 }
 
 /// Branch of periodic orbits of `p` (a `Params` or a `System`) in `param` (a table name, or a
-/// quantity of the system) on (lo, hi): from the Hopf point `hopf` = (parameter, q) or through
-/// the orbit near `start` = ((q, qdot), period guess in s).
+/// quantity of the system) on (lo, hi): from the Hopf point `hopf` = (parameter, q), through
+/// the orbit near `start` = ((q, qdot), period guess in s), or from the period doubling
+/// `doubling` = (parameter, None) of the balanced state on anisotropic supports or
+/// (parameter, ((q, qdot), period)) of an orbit.
 #[pyfunction]
 #[pyo3(name = "_periodic_orbits", signature = (
     p, param, lo, hi, hopf=None, start=None, rotation=None, max_points=200,
-    segments=4, steps_per_segment=150, step=0.01, max_step=0.1
+    segments=4, steps_per_segment=150, step=0.01, max_step=0.1, doubling=None, balanced=false
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn periodic_orbits_py(
@@ -347,6 +349,8 @@ pub fn periodic_orbits_py(
     steps_per_segment: usize,
     step: f64,
     max_step: f64,
+    doubling: Option<(f64, Option<(Vec<f64>, f64)>)>,
+    balanced: bool,
 ) -> PyResult<RawOrbitBranch> {
     use abbsim_core::continuation::CycleBranchOptions;
     let opts = CycleBranchOptions {
@@ -362,6 +366,8 @@ pub fn periodic_orbits_py(
         range: (lo, hi),
         hopf: hopf.as_ref(),
         start: start.as_ref(),
+        doubling: doubling.as_ref(),
+        balanced,
         rotation: rotation.as_deref(),
         opts: &opts,
     };
@@ -386,6 +392,9 @@ struct OrbitRequest<'a> {
     range: (f64, f64),
     hopf: Option<&'a (f64, Vec<f64>)>,
     start: Option<&'a (Vec<f64>, f64)>,
+    doubling: Option<&'a (f64, Option<(Vec<f64>, f64)>)>,
+    /// The balanced state with a residual whirl on anisotropic supports.
+    balanced: bool,
     rotation: Option<&'a [i32]>,
     opts: &'a abbsim_core::continuation::CycleBranchOptions,
 }
@@ -402,17 +411,37 @@ where
     F::Key: Send + Sync,
 {
     detach_with_signals(py, ORBIT_SIGNAL_PERIOD, |hook| {
-        let s = match (req.hopf, req.start) {
-            (Some((parameter, q)), None) => bifurcation::CycleStart::Hopf {
+        let s = match (req.hopf, req.start, req.doubling) {
+            (None, None, None) if req.balanced => bifurcation::CycleStart::Balanced,
+            _ if req.balanced => {
+                return Err(AbbError::option(
+                    "start",
+                    "several starts",
+                    "give exactly one of a Hopf point, a period doubling and a start",
+                ));
+            }
+            (Some((parameter, q)), None, None) => bifurcation::CycleStart::Hopf {
                 parameter: *parameter,
                 q,
             },
-            (None, Some((y, period))) => bifurcation::CycleStart::Orbit { y, period: *period },
+            (None, Some((y, period)), None) => {
+                bifurcation::CycleStart::Orbit { y, period: *period }
+            }
+            (None, None, Some((parameter, None))) => bifurcation::CycleStart::BalancedDoubling {
+                parameter: *parameter,
+            },
+            (None, None, Some((parameter, Some((y, period))))) => {
+                bifurcation::CycleStart::Doubling {
+                    parameter: *parameter,
+                    y,
+                    period: *period,
+                }
+            }
             _ => {
                 return Err(AbbError::option(
                     "start",
-                    "hopf and start",
-                    "give exactly one of a Hopf point and a start (y0, period)",
+                    "several starts",
+                    "give exactly one of a Hopf point, a period doubling and a start (y0, period)",
                 ));
             }
         };

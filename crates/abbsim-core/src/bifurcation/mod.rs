@@ -105,6 +105,9 @@ pub struct BalancerSystem<F: ModelFamily = Params> {
     /// ω0 of `base`, rad/s (the time unit is 1/ω0).
     omega0: f64,
     ndof: usize,
+    /// Anisotropic supports, for cycles ([`BalancerSystem::periodic`]): the supports' phase
+    /// φ = 2θ is the last coordinate, φ' = 2ω/ω0.
+    phase: bool,
     /// A second parameter (two-parameter curves, [`BalancerPlane`]): it and its scale; its
     /// current scaled value is `s2`.
     second: Option<(F::Key, f64)>,
@@ -143,13 +146,41 @@ impl<F: ModelFamily> BalancerSystem<F> {
     /// ([`ModelFamily::check_key`]: not continuous, not one of the description's); the model's
     /// errors.
     pub fn of_family(p: &F, param: F::Key) -> Result<Self> {
+        Self::build(p, param, false)
+    }
+
+    /// The system of the periodic orbits of `p` in `param`: [`BalancerSystem::of_family`], but
+    /// with anisotropic supports the spinning-frame equations are periodic in the spin angle θ
+    /// (period π) and are made autonomous by the supports' phase φ = 2θ as a last coordinate
+    /// (dimension 2·ndof + 1, φ' = 2ω/ω0 in the scaled time), which advances by 2π per period
+    /// π/ω of the supports: the orbits of period kπ/ω are the cycles with rotation k in φ
+    /// (with the section φ(0) = 0, [`crate::continuation::CycleBranchOptions::section`]).
+    /// Isotropic supports: exactly [`BalancerSystem::of_family`].
+    ///
+    /// # Errors
+    /// As [`BalancerSystem::of_family`].
+    pub fn periodic(p: &F, param: F::Key) -> Result<Self> {
+        Self::build(p, param, true)
+    }
+
+    /// Whether the last coordinate is the supports' phase φ = 2θ ([`BalancerSystem::periodic`]
+    /// of anisotropic supports).
+    pub fn has_phase(&self) -> bool {
+        self.phase
+    }
+
+    fn build(p: &F, param: F::Key, periodic: bool) -> Result<Self> {
         p.check_key(param)?;
         let model = p.to_model()?;
         model.refuse_friction("continuation of the balanced state")?;
-        model.refuse_anisotropic(
-            "continuation of equilibria (with anisotropic supports the balanced state's \
-             continuation in a parameter, with its Floquet special points, is floquet_points)",
-        )?;
+        let phase = periodic && model.rotor().is_anisotropic();
+        if !periodic {
+            model.refuse_anisotropic(
+                "continuation of equilibria (with anisotropic supports the balanced state's \
+                 continuation in a parameter, with its Floquet special points, is \
+                 floquet_points; its periodic motions are periodic_orbits)",
+            )?;
+        }
         let ndof = model.ndof();
         let (length, omega0) = p.units(&model);
         let mut unit = vec![1.0; ndof];
@@ -171,6 +202,7 @@ impl<F: ModelFamily> BalancerSystem<F> {
             unit,
             omega0,
             ndof,
+            phase,
             second: None,
             s2: Cell::new(f64::NAN),
             cache: RefCell::new(None),
@@ -197,9 +229,10 @@ impl<F: ModelFamily> BalancerSystem<F> {
         self.omega0
     }
 
-    /// The scaled state y = (q_s, 0) of the configuration q (SI units).
+    /// The scaled state y = (q_s, 0) of the configuration q (SI units); with the supports'
+    /// phase ([`BalancerSystem::periodic`]) φ = 0 last.
     pub fn state_of(&self, q: &[f64]) -> DVector<f64> {
-        let mut y = DVector::zeros(2 * self.ndof);
+        let mut y = DVector::zeros(self.dim());
         for (i, (&qi, &u)) in q.iter().zip(&self.unit).enumerate() {
             y[i] = qi / u;
         }
@@ -254,11 +287,36 @@ impl<F: ModelFamily> BalancerSystem<F> {
         (q, qd)
     }
 
-    /// q̈ (model units), the LU factors of M and the pivots, or `None` if M is singular.
-    fn accel(m: &Model, q: &[f64], qd: &[f64]) -> Option<(Vec<f64>, Vec<f64>, Vec<usize>)> {
+    /// The spin angle θ = φ/2 of a scaled state (0 without the supports' phase).
+    fn theta(&self, y: &DVector<f64>) -> f64 {
+        if self.phase {
+            0.5 * y[2 * self.ndof]
+        } else {
+            0.0
+        }
+    }
+
+    /// The spin state of the model at the angle θ (constant spin).
+    fn spin(m: &Model, theta: f64) -> crate::model::SpinState {
+        crate::model::SpinState::new(m.omega(), 0.0, theta)
+    }
+
+    /// q̈ (model units), the LU factors of M and the pivots, or `None` if M is singular; at the
+    /// spin angle θ (read by anisotropic supports only; isotropic models take θ = 0, today's
+    /// evaluation).
+    fn accel(
+        m: &Model,
+        q: &[f64],
+        qd: &[f64],
+        theta: f64,
+    ) -> Option<(Vec<f64>, Vec<f64>, Vec<usize>)> {
         let d = m.ndof();
         let (mut lu, mut acc, mut piv) = (vec![0.0; d * d], vec![0.0; d], vec![0; d]);
-        m.mass_force(q, qd, &mut lu, &mut acc);
+        if theta == 0.0 {
+            m.mass_force(q, qd, &mut lu, &mut acc);
+        } else {
+            m.mass_force_spin(Self::spin(m, theta), q, qd, &mut lu, &mut acc);
+        }
         for v in acc.iter_mut() {
             *v = -*v;
         }
@@ -272,16 +330,19 @@ impl<F: ModelFamily> BalancerSystem<F> {
 
 impl<F: ModelFamily> System for BalancerSystem<F> {
     fn dim(&self) -> usize {
-        2 * self.ndof
+        2 * self.ndof + usize::from(self.phase)
     }
 
     fn residual(&self, y: &DVector<f64>, s: f64, out: &mut DVector<f64>) {
         let d = self.ndof;
         let (q, qd) = self.unscale(y);
+        let theta = self.theta(y);
         let acc = self
-            .with_model(s, |_, m| Self::accel(m, &q, &qd).map(|a| a.0))
+            .with_model(s, |_, m| {
+                Self::accel(m, &q, &qd, theta).map(|a| (a.0, m.omega()))
+            })
             .flatten();
-        let Some(acc) = acc else {
+        let Some((acc, w)) = acc else {
             out.fill(f64::NAN);
             return;
         };
@@ -290,16 +351,36 @@ impl<F: ModelFamily> System for BalancerSystem<F> {
             out[i] = y[d + i];
             out[d + i] = acc[i] / (self.unit[i] * w2);
         }
+        if self.phase {
+            out[2 * d] = 2.0 * w / self.omega0;
+        }
     }
 
     fn jacobian(&self, y: &DVector<f64>, s: f64, out: &mut DMatrix<f64>) {
         let d = self.ndof;
         let (q, qd) = self.unscale(y);
+        let theta = self.theta(y);
         let ok = self.with_model(s, |_, m| {
-            let (acc, lu, piv) = Self::accel(m, &q, &qd)?;
+            let (acc, lu, piv) = Self::accel(m, &q, &qd, theta)?;
             let (mut dq, mut dqd) = (vec![0.0; d * d], vec![0.0; d * d]);
-            m.tangents(&q, &qd, &acc, &mut dq, &mut dqd);
+            if theta == 0.0 {
+                m.tangents(&q, &qd, &acc, &mut dq, &mut dqd);
+            } else {
+                m.tangents_spin(Self::spin(m, theta), &q, &qd, &acc, &mut dq, &mut dqd);
+            }
             out.fill(0.0);
+            if self.phase {
+                // ∂(a_s)/∂φ = −M⁻¹ (∂R/∂θ) / 2, scaled
+                let mut col = vec![0.0; d];
+                m.aniso_theta_derivative(Self::spin(m, theta), &q, &qd, &mut col);
+                for v in col.iter_mut() {
+                    *v *= -0.5;
+                }
+                lu_solve(&lu, d, &piv, &mut col);
+                for i in 0..d {
+                    out[(d + i, 2 * d)] = col[i] / (self.unit[i] * self.omega0 * self.omega0);
+                }
+            }
             for i in 0..d {
                 out[(i, d + i)] = 1.0;
             }
@@ -327,6 +408,16 @@ impl<F: ModelFamily> System for BalancerSystem<F> {
     }
 
     fn parameter_derivative(&self, y: &DVector<f64>, s: f64, out: &mut DVector<f64>) {
+        if self.phase {
+            // the model's parameter derivatives are those at θ = 0: central differences of F
+            let h = f64::EPSILON.cbrt() * (1.0 + s.abs());
+            let mut minus = DVector::zeros(self.dim());
+            self.residual(y, s + h, out);
+            self.residual(y, s - h, &mut minus);
+            *out -= minus;
+            *out /= 2.0 * h;
+            return;
+        }
         self.derivative_in(y, s, self.param, self.param_scale, out);
     }
 }
@@ -344,7 +435,7 @@ impl<F: ModelFamily> BalancerSystem<F> {
         let d = self.ndof;
         let (q, qd) = self.unscale(y);
         let ok = self.with_model(s, |p, m| {
-            let (acc, lu, piv) = Self::accel(m, &q, &qd)?;
+            let (acc, lu, piv) = Self::accel(m, &q, &qd, 0.0)?;
             let mut dr = p.residual_derivative(m, param, scale, &q, &qd, &acc).ok()?;
             for v in dr.iter_mut() {
                 *v = -*v;

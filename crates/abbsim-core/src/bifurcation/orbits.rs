@@ -26,6 +26,30 @@ pub enum CycleStart<'a> {
         /// Period guess, s.
         period: f64,
     },
+    /// An orbit at a period doubling (an [`OrbitSpecialPoint`] of kind period doubling: its
+    /// parameter, state and period): the branch of orbits of twice its period born there
+    /// ([`crate::continuation::cycles_from_doubling`]), followed away from it. `rotation` is
+    /// that of this orbit (the doubled orbits turn twice as often).
+    Doubling {
+        /// The parameter's value at the period doubling.
+        parameter: f64,
+        /// The orbit's state (q, q̇) at phase 0 there (2·ndof values, SI units).
+        y: &'a [f64],
+        /// Its period, s.
+        period: f64,
+    },
+    /// The balanced state on anisotropic supports when it has a residual whirl (a balancer off
+    /// the imbalance's plane): not an equilibrium but a motion of the supports' period π/ω,
+    /// found by shooting from the balanced state of the supports' mean (isotropic part) and
+    /// followed both ways, with its Floquet multipliers.
+    Balanced,
+    /// The balanced state on anisotropic supports at a period doubling of its Floquet
+    /// multipliers (a [`crate::stability::FloquetPoint`] of that kind, in this parameter): the
+    /// branch of motions of period 2π/ω (twice the supports' period π/ω) born there.
+    BalancedDoubling {
+        /// The parameter's value at the period doubling.
+        parameter: f64,
+    },
 }
 
 /// A located special point of a cycle branch of the balancer.
@@ -80,19 +104,22 @@ pub struct OrbitBranch<K = Param> {
 }
 
 impl<F: ModelFamily> BalancerSystem<F> {
-    /// The scaled state of (q, q̇) in SI units (2·ndof values).
+    /// The scaled state of (q, q̇) in SI units (2·ndof values; with the supports' phase,
+    /// [`BalancerSystem::periodic`], φ = 0 last: the state at θ = 0).
     pub fn scaled_state(&self, y: &[f64]) -> DVector<f64> {
         let d = self.ndof;
-        DVector::from_fn(2 * d, |i, _| {
+        DVector::from_fn(self.dim(), |i, _| {
             if i < d {
                 y[i] / self.unit[i]
-            } else {
+            } else if i < 2 * d {
                 y[i] / (self.unit[i - d] * self.omega0)
+            } else {
+                0.0
             }
         })
     }
 
-    /// (q, q̇) in SI units of a scaled state.
+    /// (q, q̇) in SI units of a scaled state (the supports' phase, if any, left out).
     pub fn si_state(&self, y: &DVector<f64>) -> Vec<f64> {
         let d = self.ndof;
         (0..2 * d)
@@ -120,6 +147,86 @@ impl<F: ModelFamily> BalancerSystem<F> {
         )
         .unwrap_or(f64::NAN)
     }
+}
+
+/// The multipliers of an orbit as reported: all of them, but with the supports' phase
+/// ([`BalancerSystem::periodic`]) without the phase's trivial multiplier 1 (the others are the
+/// Floquet multipliers of the time-periodic equations over the orbit's period).
+fn genuine<F: ModelFamily>(
+    sys: &BalancerSystem<F>,
+    pt: &continuation::CyclePoint,
+) -> Vec<Complex<f64>> {
+    if !sys.has_phase() {
+        return pt.floquet.clone();
+    }
+    pt.floquet
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| !pt.trivial.contains(i))
+        .map(|(_, m)| *m)
+        .collect()
+}
+
+/// The number k of the supports' periods π/ω in `period` (s) for the model's ω: the orbits of
+/// a system on anisotropic supports have the periods kπ/ω.
+///
+/// # Errors
+/// [`AbbError::InvalidOption`] naming `period` when it is not within 10 % of such a multiple,
+/// or `omega` at a zero spin speed.
+fn supports_turns(model: &Model, period: f64) -> Result<f64> {
+    let w = model.omega();
+    if !(w != 0.0 && w.is_finite()) {
+        return Err(AbbError::option(
+            "omega",
+            w,
+            "the supports' period pi/omega needs a nonzero spin speed",
+        ));
+    }
+    let base = std::f64::consts::PI / w.abs();
+    let k = (period / base).round();
+    if !(k >= 1.0 && (period - k * base).abs() <= 0.1 * base) {
+        return Err(AbbError::option(
+            "period",
+            period,
+            format!(
+                "with anisotropic supports the periodic orbits have periods k pi/omega = k x \
+                 {base:.6e} s (the supports' period; k = 1: synchronous, k = 2: period doubled)"
+            ),
+        ));
+    }
+    Ok(k)
+}
+
+/// The doubled branch at a period doubling of the orbit through `y` (SI, 2·ndof values) of
+/// `period` (s) at `parameter`, `model` the model there: the base orbit's rotation `shift` (of
+/// the balls; the supports' phase set here from the period) doubled into `o`.
+#[allow(clippy::too_many_arguments)]
+fn doubled<F: ModelFamily>(
+    sys: &BalancerSystem<F>,
+    model: &Model,
+    o: &mut continuation::CycleBranchOptions,
+    mut shift: DVector<f64>,
+    parameter: f64,
+    y: &[f64],
+    period: f64,
+    srange: (f64, f64),
+    cancel: &mut dyn FnMut() -> bool,
+) -> Result<continuation::CycleBranch> {
+    let d = sys.ndof();
+    if sys.has_phase() {
+        shift[2 * d] = 2.0 * std::f64::consts::PI * supports_turns(model, period)?;
+    }
+    o.shift = Some(shift * 2.0);
+    let ys = sys.scaled_state(y);
+    Ok(continuation::cycles_from_doubling(
+        sys,
+        &ys,
+        period * sys.omega0(),
+        sys.scaled_parameter(parameter),
+        srange,
+        o,
+        cancel,
+    )?)
 }
 
 /// The branch of periodic orbits of `p` (a parameter set or a system of one's own,
@@ -162,12 +269,14 @@ pub fn cycle_branch<F: ModelFamily>(
         ));
     }
     check_range("range", p, param, range)?;
-    let sys = BalancerSystem::of_family(p, param)?;
+    let sys = BalancerSystem::periodic(p, param)?;
     let d = sys.ndof();
+    let dim = sys.dim();
     // the engine's checks (among them the memory cap) before any work
-    opts.validate(2 * d)?;
+    opts.validate(dim)?;
     let model = p.to_model()?;
     let mut o = opts.clone();
+    let mut shift = DVector::zeros(dim);
     if let Some(rot) = rotation {
         let nb = model.n_balls();
         if rot.len() != nb {
@@ -177,15 +286,28 @@ pub fn cycle_branch<F: ModelFamily>(
                 format!("must have one entry per ball ({nb})"),
             ));
         }
-        let mut shift = DVector::zeros(2 * d);
         let first = model.rotor_ndof();
         for (j, &k) in rot.iter().enumerate() {
             shift[first + j] = 2.0 * std::f64::consts::PI * f64::from(k);
         }
-        o.shift = Some(shift);
+        o.shift = Some(shift.clone());
+    }
+    if sys.has_phase() {
+        // the supports' phase: rotation k per period kπ/ω, set by the start; φ(0) = 0
+        o.section = Some(2 * d);
     }
     let srange = (sys.scaled_parameter(lo), sys.scaled_parameter(hi));
     let br = match start {
+        CycleStart::Hopf { .. } if sys.has_phase() => {
+            return Err(AbbError::option(
+                "start",
+                "a Hopf point",
+                "with anisotropic supports the balanced state is not an equilibrium of autonomous \
+                 equations and has no Hopf points: its special points are Floquet points \
+                 (floquet_points); start from one of kind period doubling, or from a state and \
+                 a period near an orbit",
+            ));
+        }
         CycleStart::Hopf { parameter, q } => {
             if q.len() != d {
                 return Err(AbbError::option(
@@ -285,6 +407,11 @@ pub fn cycle_branch<F: ModelFamily>(
                 ));
             }
             let ys = sys.scaled_state(y);
+            if sys.has_phase() {
+                let turns = supports_turns(&model, period)?;
+                shift[2 * d] = 2.0 * std::f64::consts::PI * turns;
+                o.shift = Some(shift.clone());
+            }
             continuation::cycles_from_orbit(
                 &sys,
                 &ys,
@@ -293,6 +420,113 @@ pub fn cycle_branch<F: ModelFamily>(
                 srange,
                 &o,
                 cancel,
+            )?
+        }
+        CycleStart::Balanced => {
+            if !sys.has_phase() {
+                return Err(AbbError::option(
+                    "start",
+                    "the balanced state",
+                    "on isotropic supports the balanced state is an equilibrium, not a periodic \
+                     orbit: its stability is stability, its branch continuation",
+                ));
+            }
+            let v = p.value(param);
+            if !(lo <= v && v <= hi) {
+                return Err(AbbError::option(
+                    p.key_name(param),
+                    v,
+                    format!("the start's parameter must lie in the range ({lo}, {hi})"),
+                ));
+            }
+            let mut y = model.balanced_state()?;
+            y.resize(2 * d, 0.0);
+            let w = model.omega();
+            let period = std::f64::consts::PI / w.abs();
+            shift[2 * d] = 2.0 * std::f64::consts::PI * supports_turns(&model, period)?;
+            o.shift = Some(shift.clone());
+            continuation::cycles_from_orbit(
+                &sys,
+                &sys.scaled_state(&y),
+                period * sys.omega0(),
+                sys.scaled_parameter(v),
+                srange,
+                &o,
+                cancel,
+            )?
+        }
+        CycleStart::BalancedDoubling { parameter } => {
+            if !sys.has_phase() {
+                return Err(AbbError::option(
+                    "start",
+                    "a period doubling of the balanced state",
+                    "the balanced state on isotropic supports is an equilibrium: its special \
+                     points are Hopf points (continuation), not period doublings",
+                ));
+            }
+            if !(lo <= parameter && parameter <= hi) {
+                return Err(AbbError::option(
+                    p.key_name(param),
+                    parameter,
+                    format!("the period doubling must lie in the range ({lo}, {hi})"),
+                ));
+            }
+            let at = p.with_value(param, parameter)?.to_model()?;
+            let q = at.balanced_state()?;
+            let w = at.omega();
+            if !(w != 0.0 && w.is_finite()) {
+                return Err(AbbError::option(
+                    "omega",
+                    w,
+                    "the supports' period pi/omega needs a nonzero spin speed",
+                ));
+            }
+            let mut y = q;
+            y.resize(2 * d, 0.0);
+            doubled(
+                &sys,
+                &model,
+                &mut o,
+                shift,
+                parameter,
+                &y,
+                std::f64::consts::PI / w.abs(),
+                srange,
+                cancel,
+            )?
+        }
+        CycleStart::Doubling {
+            parameter,
+            y,
+            period,
+        } => {
+            if y.len() != 2 * d {
+                return Err(AbbError::option(
+                    "start",
+                    format!("state of length {}", y.len()),
+                    format!("must have {} entries (q, qdot)", 2 * d),
+                ));
+            }
+            if let Some((i, x)) = y.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+                return Err(AbbError::option(format!("start[{i}]"), x, "must be finite"));
+            }
+            if !(period.is_finite() && period > 0.0) {
+                return Err(AbbError::option(
+                    "period",
+                    period,
+                    "must be finite and positive",
+                ));
+            }
+            if !(lo <= parameter && parameter <= hi) {
+                return Err(AbbError::option(
+                    p.key_name(param),
+                    parameter,
+                    format!("the period doubling must lie in the range ({lo}, {hi})"),
+                ));
+            }
+            let at = p.with_value(param, parameter)?.to_model()?;
+            doubled(
+                &sys, &at, &mut o, shift, parameter, y, period, srange, cancel,
             )?
         }
     };
@@ -315,7 +549,7 @@ pub fn cycle_branch<F: ModelFamily>(
             kind: sp.kind,
             parameter: sys.lambda(sp.orbit.lambda),
             period: sp.orbit.period / w0,
-            floquet: sp.orbit.floquet.clone(),
+            floquet: genuine(&sys, &sp.orbit),
             y0: sys.si_state(&sp.orbit.states[0]),
             located: sp.located,
         })
@@ -324,7 +558,7 @@ pub fn cycle_branch<F: ModelFamily>(
         param,
         parameter: br.points.iter().map(|pt| sys.lambda(pt.lambda)).collect(),
         period: br.points.iter().map(|pt| pt.period / w0).collect(),
-        floquet: br.points.iter().map(|pt| pt.floquet.clone()).collect(),
+        floquet: br.points.iter().map(|pt| genuine(&sys, pt)).collect(),
         stable: br.points.iter().map(|pt| pt.stable).collect(),
         amplitude,
         y0: br

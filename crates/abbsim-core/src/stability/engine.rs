@@ -530,8 +530,9 @@ fn prepare(model: &Model) -> Result<Prepared> {
             "anisotropic",
             "the balanced state has a residual whirl (the balls cannot cancel the imbalance in \
              every rotor row); with anisotropic supports it is not an equilibrium but a periodic \
-             motion, whose stability this analysis does not give (simulate it, or follow it with \
-             periodic_orbits)",
+             motion of the supports' period pi/omega, whose stability this analysis does not \
+             give: periodic_orbits(p, None, \"omega\", range, start=\"balanced\") follows it with \
+             its Floquet multipliers",
         ));
     }
     let mut q = Vec::with_capacity(model.ndof());
