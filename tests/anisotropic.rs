@@ -758,9 +758,10 @@ fn analytic_floquet_points_sit_on_the_unit_circle() {
             FloquetKind::NeimarkSacker
         };
         assert_eq!(f.kind, want);
-        let t = std::f64::consts::PI / f.onset.omega;
-        assert!((f.frequency - angle / t).abs() <= 1e-9 * f.onset.omega);
-        assert!(f.onset.from != f.onset.to);
+        let omega = f.value * abbsim::core::stability::Problem::new(&m).omega0();
+        let t = std::f64::consts::PI / omega;
+        assert!((f.frequency - angle / t).abs() <= 1e-9 * omega);
+        assert!(f.from != f.to);
     }
     let iso = Model::new(&Params::paper());
     assert!(floquet_points_with_cancel(&iso, 0.5, 3.0, &mut || false).is_err());

@@ -179,7 +179,7 @@ pub(crate) type RawFloquetPoint = (
 
 /// The Python face of Floquet special points.
 pub(crate) fn raw_floquet(
-    v: impl IntoIterator<Item = abbsim_core::stability::FloquetParameterPoint>,
+    v: impl IntoIterator<Item = abbsim_core::stability::FloquetPoint>,
 ) -> Vec<RawFloquetPoint> {
     v.into_iter()
         .map(|f| {

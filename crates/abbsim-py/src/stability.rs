@@ -537,9 +537,7 @@ pub fn floquet_points_py(
     let v = detach_with_signals(py, Duration::ZERO, |hook| {
         stability::floquet_points_with_cancel(&model, lo, hi, hook)
     })?;
-    Ok(crate::bifurcation::raw_floquet(
-        v.iter().map(|f| f.in_omega_ratio()),
-    ))
+    Ok(crate::bifurcation::raw_floquet(v))
 }
 
 /// The harmonic state matrices (A0, Ac, As) of the balanced state's linearization with

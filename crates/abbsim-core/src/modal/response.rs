@@ -313,16 +313,8 @@ fn harmonic_whirl(bare: &Model, w: f64) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>)
     };
     let q4 = std::f64::consts::FRAC_PI_4;
     let ((k0, c0), (k45, c45), (k90, c90)) = (tangents(0.0), tangents(q4), tangents(2.0 * q4));
-    let mean = |a: &[f64], b: &[f64]| -> Vec<f64> {
-        a.iter().zip(b).map(|(x, y)| 0.5 * (x + y)).collect()
-    };
-    let half = |a: &[f64], b: &[f64]| -> Vec<f64> {
-        a.iter().zip(b).map(|(x, y)| 0.5 * (x - y)).collect()
-    };
-    let (km, cm) = (mean(&k0, &k90), mean(&c0, &c90));
-    let (kc, cc) = (half(&k0, &k90), half(&c0, &c90));
-    let ks: Vec<f64> = k45.iter().zip(&km).map(|(x, y)| x - y).collect();
-    let cs: Vec<f64> = c45.iter().zip(&cm).map(|(x, y)| x - y).collect();
+    let [km, kc, ks] = crate::model::harmonics_of_samples(&k0, &k45, &k90);
+    let [cm, cc, cs] = crate::model::harmonics_of_samples(&c0, &c45, &c90);
     // unknowns (a, c, s); rows: constant, cos 2θ, sin 2θ (module docs)
     let n3 = 3 * nr;
     let mut big = vec![0.0; n3 * n3];

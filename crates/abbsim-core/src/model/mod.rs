@@ -56,7 +56,7 @@ pub mod structure;
 mod system;
 mod tape;
 
-pub use self::core::aniso::ANISOTROPIC_AUTONOMOUS;
+pub use self::core::aniso::{ANISOTROPIC_AUTONOMOUS, harmonics_of_samples};
 pub use self::core::{MAX_RACES, Model};
 pub use crate::params::RotorKind;
 pub use balance::{Balance, EDGE_ULPS, RaceBalance, fan_angle};

@@ -55,10 +55,7 @@ impl Harmonic {
     pub(crate) fn from_samples(a0: &[f64], a45: &[f64], a90: &[f64], d: usize) -> Harmonic {
         let n = 2 * d;
         let lower = |a: &[f64]| a[d * n..].to_vec();
-        let (x0, x45, x90) = (lower(a0), lower(a45), lower(a90));
-        let b0: Vec<f64> = x0.iter().zip(&x90).map(|(a, b)| 0.5 * (a + b)).collect();
-        let bc: Vec<f64> = x0.iter().zip(&x90).map(|(a, b)| 0.5 * (a - b)).collect();
-        let bs: Vec<f64> = x45.iter().zip(&b0).map(|(a, b)| a - b).collect();
+        let [b0, bc, bs] = crate::model::harmonics_of_samples(&lower(a0), &lower(a45), &lower(a90));
         Harmonic { d, b0, bc, bs }
     }
 

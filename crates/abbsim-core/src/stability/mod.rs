@@ -126,9 +126,9 @@ pub use crate::linalg::eigen::eigenvalues_of;
 pub use engine::{POLY_MAX_DIM, Problem};
 pub use general::{FAER_MIN_DIM, MAX_PROBLEM_BYTES, check_problem_size, general_path_bytes};
 pub use onset::{
-    FLOQUET_REAL_ANGLE, FLOQUET_SCAN_POINTS, FloquetKind, FloquetParameterPoint, FloquetPoint,
-    ONSET_CANCEL_POLL, ONSET_SCAN_REL, ONSET_SCAN_STEP, floquet_points_in,
-    floquet_points_with_cancel, onset_speeds, onset_speeds_with_cancel,
+    FLOQUET_REAL_ANGLE, FLOQUET_SCAN_POINTS, FloquetKind, FloquetPoint, ONSET_CANCEL_POLL,
+    ONSET_SCAN_REL, ONSET_SCAN_STEP, floquet_points_in, floquet_points_with_cancel, onset_speeds,
+    onset_speeds_with_cancel,
 };
 
 use nalgebra::Complex;

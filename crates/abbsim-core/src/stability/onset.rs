@@ -184,22 +184,6 @@ impl FloquetKind {
     }
 }
 
-/// A Floquet special point of the balanced state along the spin speed: a change of verdict of
-/// [`onset_speeds`] with its critical multiplier.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FloquetPoint {
-    /// The change of verdict (speed, verdicts below and above).
-    pub onset: Onset,
-    /// How the critical multiplier crosses the unit circle.
-    pub kind: FloquetKind,
-    /// The critical multiplier ρ at the point (|ρ| = 1 to the bisection's resolution; the one
-    /// with Im ρ ≥ 0 of a complex pair).
-    pub multiplier: Complex<f64>,
-    /// The frequency of the motion it starts, `|arg ρ| / T` (rad/s, spinning frame, modulo
-    /// 2Ω): 0 at a fold, Ω at a period doubling.
-    pub frequency: f64,
-}
-
 /// Angle, rad, within which a critical multiplier counts as real (+1 or −1).
 pub const FLOQUET_REAL_ANGLE: f64 = 1e-3;
 
@@ -260,7 +244,9 @@ pub fn floquet_points_with_cancel(
         }
         let (kind, multiplier, frequency) = critical_multiplier(&problem.analyze(o.omega)?);
         out.push(FloquetPoint {
-            onset: o,
+            value: o.omega_ratio,
+            from: o.from,
+            to: o.to,
             kind,
             multiplier,
             frequency,
@@ -269,27 +255,16 @@ pub fn floquet_points_with_cancel(
     Ok(out)
 }
 
-impl FloquetPoint {
-    /// The same point as a point in the parameter ω/ω0 (`value` = its `omega_ratio`).
-    pub fn in_omega_ratio(&self) -> FloquetParameterPoint {
-        FloquetParameterPoint {
-            value: self.onset.omega_ratio,
-            from: self.onset.from,
-            to: self.onset.to,
-            kind: self.kind,
-            multiplier: self.multiplier,
-            frequency: self.frequency,
-        }
-    }
-}
-
 /// Points of the scan of [`floquet_points_in`] (equally spaced on the range).
 pub const FLOQUET_SCAN_POINTS: usize = 401;
 
-/// A Floquet special point of the balanced state in a parameter of a family.
+/// A Floquet special point of the balanced state in a parameter (ω/ω0 for
+/// [`floquet_points_with_cancel`], any parameter of a family for [`floquet_points_in`]): a
+/// change of verdict with its critical multiplier.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FloquetParameterPoint {
-    /// The parameter's value there (its own unit), bisected to 1e-9 of the range.
+pub struct FloquetPoint {
+    /// The parameter's value there (its own unit; ω/ω0 along the speed), bisected to 1e-9
+    /// (relative along the speed, of the range in another parameter).
     pub value: f64,
     /// The verdict just below.
     pub from: Verdict,
@@ -297,9 +272,11 @@ pub struct FloquetParameterPoint {
     pub to: Verdict,
     /// How the critical multiplier crosses the unit circle.
     pub kind: FloquetKind,
-    /// The critical multiplier (Im ρ ≥ 0).
+    /// The critical multiplier ρ at the point (|ρ| = 1 to the bisection's resolution; the one
+    /// with Im ρ ≥ 0 of a complex pair).
     pub multiplier: Complex<f64>,
-    /// `|arg ρ| / T`, rad/s (spinning frame, modulo 2Ω).
+    /// The frequency of the motion it starts, `|arg ρ| / T` (rad/s, spinning frame, modulo
+    /// 2Ω): 0 at a fold, Ω at a period doubling.
     pub frequency: f64,
 }
 
@@ -322,7 +299,7 @@ pub fn floquet_points_in<F: ModelFamily>(
     lo: f64,
     hi: f64,
     cancel: &mut dyn FnMut() -> bool,
-) -> Result<Vec<FloquetParameterPoint>> {
+) -> Result<Vec<FloquetPoint>> {
     p.check_key(key)?;
     if !(lo.is_finite() && hi.is_finite() && hi > lo) {
         return Err(AbbError::option(
@@ -393,7 +370,7 @@ pub fn floquet_points_in<F: ModelFamily>(
             let mid = 0.5 * (a + b);
             if let Some((_, Some(rep))) = at(mid, true)? {
                 let (kind, multiplier, frequency) = critical_multiplier(&rep);
-                out.push(FloquetParameterPoint {
+                out.push(FloquetPoint {
                     value: mid,
                     from: pa,
                     to: vb,

@@ -18,6 +18,17 @@
 
 use super::Model;
 
+/// The three harmonics of a quantity linear in cos 2θ and sin 2θ (the supports' terms, and so
+/// every tangent and state matrix of a model on anisotropic supports),
+/// `A(θ) = A0 + cos 2θ Ac + sin 2θ As`, element-wise from its samples at θ = 0, π/4, π/2:
+/// `A0 = (A(0) + A(π/2))/2`, `Ac = (A(0) − A(π/2))/2`, `As = A(π/4) − A0`.
+pub fn harmonics_of_samples(a0: &[f64], a45: &[f64], a90: &[f64]) -> [Vec<f64>; 3] {
+    let mean: Vec<f64> = a0.iter().zip(a90).map(|(a, b)| 0.5 * (a + b)).collect();
+    let cos: Vec<f64> = a0.iter().zip(a90).map(|(a, b)| 0.5 * (a - b)).collect();
+    let sin: Vec<f64> = a45.iter().zip(&mean).map(|(a, b)| a - b).collect();
+    [mean, cos, sin]
+}
+
 /// What the analyses that need autonomous spinning-frame equations say on anisotropic supports
 /// (the one statement; [`Model::refuse_anisotropic`]).
 pub const ANISOTROPIC_AUTONOMOUS: &str = "needs autonomous spinning-frame equations, and with \

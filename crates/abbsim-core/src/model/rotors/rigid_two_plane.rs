@@ -137,39 +137,46 @@ fn bearing_matrix(v: [f64; 2], l: [f64; 2]) -> [f64; 3] {
 /// `K = [[k_11, 0, 0, κ], [0, k_11, −κ, 0], [0, −κ, k_22, 0], [κ, 0, 0, k_22]]` and `C` likewise
 /// (absolute velocities), the gyroscopic `G = J_p [[0, 1], [−1, 0]]` on (a, b), one node.
 pub fn stationary(r: &TwoPlaneRotor) -> StationaryRotor {
-    let [k11, k12, k22] = r.stiffness();
-    let [c11, c12, c22] = r.damping();
+    let (k, c) = (r.stiffness(), r.damping());
+    assemble(r.mass, r.jt, r.jp, [k, k], [c, c])
+}
+
+/// The stationary-frame matrices of a rigid rotor (mass, transverse and polar inertia) on
+/// bearings whose stiffness and damping matrices in the x–z plane (coordinates x, b) and the
+/// y–z plane (y, −a) are `k[0]`, `k[1]` and `c[0]`, `c[1]` (each [m11, m12, m22] of
+/// [`bearing_matrix`]); coordinates (x, y, a, b).
+fn assemble(mass: f64, jt: f64, jp: f64, k: [[f64; 3]; 2], c: [[f64; 3]; 2]) -> StationaryRotor {
     let (x, y, a, b) = (0, 1, 2, 3);
     let at = |i: usize, j: usize| i * 4 + j;
     let z = vec![0.0; 16];
-    let mut mass = z.clone();
-    mass[at(x, x)] = r.mass;
-    mass[at(y, y)] = r.mass;
-    mass[at(a, a)] = r.jt;
-    mass[at(b, b)] = r.jt;
-    let bearing = |v11: f64, v12: f64, v22: f64| {
+    let mut m = z.clone();
+    m[at(x, x)] = mass;
+    m[at(y, y)] = mass;
+    m[at(a, a)] = jt;
+    m[at(b, b)] = jt;
+    let bearing = |[x11, x12, x22]: [f64; 3], [y11, y12, y22]: [f64; 3]| {
         let mut m = vec![0.0; 16];
-        m[at(x, x)] = v11;
-        m[at(y, y)] = v11;
-        m[at(a, a)] = v22;
-        m[at(b, b)] = v22;
-        m[at(x, b)] = v12;
-        m[at(b, x)] = v12;
-        m[at(y, a)] = -v12;
-        m[at(a, y)] = -v12;
+        m[at(x, x)] = x11;
+        m[at(y, y)] = y11;
+        m[at(a, a)] = y22;
+        m[at(b, b)] = x22;
+        m[at(x, b)] = x12;
+        m[at(b, x)] = x12;
+        m[at(y, a)] = -y12;
+        m[at(a, y)] = -y12;
         m
     };
     let mut g = z.clone();
-    g[at(a, b)] = r.jp;
-    g[at(b, a)] = -r.jp;
+    g[at(a, b)] = jp;
+    g[at(b, a)] = -jp;
     StationaryRotor {
         coords: ["x", "y", "phi_x", "phi_y"]
             .into_iter()
             .map(String::from)
             .collect(),
-        mass,
-        stiffness: bearing(k11, k12, k22),
-        damping: bearing(c11, c12, c22),
+        mass: m,
+        stiffness: bearing(k[0], k[1]),
+        damping: bearing(c[0], c[1]),
         damping_rotating: z,
         gyroscopic: g,
         nodes: vec![Node {
@@ -177,7 +184,7 @@ pub fn stationary(r: &TwoPlaneRotor) -> StationaryRotor {
             translation: [x, y],
             tilt: Some([a, b]),
         }],
-        polar_inertia: Some(r.jp),
+        polar_inertia: Some(jp),
     }
 }
 
@@ -221,48 +228,17 @@ pub fn stationary_of(p: &Params) -> StationaryRotor {
 /// in X and `ky` in Y (N/m per bearing) and damping `C = c̃ K`, c̃ = 2.5e-4 s (Table 3), in
 /// the stationary frame (their eq. (1)); coordinates (x, y, a, b) as [`stationary`].
 pub fn jsv2011_rig_rotor(kx: f64, ky: f64) -> StationaryRotor {
-    let (mass, jt, jp) = (JSV2011_MASS, 1.38e-2, 1.24e-3);
     let l = [0.110, 0.150];
-    let (x, y, a, b) = (0, 1, 2, 3);
-    let at = |i: usize, j: usize| i * 4 + j;
-    let [kx11, kx12, kx22] = bearing_matrix([kx, kx], l);
-    let [ky11, ky12, ky22] = bearing_matrix([ky, ky], l);
-    let mut k = vec![0.0; 16];
-    // x–z plane (x, b); y–z plane (y, −a)
-    k[at(x, x)] = kx11;
-    k[at(x, b)] = kx12;
-    k[at(b, x)] = kx12;
-    k[at(b, b)] = kx22;
-    k[at(y, y)] = ky11;
-    k[at(y, a)] = -ky12;
-    k[at(a, y)] = -ky12;
-    k[at(a, a)] = ky22;
-    let c: Vec<f64> = k.iter().map(|v| JSV2011_DAMPING_RATIO * v).collect();
-    let mut m = vec![0.0; 16];
-    m[at(x, x)] = mass;
-    m[at(y, y)] = mass;
-    m[at(a, a)] = jt;
-    m[at(b, b)] = jt;
-    let mut g = vec![0.0; 16];
-    g[at(a, b)] = jp;
-    g[at(b, a)] = -jp;
-    StationaryRotor {
-        coords: ["x", "y", "phi_x", "phi_y"]
-            .into_iter()
-            .map(String::from)
-            .collect(),
-        mass: m,
-        stiffness: k,
-        damping: c,
-        damping_rotating: vec![0.0; 16],
-        gyroscopic: g,
-        nodes: vec![Node {
-            name: "rotor".into(),
-            translation: [x, y],
-            tilt: Some([a, b]),
-        }],
-        polar_inertia: Some(jp),
-    }
+    let kxs = bearing_matrix([kx, kx], l);
+    let kys = bearing_matrix([ky, ky], l);
+    let damping = |m: [f64; 3]| m.map(|v| JSV2011_DAMPING_RATIO * v);
+    assemble(
+        JSV2011_MASS,
+        1.38e-2,
+        1.24e-3,
+        [kxs, kys],
+        [damping(kxs), damping(kys)],
+    )
 }
 
 /// The rig's rotor mass M, kg (Table 1 of the JSV 2011 paper).

@@ -4,7 +4,7 @@
 
 use nalgebra::{Complex, DMatrix};
 
-use super::{Prepared, Problem, Spectrum};
+use super::{Prepared, PreparedAt, Problem, Spectrum};
 use crate::error::{AbbError, Result};
 use crate::linalg::eigen::{eigen_checked, eigen_faer};
 use crate::stability::StabilityReport;
@@ -52,24 +52,7 @@ impl Problem {
         omega: f64,
         cancel: &mut dyn FnMut() -> bool,
     ) -> Result<(DMatrix<f64>, usize)> {
-        if let Err(e) = &self.balance {
-            return Err(e.clone());
-        }
-        let w = omega / self.omega0();
-        if !(w != 0.0 && w.is_finite()) {
-            return Err(AbbError::option(
-                "omega",
-                omega,
-                "the monodromy matrix needs a finite nonzero spin speed (period pi/omega)",
-            ));
-        }
-        let Some(p) = self.prepared_at(w)? else {
-            return Err(AbbError::option(
-                "omega",
-                omega,
-                "there is no balanced state at this spin speed",
-            ));
-        };
+        let (w, p) = self.balanced_at(omega, "the monodromy matrix")?;
         let h = self.harmonic(&p, w)?;
         let n = 2 * h.d;
         let steps = h.steps(self.rho0(&h)?, w)?;
@@ -86,17 +69,7 @@ impl Problem {
     /// # Errors
     /// As [`Problem::monodromy_at`].
     pub fn harmonic_at(&self, omega: f64) -> Result<[DMatrix<f64>; 3]> {
-        if let Err(e) = &self.balance {
-            return Err(e.clone());
-        }
-        let w = omega / self.omega0();
-        let Some(p) = self.prepared_at(w)? else {
-            return Err(AbbError::option(
-                "omega",
-                omega,
-                "there is no balanced state at this spin speed",
-            ));
-        };
+        let (w, p) = self.balanced_at(omega, "the periodic state matrix")?;
         let h = self.harmonic(&p, w)?;
         let (d, n) = (h.d, 2 * h.d);
         let full = |b: &[f64], identity: bool| {
@@ -112,6 +85,42 @@ impl Problem {
             a
         };
         Ok([full(&h.b0, true), full(&h.bc, false), full(&h.bs, false)])
+    }
+
+    /// The scaled spin of `omega` (rad/s) for a periodic analysis (`what`, for the error).
+    ///
+    /// # Errors
+    /// [`AbbError::InvalidOption`] naming `omega` unless it is finite and nonzero.
+    fn periodic_speed(&self, omega: f64, what: &str) -> Result<f64> {
+        let w = omega / self.omega0();
+        if !(w != 0.0 && w.is_finite()) {
+            return Err(AbbError::option(
+                "omega",
+                omega,
+                format!("{what} needs a finite nonzero spin speed (period pi/omega)"),
+            ));
+        }
+        Ok(w)
+    }
+
+    /// [`Problem::periodic_speed`] and the balanced state there.
+    ///
+    /// # Errors
+    /// The balanced state's error; [`AbbError::InvalidOption`] naming `omega` for a speed that
+    /// is not finite and nonzero or without a balanced state.
+    fn balanced_at(&self, omega: f64, what: &str) -> Result<(f64, PreparedAt<'_>)> {
+        if let Err(e) = &self.balance {
+            return Err(e.clone());
+        }
+        let w = self.periodic_speed(omega, what)?;
+        let Some(p) = self.prepared_at(w)? else {
+            return Err(AbbError::option(
+                "omega",
+                omega,
+                "there is no balanced state at this spin speed",
+            ));
+        };
+        Ok((w, p))
     }
 
     /// The spectral radius of A0 (the mean state matrix over a period).
@@ -194,14 +203,7 @@ impl Problem {
     /// # Errors
     /// As [`Problem::monodromy_at`], and [`AbbError::Eigen`].
     pub fn analyze_floquet(&self, omega: f64) -> Result<StabilityReport> {
-        let w = omega / self.omega0();
-        if !(w != 0.0 && w.is_finite()) {
-            return Err(AbbError::option(
-                "omega",
-                omega,
-                "the Floquet analysis needs a finite nonzero spin speed (period pi/omega)",
-            ));
-        }
+        let w = self.periodic_speed(omega, "the Floquet analysis")?;
         let Some(p) = self.prepared_at(w)? else {
             return Ok(StabilityReport::no_equilibrium());
         };
