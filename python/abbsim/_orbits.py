@@ -295,7 +295,10 @@ def periodic_orbits(
             raise _abbsim.ParameterError(
                 "invalid option `doubling`: give exactly one of a Hopf point, a period doubling and a start"
             )
-        dbl = (_checks.real("doubling", doubling), None)
+        value = _checks.real("doubling", doubling)
+        if not _np.isfinite(value):
+            raise _abbsim.ParameterError(f"invalid option `doubling` = {doubling!r}: must be finite")
+        dbl = (value, None)
     balanced = False
     if isinstance(start, str) and start == "balanced":
         balanced, start = True, None

@@ -437,3 +437,11 @@ def test_periodic_orbits_on_anisotropic_supports_refuse_what_does_not_apply():
         abbsim.periodic_orbits(s, torus, "omega", (2.9, 3.1))
     with pytest.raises(abbsim.ParameterError, match="exactly one"):
         abbsim.periodic_orbits(s, None, "omega", (2.9, 3.1), start="balanced", doubling=3.0)
+    with pytest.raises(abbsim.ParameterError, match="`doubling`"):
+        abbsim.periodic_orbits(s, None, "omega", (2.9, 3.1), doubling=float("nan"))
+    # a speed so low that the supports' period exceeds what the fixed-step shooting follows
+    with pytest.raises(abbsim.ParameterError, match="`omega`.*too low"):
+        abbsim.periodic_orbits(tilted(1e-6), None, "omega", (0.0, 1e-5), start="balanced")
+    # another parameter than the speed: the supports' period stays pi/omega
+    ob = abbsim.periodic_orbits(s, None, "balancers[0].drag", (0.002, 0.004), start="balanced", max_points=3)
+    np.testing.assert_allclose(ob.period, np.pi / 3.0, rtol=1e-12)

@@ -172,8 +172,9 @@ fn genuine<F: ModelFamily>(
 ///
 /// # Errors
 /// [`AbbError::InvalidOption`] naming `period` when it is not within 10 % of such a multiple,
-/// or `omega` at a zero spin speed.
-fn supports_turns(model: &Model, period: f64) -> Result<f64> {
+/// or `omega` at a zero spin speed or one whose period π/ω exceeds `max_period` (scaled time,
+/// `omega0` the time unit).
+fn supports_turns(model: &Model, period: f64, omega0: f64, max_period: f64) -> Result<f64> {
     let w = model.omega();
     if !(w != 0.0 && w.is_finite()) {
         return Err(AbbError::option(
@@ -183,6 +184,18 @@ fn supports_turns(model: &Model, period: f64) -> Result<f64> {
         ));
     }
     let base = std::f64::consts::PI / w.abs();
+    if base * omega0 > max_period {
+        return Err(AbbError::option(
+            "omega",
+            w,
+            format!(
+                "the supports' period pi/omega = {base:.3e} s is longer than the longest period \
+                 followed ({max_period:.0e} / omega0 = {:.3e} s): the speed is too low for the \
+                 fixed-step shooting",
+                max_period / omega0
+            ),
+        ));
+    }
     let k = (period / base).round();
     if !(k >= 1.0 && (period - k * base).abs() <= 0.1 * base) {
         return Err(AbbError::option(
@@ -214,11 +227,12 @@ fn doubled<F: ModelFamily>(
 ) -> Result<continuation::CycleBranch> {
     let d = sys.ndof();
     if sys.has_phase() {
-        shift[2 * d] = 2.0 * std::f64::consts::PI * supports_turns(model, period)?;
+        shift[2 * d] =
+            2.0 * std::f64::consts::PI * supports_turns(model, period, sys.omega0(), o.max_period)?;
     }
     o.shift = Some(shift * 2.0);
     let ys = sys.scaled_state(y);
-    Ok(continuation::cycles_from_doubling(
+    continuation::cycles_from_doubling(
         sys,
         &ys,
         period * sys.omega0(),
@@ -226,7 +240,8 @@ fn doubled<F: ModelFamily>(
         srange,
         o,
         cancel,
-    )?)
+    )
+    .map_err(|e| AbbError::from(e.map_parameter(|x| sys.lambda(x))))
 }
 
 /// The branch of periodic orbits of `p` (a parameter set or a system of one's own,
@@ -378,7 +393,8 @@ pub fn cycle_branch<F: ModelFamily>(
             };
             o.equilibrium_zeros = k;
             o.structural_zeros = 0;
-            continuation::cycles_from_hopf(&sys, &hopf, srange, &o, cancel)?
+            continuation::cycles_from_hopf(&sys, &hopf, srange, &o, cancel)
+                .map_err(|e| AbbError::from(e.map_parameter(|x| sys.lambda(x))))?
         }
         CycleStart::Orbit { y, period } => {
             if y.len() != 2 * d {
@@ -408,7 +424,7 @@ pub fn cycle_branch<F: ModelFamily>(
             }
             let ys = sys.scaled_state(y);
             if sys.has_phase() {
-                let turns = supports_turns(&model, period)?;
+                let turns = supports_turns(&model, period, sys.omega0(), o.max_period)?;
                 shift[2 * d] = 2.0 * std::f64::consts::PI * turns;
                 o.shift = Some(shift.clone());
             }
@@ -420,7 +436,8 @@ pub fn cycle_branch<F: ModelFamily>(
                 srange,
                 &o,
                 cancel,
-            )?
+            )
+            .map_err(|e| AbbError::from(e.map_parameter(|x| sys.lambda(x))))?
         }
         CycleStart::Balanced => {
             if !sys.has_phase() {
@@ -443,7 +460,9 @@ pub fn cycle_branch<F: ModelFamily>(
             y.resize(2 * d, 0.0);
             let w = model.omega();
             let period = std::f64::consts::PI / w.abs();
-            shift[2 * d] = 2.0 * std::f64::consts::PI * supports_turns(&model, period)?;
+            shift[2 * d] = 2.0
+                * std::f64::consts::PI
+                * supports_turns(&model, period, sys.omega0(), o.max_period)?;
             o.shift = Some(shift.clone());
             continuation::cycles_from_orbit(
                 &sys,
@@ -453,7 +472,8 @@ pub fn cycle_branch<F: ModelFamily>(
                 srange,
                 &o,
                 cancel,
-            )?
+            )
+            .map_err(|e| AbbError::from(e.map_parameter(|x| sys.lambda(x))))?
         }
         CycleStart::BalancedDoubling { parameter } => {
             if !sys.has_phase() {
