@@ -422,7 +422,8 @@ def test_periodic_orbits_on_anisotropic_supports_refuse_what_does_not_apply():
     ob = abbsim.periodic_orbits(s, None, "omega", (2.99, 3.01), start=(y0, period), max_points=3)
     np.testing.assert_allclose(ob.period, np.pi / ob.parameter, rtol=1e-12)
     assert pickle.loads(pickle.dumps(ob)) == ob
-    p = abbsim.Params.paper().replace(anisotropy=0.2, omega_ratio=1.1)
+    # (the system's own speed far from the point: the supports' period is the point's)
+    p = abbsim.Params.paper().replace(anisotropy=0.2, omega_ratio=3.0)
     ns = [v for v, _, _, kind, _, _ in abbsim.floquet_points(p, omega_ratio=(1.0, 1.1)) if kind == "neimark_sacker"]
     assert ns
     with pytest.raises(abbsim.ParameterError, match="not a period doubling"):

@@ -149,6 +149,52 @@ impl<F: ModelFamily> BalancerSystem<F> {
     }
 }
 
+/// The model of `p` at a period doubling at `parameter`, which must lie in `range`.
+///
+/// # Errors
+/// [`AbbError::InvalidOption`] naming the parameter outside the range; the model's errors.
+fn doubling_model<F: ModelFamily>(
+    p: &F,
+    param: F::Key,
+    parameter: f64,
+    (lo, hi): (f64, f64),
+) -> Result<Model> {
+    if !(lo <= parameter && parameter <= hi) {
+        return Err(AbbError::option(
+            p.key_name(param),
+            parameter,
+            format!("the period doubling must lie in the range ({lo}, {hi})"),
+        ));
+    }
+    p.with_value(param, parameter)?.to_model()
+}
+
+/// The checks of a start given as a state (q, q̇) (SI, 2·`d` values) and a period, s.
+///
+/// # Errors
+/// [`AbbError::InvalidOption`] naming `start` (its length, or the first entry that is not
+/// finite) or `period` (not finite and positive).
+fn check_state_start(y: &[f64], period: f64, d: usize) -> Result<()> {
+    if y.len() != 2 * d {
+        return Err(AbbError::option(
+            "start",
+            format!("state of length {}", y.len()),
+            format!("must have {} entries (q, qdot)", 2 * d),
+        ));
+    }
+    if let Some((i, x)) = y.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+        return Err(AbbError::option(format!("start[{i}]"), x, "must be finite"));
+    }
+    if !(period.is_finite() && period > 0.0) {
+        return Err(AbbError::option(
+            "period",
+            period,
+            "must be finite and positive",
+        ));
+    }
+    Ok(())
+}
+
 /// The multipliers of an orbit as reported: all of them, but with the supports' phase
 /// ([`BalancerSystem::periodic`]) without the phase's trivial multiplier 1 (the others are the
 /// Floquet multipliers of the time-periodic equations over the orbit's period).
@@ -397,23 +443,7 @@ pub fn cycle_branch<F: ModelFamily>(
                 .map_err(|e| AbbError::from(e.map_parameter(|x| sys.lambda(x))))?
         }
         CycleStart::Orbit { y, period } => {
-            if y.len() != 2 * d {
-                return Err(AbbError::option(
-                    "start",
-                    format!("state of length {}", y.len()),
-                    format!("must have {} entries (q, qdot)", 2 * d),
-                ));
-            }
-            if let Some((i, x)) = y.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-                return Err(AbbError::option(format!("start[{i}]"), x, "must be finite"));
-            }
-            if !(period.is_finite() && period > 0.0) {
-                return Err(AbbError::option(
-                    "period",
-                    period,
-                    "must be finite and positive",
-                ));
-            }
+            check_state_start(y, period, d)?;
             let v = p.value(param);
             if !(lo <= v && v <= hi) {
                 return Err(AbbError::option(
@@ -484,35 +514,13 @@ pub fn cycle_branch<F: ModelFamily>(
                      points are Hopf points (continuation), not period doublings",
                 ));
             }
-            if !(lo <= parameter && parameter <= hi) {
-                return Err(AbbError::option(
-                    p.key_name(param),
-                    parameter,
-                    format!("the period doubling must lie in the range ({lo}, {hi})"),
-                ));
-            }
-            let at = p.with_value(param, parameter)?.to_model()?;
-            let q = at.balanced_state()?;
-            let w = at.omega();
-            if !(w != 0.0 && w.is_finite()) {
-                return Err(AbbError::option(
-                    "omega",
-                    w,
-                    "the supports' period pi/omega needs a nonzero spin speed",
-                ));
-            }
-            let mut y = q;
+            let at = doubling_model(p, param, parameter, range)?;
+            let mut y = at.balanced_state()?;
             y.resize(2 * d, 0.0);
+            // the supports' period at the period doubling (a zero speed is refused there)
+            let period = std::f64::consts::PI / at.omega().abs();
             doubled(
-                &sys,
-                &model,
-                &mut o,
-                shift,
-                parameter,
-                &y,
-                std::f64::consts::PI / w.abs(),
-                srange,
-                cancel,
+                &sys, &at, &mut o, shift, parameter, &y, period, srange, cancel,
             )?
         }
         CycleStart::Doubling {
@@ -520,31 +528,8 @@ pub fn cycle_branch<F: ModelFamily>(
             y,
             period,
         } => {
-            if y.len() != 2 * d {
-                return Err(AbbError::option(
-                    "start",
-                    format!("state of length {}", y.len()),
-                    format!("must have {} entries (q, qdot)", 2 * d),
-                ));
-            }
-            if let Some((i, x)) = y.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-                return Err(AbbError::option(format!("start[{i}]"), x, "must be finite"));
-            }
-            if !(period.is_finite() && period > 0.0) {
-                return Err(AbbError::option(
-                    "period",
-                    period,
-                    "must be finite and positive",
-                ));
-            }
-            if !(lo <= parameter && parameter <= hi) {
-                return Err(AbbError::option(
-                    p.key_name(param),
-                    parameter,
-                    format!("the period doubling must lie in the range ({lo}, {hi})"),
-                ));
-            }
-            let at = p.with_value(param, parameter)?.to_model()?;
+            check_state_start(y, period, d)?;
+            let at = doubling_model(p, param, parameter, range)?;
             doubled(
                 &sys, &at, &mut o, shift, parameter, y, period, srange, cancel,
             )?

@@ -35,24 +35,14 @@ pub fn cycles_from_doubling<S: System + ?Sized>(
     opts: &CycleBranchOptions,
     cancel: &mut dyn FnMut() -> bool,
 ) -> Result<CycleBranch, ContinuationError> {
-    let n = sys.dim();
-    opts.validate(n)?;
-    check_range(range)?;
-    validate_point(sys, y0, lambda, &Options::default())?;
-    if !(period.is_finite() && period > 0.0) {
-        return Err(ContinuationError::option(
-            "period",
-            period,
-            "must be finite and positive",
-        ));
-    }
-    if !(range.0 <= lambda && lambda <= range.1) {
-        return Err(ContinuationError::option(
-            "range",
-            format!("({}, {})", range.0, range.1),
-            "must contain the period doubling's parameter",
-        ));
-    }
+    let n = check_orbit_start(
+        sys,
+        (y0, lambda),
+        ("period", period),
+        range,
+        opts,
+        "must contain the period doubling's parameter",
+    )?;
     let mut base = opts.clone();
     base.shift = opts.shift.as_ref().map(|d| d * 0.5);
     // the base orbit at λ and the eigenvector of its multiplier −1

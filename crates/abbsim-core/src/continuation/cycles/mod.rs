@@ -440,6 +440,38 @@ impl CycleBranch {
     }
 }
 
+/// The checks of a start from an orbit: the options for the system's dimension (returned),
+/// the range, the point (y, λ), the period (`name`, value: finite and positive) and λ in the
+/// range (`reason` otherwise).
+fn check_orbit_start<S: System + ?Sized>(
+    sys: &S,
+    (y, lambda): (&DVector<f64>, f64),
+    (name, period): (&'static str, f64),
+    range: (f64, f64),
+    opts: &CycleBranchOptions,
+    reason: &'static str,
+) -> Result<usize, ContinuationError> {
+    let n = sys.dim();
+    opts.validate(n)?;
+    check_range(range)?;
+    validate_point(sys, y, lambda, &Options::default())?;
+    if !(period.is_finite() && period > 0.0) {
+        return Err(ContinuationError::option(
+            name,
+            period,
+            "must be finite and positive",
+        ));
+    }
+    if !(range.0 <= lambda && lambda <= range.1) {
+        return Err(ContinuationError::option(
+            "range",
+            format!("({}, {})", range.0, range.1),
+            reason,
+        ));
+    }
+    Ok(n)
+}
+
 fn check_range(range: (f64, f64)) -> Result<(), ContinuationError> {
     let (lo, hi) = range;
     if !(lo.is_finite() && hi.is_finite() && lo < hi) {
@@ -633,24 +665,14 @@ pub fn cycles_from_orbit<S: System + ?Sized>(
     opts: &CycleBranchOptions,
     cancel: &mut dyn FnMut() -> bool,
 ) -> Result<CycleBranch, ContinuationError> {
-    let n = sys.dim();
-    opts.validate(n)?;
-    check_range(range)?;
-    validate_point(sys, y_guess, lambda0, &Options::default())?;
-    if !(period_guess.is_finite() && period_guess > 0.0) {
-        return Err(ContinuationError::option(
-            "period_guess",
-            period_guess,
-            "must be finite and positive",
-        ));
-    }
-    if !(range.0 <= lambda0 && lambda0 <= range.1) {
-        return Err(ContinuationError::option(
-            "range",
-            format!("({}, {})", range.0, range.1),
-            "must contain the start's parameter",
-        ));
-    }
+    let n = check_orbit_start(
+        sys,
+        (y_guess, lambda0),
+        ("period_guess", period_guess),
+        range,
+        opts,
+        "must contain the start's parameter",
+    )?;
     let sh = Shooting::new(sys, opts, cancel);
     let (m, size, il, it) = (sh.m, sh.size(), sh.il(), sh.it());
     let mut x = DVector::zeros(size);
