@@ -115,8 +115,8 @@ __all__ = [
 ]
 
 
-def eom(p: Params, q: object, qdot: object) -> tuple[_np.ndarray, _np.ndarray]:
-    """Mass matrix and force vector of the equations of motion at a state.
+def eom(p: Params, q: object, qdot: object, *, theta: float = 0.0) -> tuple[_np.ndarray, _np.ndarray]:
+    """Mass matrix and force vector of the equations of motion at a state (spinning frame).
 
     Parameters
     ----------
@@ -126,6 +126,11 @@ def eom(p: Params, q: object, qdot: object) -> tuple[_np.ndarray, _np.ndarray]:
         Regular coordinates ``(x, y, alpha, beta, phi_1..phi_n)`` in m and rad.
     qdot : array_like, shape (n_balls + 4,)
         Their rates, m/s and rad/s.
+    theta : float, optional (keyword)
+        The spin angle, rad: the angle from the stationary frame's x axis to the spinning
+        frame's (``omega t`` at a constant spin from ``t = 0``). Only anisotropic supports
+        (``Params.anisotropy``) read it: their spinning-frame terms turn with ``2 theta``, so a
+        script integrating these equations must pass ``theta = omega t``. Default 0.
 
     Returns
     -------
@@ -137,7 +142,7 @@ def eom(p: Params, q: object, qdot: object) -> tuple[_np.ndarray, _np.ndarray]:
     Raises
     ------
     ParameterError
-        If a vector has the wrong length or a non-finite entry.
+        If a vector has the wrong length or a non-finite entry, or ``theta`` is not finite.
 
     Examples
     --------
@@ -148,4 +153,6 @@ def eom(p: Params, q: object, qdot: object) -> tuple[_np.ndarray, _np.ndarray]:
     >>> M.shape, bool(np.abs(N).max() < 1e-9)
     ((6, 6), True)
     """
-    return _abbsim._eom(_checks.params(p), _checks.vector("q", q), _checks.vector("qdot", qdot))
+    return _abbsim._eom(
+        _checks.params(p), _checks.vector("q", q), _checks.vector("qdot", qdot), _checks.real("theta", theta)
+    )

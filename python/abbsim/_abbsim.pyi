@@ -524,7 +524,7 @@ class RawCampbell:
     def line(self) -> npt.NDArray[np.int64]: ...
 
 def _eom(
-    p: Params, q: npt.NDArray[np.float64], qdot: npt.NDArray[np.float64]
+    p: Params, q: npt.NDArray[np.float64], qdot: npt.NDArray[np.float64], theta: float = 0.0
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
 
 def _stability_map(

@@ -446,3 +446,43 @@ def test_periodic_orbits_on_anisotropic_supports_refuse_what_does_not_apply():
     # another parameter than the speed: the supports' period stays pi/omega
     ob = abbsim.periodic_orbits(s, None, "balancers[0].drag", (0.002, 0.004), start="balanced", max_points=3)
     np.testing.assert_allclose(ob.period, np.pi / 3.0, rtol=1e-12)
+
+
+def test_eom_at_a_spin_angle_integrates_to_simulate_and_averages_to_isotropic():
+    """``abbsim.eom(..., theta=)``: a scipy script integrating M q'' + N(q, q'; omega t) = 0
+    follows ``simulate`` on anisotropic supports (both DOP853, tight tolerances); the supports'
+    terms are pi-periodic in theta and their mean over theta is the isotropic model's (the mean
+    of R(theta)^T K R(theta) is the mean stiffness); theta = 0 is today's call, bit for bit."""
+    from scipy.integrate import solve_ivp
+
+    p = abbsim.Params.paper().replace(anisotropy=0.3, omega_ratio=1.5)
+    iso = p.replace(anisotropy=0.0)
+    rng = np.random.default_rng(7)
+    q = np.r_[rng.normal(0, 1e-3, 4), 0.3, 2.0]
+    qd = rng.normal(0, 1e-2, 6)
+    m0, n0 = abbsim.eom(p, q, qd)
+    m1, n1 = abbsim.eom(p, q, qd, theta=0.0)
+    assert np.array_equal(m0, m1) and np.array_equal(n0, n1)
+    thetas = np.linspace(0.0, np.pi, 64, endpoint=False)
+    forces = np.array([abbsim.eom(p, q, qd, theta=t)[1] for t in thetas])
+    np.testing.assert_allclose(abbsim.eom(p, q, qd, theta=0.7 + np.pi)[1], abbsim.eom(p, q, qd, theta=0.7)[1], rtol=1e-12, atol=1e-12)
+    scale = np.abs(forces).max()
+    np.testing.assert_allclose(forces.mean(axis=0), abbsim.eom(iso, q, qd)[1], rtol=0, atol=1e-12 * scale)
+    assert np.abs(forces - forces[0]).max() > 1e-3 * scale  # the supports' terms do turn
+    for t in (0.1, 1.0):
+        assert np.array_equal(abbsim.eom(p, q, qd, theta=t)[0], m0)  # M does not depend on theta
+    with pytest.raises(abbsim.ParameterError, match="theta"):
+        abbsim.eom(p, q, qd, theta=float("nan"))
+
+    w = p.omega
+    y0 = np.r_[q, qd]
+
+    def rhs(t: float, y: np.ndarray) -> np.ndarray:
+        m, n = abbsim.eom(p, y[:6], y[6:], theta=w * t)
+        return np.r_[y[6:], np.linalg.solve(m, -n)]
+
+    t_end = 0.02
+    ref = solve_ivp(rhs, (0.0, t_end), y0, method="DOP853", rtol=1e-11, atol=1e-13)
+    sim = abbsim.simulate(p, t_end, y0, method="dop853", rtol=1e-11, atol=1e-13, t_eval=[0.0, t_end])
+    got = np.r_[sim.q[-1], sim.qdot[-1]]
+    np.testing.assert_allclose(got, ref.y[:, -1], rtol=1e-8, atol=1e-10 * np.abs(ref.y[:, -1]).max())

@@ -100,13 +100,36 @@ pub fn mass_and_force(
     q: &[f64],
     qd: &[f64],
 ) -> Result<(DMatrix<f64>, DVector<f64>)> {
+    mass_and_force_at(model, q, qd, 0.0)
+}
+
+/// [`mass_and_force`] at the spin angle `theta` (rad): anisotropic supports' spinning-frame
+/// terms turn with 2θ ([`crate::model::SpinState::theta`]); isotropic ones do not read it, and
+/// θ = 0 is [`mass_and_force`] bit for bit.
+///
+/// # Errors
+/// [`AbbError::InvalidOption`] if `q` or `qd` has the wrong length or a non-finite entry, or
+/// `theta` is not finite.
+pub fn mass_and_force_at(
+    model: &Model,
+    q: &[f64],
+    qd: &[f64],
+    theta: f64,
+) -> Result<(DMatrix<f64>, DVector<f64>)> {
     check_state(model, "q", q)?;
     check_state(model, "qdot", qd)?;
+    if !theta.is_finite() {
+        return Err(AbbError::option("theta", theta, "must be finite"));
+    }
     let d = model.ndof();
-    let abb = model;
     let mut m = vec![0.0; d * d];
     let mut f = vec![0.0; d];
-    abb.mass_force(q, qd, &mut m, &mut f);
+    if theta == 0.0 {
+        model.mass_force(q, qd, &mut m, &mut f);
+    } else {
+        let spin = crate::model::SpinState::new(model.omega(), 0.0, theta);
+        model.mass_force_spin(spin, q, qd, &mut m, &mut f);
+    }
     Ok((DMatrix::from_row_slice(d, d, &m), DVector::from_vec(f)))
 }
 
