@@ -124,12 +124,8 @@ pub fn mass_and_force_at(
     let d = model.ndof();
     let mut m = vec![0.0; d * d];
     let mut f = vec![0.0; d];
-    if theta == 0.0 {
-        model.mass_force(q, qd, &mut m, &mut f);
-    } else {
-        let spin = crate::model::SpinState::new(model.omega(), 0.0, theta);
-        model.mass_force_spin(spin, q, qd, &mut m, &mut f);
-    }
+    let spin = crate::model::SpinState::new(model.omega(), 0.0, theta);
+    model.mass_force_spin(spin, q, qd, &mut m, &mut f);
     Ok((DMatrix::from_row_slice(d, d, &m), DVector::from_vec(f)))
 }
 

@@ -302,8 +302,8 @@ impl<F: ModelFamily> BalancerSystem<F> {
     }
 
     /// q̈ (model units), the LU factors of M and the pivots, or `None` if M is singular; at the
-    /// spin angle θ (read by anisotropic supports only; isotropic models take θ = 0, today's
-    /// evaluation).
+    /// spin angle θ (read by anisotropic supports only; at θ = 0 this is the model's constant
+    /// spin, [`Model::mass_force`]).
     fn accel(
         m: &Model,
         q: &[f64],
@@ -312,11 +312,7 @@ impl<F: ModelFamily> BalancerSystem<F> {
     ) -> Option<(Vec<f64>, Vec<f64>, Vec<usize>)> {
         let d = m.ndof();
         let (mut lu, mut acc, mut piv) = (vec![0.0; d * d], vec![0.0; d], vec![0; d]);
-        if theta == 0.0 {
-            m.mass_force(q, qd, &mut lu, &mut acc);
-        } else {
-            m.mass_force_spin(Self::spin(m, theta), q, qd, &mut lu, &mut acc);
-        }
+        m.mass_force_spin(Self::spin(m, theta), q, qd, &mut lu, &mut acc);
         for v in acc.iter_mut() {
             *v = -*v;
         }
@@ -363,11 +359,7 @@ impl<F: ModelFamily> System for BalancerSystem<F> {
         let ok = self.with_model(s, |_, m| {
             let (acc, lu, piv) = Self::accel(m, &q, &qd, theta)?;
             let (mut dq, mut dqd) = (vec![0.0; d * d], vec![0.0; d * d]);
-            if theta == 0.0 {
-                m.tangents(&q, &qd, &acc, &mut dq, &mut dqd);
-            } else {
-                m.tangents_spin(Self::spin(m, theta), &q, &qd, &acc, &mut dq, &mut dqd);
-            }
+            m.tangents_spin(Self::spin(m, theta), &q, &qd, &acc, &mut dq, &mut dqd);
             out.fill(0.0);
             if self.phase {
                 // ∂(a_s)/∂φ = −M⁻¹ (∂R/∂θ) / 2, scaled

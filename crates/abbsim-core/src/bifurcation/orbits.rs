@@ -256,6 +256,25 @@ fn supports_turns(model: &Model, period: f64, omega0: f64, max_period: f64) -> R
     Ok(k)
 }
 
+/// The rotation shift of the orbits of `period` (s) of `model`: the balls' `shift`, with the
+/// supports' phase turning 2πk per period kπ/ω ([`supports_turns`]) where the system has it.
+///
+/// # Errors
+/// As [`supports_turns`].
+fn with_phase<F: ModelFamily>(
+    sys: &BalancerSystem<F>,
+    model: &Model,
+    mut shift: DVector<f64>,
+    period: f64,
+    max_period: f64,
+) -> Result<DVector<f64>> {
+    if sys.has_phase() {
+        let turns = supports_turns(model, period, sys.omega0(), max_period)?;
+        shift[2 * sys.ndof()] = 2.0 * std::f64::consts::PI * turns;
+    }
+    Ok(shift)
+}
+
 /// The doubled branch at a period doubling of the orbit through `y` (SI, 2·ndof values) of
 /// `period` (s) at `parameter`, `model` the model there: the base orbit's rotation `shift` (of
 /// the balls; the supports' phase set here from the period) doubled into `o`.
@@ -264,19 +283,14 @@ fn doubled<F: ModelFamily>(
     sys: &BalancerSystem<F>,
     model: &Model,
     o: &mut continuation::CycleBranchOptions,
-    mut shift: DVector<f64>,
+    shift: DVector<f64>,
     parameter: f64,
     y: &[f64],
     period: f64,
     srange: (f64, f64),
     cancel: &mut dyn FnMut() -> bool,
 ) -> Result<continuation::CycleBranch> {
-    let d = sys.ndof();
-    if sys.has_phase() {
-        shift[2 * d] =
-            2.0 * std::f64::consts::PI * supports_turns(model, period, sys.omega0(), o.max_period)?;
-    }
-    o.shift = Some(shift * 2.0);
+    o.shift = Some(with_phase(sys, model, shift, period, o.max_period)? * 2.0);
     let ys = sys.scaled_state(y);
     continuation::cycles_from_doubling(
         sys,
@@ -442,35 +456,10 @@ pub fn cycle_branch<F: ModelFamily>(
             continuation::cycles_from_hopf(&sys, &hopf, srange, &o, cancel)
                 .map_err(|e| AbbError::from(e.map_parameter(|x| sys.lambda(x))))?
         }
-        CycleStart::Orbit { y, period } => {
-            check_state_start(y, period, d)?;
-            let v = p.value(param);
-            if !(lo <= v && v <= hi) {
-                return Err(AbbError::option(
-                    p.key_name(param),
-                    v,
-                    format!("the start's parameter must lie in the range ({lo}, {hi})"),
-                ));
-            }
-            let ys = sys.scaled_state(y);
-            if sys.has_phase() {
-                let turns = supports_turns(&model, period, sys.omega0(), o.max_period)?;
-                shift[2 * d] = 2.0 * std::f64::consts::PI * turns;
-                o.shift = Some(shift.clone());
-            }
-            continuation::cycles_from_orbit(
-                &sys,
-                &ys,
-                period * sys.omega0(),
-                sys.scaled_parameter(v),
-                srange,
-                &o,
-                cancel,
-            )
-            .map_err(|e| AbbError::from(e.map_parameter(|x| sys.lambda(x))))?
-        }
-        CycleStart::Balanced => {
-            if !sys.has_phase() {
+        CycleStart::Orbit { .. } | CycleStart::Balanced => {
+            if let CycleStart::Orbit { y, period } = start {
+                check_state_start(y, period, d)?;
+            } else if !sys.has_phase() {
                 return Err(AbbError::option(
                     "start",
                     "the balanced state",
@@ -486,14 +475,15 @@ pub fn cycle_branch<F: ModelFamily>(
                     format!("the start's parameter must lie in the range ({lo}, {hi})"),
                 ));
             }
-            let mut y = model.balanced_state()?;
-            y.resize(2 * d, 0.0);
-            let w = model.omega();
-            let period = std::f64::consts::PI / w.abs();
-            shift[2 * d] = 2.0
-                * std::f64::consts::PI
-                * supports_turns(&model, period, sys.omega0(), o.max_period)?;
-            o.shift = Some(shift.clone());
+            let (y, period) = match start {
+                CycleStart::Orbit { y, period } => (y.to_vec(), period),
+                _ => {
+                    let mut y = model.balanced_state()?;
+                    y.resize(2 * d, 0.0);
+                    (y, std::f64::consts::PI / model.omega().abs())
+                }
+            };
+            o.shift = Some(with_phase(&sys, &model, shift, period, o.max_period)?);
             continuation::cycles_from_orbit(
                 &sys,
                 &sys.scaled_state(&y),

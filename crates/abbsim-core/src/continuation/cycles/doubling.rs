@@ -59,11 +59,7 @@ pub fn cycles_from_doubling<S: System + ?Sized>(
         x[it] = period;
         x[il] = lambda;
         let x = fixed_parameter_newton(&sh, x, lambda, &base)?;
-        let ev = sh.eval(&x)?;
-        let mut mono = DMatrix::<f64>::identity(n, n);
-        for phi in &ev.phis {
-            mono = phi * mono;
-        }
+        let mono = sh.monodromy(&sh.eval(&x)?.phis);
         let rho = eigenvalues_of(&mono).map_err(ContinuationError::Eigen)?;
         let near = rho
             .iter()

@@ -410,16 +410,22 @@ impl<'a, 'c, S: System + ?Sized> Shooting<'a, 'c, S> {
         })
     }
 
+    /// The monodromy matrix Φ_{m−1}···Φ_0 of the segment matrices.
+    pub(super) fn monodromy(&self, phis: &[DMatrix<f64>]) -> DMatrix<f64> {
+        let mut mono = DMatrix::<f64>::identity(self.n, self.n);
+        for phi in phis {
+            mono = phi * mono;
+        }
+        mono
+    }
+
     pub(super) fn multipliers(
         &self,
         phis: &[DMatrix<f64>],
     ) -> Result<(Vec<Complex<f64>>, Vec<usize>), ContinuationError> {
         let n = self.n;
-        let mut mono = DMatrix::<f64>::identity(n, n);
-        for phi in phis {
-            mono = phi * mono;
-        }
-        let mut floquet = eigenvalues_of(&mono).map_err(ContinuationError::Eigen)?;
+        let mut floquet =
+            eigenvalues_of(&self.monodromy(phis)).map_err(ContinuationError::Eigen)?;
         floquet.sort_by(|a, b| b.norm().total_cmp(&a.norm()).then(b.im.total_cmp(&a.im)));
         let mut order: Vec<usize> = (0..floquet.len()).collect();
         order.sort_by(|&a, &b| {
